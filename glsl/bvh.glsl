@@ -1,0 +1,245 @@
+// Ray traversal of obvhs's compressed wide BVH8 (Ylitie, Karras, Laine 2017) and the
+// watertight ray-triangle test (Woop, Benthin, Wald 2013). src/scene/trace.rs is the
+// CPU twin of the triangle test; tests/gpu_traversal.rs compares the two hit for hit.
+#ifndef BVH_GLSL
+#define BVH_GLSL
+
+#extension GL_EXT_shader_explicit_arithmetic_types_float64 : require
+
+#include "scene.glsl"
+
+#define BVH_STACK_SIZE 32
+
+struct TriangleHit {
+    float t;
+    uint triangle;  // BVH order; 0xffffffff on a miss
+    float b1;       // barycentric weight of v1
+    float b2;       // barycentric weight of v2
+};
+
+// Per-ray constants of the watertight test (§3 of Woop et al.).
+struct WatertightRay {
+    vec3 origin;
+    int kx;
+    int ky;
+    int kz;
+    vec3 shear;  // Sx, Sy, Sz
+};
+
+int max_dimension(vec3 v) {
+    return (v.x > v.y) ? ((v.x > v.z) ? 0 : 2) : ((v.y > v.z) ? 1 : 2);
+}
+
+WatertightRay make_watertight_ray(vec3 origin, vec3 direction) {
+    WatertightRay r;
+    r.origin = origin;
+    r.kz = max_dimension(abs(direction));
+    r.kx = (r.kz + 1) % 3;
+    r.ky = (r.kx + 1) % 3;
+    if (direction[r.kz] < 0.0) {
+        int t = r.kx;
+        r.kx = r.ky;
+        r.ky = t;
+    }
+    r.shear = vec3(direction[r.kx], direction[r.ky], 1.0) / direction[r.kz];
+    return r;
+}
+
+// Hit distance in (tmin, tmax) or -1. `precise` keeps the edge functions free of
+// fused multiply-adds, so neighbours evaluate a shared edge to exactly opposite values.
+float intersect_triangle(WatertightRay r, Triangle tri, float tmin, float tmax, out float b1, out float b2) {
+    precise vec3 a = tri.v0 - r.origin;
+    precise vec3 b = tri.v1 - r.origin;
+    precise vec3 c = tri.v2 - r.origin;
+    precise float ax = a[r.kx] - r.shear.x * a[r.kz];
+    precise float ay = a[r.ky] - r.shear.y * a[r.kz];
+    precise float bx = b[r.kx] - r.shear.x * b[r.kz];
+    precise float by = b[r.ky] - r.shear.y * b[r.kz];
+    precise float cx = c[r.kx] - r.shear.x * c[r.kz];
+    precise float cy = c[r.ky] - r.shear.y * c[r.kz];
+    precise float u = cx * by - cy * bx;
+    precise float v = ax * cy - ay * cx;
+    precise float w = bx * ay - by * ax;
+    if (u == 0.0 || v == 0.0 || w == 0.0) {
+        // On an edge in single precision: decide in double (§3.4).
+        u = float(double(cx) * double(by) - double(cy) * double(bx));
+        v = float(double(ax) * double(cy) - double(ay) * double(cx));
+        w = float(double(bx) * double(ay) - double(by) * double(ax));
+    }
+    if ((u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0)) {
+        return -1.0;
+    }
+    precise float det = u + v + w;
+    if (det == 0.0) {
+        return -1.0;  // degenerate (zero-area) triangle, or the ray lies in its plane
+    }
+    precise float az = r.shear.z * a[r.kz];
+    precise float bz = r.shear.z * b[r.kz];
+    precise float cz = r.shear.z * c[r.kz];
+    precise float t_scaled = u * az + v * bz + w * cz;
+    float sign_det = det < 0.0 ? -1.0 : 1.0;
+    float ts = t_scaled * sign_det;
+    float ad = det * sign_det;
+    if (ts <= tmin * ad || ts >= tmax * ad) {
+        return -1.0;
+    }
+    float inv_det = 1.0 / det;
+    b1 = v * inv_det;
+    b2 = w * inv_det;
+    return t_scaled * inv_det;
+}
+
+// Reciprocal that stays finite for zero components, so slab tests never form 0 * inf.
+vec3 safe_reciprocal(vec3 d) {
+    const float tiny = 1e-30;
+    vec3 s = vec3(d.x < 0.0 ? -tiny : tiny, d.y < 0.0 ? -tiny : tiny, d.z < 0.0 ? -tiny : tiny);
+    vec3 dd = vec3(abs(d.x) < tiny ? s.x : d.x, abs(d.y) < tiny ? s.y : d.y, abs(d.z) < tiny ? s.z : d.z);
+    return 1.0 / dd;
+}
+
+uint ray_octant_inv4(vec3 d) {
+    return (d.x < 0.0 ? 0u : 0x04040404u) | (d.y < 0.0 ? 0u : 0x02020202u) | (d.z < 0.0 ? 0u : 0x01010101u);
+}
+
+uint extract_byte(uint word, uint i) {
+    return (word >> (i * 8u)) & 0xffu;
+}
+
+// Intersects the ray with the eight children of a node; returns obvhs's hit mask: bits
+// 24..31 internal children by traversal priority, bits 0..23 leaf triangles.
+uint intersect_node(uint node, vec3 origin, vec3 inv_dir, uint oct_inv4, float tmin, float tmax, out uint child_base,
+                    out uint primitive_base, out uint imask) {
+    uvec4 n0 = bvh_nodes[node * 5u + 0u];
+    uvec4 n1 = bvh_nodes[node * 5u + 1u];
+    uvec4 n2 = bvh_nodes[node * 5u + 2u];
+    uvec4 n3 = bvh_nodes[node * 5u + 3u];
+    uvec4 n4 = bvh_nodes[node * 5u + 4u];
+    vec3 p = uintBitsToFloat(n0.xyz);
+    vec3 extent = uintBitsToFloat(uvec3(n0.w & 0xffu, (n0.w >> 8u) & 0xffu, (n0.w >> 16u) & 0xffu) << 23u);
+    imask = n0.w >> 24u;
+    child_base = n1.x;
+    primitive_base = n1.y;
+    vec3 scaled_inv_dir = extent * inv_dir;
+    vec3 scaled_origin = (p - origin) * inv_dir;
+
+    uint hit_mask = 0u;
+    for (uint half_ = 0u; half_ < 2u; half_++) {
+        uint meta = half_ == 0u ? n1.z : n1.w;
+        uint is_inner = (meta & (meta << 1u)) & 0x10101010u;
+        uint inner_mask = (is_inner >> 4u) * 0xffu;
+        uint bit_index4 = (meta ^ (oct_inv4 & inner_mask)) & 0x1f1f1f1fu;
+        uint child_bits4 = (meta >> 5u) & 0x07070707u;
+        uint lo_x = half_ == 0u ? n2.x : n2.y;
+        uint hi_x = half_ == 0u ? n2.z : n2.w;
+        uint lo_y = half_ == 0u ? n3.x : n3.y;
+        uint hi_y = half_ == 0u ? n3.z : n3.w;
+        uint lo_z = half_ == 0u ? n4.x : n4.y;
+        uint hi_z = half_ == 0u ? n4.z : n4.w;
+        for (uint i = 0u; i < 4u; i++) {
+            vec3 q_lo = vec3(extract_byte(lo_x, i), extract_byte(lo_y, i), extract_byte(lo_z, i));
+            vec3 q_hi = vec3(extract_byte(hi_x, i), extract_byte(hi_y, i), extract_byte(hi_z, i));
+            vec3 q_near = vec3(inv_dir.x < 0.0 ? q_hi.x : q_lo.x, inv_dir.y < 0.0 ? q_hi.y : q_lo.y,
+                               inv_dir.z < 0.0 ? q_hi.z : q_lo.z);
+            vec3 q_far = vec3(inv_dir.x < 0.0 ? q_lo.x : q_hi.x, inv_dir.y < 0.0 ? q_lo.y : q_hi.y,
+                              inv_dir.z < 0.0 ? q_lo.z : q_hi.z);
+            vec3 t_near = q_near * scaled_inv_dir + scaled_origin;
+            vec3 t_far = q_far * scaled_inv_dir + scaled_origin;
+            float t0 = max(max(t_near.x, t_near.y), max(t_near.z, tmin));
+            float t1 = min(min(t_far.x, t_far.y), min(t_far.z, tmax));
+            if (t0 <= t1) {
+                hit_mask |= extract_byte(child_bits4, i) << extract_byte(bit_index4, i);
+            }
+        }
+    }
+    return hit_mask;
+}
+
+// Closest hit (any_hit false) or any hit (true) in (tmin, tmax). Traversal order and
+// group bookkeeping follow obvhs's `traverse!` macro, so CPU and GPU visit alike.
+TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool any_hit) {
+    TriangleHit hit;
+    hit.t = tmax;
+    hit.triangle = 0xffffffffu;
+    hit.b1 = 0.0;
+    hit.b2 = 0.0;
+    if (bvh_nodes.length() == 0) {
+        return hit;
+    }
+    WatertightRay wray = make_watertight_ray(origin, direction);
+    vec3 inv_dir = safe_reciprocal(direction);
+    uint oct_inv4 = ray_octant_inv4(direction);
+    uvec2 stack[BVH_STACK_SIZE];
+    uint sp = 0u;
+    uvec2 current_group = uvec2(0u, 0x80000000u);
+    uvec2 primitive_group = uvec2(0u);
+    while (true) {
+        while (primitive_group.y != 0u) {
+            uint local = uint(findMSB(primitive_group.y));
+            primitive_group.y &= ~(1u << local);
+            uint prim = primitive_group.x + local;
+            float b1, b2;
+            float t = intersect_triangle(wray, triangles[prim], tmin, hit.t, b1, b2);
+            if (t >= 0.0) {
+                hit.t = t;
+                hit.triangle = prim;
+                hit.b1 = b1;
+                hit.b2 = b2;
+                if (any_hit) {
+                    return hit;
+                }
+            }
+        }
+        primitive_group = uvec2(0u);
+        if ((current_group.y & 0xff000000u) != 0u) {
+            uint hits_imask = current_group.y;
+            uint child_offset = uint(findMSB(hits_imask));
+            uint child_index_base = current_group.x;
+            current_group.y &= ~(1u << child_offset);
+            if ((current_group.y & 0xff000000u) != 0u && sp < BVH_STACK_SIZE) {
+                stack[sp++] = current_group;
+            }
+            uint slot = (child_offset - 24u) ^ (oct_inv4 & 0xffu);
+            uint relative = uint(bitCount(hits_imask & ~(0xffffffffu << slot)));
+            uint node = child_index_base + relative;
+            uint child_base, primitive_base, imask;
+            uint mask = intersect_node(node, origin, inv_dir, oct_inv4, tmin, hit.t, child_base, primitive_base, imask);
+            current_group = uvec2(child_base, (mask & 0xff000000u) | imask);
+            primitive_group = uvec2(primitive_base, mask & 0x00ffffffu);
+        } else {
+            current_group = uvec2(0u);
+        }
+        if (primitive_group.y == 0u && (current_group.y & 0xff000000u) == 0u) {
+            if (sp == 0u) {
+                break;
+            }
+            current_group = stack[--sp];
+        }
+    }
+    return hit;
+}
+
+TriangleHit trace_closest(vec3 origin, vec3 direction, float tmax) {
+    return trace_bvh(origin, direction, 0.0, tmax, false);
+}
+
+bool trace_any(vec3 origin, vec3 direction, float tmax) {
+    return trace_bvh(origin, direction, 0.0, tmax, true).triangle != 0xffffffffu;
+}
+
+// Offset a ray origin off a surface along the geometric normal n (pointing to the side
+// the ray leaves): Wächter and Binder, Ray Tracing Gems ch. 6. The near-origin branch
+// scales with the scene extent so tiny scenes are not offset by a fixed distance.
+vec3 offset_ray_origin(vec3 p, vec3 n) {
+    const float int_scale = 256.0;
+    float float_scale = frame.scene_scale * (1.0 / 65536.0);
+    float origin_band = frame.scene_scale * (1.0 / 32.0);
+    ivec3 of_i = ivec3(int_scale * n);
+    vec3 p_i = vec3(intBitsToFloat(floatBitsToInt(p.x) + (p.x < 0.0 ? -of_i.x : of_i.x)),
+                    intBitsToFloat(floatBitsToInt(p.y) + (p.y < 0.0 ? -of_i.y : of_i.y)),
+                    intBitsToFloat(floatBitsToInt(p.z) + (p.z < 0.0 ? -of_i.z : of_i.z)));
+    return vec3(abs(p.x) < origin_band ? p.x + float_scale * n.x : p_i.x,
+                abs(p.y) < origin_band ? p.y + float_scale * n.y : p_i.y,
+                abs(p.z) < origin_band ? p.z + float_scale * n.z : p_i.z);
+}
+
+#endif

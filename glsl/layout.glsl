@@ -1,0 +1,124 @@
+// Host-GPU structs, mirrored field for field from src/render/layout.rs (the source of
+// truth). Buffers holding them use layout(scalar): a vec3 is 12 bytes, no padding.
+#ifndef LAYOUT_GLSL
+#define LAYOUT_GLSL
+
+#extension GL_EXT_scalar_block_layout : require
+
+struct FrameParams {
+    vec3 camera_origin;
+    vec3 camera_forward;
+    vec3 camera_right;
+    vec3 camera_up;
+    float lens_radius;
+    float focus_distance;
+    float scene_scale;
+    uint width;
+    uint height;
+    uint max_depth;
+    uint light_count;
+    uint seed;
+    uint flags;
+    uint lanes_per_pass;
+};
+
+struct DispatchParams {
+    uint lane_offset;
+    uint lane_count;
+    uint bounce_base;
+    uint bounce_count;
+    uint flags;
+    uint pass_index;
+};
+
+struct Triangle {
+    vec3 v0;
+    vec3 v1;
+    vec3 v2;
+};
+
+struct TriangleShading {
+    vec3 n0;
+    vec3 n1;
+    vec3 n2;
+    uint material;
+    float light_pdf_area;
+    uint source_index;
+};
+
+struct Material {
+    vec3 base_color;
+    vec3 emission;
+    float reflectance;
+    uint flags;
+};
+
+struct Light {
+    uint triangle;
+    float cdf;
+    float pick_probability;
+    float area;
+};
+
+struct PathState {
+    vec3 ray_origin;
+    vec3 ray_direction;
+    vec3 throughput;
+    vec3 path_radiance;
+    vec3 lane_radiance;
+    vec3 primary_origin;
+    vec3 primary_direction;
+    float primary_t;
+    float primary_u;
+    float primary_v;
+    uint primary_triangle;
+    float bsdf_pdf;
+    uint rng;
+    uint depth;
+    uint paths_completed;
+    uint segments_completed;
+    uint restarts;
+    uint flags;
+};
+
+struct LaneResult {
+    vec3 radiance_sum;
+    uint paths;
+};
+
+struct Counters {
+    uint camera_rays;
+    uint extension_rays;
+    uint shadow_rays;
+    uint paths_completed;
+    uint path_segments;
+    uint restarts;
+    uint nonfinite_paths;
+    uint _reserved;
+};
+
+struct BounceCounters {
+    uint active_lanes;
+    uint total_lanes;
+    uint active_subgroups;
+};
+
+struct Ray {
+    vec3 origin;
+    float tmin;
+    vec3 direction;
+    float tmax;
+};
+
+struct Hit {
+    float t;
+    uint triangle;
+    vec3 normal;
+};
+
+struct FilmPixel {
+    dvec3 radiance_sum;
+    double paths;
+};
+
+#endif

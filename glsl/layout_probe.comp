@@ -1,0 +1,70 @@
+// Layout probe: reads every field of every host-GPU struct from PROBE_IN (filled by the
+// host with a distinct sentinel per 32-bit word) and writes the words out in
+// declaration order. Any offset that differs from src/render/layout.rs shows up as a
+// wrong or missing sentinel (tests/gpu_layout.rs).
+#version 460
+#extension GL_EXT_shader_explicit_arithmetic_types_float64 : require
+#include "layout.glsl"
+
+layout(local_size_x = 1) in;
+layout(scalar, set = 0, binding = BINDING_PROBE_IN) readonly buffer ProbeIn {
+    FilmPixel film;
+    FrameParams frame;
+    DispatchParams dispatch;
+    Triangle triangle;
+    TriangleShading shading;
+    Material material;
+    Light light;
+    PathState state;
+    LaneResult lane;
+    Counters counters;
+    BounceCounters bounce;
+    Ray ray;
+    Hit hit;
+} probe;
+layout(scalar, set = 0, binding = BINDING_PROBE_OUT) writeonly buffer ProbeOut { uint words[]; };
+
+uint k = 0u;
+void U(uint x) { words[k++] = x; }
+void F(float x) { U(floatBitsToUint(x)); }
+void V(vec3 v) { F(v.x); F(v.y); F(v.z); }
+void D(double d) { uvec2 w = unpackDouble2x32(d); U(w.x); U(w.y); }
+
+void main() {
+    D(probe.film.radiance_sum.x); D(probe.film.radiance_sum.y); D(probe.film.radiance_sum.z); D(probe.film.paths);
+
+    V(probe.frame.camera_origin); V(probe.frame.camera_forward); V(probe.frame.camera_right); V(probe.frame.camera_up);
+    F(probe.frame.lens_radius); F(probe.frame.focus_distance); F(probe.frame.scene_scale);
+    U(probe.frame.width); U(probe.frame.height); U(probe.frame.max_depth); U(probe.frame.light_count);
+    U(probe.frame.seed); U(probe.frame.flags); U(probe.frame.lanes_per_pass);
+
+    U(probe.dispatch.lane_offset); U(probe.dispatch.lane_count); U(probe.dispatch.bounce_base);
+    U(probe.dispatch.bounce_count); U(probe.dispatch.flags); U(probe.dispatch.pass_index);
+
+    V(probe.triangle.v0); V(probe.triangle.v1); V(probe.triangle.v2);
+
+    V(probe.shading.n0); V(probe.shading.n1); V(probe.shading.n2);
+    U(probe.shading.material); F(probe.shading.light_pdf_area); U(probe.shading.source_index);
+
+    V(probe.material.base_color); V(probe.material.emission); F(probe.material.reflectance); U(probe.material.flags);
+
+    U(probe.light.triangle); F(probe.light.cdf); F(probe.light.pick_probability); F(probe.light.area);
+
+    V(probe.state.ray_origin); V(probe.state.ray_direction); V(probe.state.throughput);
+    V(probe.state.path_radiance); V(probe.state.lane_radiance); V(probe.state.primary_origin);
+    V(probe.state.primary_direction); F(probe.state.primary_t); F(probe.state.primary_u); F(probe.state.primary_v);
+    U(probe.state.primary_triangle); F(probe.state.bsdf_pdf); U(probe.state.rng); U(probe.state.depth);
+    U(probe.state.paths_completed); U(probe.state.segments_completed); U(probe.state.restarts); U(probe.state.flags);
+
+    V(probe.lane.radiance_sum); U(probe.lane.paths);
+
+    U(probe.counters.camera_rays); U(probe.counters.extension_rays); U(probe.counters.shadow_rays);
+    U(probe.counters.paths_completed); U(probe.counters.path_segments); U(probe.counters.restarts);
+    U(probe.counters.nonfinite_paths); U(probe.counters._reserved);
+
+    U(probe.bounce.active_lanes); U(probe.bounce.total_lanes); U(probe.bounce.active_subgroups);
+
+    V(probe.ray.origin); F(probe.ray.tmin); V(probe.ray.direction); F(probe.ray.tmax);
+
+    F(probe.hit.t); U(probe.hit.triangle); V(probe.hit.normal);
+}

@@ -1,0 +1,346 @@
+// Path tracing with path regeneration (Novák, Havran, Dachsbacher 2010).
+//
+// One lane is one pixel sample. Each bounce a live lane traces one extension ray (the
+// camera ray on its first), adds emission found by it (MIS with next-event
+// estimation), samples one light, plays Russian roulette and samples the BSDF.
+//
+// Compiled as two pipelines by the specialization constant ALLOW_REGENERATION:
+//   regenerate_paths (true):  the regeneration phase, Tr bounces (§3.1): a lane whose
+//       path ended (RR, escape, or the lm cut) starts a new path at once, by default
+//       from its cached primary hit (§3.2);
+//   close_paths (false): the closing phase, Tc = lm bounces (§3.3) with no restarts,
+//       and also the NO baseline (one path per lane, started by DISPATCH_START_PATHS).
+// With PROFILE defined, per-bounce subgroup occupancy is counted (§5, Figures 1 and 2).
+#version 460
+#extension GL_KHR_shader_subgroup_basic : require
+#extension GL_KHR_shader_subgroup_ballot : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
+#extension GL_KHR_shader_subgroup_vote : require
+
+#include "bvh.glsl"
+#include "sampling.glsl"
+#include "camera.glsl"
+
+layout(local_size_x = WORKGROUP_SIZE) in;
+layout(constant_id = 0) const bool ALLOW_REGENERATION = false;
+
+layout(push_constant) uniform Push { DispatchParams dispatch; };
+layout(scalar, set = 0, binding = BINDING_PATH_STATES) buffer PathStates { PathState path_states[]; };
+layout(scalar, set = 0, binding = BINDING_LANE_RESULTS) writeonly buffer LaneResults { LaneResult lane_results[]; };
+layout(scalar, set = 0, binding = BINDING_COUNTERS) buffer CounterBuffer { Counters counters; };
+#ifdef PROFILE
+layout(scalar, set = 0, binding = BINDING_PROFILE_COUNTERS) buffer ProfileCounters {
+    BounceCounters bounce_counters[PROFILE_MAX_BOUNCES];
+    uint restart_histogram[PROFILE_RESTART_BINS];
+};
+#endif
+
+#define INFINITY uintBitsToFloat(0x7f800000u)
+
+// Rays traced by this invocation in this dispatch.
+uint camera_rays = 0u;
+uint extension_rays = 0u;
+uint shadow_rays = 0u;
+uint nonfinite_paths = 0u;
+
+void start_camera_path(inout PathState s, uint pixel) {
+    vec2 jitter = vec2(random_float(s.rng), random_float(s.rng));
+    vec2 lens = vec2(random_float(s.rng), random_float(s.rng));
+    generate_camera_ray(pixel, jitter, lens, s.ray_origin, s.ray_direction);
+    s.throughput = vec3(1.0);
+    s.path_radiance = vec3(0.0);
+    s.bsdf_pdf = 0.0;
+    s.depth = 0u;
+    s.flags |= PATH_ALIVE;
+}
+
+void end_path(inout PathState s) {
+    if (any(isnan(s.path_radiance)) || any(isinf(s.path_radiance))) {
+        nonfinite_paths += 1u;
+    } else {
+        s.lane_radiance += s.path_radiance;
+    }
+    s.paths_completed += 1u;
+    s.segments_completed += s.depth;
+    s.flags &= ~PATH_ALIVE;
+}
+
+// Next-event estimation: one emissive triangle chosen by power, a uniform point on it.
+vec3 sample_light(inout PathState s, vec3 p, vec3 ng, vec3 ns, vec3 albedo) {
+    float u = random_float(s.rng);
+    vec2 ub = vec2(random_float(s.rng), random_float(s.rng));
+    // First light whose cumulative probability exceeds u.
+    uint lo = 0u;
+    uint hi = frame.light_count - 1u;
+    while (lo < hi) {
+        uint mid = (lo + hi) / 2u;
+        if (lights[mid].cdf > u) {
+            hi = mid;
+        } else {
+            lo = mid + 1u;
+        }
+    }
+    Light light = lights[lo];
+    Triangle lt = triangles[light.triangle];
+    TriangleShading lsh = triangle_shading[light.triangle];
+    Material lm = materials[lsh.material];
+    vec2 b = sample_triangle(ub.x, ub.y);
+    vec3 y = lt.v0 * (1.0 - b.x - b.y) + lt.v1 * b.x + lt.v2 * b.y;
+    vec3 ly = cross(lt.v1 - lt.v0, lt.v2 - lt.v0);
+    float ly_len = length(ly);
+    if (ly_len == 0.0) {
+        return vec3(0.0);
+    }
+    vec3 n_light = ly / ly_len;
+    vec3 origin = offset_ray_origin(p, ng);
+    vec3 d = y - origin;
+    float dist2 = dot(d, d);
+    if (!(dist2 > 0.0)) {
+        return vec3(0.0);
+    }
+    float dist = sqrt(dist2);
+    vec3 wi = d / dist;
+    float cos_x = dot(ns, wi);
+    float cos_y = -dot(n_light, wi);
+    if ((lm.flags & MATERIAL_DOUBLE_SIDED) != 0u) {
+        cos_y = abs(cos_y);
+    }
+    if (cos_x <= 0.0 || cos_y <= 0.0 || dot(ng, wi) <= 0.0) {
+        return vec3(0.0);
+    }
+    // Area pdf -> solid angle: p_w = p_A dist^2 / cos_y.
+    float light_pdf = light.pick_probability / light.area * dist2 / cos_y;
+    float bsdf_pdf = cos_x * INV_PI;
+    shadow_rays += 1u;
+    if (trace_any(origin, wi, dist * (1.0 - 1e-4))) {
+        return vec3(0.0);
+    }
+    float w = power_heuristic(light_pdf, bsdf_pdf);
+    return lm.emission * albedo * (INV_PI * cos_x * w / light_pdf);
+}
+
+// Shades the vertex at the end of the ray just traced (or the cached primary hit):
+// emission, the lm cut, NEE, Russian roulette, BSDF sampling.
+void shade_hit(inout PathState s, vec3 ray_dir, TriangleHit h) {
+    Triangle tri = triangles[h.triangle];
+    TriangleShading sh = triangle_shading[h.triangle];
+    Material mat = materials[sh.material];
+    float b0 = 1.0 - h.b1 - h.b2;
+    vec3 p = tri.v0 * b0 + tri.v1 * h.b1 + tri.v2 * h.b2;
+    vec3 ng = normalize(cross(tri.v1 - tri.v0, tri.v2 - tri.v0));
+    vec3 ns = sh.n0 * b0 + sh.n1 * h.b1 + sh.n2 * h.b2;
+    float ns_len = length(ns);
+    ns = ns_len > 0.0 ? ns / ns_len : ng;
+    vec3 wo = -ray_dir;
+    if (dot(ng, wo) <= 0.0) {
+        if ((mat.flags & MATERIAL_DOUBLE_SIDED) == 0u) {
+            end_path(s);  // the back of a one-sided surface is black
+            return;
+        }
+        ng = -ng;
+    }
+    if (dot(ns, ng) < 0.0) {
+        ns = -ns;
+    }
+    if (any(greaterThan(mat.emission, vec3(0.0)))) {
+        float w = 1.0;
+        if (s.bsdf_pdf > 0.0 && sh.light_pdf_area > 0.0) {
+            float cos_l = dot(ng, wo);
+            float light_pdf = sh.light_pdf_area * h.t * h.t / cos_l;
+            w = power_heuristic(s.bsdf_pdf, light_pdf);
+        }
+        s.path_radiance += s.throughput * mat.emission * w;
+    }
+    if (s.depth >= frame.max_depth) {
+        end_path(s);  // the lm cut (§3.3)
+        return;
+    }
+    if (frame.light_count > 0u) {
+        s.path_radiance += s.throughput * sample_light(s, p, ng, ns, mat.base_color);
+    }
+    // Russian roulette with the hemispherical reflectance as continuation probability.
+    float q = mat.reflectance;
+    if (!(random_float(s.rng) < q)) {
+        end_path(s);
+        return;
+    }
+    s.throughput *= mat.base_color / q;  // Lambert: f cos / pdf = albedo
+    float pdf;
+    vec3 wi = sample_cosine_hemisphere(ns, random_float(s.rng), random_float(s.rng), pdf);
+    if (dot(wi, ng) <= 0.0 || !(pdf > 0.0)) {
+        end_path(s);  // below the geometric surface: a shading-normal artefact
+        return;
+    }
+    s.ray_origin = offset_ray_origin(p, ng);
+    s.ray_direction = wi;
+    s.bsdf_pdf = pdf;
+}
+
+// A lane whose primary hit can never continue (black back face, zero reflectance, lm
+// of one) would complete empty paths without tracing; its pixel work is over.
+bool primary_is_dead_end(uint triangle_index, vec3 ray_dir) {
+    Triangle tri = triangles[triangle_index];
+    Material mat = materials[triangle_shading[triangle_index].material];
+    vec3 ng = cross(tri.v1 - tri.v0, tri.v2 - tri.v0);
+    bool back = dot(ng, ray_dir) >= 0.0 && (mat.flags & MATERIAL_DOUBLE_SIDED) == 0u;
+    return back || !(mat.reflectance > 0.0) || frame.max_depth <= 1u;
+}
+
+// §3.2: restart the path of a lane whose path just ended.
+void regenerate_path(inout PathState s, uint pixel) {
+    if ((s.flags & PATH_LANE_DONE) != 0u) {
+        return;
+    }
+    bool from_camera = (frame.flags & FRAME_REGENERATE_FROM_CAMERA) != 0u || frame.lens_radius > 0.0 ||
+                       (s.flags & PATH_HAS_PRIMARY) == 0u;
+    s.restarts += 1u;
+    if (from_camera) {
+        start_camera_path(s, pixel);
+        return;
+    }
+    // Reuse the primary hit: the new path's first segment is the cached one. RR may end
+    // it at once; try again a few times so the lane has a ray to trace next bounce.
+    for (uint attempt = 0u; attempt < 8u && (s.flags & PATH_ALIVE) == 0u; attempt++) {
+        if (attempt > 0u) {
+            s.restarts += 1u;
+        }
+        s.throughput = vec3(1.0);
+        s.path_radiance = vec3(0.0);
+        s.bsdf_pdf = 0.0;
+        s.depth = 1u;
+        s.flags |= PATH_ALIVE;
+        TriangleHit h;
+        h.t = s.primary_t;
+        h.triangle = s.primary_triangle;
+        h.b1 = s.primary_u;
+        h.b2 = s.primary_v;
+        shade_hit(s, s.primary_direction, h);
+    }
+}
+
+void trace_bounce(inout PathState s, uint pixel) {
+    TriangleHit h = trace_closest(s.ray_origin, s.ray_direction, INFINITY);
+    if (s.depth == 0u) {
+        camera_rays += 1u;
+    } else {
+        extension_rays += 1u;
+    }
+    s.depth += 1u;
+    if (h.triangle == 0xffffffffu) {
+        if (s.depth == 1u && (s.flags & PATH_HAS_PRIMARY) == 0u && (frame.flags & FRAME_REGENERATE_FROM_CAMERA) == 0u &&
+            frame.lens_radius == 0.0) {
+            s.flags |= PATH_LANE_DONE;  // the pixel sample sees nothing: nothing to reuse
+        }
+        end_path(s);
+        return;
+    }
+    if (s.depth == 1u && (s.flags & PATH_HAS_PRIMARY) == 0u) {
+        s.primary_origin = s.ray_origin;
+        s.primary_direction = s.ray_direction;
+        s.primary_t = h.t;
+        s.primary_u = h.b1;
+        s.primary_v = h.b2;
+        s.primary_triangle = h.triangle;
+        s.flags |= PATH_HAS_PRIMARY;
+        if (ALLOW_REGENERATION && (frame.flags & FRAME_REGENERATE_FROM_CAMERA) == 0u && frame.lens_radius == 0.0 &&
+            primary_is_dead_end(h.triangle, s.ray_direction)) {
+            s.flags |= PATH_LANE_DONE;
+        }
+    }
+    shade_hit(s, s.ray_direction, h);
+}
+
+#ifdef PROFILE
+void count_bounce(uint bounce, bool lane_active) {
+    uint active_lanes = subgroupBallotBitCount(subgroupBallot(lane_active));
+    uint total_lanes = subgroupBallotBitCount(subgroupBallot(true));
+    if (active_lanes > 0u && subgroupElect()) {
+        uint slot = min(bounce, uint(PROFILE_MAX_BOUNCES) - 1u);
+        atomicAdd(bounce_counters[slot].active_lanes, active_lanes);
+        atomicAdd(bounce_counters[slot].total_lanes, total_lanes);
+        atomicAdd(bounce_counters[slot].active_subgroups, 1u);
+    }
+}
+#endif
+
+void main() {
+    uint local_lane = gl_GlobalInvocationID.x;
+    bool in_range = local_lane < dispatch.lane_count;
+    uint lane = dispatch.lane_offset + local_lane;
+    uint pixel = lane % frame.lanes_per_pass;
+
+    PathState s;
+    if (in_range) {
+        if ((dispatch.flags & DISPATCH_START_PATHS) != 0u) {
+            s.rng = seed_lane(pixel, dispatch.pass_index, frame.seed);
+            s.lane_radiance = vec3(0.0);
+            s.paths_completed = 0u;
+            s.segments_completed = 0u;
+            s.restarts = 0u;
+            s.flags = 0u;
+            s.primary_origin = vec3(0.0);
+            s.primary_direction = vec3(0.0);
+            s.primary_t = 0.0;
+            s.primary_u = 0.0;
+            s.primary_v = 0.0;
+            s.primary_triangle = 0u;
+            start_camera_path(s, pixel);
+        } else {
+            s = path_states[local_lane];
+        }
+    } else {
+        s.flags = 0u;
+    }
+    uint paths_before = s.paths_completed;
+    uint segments_before = s.segments_completed;
+    uint restarts_before = s.restarts;
+
+    // Lanes stay in the loop until their whole subgroup is idle, as SIMD hardware does;
+    // that is what the profiling counters measure.
+    for (uint i = 0u; i < dispatch.bounce_count; i++) {
+        bool lane_active = in_range && (s.flags & PATH_ALIVE) != 0u;
+#ifdef PROFILE
+        count_bounce(dispatch.bounce_base + i, lane_active);
+#endif
+        if (subgroupAll(!lane_active)) {
+            break;
+        }
+        if (lane_active) {
+            trace_bounce(s, pixel);
+            if (ALLOW_REGENERATION && (s.flags & PATH_ALIVE) == 0u) {
+                regenerate_path(s, pixel);
+            }
+        }
+    }
+
+    if (in_range) {
+        if ((dispatch.flags & DISPATCH_WRITE_LANE_RESULTS) != 0u) {
+            if ((s.flags & PATH_ALIVE) != 0u) {
+                end_path(s);  // only if Tc was shorter than lm
+            }
+            LaneResult r;
+            r.radiance_sum = s.lane_radiance;
+            r.paths = s.paths_completed;
+            lane_results[local_lane] = r;
+#ifdef PROFILE
+            atomicAdd(restart_histogram[min(s.restarts, uint(PROFILE_RESTART_BINS) - 1u)], 1u);
+#endif
+        }
+        path_states[local_lane] = s;
+    }
+
+    uint paths = in_range ? s.paths_completed - paths_before : 0u;
+    uint segments = in_range ? s.segments_completed - segments_before : 0u;
+    uint restarts = in_range ? s.restarts - restarts_before : 0u;
+    uvec4 a = subgroupAdd(uvec4(camera_rays, extension_rays, shadow_rays, paths));
+    uvec4 b = subgroupAdd(uvec4(segments, restarts, nonfinite_paths, 0u));
+    if (subgroupElect()) {
+        atomicAdd(counters.camera_rays, a.x);
+        atomicAdd(counters.extension_rays, a.y);
+        atomicAdd(counters.shadow_rays, a.z);
+        atomicAdd(counters.paths_completed, a.w);
+        atomicAdd(counters.path_segments, b.x);
+        atomicAdd(counters.restarts, b.y);
+        atomicAdd(counters.nonfinite_paths, b.z);
+    }
+}

@@ -1,0 +1,28 @@
+// Traces a buffer of rays (closest hit, or any hit with ANY_HIT): the difftest against
+// obvhs on the CPU and the raw traversal benchmark.
+#version 460
+#include "bvh.glsl"
+
+layout(local_size_x = WORKGROUP_SIZE) in;
+layout(constant_id = 0) const bool ANY_HIT = false;
+layout(push_constant) uniform Push { DispatchParams dispatch; };
+layout(scalar, set = 0, binding = BINDING_RAYS) readonly buffer Rays { Ray rays[]; };
+layout(scalar, set = 0, binding = BINDING_HITS) writeonly buffer Hits { Hit hits[]; };
+
+void main() {
+    uint i = gl_GlobalInvocationID.x;
+    if (i >= dispatch.lane_count) {
+        return;
+    }
+    Ray r = rays[dispatch.lane_offset + i];
+    TriangleHit h = trace_bvh(r.origin, r.direction, r.tmin, r.tmax, ANY_HIT);
+    Hit out_hit;
+    out_hit.t = h.t;
+    out_hit.triangle = h.triangle == 0xffffffffu ? 0xffffffffu : triangle_shading[h.triangle].source_index;
+    out_hit.normal = vec3(0.0);
+    if (h.triangle != 0xffffffffu) {
+        Triangle tri = triangles[h.triangle];
+        out_hit.normal = normalize(cross(tri.v1 - tri.v0, tri.v2 - tri.v0));
+    }
+    hits[dispatch.lane_offset + i] = out_hit;
+}

@@ -1,0 +1,263 @@
+//! Recording and submitting work: dispatches with a barrier after each, buffer fills
+//! and copies, and named timestamp scopes read back in milliseconds.
+
+use super::context::{Context, MAX_TIMESTAMPS};
+use super::resources::{BindGroup, Buffer, Kernel};
+use super::{GpuError, GpuResult, VkCall};
+use ash::vk;
+
+/// GPU time of each named scope of one submission, in recording order.
+#[derive(Clone, Debug, Default)]
+pub struct Timings {
+    pub scopes: Vec<(String, f64)>,
+}
+
+impl Timings {
+    /// Total milliseconds of the scopes called `name`.
+    pub fn ms(&self, name: &str) -> f64 {
+        self.scopes
+            .iter()
+            .filter(|(n, _)| n == name)
+            .map(|(_, ms)| ms)
+            .sum()
+    }
+}
+
+/// Records commands into the context's command buffer for one submission.
+pub struct Recorder<'a> {
+    ctx: &'a Context,
+    cb: vk::CommandBuffer,
+    scopes: Vec<(String, u32)>,
+    next_query: u32,
+    last_dispatch: String,
+}
+
+impl Recorder<'_> {
+    /// Dispatches `groups` workgroups of `kernel`, then a barrier so the next command
+    /// sees its writes.
+    pub fn dispatch(&mut self, kernel: &Kernel, group: &BindGroup, push: &[u8], groups: u32) {
+        let d = &self.ctx.shared.device;
+        debug_assert!(push.len() as u32 == kernel.push_constant_size);
+        self.last_dispatch = kernel.name().to_string();
+        // SAFETY: the command buffer is recording; kernel and group outlive the
+        // submission, which is waited on before `submit` returns.
+        unsafe {
+            d.cmd_bind_pipeline(self.cb, vk::PipelineBindPoint::COMPUTE, kernel.raw);
+            d.cmd_bind_descriptor_sets(
+                self.cb,
+                vk::PipelineBindPoint::COMPUTE,
+                kernel.layout,
+                0,
+                &[group.raw],
+                &[],
+            );
+            if !push.is_empty() {
+                d.cmd_push_constants(self.cb, kernel.layout, vk::ShaderStageFlags::COMPUTE, 0, push);
+            }
+            if groups > 0 {
+                d.cmd_dispatch(self.cb, groups, 1, 1);
+            }
+        }
+        self.barrier();
+    }
+
+    /// Fills `buffer` with the 32-bit `value`.
+    pub fn fill(&mut self, buffer: &Buffer, value: u32) {
+        // SAFETY: recording; the buffer outlives the submission.
+        unsafe {
+            self.ctx
+                .shared
+                .device
+                .cmd_fill_buffer(self.cb, buffer.raw, 0, vk::WHOLE_SIZE, value)
+        };
+        self.barrier();
+    }
+
+    /// Makes all earlier writes visible to later compute and transfer commands.
+    pub fn barrier(&mut self) {
+        let barrier = vk::MemoryBarrier::default()
+            .src_access_mask(vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::TRANSFER_WRITE)
+            .dst_access_mask(
+                vk::AccessFlags::SHADER_READ
+                    | vk::AccessFlags::SHADER_WRITE
+                    | vk::AccessFlags::TRANSFER_READ
+                    | vk::AccessFlags::TRANSFER_WRITE,
+            );
+        let stages = vk::PipelineStageFlags::COMPUTE_SHADER | vk::PipelineStageFlags::TRANSFER;
+        // SAFETY: recording a pipeline barrier has no resource lifetime requirements.
+        unsafe {
+            self.ctx.shared.device.cmd_pipeline_barrier(
+                self.cb,
+                stages,
+                stages,
+                vk::DependencyFlags::empty(),
+                &[barrier],
+                &[],
+                &[],
+            )
+        };
+    }
+
+    /// Runs `f` between two timestamps; its GPU time is reported under `name`.
+    pub fn timed<R>(&mut self, name: &str, f: impl FnOnce(&mut Self) -> R) -> R {
+        let q = self.next_query;
+        let can_time = q + 2 <= MAX_TIMESTAMPS && self.ctx.timestamp_valid_bits > 0;
+        if can_time {
+            self.write_timestamp(q);
+        }
+        let r = f(self);
+        if can_time {
+            self.write_timestamp(q + 1);
+            self.next_query += 2;
+            self.scopes.push((name.to_string(), q));
+        }
+        r
+    }
+
+    fn write_timestamp(&mut self, query: u32) {
+        // SAFETY: the query pool was reset on the host before recording.
+        unsafe {
+            self.ctx.shared.device.cmd_write_timestamp(
+                self.cb,
+                vk::PipelineStageFlags::BOTTOM_OF_PIPE,
+                self.ctx.query_pool,
+                query,
+            )
+        };
+    }
+
+    fn copy(&mut self, src: vk::Buffer, dst: vk::Buffer, src_offset: u64, dst_offset: u64, size: u64) {
+        let region = vk::BufferCopy {
+            src_offset,
+            dst_offset,
+            size,
+        };
+        // SAFETY: recording; both buffers outlive the submission.
+        unsafe { self.ctx.shared.device.cmd_copy_buffer(self.cb, src, dst, &[region]) };
+        self.barrier();
+    }
+}
+
+impl Context {
+    /// Records commands with `record`, submits them, waits, and returns the timings.
+    pub fn submit(&self, record: impl FnOnce(&mut Recorder) -> GpuResult<()>) -> GpuResult<Timings> {
+        let d = &self.shared.device;
+        // SAFETY: the previous submission was waited on, so the command buffer and the
+        // query pool are free to reset.
+        unsafe {
+            d.reset_query_pool(self.query_pool, 0, MAX_TIMESTAMPS);
+            d.reset_command_buffer(self.command_buffer, vk::CommandBufferResetFlags::empty())
+                .call("vkResetCommandBuffer")?;
+            d.begin_command_buffer(
+                self.command_buffer,
+                &vk::CommandBufferBeginInfo::default()
+                    .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
+            )
+            .call("vkBeginCommandBuffer")?;
+        }
+        let mut rec = Recorder {
+            ctx: self,
+            cb: self.command_buffer,
+            scopes: Vec::new(),
+            next_query: 0,
+            last_dispatch: String::from("(none)"),
+        };
+        let recorded = record(&mut rec);
+        // SAFETY: ends the recording begun above, even when `record` failed.
+        unsafe { d.end_command_buffer(self.command_buffer) }.call("vkEndCommandBuffer")?;
+        recorded?;
+        let last = rec.last_dispatch.clone();
+        let lost = |result: vk::Result, call: &'static str| {
+            if result == vk::Result::ERROR_DEVICE_LOST {
+                GpuError::DeviceLost {
+                    last_dispatch: last.clone(),
+                }
+            } else {
+                GpuError::Vulkan { call, result }
+            }
+        };
+        let cbs = [self.command_buffer];
+        let submit = vk::SubmitInfo::default().command_buffers(&cbs);
+        // SAFETY: the command buffer is fully recorded; the fence is unsignalled.
+        unsafe {
+            d.queue_submit(self.queue, &[submit], self.fence)
+                .map_err(|e| lost(e, "vkQueueSubmit"))?;
+            d.wait_for_fences(&[self.fence], true, u64::MAX)
+                .map_err(|e| lost(e, "vkWaitForFences"))?;
+            d.reset_fences(&[self.fence]).call("vkResetFences")?;
+        }
+        let mut timings = Timings::default();
+        if rec.next_query > 0 {
+            let mut ticks = vec![0u64; rec.next_query as usize];
+            // SAFETY: the submission finished, so every written query is available.
+            unsafe {
+                d.get_query_pool_results(
+                    self.query_pool,
+                    0,
+                    &mut ticks,
+                    vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
+                )
+            }
+            .call("vkGetQueryPoolResults")?;
+            let mask = if self.timestamp_valid_bits >= 64 {
+                u64::MAX
+            } else {
+                (1u64 << self.timestamp_valid_bits) - 1
+            };
+            let period = self.info().timestamp_period_ns as f64;
+            for (name, q) in rec.scopes {
+                let t0 = ticks[q as usize] & mask;
+                let t1 = ticks[q as usize + 1] & mask;
+                timings
+                    .scopes
+                    .push((name, t1.wrapping_sub(t0) as f64 * period * 1e-6));
+            }
+        }
+        Ok(timings)
+    }
+
+    /// Writes `bytes` into `buffer` at `offset` through a staging buffer.
+    pub fn upload(&self, buffer: &Buffer, offset: u64, bytes: &[u8]) -> GpuResult<()> {
+        if bytes.is_empty() {
+            return Ok(());
+        }
+        let staging = self.create_staging(&format!("{} (upload)", buffer.name()), bytes.len() as u64)?;
+        // SAFETY: the mapping is at least bytes.len() long and not used by the GPU yet.
+        unsafe { std::ptr::copy_nonoverlapping(bytes.as_ptr(), staging.mapped, bytes.len()) };
+        self.submit(|rec| {
+            rec.copy(staging.buffer.raw, buffer.raw, 0, offset, bytes.len() as u64);
+            Ok(())
+        })?;
+        Ok(())
+    }
+
+    /// Reads a whole buffer back.
+    pub fn download_bytes(&self, buffer: &Buffer) -> GpuResult<Vec<u8>> {
+        let size = buffer.size();
+        let staging = self.create_staging(&format!("{} (download)", buffer.name()), size)?;
+        self.submit(|rec| {
+            rec.copy(buffer.raw, staging.buffer.raw, 0, 0, size);
+            Ok(())
+        })?;
+        let mut out = vec![0u8; size as usize];
+        // SAFETY: the copy finished (submit waits) and the mapping holds `size` bytes.
+        unsafe { std::ptr::copy_nonoverlapping(staging.mapped, out.as_mut_ptr(), size as usize) };
+        Ok(out)
+    }
+
+    /// Reads a whole buffer back as `T`s (trailing bytes that do not fill a `T` dropped).
+    pub fn download<T: bytemuck::Pod>(&self, buffer: &Buffer) -> GpuResult<Vec<T>> {
+        let bytes = self.download_bytes(buffer)?;
+        let n = bytes.len() / std::mem::size_of::<T>();
+        Ok(bytemuck::pod_collect_to_vec(&bytes[..n * std::mem::size_of::<T>()]))
+    }
+
+    /// Fills a whole buffer with the 32-bit `value`.
+    pub fn fill_buffer(&self, buffer: &Buffer, value: u32) -> GpuResult<()> {
+        self.submit(|rec| {
+            rec.fill(buffer, value);
+            Ok(())
+        })?;
+        Ok(())
+    }
+}

@@ -1,0 +1,535 @@
+//! Instance, physical-device choice, logical device and the validation messenger.
+
+use super::{GpuError, GpuResult, VkCall};
+use ash::vk;
+use std::ffi::{c_void, CStr, CString};
+use std::sync::{Arc, Mutex};
+
+/// How to open the GPU.
+#[derive(Clone, Debug, Default)]
+pub struct GpuOptions {
+    /// `INDEX` or a case-insensitive substring of the device name; `None` picks the
+    /// first discrete GPU, else integrated, else any (lavapipe last).
+    pub device: Option<String>,
+    /// Enable VK_LAYER_KHRONOS_validation and collect its messages. `None` reads
+    /// `PATHREGEN_VALIDATION=1` from the environment.
+    pub validation: Option<bool>,
+}
+
+/// What the renderer and the reports need to know of the device.
+#[derive(Clone, Debug)]
+pub struct DeviceInfo {
+    pub index: usize,
+    pub name: String,
+    pub device_type: String,
+    pub driver: String,
+    pub api_version: String,
+    pub subgroup_size: u32,
+    /// Nanoseconds per timestamp tick.
+    pub timestamp_period_ns: f32,
+    pub max_storage_buffer_range: u64,
+    pub max_workgroup_count_x: u32,
+    /// Size of the largest device-local heap.
+    pub device_local_bytes: u64,
+    pub is_cpu: bool,
+}
+
+impl std::fmt::Display for DeviceInfo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} [{}], driver {}, Vulkan {}, subgroup size {}",
+            self.name, self.device_type, self.driver, self.api_version, self.subgroup_size
+        )
+    }
+}
+
+/// Validation messages collected by the debug messenger.
+pub(crate) type MessageLog = Mutex<Vec<String>>;
+
+/// Owner of the Vulkan instance and device; every resource holds an `Arc` of it, so
+/// the device outlives them.
+pub(crate) struct Shared {
+    _entry: ash::Entry,
+    pub instance: ash::Instance,
+    debug_instance: Option<ash::ext::debug_utils::Instance>,
+    messenger: vk::DebugUtilsMessengerEXT,
+    pub debug_device: Option<ash::ext::debug_utils::Device>,
+    pub device: ash::Device,
+    pub memory_properties: vk::PhysicalDeviceMemoryProperties,
+    pub descriptor_pool: vk::DescriptorPool,
+    pub messages: Box<MessageLog>,
+}
+
+impl Shared {
+    /// Gives a Vulkan object a debug name (shown by validation and GPU debuggers).
+    pub fn set_name<H: vk::Handle>(&self, handle: H, name: &str) {
+        if let Some(debug) = &self.debug_device {
+            if let Ok(name) = CString::new(name) {
+                let info = vk::DebugUtilsObjectNameInfoEXT::default()
+                    .object_handle(handle)
+                    .object_name(&name);
+                // SAFETY: the handle belongs to this device and is alive.
+                let _ = unsafe { debug.set_debug_utils_object_name(&info) };
+            }
+        }
+    }
+
+    pub fn memory_type(&self, bits: u32, wanted: vk::MemoryPropertyFlags) -> Option<u32> {
+        (0..self.memory_properties.memory_type_count).find(|&i| {
+            bits & (1 << i) != 0
+                && self.memory_properties.memory_types[i as usize]
+                    .property_flags
+                    .contains(wanted)
+        })
+    }
+}
+
+impl Drop for Shared {
+    fn drop(&mut self) {
+        // SAFETY: all resources holding an Arc<Shared> are gone; the device is idle
+        // after wait_idle, so destroying pool, device, messenger, instance is sound.
+        unsafe {
+            let _ = self.device.device_wait_idle();
+            self.device
+                .destroy_descriptor_pool(self.descriptor_pool, None);
+            self.device.destroy_device(None);
+            if let Some(d) = &self.debug_instance {
+                d.destroy_debug_utils_messenger(self.messenger, None);
+            }
+            self.instance.destroy_instance(None);
+        }
+    }
+}
+
+/// An open GPU: device, one compute queue, a command buffer, timestamp queries.
+pub struct Context {
+    pub(crate) shared: Arc<Shared>,
+    pub(crate) queue: vk::Queue,
+    pub(crate) command_pool: vk::CommandPool,
+    pub(crate) command_buffer: vk::CommandBuffer,
+    pub(crate) fence: vk::Fence,
+    pub(crate) query_pool: vk::QueryPool,
+    pub(crate) timestamp_valid_bits: u32,
+    info: DeviceInfo,
+}
+
+unsafe extern "system" fn debug_callback(
+    severity: vk::DebugUtilsMessageSeverityFlagsEXT,
+    kind: vk::DebugUtilsMessageTypeFlagsEXT,
+    data: *const vk::DebugUtilsMessengerCallbackDataEXT<'_>,
+    user: *mut c_void,
+) -> vk::Bool32 {
+    // SAFETY: Vulkan passes valid callback data; `user` is the Box<MessageLog> that
+    // Shared owns and that outlives the messenger.
+    let message = unsafe {
+        if data.is_null() || (*data).p_message.is_null() {
+            String::from("(no message)")
+        } else {
+            CStr::from_ptr((*data).p_message).to_string_lossy().into_owned()
+        }
+    };
+    let log = unsafe { &*(user as *const MessageLog) };
+    if let Ok(mut log) = log.lock() {
+        log.push(format!("[{severity:?} {kind:?}] {message}"));
+    }
+    vk::FALSE
+}
+
+const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
+
+/// Queries of the timestamp pool (two per timed scope).
+pub(crate) const MAX_TIMESTAMPS: u32 = 256;
+
+impl Context {
+    /// Opens the Vulkan device chosen by `options`, checking every feature pathregen
+    /// needs before creating it.
+    pub fn new(options: &GpuOptions) -> GpuResult<Self> {
+        let validation = options
+            .validation
+            .unwrap_or_else(|| std::env::var("PATHREGEN_VALIDATION").is_ok_and(|v| v == "1"));
+        // SAFETY: loading the system Vulkan loader; the Entry is kept in Shared.
+        let entry = unsafe { ash::Entry::load() }.map_err(|e| GpuError::Loader(e.to_string()))?;
+
+        let app_name = c"pathregen";
+        let app = vk::ApplicationInfo::default()
+            .application_name(app_name)
+            .engine_name(app_name)
+            .api_version(vk::API_VERSION_1_2);
+        let mut layers = Vec::new();
+        let mut extensions = Vec::new();
+        if validation {
+            // SAFETY: plain enumeration call on a loaded entry.
+            let available = unsafe { entry.enumerate_instance_layer_properties() }
+                .call("vkEnumerateInstanceLayerProperties")?;
+            let has_layer = available
+                .iter()
+                .any(|l| l.layer_name_as_c_str().is_ok_and(|n| n == VALIDATION_LAYER));
+            if !has_layer {
+                return Err(GpuError::MissingFeature {
+                    device: "instance".into(),
+                    feature: "VK_LAYER_KHRONOS_validation (PATHREGEN_VALIDATION=1; Debian: \
+                              apt-get install vulkan-validationlayers)"
+                        .into(),
+                });
+            }
+            layers.push(VALIDATION_LAYER.as_ptr());
+            extensions.push(ash::ext::debug_utils::NAME.as_ptr());
+        }
+        let messages: Box<MessageLog> = Box::new(Mutex::new(Vec::new()));
+        let mut messenger_info = vk::DebugUtilsMessengerCreateInfoEXT::default()
+            .message_severity(
+                vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
+                    | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
+            )
+            .message_type(
+                vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
+                    | vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
+                    | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE,
+            )
+            .pfn_user_callback(Some(debug_callback))
+            .user_data(&*messages as *const MessageLog as *mut c_void);
+        let mut instance_info = vk::InstanceCreateInfo::default()
+            .application_info(&app)
+            .enabled_layer_names(&layers)
+            .enabled_extension_names(&extensions);
+        if validation {
+            instance_info = instance_info.push_next(&mut messenger_info);
+        }
+        // SAFETY: the create info and everything it points to lives across the call.
+        let instance =
+            unsafe { entry.create_instance(&instance_info, None) }.call("vkCreateInstance")?;
+        let (debug_instance, messenger) = if validation {
+            let d = ash::ext::debug_utils::Instance::new(&entry, &instance);
+            // SAFETY: instance is alive; the messenger is destroyed before it in Drop.
+            let m = unsafe { d.create_debug_utils_messenger(&messenger_info, None) }
+                .call("vkCreateDebugUtilsMessengerEXT")?;
+            (Some(d), m)
+        } else {
+            (None, vk::DebugUtilsMessengerEXT::null())
+        };
+
+        // From here on, a failure must destroy the instance: wrap it in a guard.
+        let guard = InstanceGuard {
+            instance: &instance,
+            debug: debug_instance.as_ref(),
+            messenger,
+        };
+        let chosen = choose_device(&instance, options.device.as_deref())?;
+        let (physical, index) = chosen;
+        let info = describe_device(&instance, physical, index);
+        check_features(&instance, physical, &info)?;
+
+        // SAFETY: physical is a handle enumerated from this instance.
+        let families =
+            unsafe { instance.get_physical_device_queue_family_properties(physical) };
+        let family = families
+            .iter()
+            .position(|f| f.queue_flags.contains(vk::QueueFlags::COMPUTE))
+            .ok_or_else(|| GpuError::MissingFeature {
+                device: info.name.clone(),
+                feature: "a compute queue".into(),
+            })? as u32;
+        let timestamp_valid_bits = families[family as usize].timestamp_valid_bits;
+
+        let priorities = [1.0f32];
+        let queue_info = [vk::DeviceQueueCreateInfo::default()
+            .queue_family_index(family)
+            .queue_priorities(&priorities)];
+        let features = vk::PhysicalDeviceFeatures::default().shader_float64(true);
+        let mut features12 = vk::PhysicalDeviceVulkan12Features::default()
+            .scalar_block_layout(true)
+            .host_query_reset(true);
+        let device_info = vk::DeviceCreateInfo::default()
+            .queue_create_infos(&queue_info)
+            .enabled_features(&features)
+            .push_next(&mut features12);
+        // SAFETY: features were checked above; create info lives across the call.
+        let device = unsafe { instance.create_device(physical, &device_info, None) }
+            .call("vkCreateDevice")?;
+        std::mem::forget(guard);
+
+        // SAFETY: physical belongs to instance.
+        let memory_properties =
+            unsafe { instance.get_physical_device_memory_properties(physical) };
+        let pool_sizes = [vk::DescriptorPoolSize {
+            ty: vk::DescriptorType::STORAGE_BUFFER,
+            descriptor_count: 4096,
+        }];
+        let pool_info = vk::DescriptorPoolCreateInfo::default()
+            .flags(vk::DescriptorPoolCreateFlags::FREE_DESCRIPTOR_SET)
+            .max_sets(512)
+            .pool_sizes(&pool_sizes);
+        // SAFETY: device is alive; the pool is destroyed in Shared::drop.
+        let descriptor_pool = unsafe { device.create_descriptor_pool(&pool_info, None) }
+            .call("vkCreateDescriptorPool")?;
+        let debug_device = validation.then(|| ash::ext::debug_utils::Device::new(&instance, &device));
+        let shared = Arc::new(Shared {
+            _entry: entry,
+            instance,
+            debug_instance,
+            messenger,
+            debug_device,
+            device,
+            memory_properties,
+            descriptor_pool,
+            messages,
+        });
+        let d = &shared.device;
+        // SAFETY: the device is alive and these objects are destroyed in Context::drop.
+        let (queue, command_pool, command_buffer, fence, query_pool) = unsafe {
+            let queue = d.get_device_queue(family, 0);
+            let command_pool = d
+                .create_command_pool(
+                    &vk::CommandPoolCreateInfo::default()
+                        .queue_family_index(family)
+                        .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER),
+                    None,
+                )
+                .call("vkCreateCommandPool")?;
+            let command_buffer = d
+                .allocate_command_buffers(
+                    &vk::CommandBufferAllocateInfo::default()
+                        .command_pool(command_pool)
+                        .level(vk::CommandBufferLevel::PRIMARY)
+                        .command_buffer_count(1),
+                )
+                .call("vkAllocateCommandBuffers")?[0];
+            let fence = d
+                .create_fence(&vk::FenceCreateInfo::default(), None)
+                .call("vkCreateFence")?;
+            let query_pool = d
+                .create_query_pool(
+                    &vk::QueryPoolCreateInfo::default()
+                        .query_type(vk::QueryType::TIMESTAMP)
+                        .query_count(MAX_TIMESTAMPS),
+                    None,
+                )
+                .call("vkCreateQueryPool")?;
+            (queue, command_pool, command_buffer, fence, query_pool)
+        };
+        shared.set_name(queue, "compute queue");
+        shared.set_name(command_buffer, "main command buffer");
+        shared.set_name(query_pool, "timestamps");
+        Ok(Self {
+            shared,
+            queue,
+            command_pool,
+            command_buffer,
+            fence,
+            query_pool,
+            timestamp_valid_bits,
+            info,
+        })
+    }
+
+    pub fn info(&self) -> &DeviceInfo {
+        &self.info
+    }
+
+    /// Validation messages so far (empty unless validation is on), and clears them.
+    pub fn take_validation_messages(&self) -> Vec<String> {
+        self.shared
+            .messages
+            .lock()
+            .map(|mut m| std::mem::take(&mut *m))
+            .unwrap_or_default()
+    }
+
+    /// Lists the Vulkan devices as `INDEX: NAME [TYPE]` lines.
+    pub fn list_devices() -> GpuResult<Vec<String>> {
+        // SAFETY: as in Context::new; the instance is destroyed before returning.
+        unsafe {
+            let entry = ash::Entry::load().map_err(|e| GpuError::Loader(e.to_string()))?;
+            let app = vk::ApplicationInfo::default().api_version(vk::API_VERSION_1_2);
+            let instance = entry
+                .create_instance(&vk::InstanceCreateInfo::default().application_info(&app), None)
+                .call("vkCreateInstance")?;
+            let devices = instance.enumerate_physical_devices().unwrap_or_default();
+            let list = devices
+                .iter()
+                .enumerate()
+                .map(|(i, &p)| {
+                    let d = describe_device(&instance, p, i);
+                    format!("{i}: {d}")
+                })
+                .collect();
+            instance.destroy_instance(None);
+            Ok(list)
+        }
+    }
+}
+
+impl Drop for Context {
+    fn drop(&mut self) {
+        let d = &self.shared.device;
+        // SAFETY: wait_idle makes sure nothing recorded is still running.
+        unsafe {
+            let _ = d.device_wait_idle();
+            d.destroy_query_pool(self.query_pool, None);
+            d.destroy_fence(self.fence, None);
+            d.destroy_command_pool(self.command_pool, None);
+        }
+    }
+}
+
+/// Destroys the instance if device creation fails half way.
+struct InstanceGuard<'a> {
+    instance: &'a ash::Instance,
+    debug: Option<&'a ash::ext::debug_utils::Instance>,
+    messenger: vk::DebugUtilsMessengerEXT,
+}
+
+impl Drop for InstanceGuard<'_> {
+    fn drop(&mut self) {
+        // SAFETY: no device was created from this instance.
+        unsafe {
+            if let Some(d) = self.debug {
+                d.destroy_debug_utils_messenger(self.messenger, None);
+            }
+            self.instance.destroy_instance(None);
+        }
+    }
+}
+
+fn choose_device(instance: &ash::Instance, wanted: Option<&str>) -> GpuResult<(vk::PhysicalDevice, usize)> {
+    // SAFETY: enumeration on a live instance.
+    let devices = unsafe { instance.enumerate_physical_devices() }
+        .call("vkEnumeratePhysicalDevices")?;
+    if devices.is_empty() {
+        return Err(GpuError::NoDevice);
+    }
+    let names: Vec<(String, vk::PhysicalDeviceType)> = devices
+        .iter()
+        .map(|&p| {
+            // SAFETY: p comes from this instance.
+            let props = unsafe { instance.get_physical_device_properties(p) };
+            let name = props
+                .device_name_as_c_str()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            (name, props.device_type)
+        })
+        .collect();
+    if let Some(w) = wanted {
+        if let Ok(i) = w.parse::<usize>() {
+            if i < devices.len() {
+                return Ok((devices[i], i));
+            }
+        } else if let Some(i) = names
+            .iter()
+            .position(|(n, _)| n.to_lowercase().contains(&w.to_lowercase()))
+        {
+            return Ok((devices[i], i));
+        }
+        let available = names
+            .iter()
+            .enumerate()
+            .map(|(i, (n, _))| format!("{i}: {n}"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        return Err(GpuError::DeviceNotFound {
+            requested: w.to_string(),
+            available,
+        });
+    }
+    let rank = |t: vk::PhysicalDeviceType| match t {
+        vk::PhysicalDeviceType::DISCRETE_GPU => 0,
+        vk::PhysicalDeviceType::INTEGRATED_GPU => 1,
+        vk::PhysicalDeviceType::VIRTUAL_GPU => 2,
+        vk::PhysicalDeviceType::CPU => 4,
+        _ => 3,
+    };
+    let best = (0..devices.len())
+        .min_by_key(|&i| rank(names[i].1))
+        .unwrap_or(0);
+    Ok((devices[best], best))
+}
+
+fn describe_device(instance: &ash::Instance, physical: vk::PhysicalDevice, index: usize) -> DeviceInfo {
+    let mut subgroup = vk::PhysicalDeviceSubgroupProperties::default();
+    let mut driver = vk::PhysicalDeviceDriverProperties::default();
+    let mut props2 = vk::PhysicalDeviceProperties2::default()
+        .push_next(&mut subgroup)
+        .push_next(&mut driver);
+    // SAFETY: physical belongs to instance; props2 chain lives across the call.
+    unsafe { instance.get_physical_device_properties2(physical, &mut props2) };
+    let props = props2.properties;
+    let memory = unsafe { instance.get_physical_device_memory_properties(physical) };
+    let device_local_bytes = memory.memory_heaps[..memory.memory_heap_count as usize]
+        .iter()
+        .filter(|h| h.flags.contains(vk::MemoryHeapFlags::DEVICE_LOCAL))
+        .map(|h| h.size)
+        .max()
+        .unwrap_or(0);
+    let cstr = |c: Result<&CStr, _>| c.map(|s: &CStr| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let v = props.api_version;
+    DeviceInfo {
+        index,
+        name: cstr(props.device_name_as_c_str()),
+        device_type: format!("{:?}", props.device_type),
+        driver: format!(
+            "{} {}",
+            cstr(driver.driver_name_as_c_str()),
+            cstr(driver.driver_info_as_c_str())
+        )
+        .trim()
+        .to_string(),
+        api_version: format!(
+            "{}.{}.{}",
+            vk::api_version_major(v),
+            vk::api_version_minor(v),
+            vk::api_version_patch(v)
+        ),
+        subgroup_size: subgroup.subgroup_size,
+        timestamp_period_ns: props.limits.timestamp_period,
+        max_storage_buffer_range: props.limits.max_storage_buffer_range as u64,
+        max_workgroup_count_x: props.limits.max_compute_work_group_count[0],
+        device_local_bytes,
+        is_cpu: props.device_type == vk::PhysicalDeviceType::CPU,
+    }
+}
+
+fn check_features(instance: &ash::Instance, physical: vk::PhysicalDevice, info: &DeviceInfo) -> GpuResult<()> {
+    let missing = |feature: &str| GpuError::MissingFeature {
+        device: info.name.clone(),
+        feature: feature.to_string(),
+    };
+    // SAFETY: physical belongs to instance.
+    let props = unsafe { instance.get_physical_device_properties(physical) };
+    if props.api_version < vk::API_VERSION_1_2 {
+        return Err(missing("Vulkan 1.2"));
+    }
+    let mut subgroup = vk::PhysicalDeviceSubgroupProperties::default();
+    let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut subgroup);
+    unsafe { instance.get_physical_device_properties2(physical, &mut props2) };
+    if !subgroup.supported_stages.contains(vk::ShaderStageFlags::COMPUTE) {
+        return Err(missing("subgroup operations in compute shaders"));
+    }
+    for (flag, name) in [
+        (vk::SubgroupFeatureFlags::BASIC, "subgroup basic operations"),
+        (vk::SubgroupFeatureFlags::VOTE, "subgroup vote operations"),
+        (vk::SubgroupFeatureFlags::BALLOT, "subgroup ballot operations"),
+        (vk::SubgroupFeatureFlags::ARITHMETIC, "subgroup arithmetic operations"),
+    ] {
+        if !subgroup.supported_operations.contains(flag) {
+            return Err(missing(name));
+        }
+    }
+    let mut f12 = vk::PhysicalDeviceVulkan12Features::default();
+    let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f12);
+    unsafe { instance.get_physical_device_features2(physical, &mut f2) };
+    if f2.features.shader_float64 == vk::FALSE {
+        return Err(missing("shaderFloat64 (the f64 accumulation film)"));
+    }
+    if f12.scalar_block_layout == vk::FALSE {
+        return Err(missing("scalarBlockLayout"));
+    }
+    if f12.host_query_reset == vk::FALSE {
+        return Err(missing("hostQueryReset"));
+    }
+    if props.limits.timestamp_compute_and_graphics == vk::FALSE {
+        return Err(missing("timestamp queries on compute queues"));
+    }
+    Ok(())
+}

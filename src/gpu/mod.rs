@@ -1,0 +1,56 @@
+//! The Vulkan layer: instance, device, buffers, compute kernels, descriptor sets,
+//! submissions and timestamp queries, on raw ash. Nothing here knows light transport;
+//! `render` describes its dispatches through these types and never touches ash.
+
+mod commands;
+mod context;
+mod resources;
+
+pub use commands::{Recorder, Timings};
+pub use context::{Context, DeviceInfo, GpuOptions};
+pub use resources::{BindGroup, Buffer, Kernel};
+
+use ash::vk;
+
+/// Errors of the GPU layer.
+#[derive(Debug, thiserror::Error)]
+pub enum GpuError {
+    #[error(
+        "cannot load the Vulkan loader ({0}); install it and a driver, e.g. on Debian: \
+         apt-get install libvulkan1 mesa-vulkan-drivers (lavapipe, a CPU Vulkan device)"
+    )]
+    Loader(String),
+    #[error(
+        "no Vulkan device found; on a machine without a GPU install lavapipe \
+         (Debian: apt-get install mesa-vulkan-drivers)"
+    )]
+    NoDevice,
+    #[error("--device {requested}: no such Vulkan device; available: {available}")]
+    DeviceNotFound { requested: String, available: String },
+    #[error("Vulkan device '{device}' lacks {feature}, which pathregen needs")]
+    MissingFeature { device: String, feature: String },
+    #[error("{call} failed: {result}")]
+    Vulkan { call: &'static str, result: vk::Result },
+    #[error(
+        "the GPU device was lost (VK_ERROR_DEVICE_LOST) during a submission whose last dispatch \
+         was '{last_dispatch}'"
+    )]
+    DeviceLost { last_dispatch: String },
+    #[error("out of GPU memory allocating '{name}' ({bytes} bytes)")]
+    OutOfMemory { name: String, bytes: u64 },
+    #[error("invalid SPIR-V for kernel '{0}'")]
+    InvalidSpirv(String),
+}
+
+pub type GpuResult<T> = Result<T, GpuError>;
+
+/// Maps a `vk::Result` error to `GpuError::Vulkan` naming the call.
+pub(crate) trait VkCall<T> {
+    fn call(self, call: &'static str) -> GpuResult<T>;
+}
+
+impl<T> VkCall<T> for Result<T, vk::Result> {
+    fn call(self, call: &'static str) -> GpuResult<T> {
+        self.map_err(|result| GpuError::Vulkan { call, result })
+    }
+}

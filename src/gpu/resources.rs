@@ -1,0 +1,360 @@
+//! Buffers, compute kernels (pipelines with specialization constants) and bind groups
+//! (descriptor sets). Each keeps its Vulkan handle in `raw` and a debug name.
+
+use super::context::{Context, Shared};
+use super::{GpuError, GpuResult, VkCall};
+use ash::vk;
+use std::sync::Arc;
+
+/// A device-local storage buffer. Reads and writes go through staging copies.
+pub struct Buffer {
+    shared: Arc<Shared>,
+    pub(crate) raw: vk::Buffer,
+    memory: vk::DeviceMemory,
+    size: u64,
+    name: String,
+}
+
+impl Buffer {
+    pub fn size(&self) -> u64 {
+        self.size
+    }
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+}
+
+impl Drop for Buffer {
+    fn drop(&mut self) {
+        // SAFETY: submissions are waited on before returning, so the GPU no longer
+        // uses this buffer.
+        unsafe {
+            self.shared.device.destroy_buffer(self.raw, None);
+            self.shared.device.free_memory(self.memory, None);
+        }
+    }
+}
+
+/// A host-visible staging buffer, mapped for its whole life.
+pub(crate) struct Staging {
+    pub buffer: Buffer,
+    pub mapped: *mut u8,
+}
+
+impl Context {
+    /// A storage buffer of `size` bytes (at least 4), device-local where possible.
+    pub fn create_buffer(&self, name: &str, size: u64) -> GpuResult<Buffer> {
+        let usage = vk::BufferUsageFlags::STORAGE_BUFFER
+            | vk::BufferUsageFlags::TRANSFER_SRC
+            | vk::BufferUsageFlags::TRANSFER_DST;
+        self.allocate(name, size.max(4), usage, vk::MemoryPropertyFlags::DEVICE_LOCAL)
+    }
+
+    pub(crate) fn create_staging(&self, name: &str, size: u64) -> GpuResult<Staging> {
+        let buffer = self.allocate(
+            name,
+            size.max(4),
+            vk::BufferUsageFlags::TRANSFER_SRC | vk::BufferUsageFlags::TRANSFER_DST,
+            vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT,
+        )?;
+        // SAFETY: memory is host-visible, not mapped yet, and freed only with `buffer`.
+        let mapped = unsafe {
+            self.shared
+                .device
+                .map_memory(buffer.memory, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty())
+        }
+        .call("vkMapMemory")? as *mut u8;
+        Ok(Staging { buffer, mapped })
+    }
+
+    fn allocate(
+        &self,
+        name: &str,
+        size: u64,
+        usage: vk::BufferUsageFlags,
+        wanted: vk::MemoryPropertyFlags,
+    ) -> GpuResult<Buffer> {
+        let d = &self.shared.device;
+        let info = vk::BufferCreateInfo::default()
+            .size(size)
+            .usage(usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE);
+        let oom = |_| GpuError::OutOfMemory {
+            name: name.to_string(),
+            bytes: size,
+        };
+        // SAFETY: device alive; on any error below the buffer is destroyed again.
+        unsafe {
+            let raw = d.create_buffer(&info, None).map_err(oom)?;
+            let req = d.get_buffer_memory_requirements(raw);
+            let Some(ty) = self
+                .shared
+                .memory_type(req.memory_type_bits, wanted)
+                .or_else(|| {
+                    if wanted.contains(vk::MemoryPropertyFlags::HOST_VISIBLE) {
+                        None
+                    } else {
+                        self.shared
+                            .memory_type(req.memory_type_bits, vk::MemoryPropertyFlags::empty())
+                    }
+                })
+            else {
+                d.destroy_buffer(raw, None);
+                return Err(GpuError::OutOfMemory {
+                    name: format!("{name} (no suitable memory type)"),
+                    bytes: size,
+                });
+            };
+            let alloc = vk::MemoryAllocateInfo::default()
+                .allocation_size(req.size)
+                .memory_type_index(ty);
+            let memory = match d.allocate_memory(&alloc, None) {
+                Ok(m) => m,
+                Err(_) => {
+                    d.destroy_buffer(raw, None);
+                    return Err(GpuError::OutOfMemory {
+                        name: name.to_string(),
+                        bytes: size,
+                    });
+                }
+            };
+            if let Err(e) = d.bind_buffer_memory(raw, memory, 0) {
+                d.destroy_buffer(raw, None);
+                d.free_memory(memory, None);
+                return Err(GpuError::Vulkan {
+                    call: "vkBindBufferMemory",
+                    result: e,
+                });
+            }
+            self.shared.set_name(raw, name);
+            self.shared.set_name(memory, name);
+            Ok(Buffer {
+                shared: self.shared.clone(),
+                raw,
+                memory,
+                size,
+                name: name.to_string(),
+            })
+        }
+    }
+
+    /// A storage buffer initialised with `data`.
+    pub fn create_buffer_with<T: bytemuck::Pod>(&self, name: &str, data: &[T]) -> GpuResult<Buffer> {
+        let bytes: &[u8] = bytemuck::cast_slice(data);
+        let buffer = self.create_buffer(name, bytes.len() as u64)?;
+        if !bytes.is_empty() {
+            self.upload(&buffer, 0, bytes)?;
+        }
+        Ok(buffer)
+    }
+}
+
+/// A compute pipeline with its descriptor-set layout (set 0, storage buffers only) and
+/// push-constant range.
+pub struct Kernel {
+    shared: Arc<Shared>,
+    pub(crate) raw: vk::Pipeline,
+    pub(crate) layout: vk::PipelineLayout,
+    pub(crate) set_layout: vk::DescriptorSetLayout,
+    bindings: Vec<u32>,
+    pub(crate) push_constant_size: u32,
+    name: String,
+}
+
+impl Kernel {
+    /// Builds `spirv` (entry point `main`) with storage buffers at `bindings`,
+    /// `push_constant_size` bytes of push constants and 32-bit specialization constants
+    /// `specialization[i]` for constant_id i.
+    pub fn new(
+        ctx: &Context,
+        name: &str,
+        spirv: &[u8],
+        bindings: &[u32],
+        push_constant_size: u32,
+        specialization: &[u32],
+    ) -> GpuResult<Self> {
+        let words = ash::util::read_spv(&mut std::io::Cursor::new(spirv))
+            .map_err(|_| GpuError::InvalidSpirv(name.to_string()))?;
+        let d = &ctx.shared.device;
+        let layout_bindings: Vec<_> = bindings
+            .iter()
+            .map(|&b| {
+                vk::DescriptorSetLayoutBinding::default()
+                    .binding(b)
+                    .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                    .descriptor_count(1)
+                    .stage_flags(vk::ShaderStageFlags::COMPUTE)
+            })
+            .collect();
+        // SAFETY: device alive; every object is destroyed in Drop (or below on error).
+        unsafe {
+            let module = d
+                .create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&words), None)
+                .call("vkCreateShaderModule")?;
+            let set_layout = d
+                .create_descriptor_set_layout(
+                    &vk::DescriptorSetLayoutCreateInfo::default().bindings(&layout_bindings),
+                    None,
+                )
+                .call("vkCreateDescriptorSetLayout")?;
+            let ranges = [vk::PushConstantRange {
+                stage_flags: vk::ShaderStageFlags::COMPUTE,
+                offset: 0,
+                size: push_constant_size,
+            }];
+            let set_layouts = [set_layout];
+            let mut layout_info = vk::PipelineLayoutCreateInfo::default().set_layouts(&set_layouts);
+            if push_constant_size > 0 {
+                layout_info = layout_info.push_constant_ranges(&ranges);
+            }
+            let layout = d
+                .create_pipeline_layout(&layout_info, None)
+                .call("vkCreatePipelineLayout")?;
+            let entries: Vec<_> = (0..specialization.len() as u32)
+                .map(|i| vk::SpecializationMapEntry {
+                    constant_id: i,
+                    offset: i * 4,
+                    size: 4,
+                })
+                .collect();
+            let data: &[u8] = bytemuck::cast_slice(specialization);
+            let spec = vk::SpecializationInfo::default().map_entries(&entries).data(data);
+            let stage = vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::COMPUTE)
+                .module(module)
+                .name(c"main")
+                .specialization_info(&spec);
+            let info = vk::ComputePipelineCreateInfo::default()
+                .stage(stage)
+                .layout(layout);
+            let result = d.create_compute_pipelines(vk::PipelineCache::null(), &[info], None);
+            d.destroy_shader_module(module, None);
+            let raw = match result {
+                Ok(p) => p[0],
+                Err((_, e)) => {
+                    d.destroy_pipeline_layout(layout, None);
+                    d.destroy_descriptor_set_layout(set_layout, None);
+                    return Err(GpuError::Vulkan {
+                        call: "vkCreateComputePipelines",
+                        result: e,
+                    });
+                }
+            };
+            ctx.shared.set_name(raw, name);
+            ctx.shared.set_name(layout, name);
+            Ok(Self {
+                shared: ctx.shared.clone(),
+                raw,
+                layout,
+                set_layout,
+                bindings: bindings.to_vec(),
+                push_constant_size,
+                name: name.to_string(),
+            })
+        }
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+}
+
+impl Drop for Kernel {
+    fn drop(&mut self) {
+        // SAFETY: no submission using this pipeline is in flight (all are waited on).
+        unsafe {
+            self.shared.device.destroy_pipeline(self.raw, None);
+            self.shared.device.destroy_pipeline_layout(self.layout, None);
+            self.shared
+                .device
+                .destroy_descriptor_set_layout(self.set_layout, None);
+        }
+    }
+}
+
+/// A descriptor set binding buffers to a kernel's slots.
+pub struct BindGroup {
+    shared: Arc<Shared>,
+    pub(crate) raw: vk::DescriptorSet,
+}
+
+impl Context {
+    /// Binds `buffers` (slot, buffer) for `kernel`; every slot of the kernel must be given.
+    pub fn bind_group(&self, kernel: &Kernel, buffers: &[(u32, &Buffer)]) -> GpuResult<BindGroup> {
+        let d = &self.shared.device;
+        let layouts = [kernel.set_layout];
+        // SAFETY: pool and layout are alive; the set is freed in Drop.
+        let raw = unsafe {
+            d.allocate_descriptor_sets(
+                &vk::DescriptorSetAllocateInfo::default()
+                    .descriptor_pool(self.shared.descriptor_pool)
+                    .set_layouts(&layouts),
+            )
+        }
+        .call("vkAllocateDescriptorSets")?[0];
+        let infos: Vec<[vk::DescriptorBufferInfo; 1]> = kernel
+            .bindings
+            .iter()
+            .map(|b| {
+                let buffer = buffers
+                    .iter()
+                    .find(|(slot, _)| slot == b)
+                    .map(|(_, buf)| buf.raw)
+                    .unwrap_or(vk::Buffer::null());
+                [vk::DescriptorBufferInfo {
+                    buffer,
+                    offset: 0,
+                    range: vk::WHOLE_SIZE,
+                }]
+            })
+            .collect();
+        let missing: Vec<u32> = kernel
+            .bindings
+            .iter()
+            .zip(&infos)
+            .filter(|(_, i)| i[0].buffer == vk::Buffer::null())
+            .map(|(b, _)| *b)
+            .collect();
+        if !missing.is_empty() {
+            // SAFETY: the set was just allocated from this pool and is unused.
+            unsafe {
+                let _ = d.free_descriptor_sets(self.shared.descriptor_pool, &[raw]);
+            }
+            return Err(GpuError::MissingFeature {
+                device: kernel.name().to_string(),
+                feature: format!("buffers for bindings {missing:?} (a bug in pathregen)"),
+            });
+        }
+        let writes: Vec<_> = kernel
+            .bindings
+            .iter()
+            .zip(&infos)
+            .map(|(&b, info)| {
+                vk::WriteDescriptorSet::default()
+                    .dst_set(raw)
+                    .dst_binding(b)
+                    .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                    .buffer_info(info)
+            })
+            .collect();
+        // SAFETY: every write refers to a live buffer and to this set.
+        unsafe { d.update_descriptor_sets(&writes, &[]) };
+        self.shared.set_name(raw, kernel.name());
+        Ok(BindGroup {
+            shared: self.shared.clone(),
+            raw,
+        })
+    }
+}
+
+impl Drop for BindGroup {
+    fn drop(&mut self) {
+        // SAFETY: no submission using this set is in flight.
+        unsafe {
+            let _ = self
+                .shared
+                .device
+                .free_descriptor_sets(self.shared.descriptor_pool, &[self.raw]);
+        }
+    }
+}

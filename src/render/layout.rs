@@ -1,0 +1,218 @@
+//! Host-GPU structs. Each is `#[repr(C)]` + `Pod`, mirrored field for field in
+//! `glsl/layout.glsl` (storage buffers use the `scalar` block layout, so a `[f32; 3]`
+//! is a `vec3` with no padding). Sizes and key offsets are asserted at compile time;
+//! `tests/gpu_layout.rs` has the GPU read every field back through sentinels.
+
+use bytemuck::{Pod, Zeroable};
+use std::mem::{offset_of, size_of};
+
+/// Per-render constants: camera, image, lm, light count (binding FRAME).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct FrameParams {
+    pub camera_origin: [f32; 3],
+    /// Unit vector through the image centre.
+    pub camera_forward: [f32; 3],
+    /// Half-width of the image plane at unit distance, along camera right.
+    pub camera_right: [f32; 3],
+    /// Half-height of the image plane at unit distance, along camera up.
+    pub camera_up: [f32; 3],
+    /// Thin-lens radius; 0 is a pinhole.
+    pub lens_radius: f32,
+    pub focus_distance: f32,
+    /// Extent of the scene, scaling the near-origin ray offset (Wächter and Binder 2019).
+    pub scene_scale: f32,
+    pub width: u32,
+    pub height: u32,
+    /// Segments a path may have (lm, §3.3); longer paths are cut.
+    pub max_depth: u32,
+    pub light_count: u32,
+    pub seed: u32,
+    pub flags: u32,
+    /// Lanes of one pass: one per pixel.
+    pub lanes_per_pass: u32,
+}
+
+/// Push constants of `trace_paths` and `accumulate_film`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct DispatchParams {
+    /// First lane of this dispatch within the pass.
+    pub lane_offset: u32,
+    pub lane_count: u32,
+    /// Global bounce index of this dispatch's first bounce (regeneration, then closing).
+    pub bounce_base: u32,
+    pub bounce_count: u32,
+    pub flags: u32,
+    pub pass_index: u32,
+}
+
+/// Triangle positions in BVH primitive order (binding TRIANGLES).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct Triangle {
+    pub v0: [f32; 3],
+    pub v1: [f32; 3],
+    pub v2: [f32; 3],
+}
+
+/// What shading needs of a triangle, in BVH primitive order (binding TRIANGLE_SHADING).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct TriangleShading {
+    pub n0: [f32; 3],
+    pub n1: [f32; 3],
+    pub n2: [f32; 3],
+    pub material: u32,
+    /// Probability of picking this triangle for next-event estimation divided by its
+    /// area (the area pdf of light sampling); 0 for triangles that do not emit.
+    pub light_pdf_area: f32,
+    /// Index of the triangle in scene order (what `--aov primid` shows).
+    pub source_index: u32,
+}
+
+/// A Lambertian material with emission (binding MATERIALS).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct Material {
+    pub base_color: [f32; 3],
+    /// Emitted radiance (emissiveFactor x KHR_materials_emissive_strength).
+    pub emission: [f32; 3],
+    /// Hemispherical reflectance used as the Russian-roulette continuation probability.
+    pub reflectance: f32,
+    pub flags: u32,
+}
+
+/// One emissive triangle for next-event estimation, chosen by power (binding LIGHTS).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct Light {
+    /// Triangle index in BVH order.
+    pub triangle: u32,
+    /// Cumulative selection probability up to and including this light.
+    pub cdf: f32,
+    /// Selection probability of this light.
+    pub pick_probability: f32,
+    pub area: f32,
+}
+
+/// Per-lane path state that persists between the regeneration and closing dispatches.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct PathState {
+    /// The extension ray to trace next.
+    pub ray_origin: [f32; 3],
+    pub ray_direction: [f32; 3],
+    pub throughput: [f32; 3],
+    /// Radiance gathered by the current path so far.
+    pub path_radiance: [f32; 3],
+    /// Sum of the radiance of this lane's completed paths in this pass.
+    pub lane_radiance: [f32; 3],
+    /// Camera ray of this lane's pixel sample and its first hit, reused when a path
+    /// is regenerated (§3.2).
+    pub primary_origin: [f32; 3],
+    pub primary_direction: [f32; 3],
+    pub primary_t: f32,
+    pub primary_u: f32,
+    pub primary_v: f32,
+    pub primary_triangle: u32,
+    /// Solid-angle pdf of the BSDF sample that made `ray_direction`, for MIS at its hit;
+    /// 0 when the ray is a camera ray (emission then counts in full).
+    pub bsdf_pdf: f32,
+    pub rng: u32,
+    /// Segments the current path has traced.
+    pub depth: u32,
+    pub paths_completed: u32,
+    pub segments_completed: u32,
+    pub restarts: u32,
+    pub flags: u32,
+}
+
+/// A lane's result of one pass (binding LANE_RESULTS).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct LaneResult {
+    pub radiance_sum: [f32; 3],
+    pub paths: u32,
+}
+
+/// Counters of one submission (binding COUNTERS).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct Counters {
+    pub camera_rays: u32,
+    pub extension_rays: u32,
+    pub shadow_rays: u32,
+    pub paths_completed: u32,
+    pub path_segments: u32,
+    pub restarts: u32,
+    /// Paths whose radiance was NaN or infinite and was dropped (should stay 0).
+    pub nonfinite_paths: u32,
+    pub _reserved: u32,
+}
+
+/// Per-bounce subgroup counters of the profiling kernels (binding PROFILE_COUNTERS).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct BounceCounters {
+    pub active_lanes: u32,
+    pub total_lanes: u32,
+    pub active_subgroups: u32,
+}
+
+/// A ray for `trace_rays` (binding RAYS).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct Ray {
+    pub origin: [f32; 3],
+    pub tmin: f32,
+    pub direction: [f32; 3],
+    pub tmax: f32,
+}
+
+/// A hit record of `trace_rays` and `primary_aov` (binding HITS).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct Hit {
+    /// Hit distance; `f32::INFINITY` (or `tmax` for any-hit) on a miss.
+    pub t: f32,
+    /// Scene-order triangle index, `u32::MAX` on a miss.
+    pub triangle: u32,
+    pub normal: [f32; 3],
+}
+
+/// One pixel of the accumulation film: radiance sums and the number of paths, in f64
+/// so long progressive runs do not drift (binding FILM).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct FilmPixel {
+    pub radiance_sum: [f64; 3],
+    pub paths: f64,
+}
+
+/// Sentinel for "never written" in output buffers (wgpu's test-suite convention).
+pub const SENTINEL: u32 = 0xFFFF_FFFF;
+
+const _: () = {
+    assert!(size_of::<FrameParams>() == 88);
+    assert!(offset_of!(FrameParams, lens_radius) == 48);
+    assert!(offset_of!(FrameParams, width) == 60);
+    assert!(offset_of!(FrameParams, lanes_per_pass) == 84);
+    assert!(size_of::<DispatchParams>() == 24);
+    assert!(size_of::<Triangle>() == 36);
+    assert!(size_of::<TriangleShading>() == 48);
+    assert!(offset_of!(TriangleShading, material) == 36);
+    assert!(size_of::<Material>() == 32);
+    assert!(offset_of!(Material, reflectance) == 24);
+    assert!(size_of::<Light>() == 16);
+    assert!(size_of::<PathState>() == 128);
+    assert!(offset_of!(PathState, primary_t) == 84);
+    assert!(offset_of!(PathState, bsdf_pdf) == 100);
+    assert!(offset_of!(PathState, flags) == 124);
+    assert!(size_of::<LaneResult>() == 16);
+    assert!(size_of::<Counters>() == 32);
+    assert!(size_of::<BounceCounters>() == 12);
+    assert!(size_of::<Ray>() == 32);
+    assert!(size_of::<Hit>() == 20);
+    assert!(size_of::<FilmPixel>() == 32);
+};

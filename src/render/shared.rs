@@ -1,0 +1,102 @@
+// Numbers shared by Rust and GLSL: binding slots, workgroup size, limits.
+//
+// This file is the one source of truth. `build.rs` `include!`s it and passes
+// [`GLSL_DEFINES`] to every kernel as macro definitions, so GLSL never spells a
+// binding number itself. Keep it free of `use` items: build.rs compiles it alone.
+
+/// Invocations per workgroup of every kernel (a multiple of 8 and 32, the subgroup
+/// sizes of lavapipe and NVIDIA, so subgroups are never partial).
+pub const WORKGROUP_SIZE: u32 = 64;
+
+/// Bounce slots of the profiling counters (§5, Figure 1). Bounces past the last slot
+/// are counted in the last.
+pub const PROFILE_MAX_BOUNCES: u32 = 1024;
+
+/// Bins of the restart histogram (§5, Figure 2); the last bin holds "this many or more".
+pub const PROFILE_RESTART_BINS: u32 = 256;
+
+/// Storage-buffer binding slots of descriptor set 0, shared by every kernel.
+pub mod binding {
+    pub const FRAME: u32 = 0;
+    pub const BVH_NODES: u32 = 1;
+    pub const TRIANGLES: u32 = 2;
+    pub const TRIANGLE_SHADING: u32 = 3;
+    pub const MATERIALS: u32 = 4;
+    pub const LIGHTS: u32 = 5;
+    pub const PATH_STATES: u32 = 6;
+    pub const LANE_RESULTS: u32 = 7;
+    pub const FILM: u32 = 8;
+    pub const COUNTERS: u32 = 9;
+    pub const PROFILE_COUNTERS: u32 = 10;
+    pub const RAYS: u32 = 11;
+    pub const HITS: u32 = 12;
+    pub const PROBE_IN: u32 = 13;
+    pub const PROBE_OUT: u32 = 14;
+}
+
+/// Bits of `DispatchParams::flags`.
+pub mod dispatch_flag {
+    /// Start every lane's first path (camera ray) before the first bounce.
+    pub const START_PATHS: u32 = 1;
+    /// Write each lane's completed-path sum to LANE_RESULTS after the last bounce.
+    pub const WRITE_LANE_RESULTS: u32 = 2;
+}
+
+/// Bits of `PathState::flags`.
+pub mod path_flag {
+    pub const ALIVE: u32 = 1;
+    pub const LANE_DONE: u32 = 2;
+    pub const HAS_PRIMARY: u32 = 4;
+}
+
+/// Bits of `Material::flags`.
+pub mod material_flag {
+    pub const DOUBLE_SIDED: u32 = 1;
+}
+
+/// Bits of `FrameParams::flags`.
+pub mod frame_flag {
+    /// Regenerate paths from a new camera ray instead of reusing the primary hit (§3.2).
+    pub const REGENERATE_FROM_CAMERA: u32 = 1;
+}
+
+/// Names and values handed to GLSL as `#define NAME VALUE`.
+pub const GLSL_DEFINES: &[(&str, u32)] = &[
+    ("WORKGROUP_SIZE", WORKGROUP_SIZE),
+    ("PROFILE_MAX_BOUNCES", PROFILE_MAX_BOUNCES),
+    ("PROFILE_RESTART_BINS", PROFILE_RESTART_BINS),
+    ("BINDING_FRAME", binding::FRAME),
+    ("BINDING_BVH_NODES", binding::BVH_NODES),
+    ("BINDING_TRIANGLES", binding::TRIANGLES),
+    ("BINDING_TRIANGLE_SHADING", binding::TRIANGLE_SHADING),
+    ("BINDING_MATERIALS", binding::MATERIALS),
+    ("BINDING_LIGHTS", binding::LIGHTS),
+    ("BINDING_PATH_STATES", binding::PATH_STATES),
+    ("BINDING_LANE_RESULTS", binding::LANE_RESULTS),
+    ("BINDING_FILM", binding::FILM),
+    ("BINDING_COUNTERS", binding::COUNTERS),
+    ("BINDING_PROFILE_COUNTERS", binding::PROFILE_COUNTERS),
+    ("BINDING_RAYS", binding::RAYS),
+    ("BINDING_HITS", binding::HITS),
+    ("BINDING_PROBE_IN", binding::PROBE_IN),
+    ("BINDING_PROBE_OUT", binding::PROBE_OUT),
+    ("DISPATCH_START_PATHS", dispatch_flag::START_PATHS),
+    ("DISPATCH_WRITE_LANE_RESULTS", dispatch_flag::WRITE_LANE_RESULTS),
+    ("PATH_ALIVE", path_flag::ALIVE),
+    ("PATH_LANE_DONE", path_flag::LANE_DONE),
+    ("PATH_HAS_PRIMARY", path_flag::HAS_PRIMARY),
+    ("MATERIAL_DOUBLE_SIDED", material_flag::DOUBLE_SIDED),
+    ("FRAME_REGENERATE_FROM_CAMERA", frame_flag::REGENERATE_FROM_CAMERA),
+];
+
+/// Kernels that build.rs compiles: (SPIR-V name, GLSL source under glsl/, extra defines).
+/// Profiling variants are the same source with `PROFILE` defined, so the measured code
+/// is the shipped code.
+pub const KERNEL_SOURCES: &[(&str, &str, &[&str])] = &[
+    ("trace_paths", "trace_paths.comp", &[]),
+    ("trace_paths_profile", "trace_paths.comp", &["PROFILE"]),
+    ("accumulate_film", "accumulate_film.comp", &[]),
+    ("trace_rays", "trace_rays.comp", &[]),
+    ("primary_aov", "primary_aov.comp", &[]),
+    ("layout_probe", "layout_probe.comp", &[]),
+];
