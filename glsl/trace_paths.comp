@@ -318,9 +318,19 @@ void main() {
             if ((s.flags & PATH_ALIVE) != 0u) {
                 end_path(s);  // only if Tc was shorter than lm
             }
+            // Normalization (docs/estimator.md): paths that reuse the lane's primary hit
+            // share one pixel sample, so the lane contributes the mean of its paths with
+            // weight one; weighting by path count would favour primary points whose
+            // paths are short. Paths from fresh camera rays are independent pixel
+            // samples and count one each (ratio of sums, consistent by Wald's identity).
             LaneResult r;
-            r.radiance_sum = s.lane_radiance;
-            r.paths = s.paths_completed;
+            if ((dispatch.flags & DISPATCH_LANE_MEAN) != 0u && s.paths_completed > 0u) {
+                r.radiance_sum = s.lane_radiance / float(s.paths_completed);
+                r.paths = 1u;
+            } else {
+                r.radiance_sum = s.lane_radiance;
+                r.paths = s.paths_completed;
+            }
             lane_results[local_lane] = r;
 #ifdef PROFILE
             atomicAdd(restart_histogram[min(s.restarts, uint(PROFILE_RESTART_BINS) - 1u)], 1u);

@@ -2,7 +2,7 @@
 //! and copies, and named timestamp scopes read back in milliseconds.
 
 use super::context::{Context, MAX_TIMESTAMPS};
-use super::resources::{BindGroup, Buffer, Kernel};
+use super::resources::{BindGroup, Buffer, Kernel, Readback};
 use super::{GpuError, GpuResult, VkCall};
 use ash::vk;
 
@@ -124,6 +124,12 @@ impl Recorder<'_> {
                 query,
             )
         };
+    }
+
+    /// Copies `buffer` (up to the readback's size) into `readback`.
+    pub fn read_back(&mut self, buffer: &Buffer, readback: &Readback) {
+        let size = buffer.size().min(readback.size());
+        self.copy(buffer.raw, readback.raw(), 0, 0, size);
     }
 
     fn copy(&mut self, src: vk::Buffer, dst: vk::Buffer, src_offset: u64, dst_offset: u64, size: u64) {

@@ -8,7 +8,7 @@ mod resources;
 
 pub use commands::{Recorder, Timings};
 pub use context::{Context, DeviceInfo, GpuOptions};
-pub use resources::{BindGroup, Buffer, Kernel};
+pub use resources::{BindGroup, Buffer, Kernel, Readback};
 
 use ash::vk;
 

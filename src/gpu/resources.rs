@@ -358,3 +358,36 @@ impl Drop for BindGroup {
         }
     }
 }
+
+/// A host-visible buffer that a submission copies device data into, mapped for reading
+/// without another submission (per-chunk counters).
+pub struct Readback {
+    staging: Staging,
+}
+
+impl Context {
+    pub fn create_readback(&self, name: &str, size: u64) -> GpuResult<Readback> {
+        Ok(Readback {
+            staging: self.create_staging(name, size)?,
+        })
+    }
+}
+
+impl Readback {
+    pub(crate) fn raw(&self) -> vk::Buffer {
+        self.staging.buffer.raw
+    }
+    pub fn size(&self) -> u64 {
+        self.staging.buffer.size()
+    }
+    /// The contents as `T`s. Valid after the submission that copied into it returned.
+    pub fn read<T: bytemuck::Pod>(&self) -> Vec<T> {
+        let n = self.size() as usize;
+        let mut bytes = vec![0u8; n];
+        // SAFETY: the mapping is `n` bytes long and coherent; submissions are waited on
+        // before `submit` returns, so no GPU write is in flight.
+        unsafe { std::ptr::copy_nonoverlapping(self.staging.mapped, bytes.as_mut_ptr(), n) };
+        let k = n / std::mem::size_of::<T>();
+        bytemuck::pod_collect_to_vec(&bytes[..k * std::mem::size_of::<T>()])
+    }
+}

@@ -1,3 +1,24 @@
+//! Light transport: the NO and PR integrators (kernels in glsl/), lm, progressive
+//! accumulation. Drives the GPU through [`crate::gpu`] only.
+
 /// Numbers shared with GLSL (binding slots, workgroup size); build.rs reads this file.
 pub mod shared;
+pub mod cut;
+pub mod kernels;
 pub mod layout;
+mod renderer;
+
+pub use cut::{cut_depth, CutDepth};
+pub use renderer::{Mode, ProfileData, RenderSettings, RenderStats, Renderer, Session};
+
+use crate::gpu::GpuError;
+
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    #[error(transparent)]
+    Gpu(#[from] GpuError),
+    #[error("{0}")]
+    Settings(String),
+    #[error("{0}")]
+    TooLarge(String),
+}

@@ -40,6 +40,8 @@ pub mod dispatch_flag {
     pub const START_PATHS: u32 = 1;
     /// Write each lane's completed-path sum to LANE_RESULTS after the last bounce.
     pub const WRITE_LANE_RESULTS: u32 = 2;
+    /// The lane's paths reused one primary hit: write their mean with weight one.
+    pub const LANE_MEAN: u32 = 4;
 }
 
 /// Bits of `PathState::flags`.
@@ -82,6 +84,7 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("BINDING_PROBE_OUT", binding::PROBE_OUT),
     ("DISPATCH_START_PATHS", dispatch_flag::START_PATHS),
     ("DISPATCH_WRITE_LANE_RESULTS", dispatch_flag::WRITE_LANE_RESULTS),
+    ("DISPATCH_LANE_MEAN", dispatch_flag::LANE_MEAN),
     ("PATH_ALIVE", path_flag::ALIVE),
     ("PATH_LANE_DONE", path_flag::LANE_DONE),
     ("PATH_HAS_PRIMARY", path_flag::HAS_PRIMARY),

@@ -1,0 +1,275 @@
+//! `pathregen render`: progressive rendering to EXR and PNG, or a primary-ray AOV.
+
+use super::{load_scene, open_gpu, tagged_path, ModeArg, SceneArgs};
+use anyhow::{bail, Result};
+use clap::{Args, ValueEnum};
+use pathregen::output::{check_writable, Image};
+use pathregen::render::{Mode, RenderSettings, Renderer};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Aov {
+    /// Hit distance of the pixel-centre camera ray (0 on a miss).
+    Depth,
+    /// Shading normal, mapped from [-1,1] to [0,1] in the PNG (raw in the EXR).
+    Normal,
+    /// Triangle index in scene order, as a false colour in the PNG (raw in the EXR).
+    Primid,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct RenderArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Integrator: pr (path regeneration) or no (the baseline).
+    #[arg(long, value_enum, default_value_t = ModeArg::Pr)]
+    pub mode: ModeArg,
+    /// Samples (passes) per pixel; each pass gives every pixel one lane.
+    #[arg(long, default_value_t = 64)]
+    pub spp: u32,
+    /// Render for this many seconds instead (progressive; --spp then caps the passes).
+    #[arg(long)]
+    pub time: Option<f64>,
+    #[arg(long, default_value_t = 256)]
+    pub width: u32,
+    #[arg(long, default_value_t = 256)]
+    pub height: u32,
+    /// Linear RGB OpenEXR output.
+    #[arg(long, short, default_value = "pathregen.exr")]
+    pub output: PathBuf,
+    /// Also write an sRGB PNG (default: the output path with .png).
+    #[arg(long)]
+    pub png: Option<PathBuf>,
+    /// Write no PNG.
+    #[arg(long)]
+    pub no_png: bool,
+    /// PNG exposure in stops (the PNG shows the image times 2^exposure).
+    #[arg(long, default_value_t = 0.0)]
+    pub exposure: f32,
+    /// Fraction of paths accepted to be cut at lm = log_rho_S(c) (§3.3), in (0, 1).
+    #[arg(long, default_value_t = 0.01)]
+    pub c: f64,
+    /// Bounces of the PR regeneration phase.
+    #[arg(long, default_value_t = 100)]
+    pub tr: u32,
+    /// Seed of the random streams (same seed, same image).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u32,
+    /// Regenerate paths from new camera rays instead of reusing the primary hit (§3.2).
+    #[arg(long)]
+    pub regen_camera: bool,
+    /// Write the image after N, 2N, 4N, ... passes as OUTPUT-<passes>spp.exr (§4).
+    #[arg(long)]
+    pub snapshot_every: Option<u32>,
+    /// Instead of rendering, write a primary-ray AOV.
+    #[arg(long, value_enum)]
+    pub aov: Option<Aov>,
+    /// Lane-bounces per dispatch (default by device: 2^24 GPU, 2^18 CPU).
+    #[arg(long)]
+    pub dispatch_budget: Option<u64>,
+}
+
+impl RenderArgs {
+    /// `pathregen` with no arguments.
+    pub fn default_render() -> Self {
+        use clap::Parser;
+        #[derive(Parser)]
+        struct Wrapper {
+            #[command(flatten)]
+            args: RenderArgs,
+        }
+        Wrapper::parse_from(["pathregen"]).args
+    }
+}
+
+pub fn run(a: RenderArgs) -> Result<i32> {
+    if a.spp == 0 {
+        bail!("--spp 0: at least one sample per pixel is needed");
+    }
+    if a.width == 0 || a.height == 0 {
+        bail!("--width/--height {}x{}: both must be at least 1", a.width, a.height);
+    }
+    if let Some(t) = a.time {
+        if !(t > 0.0 && t.is_finite()) {
+            bail!("--time {t}: must be a positive number of seconds");
+        }
+    }
+    if a.snapshot_every == Some(0) {
+        bail!("--snapshot-every 0: must be at least 1");
+    }
+    pathregen::render::cut_depth(0.5, a.c).map_err(anyhow::Error::msg)?;
+    let png = if a.no_png { None } else { Some(a.png.clone().unwrap_or_else(|| a.output.with_extension("png"))) };
+    check_writable(&a.output)?;
+    if let Some(p) = &png {
+        check_writable(p)?;
+    }
+
+    let scene = load_scene(&a.scene)?;
+    eprintln!("{}", scene.summary());
+    let ctx = open_gpu(&a.scene.device)?;
+    let renderer = Renderer::new(&ctx, &scene)?;
+    eprintln!(
+        "BVH: {} nodes over {} triangles, built in {:.1} ms",
+        renderer.bvh_stats.nodes,
+        renderer.bvh_stats.triangles,
+        renderer.bvh_stats.build_time.as_secs_f64() * 1e3
+    );
+
+    if let Some(aov) = a.aov {
+        let hits = renderer.primary_aov(&scene.camera, a.width, a.height)?;
+        let (exr_img, png_img) = aov_images(aov, &hits, a.width, a.height);
+        exr_img.write_exr(&a.output)?;
+        eprintln!("wrote {}", a.output.display());
+        if let Some(p) = &png {
+            png_img.write_png(p, 0.0)?;
+            eprintln!("wrote {}", p.display());
+        }
+        return Ok(0);
+    }
+
+    let settings = RenderSettings {
+        mode: a.mode.into(),
+        width: a.width,
+        height: a.height,
+        c: a.c,
+        tr: a.tr,
+        seed: a.seed,
+        regenerate_from_camera: a.regen_camera,
+        profile: false,
+        dispatch_budget: a.dispatch_budget,
+        lm_override: None,
+    };
+    let mut session = renderer.session(&settings, &scene.camera)?;
+    let cut = session.cut.clone();
+    eprintln!(
+        "mode {}, rho_S {:.4}, c {}, lm {}{}{}",
+        settings.mode.name(),
+        cut.rho_s,
+        cut.c,
+        cut.lm,
+        if settings.mode == Mode::Pr { format!(", Tr {}", settings.tr) } else { String::new() },
+        cut.note.as_ref().map(|n| format!(" ({n})")).unwrap_or_default()
+    );
+    if scene.lights.is_empty() {
+        eprintln!("warning: no emissive triangles: the image will be black");
+    }
+
+    let interrupted = Arc::new(AtomicBool::new(false));
+    {
+        let flag = interrupted.clone();
+        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+    }
+    let deadline = a.time.map(|t| Instant::now() + Duration::from_secs_f64(t));
+    let max_passes = a.spp;
+    let bar = indicatif::ProgressBar::new(if deadline.is_some() { 0 } else { max_passes as u64 });
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} spp {elapsed_precise} {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let mut next_snapshot = a.snapshot_every;
+    while session.passes() < max_passes {
+        if interrupted.load(Ordering::SeqCst) {
+            break;
+        }
+        if deadline.is_some_and(|d| Instant::now() >= d) {
+            break;
+        }
+        session.run_pass()?;
+        bar.set_position(session.passes() as u64);
+        bar.set_message(format!("{:.1} Mrays/s", session.stats().mrays_per_s()));
+        if let Some(n) = next_snapshot {
+            if session.passes() == n {
+                let img = session.image()?;
+                let tag = format!("{}spp", n);
+                let path = tagged_path(&a.output, &tag);
+                img.write_exr(&path)?;
+                if let Some(p) = &png {
+                    img.write_png(&tagged_path(p, &tag), a.exposure)?;
+                }
+                next_snapshot = Some(n.saturating_mul(2));
+            }
+        }
+    }
+    bar.finish_and_clear();
+    let img = session.image()?;
+    img.write_exr(&a.output)?;
+    eprintln!("wrote {}", a.output.display());
+    if let Some(p) = &png {
+        img.write_png(p, a.exposure)?;
+        eprintln!("wrote {}", p.display());
+    }
+    print_summary(&session);
+    if interrupted.load(Ordering::SeqCst) {
+        eprintln!("interrupted after {} passes; the image so far was written", session.passes());
+        return Ok(130);
+    }
+    Ok(0)
+}
+
+fn print_summary(session: &pathregen::render::Session) {
+    let s = session.stats();
+    println!("passes (spp):      {}", s.passes);
+    println!(
+        "rays:              {} camera, {} extension, {} shadow ({} total)",
+        s.camera_rays,
+        s.extension_rays,
+        s.shadow_rays,
+        s.rays()
+    );
+    for (name, ms) in &s.gpu_ms {
+        println!("gpu ms {name:<12} {ms:.2}");
+    }
+    println!("dispatches:        {} (longest {:.2} ms)", s.dispatches, s.max_dispatch_ms);
+    println!("Mrays/s:           {:.2}", s.mrays_per_s());
+    println!("paths completed:   {}", s.paths_completed);
+    println!("mean path length:  {:.3} (la, segments)", s.mean_path_length());
+    if s.nonfinite_paths > 0 {
+        println!("non-finite paths dropped: {}", s.nonfinite_paths);
+    }
+    println!("wall time:         {:.2} s", s.wall.as_secs_f64());
+}
+
+fn aov_images(aov: Aov, hits: &[pathregen::render::layout::Hit], w: u32, h: u32) -> (Image, Image) {
+    let mut raw = Image::new(w, h);
+    let mut shown = Image::new(w, h);
+    let max_t = hits
+        .iter()
+        .filter(|h| h.triangle != u32::MAX && h.t.is_finite())
+        .map(|h| h.t)
+        .fold(0f32, f32::max)
+        .max(1e-30);
+    for (i, hit) in hits.iter().enumerate() {
+        let miss = hit.triangle == u32::MAX;
+        let (r, s) = match aov {
+            Aov::Depth => {
+                let t = if miss { 0.0 } else { hit.t };
+                ([t; 3], [if miss { 0.0 } else { 1.0 - t / max_t }; 3])
+            }
+            Aov::Normal => {
+                let n = if miss { [0.0; 3] } else { hit.normal };
+                (n, if miss { [0.0; 3] } else { n.map(|c| c * 0.5 + 0.5) })
+            }
+            Aov::Primid => {
+                let id = if miss { -1.0 } else { hit.triangle as f32 };
+                let hash = (hit.triangle.wrapping_mul(2654435761)) >> 8;
+                let col = [(hash & 255) as f32 / 255.0, ((hash >> 8) & 255) as f32 / 255.0, ((hash >> 16) & 255) as f32 / 255.0];
+                ([id; 3], if miss { [0.0; 3] } else { col })
+            }
+        };
+        raw.pixels[i] = r;
+        // The PNG writer applies sRGB; AOV colours are meant as display values.
+        shown.pixels[i] = s.map(srgb_to_linear);
+    }
+    (raw, shown)
+}
+
+fn srgb_to_linear(c: f32) -> f32 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}

@@ -1,0 +1,217 @@
+//! Images and writing them: linear EXR and sRGB PNG, each written to a temporary file in
+//! the same folder and renamed, so an output is whole or absent.
+
+use std::path::{Path, PathBuf};
+
+/// A linear RGB image, row 0 at the top.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    pub width: u32,
+    pub height: u32,
+    pub pixels: Vec<[f32; 3]>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    #[error("{path}: cannot write: {message}")]
+    Write { path: PathBuf, message: String },
+    #[error("{path}: cannot read: {message}")]
+    Read { path: PathBuf, message: String },
+}
+
+impl Image {
+    pub fn new(width: u32, height: u32) -> Self {
+        Self {
+            width,
+            height,
+            pixels: vec![[0.0; 3]; width as usize * height as usize],
+        }
+    }
+
+    pub fn get(&self, x: u32, y: u32) -> [f32; 3] {
+        self.pixels[(y * self.width + x) as usize]
+    }
+
+    /// Per-channel mean.
+    pub fn mean(&self) -> [f64; 3] {
+        let mut s = [0.0f64; 3];
+        for p in &self.pixels {
+            for c in 0..3 {
+                s[c] += p[c] as f64;
+            }
+        }
+        let n = self.pixels.len().max(1) as f64;
+        s.map(|v| v / n)
+    }
+
+    pub fn all_finite(&self) -> bool {
+        self.pixels.iter().all(|p| p.iter().all(|c| c.is_finite()))
+    }
+
+    /// Writes a linear RGB (f32) OpenEXR file, atomically.
+    pub fn write_exr(&self, path: &Path) -> Result<(), OutputError> {
+        let w = self.width as usize;
+        write_atomically(path, |tmp| {
+            exr::prelude::write_rgb_file(tmp, w, self.height as usize, |x, y| {
+                let p = self.pixels[y * w + x];
+                (p[0], p[1], p[2])
+            })
+            .map_err(|e| e.to_string())
+        })
+    }
+
+    /// Writes an 8-bit sRGB PNG of the image times 2^exposure (clamped), atomically.
+    pub fn write_png(&self, path: &Path, exposure: f32) -> Result<(), OutputError> {
+        let scale = 2f32.powf(exposure);
+        let img = image::RgbImage::from_fn(self.width, self.height, |x, y| {
+            let p = self.get(x, y);
+            image::Rgb(p.map(|c| encode_srgb(c * scale)))
+        });
+        write_atomically(path, |tmp| {
+            img.save_with_format(tmp, image::ImageFormat::Png)
+                .map_err(|e| e.to_string())
+        })
+    }
+
+    /// Reads the RGB channels of an EXR file (for comparisons with references).
+    pub fn read_exr(path: &Path) -> Result<Self, OutputError> {
+        let image = exr::prelude::read_first_rgba_layer_from_file(
+            path,
+            |resolution: exr::prelude::Vec2<usize>, _| {
+                let w = resolution.width();
+                let h = resolution.height();
+                (w, Image::new(w as u32, h as u32))
+            },
+            |(w, img): &mut (usize, Image), pos: exr::prelude::Vec2<usize>, (r, g, b, _a): (f32, f32, f32, f32)| {
+                img.pixels[pos.y() * *w + pos.x()] = [r, g, b];
+            },
+        )
+        .map_err(|e| OutputError::Read {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        Ok(image.layer_data.channel_data.pixels.1)
+    }
+}
+
+/// Linear to 8-bit sRGB; NaN maps to 0.
+pub fn encode_srgb(c: f32) -> u8 {
+    let c = if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) };
+    let s = if c <= 0.003_130_8 {
+        12.92 * c
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    };
+    (s * 255.0 + 0.5).clamp(0.0, 255.0) as u8
+}
+
+fn temporary_path(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "output".into());
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    dir.join(format!(".{name}.{}.tmp", std::process::id()))
+}
+
+fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), OutputError> {
+    let tmp = temporary_path(path);
+    let fail = |message: String| OutputError::Write {
+        path: path.to_path_buf(),
+        message,
+    };
+    if let Err(e) = write(&tmp) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(fail(e));
+    }
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        fail(e.to_string())
+    })
+}
+
+/// Checks that `path` can be written (its folder exists and accepts a file) without
+/// touching `path` itself: run before a render starts so no work is lost at the end.
+pub fn check_writable(path: &Path) -> Result<(), OutputError> {
+    let fail = |message: String| OutputError::Write {
+        path: path.to_path_buf(),
+        message,
+    };
+    if path.is_dir() {
+        return Err(fail("is a folder".into()));
+    }
+    let tmp = temporary_path(path);
+    std::fs::write(&tmp, b"").map_err(|e| fail(e.to_string()))?;
+    let _ = std::fs::remove_file(&tmp);
+    Ok(())
+}
+
+/// Statistics of an image against a reference of the same or an integer-multiple size
+/// (the reference is box-downsampled, which is exact for a box pixel filter).
+#[derive(Clone, Debug)]
+pub struct Comparison {
+    pub mean: [f64; 3],
+    pub reference_mean: [f64; 3],
+    /// (mean - reference mean) / reference mean, per channel.
+    pub relative_bias: [f64; 3],
+    pub rmse: f64,
+}
+
+impl Image {
+    /// Box-downsamples by an integer factor.
+    pub fn downsample(&self, factor: u32) -> Image {
+        let (w, h) = (self.width / factor, self.height / factor);
+        let mut out = Image::new(w, h);
+        let inv = 1.0 / (factor * factor) as f64;
+        for y in 0..h {
+            for x in 0..w {
+                let mut s = [0.0f64; 3];
+                for dy in 0..factor {
+                    for dx in 0..factor {
+                        let p = self.get(x * factor + dx, y * factor + dy);
+                        for c in 0..3 {
+                            s[c] += p[c] as f64;
+                        }
+                    }
+                }
+                out.pixels[(y * w + x) as usize] = s.map(|v| (v * inv) as f32);
+            }
+        }
+        out
+    }
+
+    /// Compares with `reference`, downsampling it if it is an integer multiple larger.
+    pub fn compare(&self, reference: &Image) -> Option<Comparison> {
+        let reference = if reference.width != self.width {
+            if self.width == 0 || reference.width % self.width != 0 {
+                return None;
+            }
+            let f = reference.width / self.width;
+            if reference.height != self.height * f {
+                return None;
+            }
+            reference.downsample(f)
+        } else if reference.height == self.height {
+            reference.clone()
+        } else {
+            return None;
+        };
+        let mean = self.mean();
+        let reference_mean = reference.mean();
+        let mut se = 0.0f64;
+        for (a, b) in self.pixels.iter().zip(&reference.pixels) {
+            for c in 0..3 {
+                let d = a[c] as f64 - b[c] as f64;
+                se += d * d;
+            }
+        }
+        let rmse = (se / (3 * self.pixels.len().max(1)) as f64).sqrt();
+        let relative_bias = [0, 1, 2].map(|c| (mean[c] - reference_mean[c]) / reference_mean[c]);
+        Some(Comparison {
+            mean,
+            reference_mean,
+            relative_bias,
+            rmse,
+        })
+    }
+}

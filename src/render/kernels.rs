@@ -1,0 +1,59 @@
+//! SPIR-V of every kernel, compiled by build.rs, and the pipelines built from it.
+
+use super::layout::DispatchParams;
+use super::shared::binding as b;
+use crate::gpu::{Context, GpuResult, Kernel};
+
+macro_rules! spirv {
+    ($name:literal) => {
+        include_bytes!(concat!(env!("OUT_DIR"), "/", $name, ".spv"))
+    };
+}
+
+pub const TRACE_PATHS: &[u8] = spirv!("trace_paths");
+pub const TRACE_PATHS_PROFILE: &[u8] = spirv!("trace_paths_profile");
+pub const ACCUMULATE_FILM: &[u8] = spirv!("accumulate_film");
+pub const TRACE_RAYS: &[u8] = spirv!("trace_rays");
+pub const PRIMARY_AOV: &[u8] = spirv!("primary_aov");
+pub const LAYOUT_PROBE: &[u8] = spirv!("layout_probe");
+
+const PUSH: u32 = std::mem::size_of::<DispatchParams>() as u32;
+const SCENE: [u32; 6] = [b::FRAME, b::BVH_NODES, b::TRIANGLES, b::TRIANGLE_SHADING, b::MATERIALS, b::LIGHTS];
+
+/// `regenerate_paths` (§3.1, 3.2) or `close_paths` (§3.3, and the NO baseline).
+pub fn trace_paths(ctx: &Context, regenerate: bool, profile: bool) -> GpuResult<Kernel> {
+    let mut bindings = SCENE.to_vec();
+    bindings.extend([b::PATH_STATES, b::LANE_RESULTS, b::COUNTERS]);
+    if profile {
+        bindings.push(b::PROFILE_COUNTERS);
+    }
+    let name = match (regenerate, profile) {
+        (true, false) => "regenerate_paths",
+        (false, false) => "close_paths",
+        (true, true) => "regenerate_paths (profile)",
+        (false, true) => "close_paths (profile)",
+    };
+    let spirv = if profile { TRACE_PATHS_PROFILE } else { TRACE_PATHS };
+    Kernel::new(ctx, name, spirv, &bindings, PUSH, &[regenerate as u32])
+}
+
+pub fn accumulate_film(ctx: &Context) -> GpuResult<Kernel> {
+    Kernel::new(ctx, "accumulate_film", ACCUMULATE_FILM, &[b::LANE_RESULTS, b::FILM], PUSH, &[])
+}
+
+pub fn trace_rays(ctx: &Context, any_hit: bool) -> GpuResult<Kernel> {
+    let mut bindings = SCENE.to_vec();
+    bindings.extend([b::RAYS, b::HITS]);
+    let name = if any_hit { "trace_rays (any hit)" } else { "trace_rays (closest hit)" };
+    Kernel::new(ctx, name, TRACE_RAYS, &bindings, PUSH, &[any_hit as u32])
+}
+
+pub fn primary_aov(ctx: &Context) -> GpuResult<Kernel> {
+    let mut bindings = SCENE.to_vec();
+    bindings.push(b::HITS);
+    Kernel::new(ctx, "primary_aov", PRIMARY_AOV, &bindings, PUSH, &[])
+}
+
+pub fn layout_probe(ctx: &Context) -> GpuResult<Kernel> {
+    Kernel::new(ctx, "layout_probe", LAYOUT_PROBE, &[b::PROBE_IN, b::PROBE_OUT], 0, &[])
+}

@@ -1,0 +1,690 @@
+//! The host side of the integrators: uploads a scene, splits each pass into dispatches
+//! and records them (regeneration then closing for PR, closing only for NO), reads the
+//! counters and the f64 film.
+
+use super::cut::{cut_depth, CutDepth};
+use super::kernels;
+use super::layout::{
+    BounceCounters, Counters, DispatchParams, FilmPixel, FrameParams, Hit, LaneResult, Light, Material, PathState,
+    Ray, Triangle, TriangleShading,
+};
+use super::shared::{binding as b, dispatch_flag, frame_flag, material_flag, PROFILE_MAX_BOUNCES, PROFILE_RESTART_BINS, WORKGROUP_SIZE};
+use super::RenderError;
+use crate::gpu::{BindGroup, Buffer, Context, Kernel, Readback};
+use crate::output::Image;
+use crate::scene::{Camera, Scene, SceneBvh};
+use std::time::{Duration, Instant};
+
+/// Which integrator.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// The baseline: one path per lane per pass, cut at lm.
+    No,
+    /// Path regeneration: Tr bounces with restarts, then Tc = lm bounces without.
+    Pr,
+}
+
+impl Mode {
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::No => "no",
+            Mode::Pr => "pr",
+        }
+    }
+}
+
+/// What to render.
+#[derive(Clone, Debug)]
+pub struct RenderSettings {
+    pub mode: Mode,
+    pub width: u32,
+    pub height: u32,
+    /// Fraction of paths accepted to be cut at lm (§3.3).
+    pub c: f64,
+    /// Bounces of the regeneration phase (PR).
+    pub tr: u32,
+    pub seed: u32,
+    /// Regenerate from new camera rays instead of reusing the primary hit (§3.2).
+    pub regenerate_from_camera: bool,
+    /// Count per-bounce subgroup occupancy with the profiling kernels.
+    pub profile: bool,
+    /// Lane-bounces per dispatch (lanes x bounces); `None` picks by device type so a
+    /// dispatch stays well under a watchdog (tens of ms on a GPU, < 2 s on lavapipe).
+    pub dispatch_budget: Option<u64>,
+    /// Overrides lm (for tests of the cut); `None` computes it from ρS and c.
+    pub lm_override: Option<u32>,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        Self {
+            mode: Mode::Pr,
+            width: 512,
+            height: 512,
+            c: 0.01,
+            tr: 100,
+            seed: 0,
+            regenerate_from_camera: false,
+            profile: false,
+            dispatch_budget: None,
+            lm_override: None,
+        }
+    }
+}
+
+/// Totals over a render.
+#[derive(Clone, Debug, Default)]
+pub struct RenderStats {
+    pub passes: u32,
+    pub camera_rays: u64,
+    pub extension_rays: u64,
+    pub shadow_rays: u64,
+    pub paths_completed: u64,
+    pub path_segments: u64,
+    pub restarts: u64,
+    pub nonfinite_paths: u64,
+    /// GPU milliseconds per dispatch name (`regeneration`, `closing`, `accumulate`).
+    pub gpu_ms: Vec<(String, f64)>,
+    pub dispatches: u64,
+    pub max_dispatch_ms: f64,
+    pub wall: Duration,
+}
+
+impl RenderStats {
+    pub fn rays(&self) -> u64 {
+        self.camera_rays + self.extension_rays + self.shadow_rays
+    }
+    pub fn ms(&self, name: &str) -> f64 {
+        self.gpu_ms.iter().filter(|(n, _)| n == name).map(|(_, v)| v).sum()
+    }
+    /// GPU time of the path-tracing dispatches (regeneration + closing).
+    pub fn trace_ms(&self) -> f64 {
+        self.ms("regeneration") + self.ms("closing")
+    }
+    /// Rays of every kind per second of path-tracing GPU time, in millions.
+    pub fn mrays_per_s(&self) -> f64 {
+        let ms = self.trace_ms();
+        if ms > 0.0 {
+            self.rays() as f64 / (ms * 1e3)
+        } else {
+            0.0
+        }
+    }
+    /// Mean segments per completed path (la).
+    pub fn mean_path_length(&self) -> f64 {
+        if self.paths_completed > 0 {
+            self.path_segments as f64 / self.paths_completed as f64
+        } else {
+            0.0
+        }
+    }
+    fn add_ms(&mut self, name: &str, ms: f64) {
+        if let Some(e) = self.gpu_ms.iter_mut().find(|(n, _)| n == name) {
+            e.1 += ms;
+        } else {
+            self.gpu_ms.push((name.to_string(), ms));
+        }
+    }
+}
+
+/// Per-bounce subgroup counters and the restart histogram (profiling kernels).
+#[derive(Clone, Debug, Default)]
+pub struct ProfileData {
+    /// (active lanes, total lanes, active subgroups) per global bounce index.
+    pub bounces: Vec<[u64; 3]>,
+    pub restarts_histogram: Vec<u64>,
+}
+
+/// The scene on the GPU, ready for any number of render sessions.
+pub struct Renderer<'c> {
+    ctx: &'c Context,
+    scene_buffers: [Buffer; 5],
+    pub bvh_stats: crate::scene::BvhStats,
+    pub rho_s: f64,
+    light_count: u32,
+    scene_scale: f32,
+    triangle_count: usize,
+}
+
+/// Lane-bounces per dispatch by default.
+const GPU_BUDGET: u64 = 1 << 24;
+const CPU_BUDGET: u64 = 1 << 18;
+
+impl<'c> Renderer<'c> {
+    /// Builds the BVH of `scene` and uploads everything the kernels read.
+    pub fn new(ctx: &'c Context, scene: &Scene) -> Result<Self, RenderError> {
+        let bvh = SceneBvh::build(scene);
+        Self::with_bvh(ctx, scene, &bvh)
+    }
+
+    pub fn with_bvh(ctx: &'c Context, scene: &Scene, bvh: &SceneBvh) -> Result<Self, RenderError> {
+        let total_power: f64 = scene.lights.iter().map(|l| l.power as f64).sum();
+        let mut slot_of = vec![0u32; scene.triangles.len()];
+        for (slot, &tri) in bvh.order.iter().enumerate() {
+            slot_of[tri as usize] = slot as u32;
+        }
+        let mut light_pdf_area = vec![0f32; scene.triangles.len()];
+        let mut lights = Vec::with_capacity(scene.lights.len());
+        let mut cdf = 0f64;
+        for l in &scene.lights {
+            let p = (l.power as f64 / total_power) as f32;
+            cdf += l.power as f64 / total_power;
+            light_pdf_area[l.triangle as usize] = p / l.area;
+            lights.push(Light {
+                triangle: slot_of[l.triangle as usize],
+                cdf: cdf as f32,
+                pick_probability: p,
+                area: l.area,
+            });
+        }
+        if let Some(last) = lights.last_mut() {
+            last.cdf = 1.0;
+        }
+        let triangles: Vec<Triangle> = bvh
+            .positions
+            .iter()
+            .map(|p| Triangle {
+                v0: p[0].into(),
+                v1: p[1].into(),
+                v2: p[2].into(),
+            })
+            .collect();
+        let shading: Vec<TriangleShading> = bvh
+            .order
+            .iter()
+            .map(|&i| {
+                let t = &scene.triangles[i as usize];
+                TriangleShading {
+                    n0: t.normals[0].into(),
+                    n1: t.normals[1].into(),
+                    n2: t.normals[2].into(),
+                    material: t.material,
+                    light_pdf_area: light_pdf_area[i as usize],
+                    source_index: i,
+                }
+            })
+            .collect();
+        let materials: Vec<Material> = scene
+            .materials
+            .iter()
+            .map(|m| Material {
+                base_color: m.base_color.into(),
+                emission: m.emission.into(),
+                reflectance: m.reflectance(),
+                flags: if m.double_sided { material_flag::DOUBLE_SIDED } else { 0 },
+            })
+            .collect();
+        let node_bytes: &[u8] = bytemuck::cast_slice(bvh.nodes());
+        let scene_bytes = node_bytes.len() as u64
+            + (triangles.len() * std::mem::size_of::<Triangle>()) as u64
+            + (shading.len() * std::mem::size_of::<TriangleShading>()) as u64;
+        check_fits(ctx, "scene", scene_bytes)?;
+        let scene_buffers = [
+            ctx.create_buffer_with("bvh nodes", node_bytes)?,
+            ctx.create_buffer_with("triangles", &triangles)?,
+            ctx.create_buffer_with("triangle shading", &shading)?,
+            ctx.create_buffer_with("materials", &materials)?,
+            ctx.create_buffer_with("lights", &lights)?,
+        ];
+        Ok(Self {
+            ctx,
+            scene_buffers,
+            bvh_stats: bvh.stats,
+            rho_s: scene.mean_reflectance(),
+            light_count: lights.len() as u32,
+            scene_scale: scene.extent(),
+            triangle_count: scene.triangles.len(),
+        })
+    }
+
+    pub fn context(&self) -> &Context {
+        self.ctx
+    }
+
+    pub fn triangle_count(&self) -> usize {
+        self.triangle_count
+    }
+
+    /// lm for this scene and cut fraction c.
+    pub fn cut_depth(&self, c: f64) -> Result<CutDepth, RenderError> {
+        cut_depth(self.rho_s, c).map_err(RenderError::Settings)
+    }
+
+    fn frame_params(&self, camera: &Camera, width: u32, height: u32, max_depth: u32, seed: u32, flags: u32) -> Result<FrameParams, RenderError> {
+        let (forward, right, up) = camera
+            .basis(width as f32 / height as f32)
+            .ok_or_else(|| RenderError::Settings("the camera is degenerate (target at its position, up along the view, or a field of view outside (0, 180) degrees)".into()))?;
+        Ok(FrameParams {
+            camera_origin: camera.position.into(),
+            camera_forward: forward.into(),
+            camera_right: right.into(),
+            camera_up: up.into(),
+            lens_radius: camera.aperture_radius.max(0.0),
+            focus_distance: camera.focus_distance,
+            scene_scale: self.scene_scale,
+            width,
+            height,
+            max_depth,
+            light_count: self.light_count,
+            seed,
+            flags,
+            lanes_per_pass: width * height,
+        })
+    }
+
+    fn scene_bindings<'a>(&'a self, frame: &'a Buffer) -> Vec<(u32, &'a Buffer)> {
+        let [nodes, tris, shading, materials, lights] = &self.scene_buffers;
+        vec![
+            (b::FRAME, frame),
+            (b::BVH_NODES, nodes),
+            (b::TRIANGLES, tris),
+            (b::TRIANGLE_SHADING, shading),
+            (b::MATERIALS, materials),
+            (b::LIGHTS, lights),
+        ]
+    }
+
+    /// Starts a progressive render; call [`Session::run_pass`] for each sample pass.
+    pub fn session(&self, settings: &RenderSettings, camera: &Camera) -> Result<Session<'_, 'c>, RenderError> {
+        Session::new(self, settings, camera)
+    }
+
+    /// Renders `spp` passes and returns the image with its statistics.
+    pub fn render(&self, settings: &RenderSettings, camera: &Camera, spp: u32) -> Result<(Image, RenderStats), RenderError> {
+        let mut s = self.session(settings, camera)?;
+        for _ in 0..spp {
+            s.run_pass()?;
+        }
+        Ok((s.image()?, s.stats().clone()))
+    }
+
+    /// Traces `rays` (closest or any hit) and returns the hits and the GPU milliseconds.
+    pub fn trace_rays(&self, rays: &[Ray], any_hit: bool) -> Result<(Vec<Hit>, f64), RenderError> {
+        let ctx = self.ctx;
+        let kernel = kernels::trace_rays(ctx, any_hit)?;
+        let frame = ctx.create_buffer_with("frame", &[FrameParams { scene_scale: self.scene_scale, ..Default::default() }])?;
+        let ray_buf = ctx.create_buffer_with("rays", rays)?;
+        let hits = ctx.create_buffer("hits", (rays.len() * std::mem::size_of::<Hit>()) as u64)?;
+        ctx.fill_buffer(&hits, super::layout::SENTINEL)?;
+        let mut bindings = self.scene_bindings(&frame);
+        bindings.push((b::RAYS, &ray_buf));
+        bindings.push((b::HITS, &hits));
+        let group = ctx.bind_group(&kernel, &bindings)?;
+        let max_lanes = (ctx.info().max_workgroup_count_x as u64 * WORKGROUP_SIZE as u64).min(1 << 22) as usize;
+        let mut ms = 0.0;
+        let mut offset = 0usize;
+        while offset < rays.len() {
+            let count = (rays.len() - offset).min(max_lanes);
+            let push = DispatchParams {
+                lane_offset: offset as u32,
+                lane_count: count as u32,
+                ..Default::default()
+            };
+            let t = ctx.submit(|rec| {
+                rec.timed("trace_rays", |rec| {
+                    rec.dispatch(&kernel, &group, bytemuck::bytes_of(&push), groups(count as u64))
+                });
+                Ok(())
+            })?;
+            ms += t.ms("trace_rays");
+            offset += count;
+        }
+        Ok((ctx.download::<Hit>(&hits)?, ms))
+    }
+
+    /// One camera ray through each pixel centre: the depth / normal / primid AOVs.
+    pub fn primary_aov(&self, camera: &Camera, width: u32, height: u32) -> Result<Vec<Hit>, RenderError> {
+        check_image_size(self.ctx, width, height, std::mem::size_of::<Hit>() as u64)?;
+        let ctx = self.ctx;
+        let kernel = kernels::primary_aov(ctx)?;
+        let frame = ctx.create_buffer_with("frame", &[self.frame_params(camera, width, height, 1, 0, 0)?])?;
+        let n = width as usize * height as usize;
+        let hits = ctx.create_buffer("aov hits", (n * std::mem::size_of::<Hit>()) as u64)?;
+        let mut bindings = self.scene_bindings(&frame);
+        bindings.push((b::HITS, &hits));
+        let group = ctx.bind_group(&kernel, &bindings)?;
+        let max_lanes = (ctx.info().max_workgroup_count_x as u64 * WORKGROUP_SIZE as u64).min(1 << 22) as usize;
+        let mut offset = 0;
+        while offset < n {
+            let count = (n - offset).min(max_lanes);
+            let push = DispatchParams {
+                lane_offset: offset as u32,
+                lane_count: count as u32,
+                ..Default::default()
+            };
+            ctx.submit(|rec| {
+                rec.dispatch(&kernel, &group, bytemuck::bytes_of(&push), groups(count as u64));
+                Ok(())
+            })?;
+            offset += count;
+        }
+        Ok(ctx.download::<Hit>(&hits)?)
+    }
+}
+
+fn groups(lanes: u64) -> u32 {
+    lanes.div_ceil(WORKGROUP_SIZE as u64) as u32
+}
+
+/// Errors before any allocation if `bytes` cannot fit one storage buffer or the device.
+fn check_fits(ctx: &Context, what: &str, bytes: u64) -> Result<(), RenderError> {
+    let info = ctx.info();
+    let limit = info.max_storage_buffer_range.min(info.device_local_bytes);
+    if bytes > limit {
+        return Err(RenderError::TooLarge(format!(
+            "{what} needs {:.1} MiB, more than the device allows in one buffer ({:.1} MiB on {})",
+            bytes as f64 / 1048576.0,
+            limit as f64 / 1048576.0,
+            info.name
+        )));
+    }
+    Ok(())
+}
+
+fn check_image_size(ctx: &Context, width: u32, height: u32, bytes_per_pixel: u64) -> Result<(), RenderError> {
+    if width == 0 || height == 0 {
+        return Err(RenderError::Settings(format!("image size {width}x{height}: width and height must be at least 1")));
+    }
+    let pixels = width as u64 * height as u64;
+    if pixels > u32::MAX as u64 / 2 {
+        return Err(RenderError::TooLarge(format!("image size {width}x{height} has more than 2^31 pixels")));
+    }
+    check_fits(ctx, &format!("a {width}x{height} image"), pixels * bytes_per_pixel)
+}
+
+/// A progressive render in progress: per-chunk path state, the f64 film, counters.
+pub struct Session<'r, 'c> {
+    renderer: &'r Renderer<'c>,
+    settings: RenderSettings,
+    pub cut: CutDepth,
+    regenerate: Option<Kernel>,
+    close: Kernel,
+    accumulate: Kernel,
+    groups_trace: BindGroup,
+    group_accumulate: BindGroup,
+    _buffers: Vec<Buffer>,
+    film: Buffer,
+    counters: Buffer,
+    counters_readback: Readback,
+    profile: Option<(Buffer, Readback)>,
+    chunk_lanes: u32,
+    bounces_per_dispatch: u32,
+    pass: u32,
+    /// PR with primary-hit reuse: a lane's paths share one pixel sample.
+    lane_mean: bool,
+    stats: RenderStats,
+    profile_data: ProfileData,
+    started: Instant,
+}
+
+impl<'r, 'c> Session<'r, 'c> {
+    fn new(renderer: &'r Renderer<'c>, settings: &RenderSettings, camera: &Camera) -> Result<Self, RenderError> {
+        let ctx = renderer.ctx;
+        let (w, h) = (settings.width, settings.height);
+        check_image_size(ctx, w, h, std::mem::size_of::<FilmPixel>() as u64)?;
+        if settings.mode == Mode::Pr && settings.tr == 0 {
+            return Err(RenderError::Settings("--tr 0: the regeneration phase needs at least one bounce".into()));
+        }
+        let mut cut = renderer.cut_depth(settings.c)?;
+        if let Some(lm) = settings.lm_override {
+            cut.lm = lm.max(1);
+        }
+        let lanes_per_pass = w * h;
+        let budget = settings
+            .dispatch_budget
+            .unwrap_or(if ctx.info().is_cpu { CPU_BUDGET } else { GPU_BUDGET })
+            .max(WORKGROUP_SIZE as u64);
+        let bounces = match settings.mode {
+            Mode::Pr => settings.tr as u64 + cut.lm as u64,
+            Mode::No => cut.lm as u64,
+        };
+        let max_lanes = (ctx.info().max_workgroup_count_x as u64 * WORKGROUP_SIZE as u64).min(1 << 22);
+        let min_lanes = (WORKGROUP_SIZE as u64 * 16).min(lanes_per_pass as u64);
+        let chunk_lanes = (budget / bounces.max(1))
+            .max(min_lanes)
+            .min(lanes_per_pass as u64)
+            .min(max_lanes)
+            .max(1) as u32;
+        let bounces_per_dispatch = (budget / chunk_lanes as u64).clamp(1, u32::MAX as u64) as u32;
+        check_fits(ctx, "path states", chunk_lanes as u64 * std::mem::size_of::<PathState>() as u64)?;
+        let state_bytes = chunk_lanes as u64 * (std::mem::size_of::<PathState>() + std::mem::size_of::<LaneResult>()) as u64;
+        let film_bytes = lanes_per_pass as u64 * std::mem::size_of::<FilmPixel>() as u64;
+        let info = ctx.info();
+        if state_bytes + film_bytes > info.device_local_bytes {
+            return Err(RenderError::TooLarge(format!(
+                "a {w}x{h} render needs {:.1} MiB of GPU memory, more than {} has ({:.1} MiB)",
+                (state_bytes + film_bytes) as f64 / 1048576.0,
+                info.name,
+                info.device_local_bytes as f64 / 1048576.0
+            )));
+        }
+
+        let flags = if settings.regenerate_from_camera { frame_flag::REGENERATE_FROM_CAMERA } else { 0 };
+        let frame_params = renderer.frame_params(camera, w, h, cut.lm, settings.seed, flags)?;
+        let frame = ctx.create_buffer_with("frame", &[frame_params])?;
+        let states = ctx.create_buffer("path states", chunk_lanes as u64 * std::mem::size_of::<PathState>() as u64)?;
+        let lane_results = ctx.create_buffer("lane results", chunk_lanes as u64 * std::mem::size_of::<LaneResult>() as u64)?;
+        let film = ctx.create_buffer("film", film_bytes)?;
+        ctx.fill_buffer(&film, 0)?;
+        let counters = ctx.create_buffer("counters", std::mem::size_of::<Counters>() as u64)?;
+        let counters_readback = ctx.create_readback("counters (readback)", std::mem::size_of::<Counters>() as u64)?;
+        let profile = if settings.profile {
+            let bytes = (PROFILE_MAX_BOUNCES as usize * std::mem::size_of::<BounceCounters>() + PROFILE_RESTART_BINS as usize * 4) as u64;
+            let buf = ctx.create_buffer("profile counters", bytes)?;
+            let rb = ctx.create_readback("profile counters (readback)", bytes)?;
+            Some((buf, rb))
+        } else {
+            None
+        };
+        let regenerate = match settings.mode {
+            Mode::Pr => Some(kernels::trace_paths(ctx, true, settings.profile)?),
+            Mode::No => None,
+        };
+        let close = kernels::trace_paths(ctx, false, settings.profile)?;
+        let accumulate = kernels::accumulate_film(ctx)?;
+        let mut bindings = renderer.scene_bindings(&frame);
+        bindings.push((b::PATH_STATES, &states));
+        bindings.push((b::LANE_RESULTS, &lane_results));
+        bindings.push((b::COUNTERS, &counters));
+        if let Some((p, _)) = &profile {
+            bindings.push((b::PROFILE_COUNTERS, p));
+        }
+        // Both trace kernels share one set layout shape; a group per kernel keeps
+        // validation exact.
+        let groups_trace = ctx.bind_group(&close, &bindings)?;
+        let group_accumulate = ctx.bind_group(&accumulate, &[(b::LANE_RESULTS, &lane_results), (b::FILM, &film)])?;
+        Ok(Self {
+            renderer,
+            settings: settings.clone(),
+            cut,
+            regenerate,
+            close,
+            accumulate,
+            groups_trace,
+            group_accumulate,
+            _buffers: vec![frame, states, lane_results],
+            film,
+            counters,
+            counters_readback,
+            profile,
+            chunk_lanes,
+            bounces_per_dispatch,
+            pass: 0,
+            lane_mean: settings.mode == Mode::Pr && !settings.regenerate_from_camera && camera.aperture_radius <= 0.0,
+            stats: RenderStats::default(),
+            profile_data: ProfileData::default(),
+            started: Instant::now(),
+        })
+    }
+
+    pub fn passes(&self) -> u32 {
+        self.pass
+    }
+
+    pub fn chunk_lanes(&self) -> u32 {
+        self.chunk_lanes
+    }
+
+    pub fn bounces_per_dispatch(&self) -> u32 {
+        self.bounces_per_dispatch
+    }
+
+    /// Renders one more sample per pixel (one lane per pixel).
+    pub fn run_pass(&mut self) -> Result<(), RenderError> {
+        let ctx = self.renderer.ctx;
+        let lanes_per_pass = self.settings.width * self.settings.height;
+        let mut offset = 0u32;
+        while offset < lanes_per_pass {
+            let count = (lanes_per_pass - offset).min(self.chunk_lanes);
+            self.run_chunk(offset, count)?;
+            offset += count;
+        }
+        let _ = ctx;
+        self.pass += 1;
+        self.stats.passes = self.pass;
+        self.stats.wall = self.started.elapsed();
+        Ok(())
+    }
+
+    fn run_chunk(&mut self, lane_offset: u32, lane_count: u32) -> Result<(), RenderError> {
+        let ctx = self.renderer.ctx;
+        let per = self.bounces_per_dispatch;
+        let lm = self.cut.lm;
+        let mut phases: Vec<(&Kernel, &'static str, u32, u32)> = Vec::new(); // kernel, name, base, count
+        let mut base = 0u32;
+        if let Some(regen) = &self.regenerate {
+            let mut done = 0;
+            while done < self.settings.tr {
+                let n = (self.settings.tr - done).min(per);
+                phases.push((regen, "regeneration", base + done, n));
+                done += n;
+            }
+            base += self.settings.tr;
+        }
+        let mut done = 0;
+        while done < lm {
+            let n = (lm - done).min(per);
+            phases.push((&self.close, "closing", base + done, n));
+            done += n;
+        }
+        let pass = self.pass;
+        let last = phases.len() - 1;
+        let lane_mean = self.lane_mean;
+        let counters = &self.counters;
+        let counters_rb = &self.counters_readback;
+        let profile = &self.profile;
+        let groups_trace = &self.groups_trace;
+        let accumulate = &self.accumulate;
+        let group_acc = &self.group_accumulate;
+        let timings = ctx.submit(|rec| {
+            rec.fill(counters, 0);
+            if let Some((p, _)) = profile {
+                rec.fill(p, 0);
+            }
+            for (i, (kernel, name, bounce_base, bounce_count)) in phases.iter().enumerate() {
+                let mut flags = 0;
+                if i == 0 {
+                    flags |= dispatch_flag::START_PATHS;
+                }
+                if i == last {
+                    flags |= dispatch_flag::WRITE_LANE_RESULTS;
+                    if lane_mean {
+                        flags |= dispatch_flag::LANE_MEAN;
+                    }
+                }
+                let push = DispatchParams {
+                    lane_offset,
+                    lane_count,
+                    bounce_base: *bounce_base,
+                    bounce_count: *bounce_count,
+                    flags,
+                    pass_index: pass,
+                };
+                // The two trace kernels have identically defined set layouts, so one
+                // descriptor set serves both (Vulkan's layout compatibility).
+                rec.timed(name, |rec| rec.dispatch(kernel, groups_trace, bytemuck::bytes_of(&push), groups(lane_count as u64)));
+            }
+            let push = DispatchParams {
+                lane_offset,
+                lane_count,
+                pass_index: pass,
+                ..Default::default()
+            };
+            rec.timed("accumulate", |rec| rec.dispatch(accumulate, group_acc, bytemuck::bytes_of(&push), groups(lane_count as u64)));
+            rec.read_back(counters, counters_rb);
+            if let Some((p, rb)) = profile {
+                rec.read_back(p, rb);
+            }
+            Ok(())
+        })?;
+        for (name, ms) in &timings.scopes {
+            self.stats.add_ms(name, *ms);
+            if name != "accumulate" {
+                self.stats.dispatches += 1;
+                self.stats.max_dispatch_ms = self.stats.max_dispatch_ms.max(*ms);
+            }
+        }
+        let c: Counters = self.counters_readback.read::<Counters>()[0];
+        self.stats.camera_rays += c.camera_rays as u64;
+        self.stats.extension_rays += c.extension_rays as u64;
+        self.stats.shadow_rays += c.shadow_rays as u64;
+        self.stats.paths_completed += c.paths_completed as u64;
+        self.stats.path_segments += c.path_segments as u64;
+        self.stats.restarts += c.restarts as u64;
+        self.stats.nonfinite_paths += c.nonfinite_paths as u64;
+        if let Some((_, rb)) = &self.profile {
+            let words: Vec<u32> = rb.read();
+            let nb = PROFILE_MAX_BOUNCES as usize;
+            let pd = &mut self.profile_data;
+            if pd.bounces.is_empty() {
+                pd.bounces = vec![[0; 3]; nb];
+                pd.restarts_histogram = vec![0; PROFILE_RESTART_BINS as usize];
+            }
+            for i in 0..nb {
+                for k in 0..3 {
+                    pd.bounces[i][k] += words[i * 3 + k] as u64;
+                }
+            }
+            for i in 0..PROFILE_RESTART_BINS as usize {
+                pd.restarts_histogram[i] += words[nb * 3 + i] as u64;
+            }
+        }
+        Ok(())
+    }
+
+    /// The image so far: per pixel, radiance sum over completed paths divided by their
+    /// number (every completed path of a lane is a sample of its pixel).
+    pub fn image(&self) -> Result<Image, RenderError> {
+        let film: Vec<FilmPixel> = self.renderer.ctx.download(&self.film)?;
+        let mut img = Image::new(self.settings.width, self.settings.height);
+        for (p, f) in img.pixels.iter_mut().zip(&film) {
+            if f.paths > 0.0 {
+                *p = f.radiance_sum.map(|s| (s / f.paths) as f32);
+            }
+        }
+        Ok(img)
+    }
+
+    /// The film's raw f64 sums (radiance, paths) per pixel.
+    pub fn film(&self) -> Result<Vec<FilmPixel>, RenderError> {
+        Ok(self.renderer.ctx.download(&self.film)?)
+    }
+
+    pub fn stats(&self) -> &RenderStats {
+        &self.stats
+    }
+
+    pub fn settings(&self) -> &RenderSettings {
+        &self.settings
+    }
+
+    /// Profiling counters (empty unless `settings.profile`), trimmed to the bounces used.
+    pub fn profile(&self) -> ProfileData {
+        let mut p = self.profile_data.clone();
+        while p.bounces.last().is_some_and(|b| b[1] == 0) {
+            p.bounces.pop();
+        }
+        p
+    }
+}
+

@@ -1,0 +1,165 @@
+//! The BVH: obvhs's compressed wide BVH8 (CWBVH, Ylitie et al. 2017) built on the host,
+//! and the CPU twin of the GPU traversal (glsl/bvh.glsl) for difftests: obvhs's own
+//! traversal with the same watertight triangle test (Woop, Benthin, Wald 2013).
+
+use super::Scene;
+use glam::{Vec3, Vec3A};
+use obvhs::cwbvh::node::CwBvhNode;
+use obvhs::cwbvh::CwBvh;
+use obvhs::ray::{Ray, RayHit};
+use std::time::{Duration, Instant};
+
+/// A built BVH and the order of its primitives.
+pub struct SceneBvh {
+    pub cwbvh: CwBvh,
+    /// `order[slot]` is the scene triangle at BVH primitive slot `slot`.
+    pub order: Vec<u32>,
+    /// Triangle positions in BVH order (what the GPU reads).
+    pub positions: Vec<[Vec3; 3]>,
+    pub stats: BvhStats,
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BvhStats {
+    pub build_time: Duration,
+    pub nodes: usize,
+    pub triangles: usize,
+}
+
+impl SceneBvh {
+    /// Builds the CWBVH of the scene's triangles (obvhs medium-quality preset).
+    pub fn build(scene: &Scene) -> Self {
+        let start = Instant::now();
+        let tris: Vec<obvhs::triangle::Triangle> = scene
+            .triangles
+            .iter()
+            .map(|t| obvhs::triangle::Triangle {
+                v0: t.positions[0].into(),
+                v1: t.positions[1].into(),
+                v2: t.positions[2].into(),
+            })
+            .collect();
+        let cwbvh = if tris.is_empty() {
+            CwBvh::default()
+        } else {
+            let mut core = Duration::ZERO;
+            obvhs::cwbvh::builder::build_cwbvh_from_tris(
+                &tris,
+                obvhs::BvhBuildParams::medium_build(),
+                &mut core,
+            )
+        };
+        let order = cwbvh.primitive_indices.clone();
+        let positions = order
+            .iter()
+            .map(|&i| scene.triangles[i as usize].positions)
+            .collect();
+        let stats = BvhStats {
+            build_time: start.elapsed(),
+            nodes: cwbvh.nodes.len(),
+            triangles: tris.len(),
+        };
+        Self {
+            cwbvh,
+            order,
+            positions,
+            stats,
+        }
+    }
+
+    pub fn nodes(&self) -> &[CwBvhNode] {
+        &self.cwbvh.nodes
+    }
+
+    /// Closest hit in (tmin, tmax): (t, scene triangle index).
+    pub fn trace_closest(&self, origin: Vec3, direction: Vec3, tmin: f32, tmax: f32) -> Option<(f32, u32)> {
+        if self.cwbvh.nodes.is_empty() {
+            return None;
+        }
+        let ray = Ray::new(Vec3A::from(origin), Vec3A::from(direction), tmin, tmax);
+        let wray = WatertightRay::new(origin, direction);
+        let mut hit = RayHit::none();
+        let found = self.cwbvh.ray_traverse(ray, &mut hit, |r, slot| {
+            intersect_triangle(&wray, &self.positions[slot], tmin, r.tmax).unwrap_or(f32::INFINITY)
+        });
+        found.then(|| (hit.t, self.order[hit.primitive_id as usize]))
+    }
+
+    /// Whether anything is hit in (tmin, tmax).
+    pub fn trace_any(&self, origin: Vec3, direction: Vec3, tmin: f32, tmax: f32) -> bool {
+        self.trace_closest(origin, direction, tmin, tmax).is_some()
+    }
+}
+
+/// Per-ray constants of the watertight test: dominant axis kz and the shear.
+pub struct WatertightRay {
+    origin: Vec3,
+    k: [usize; 3],
+    shear: Vec3,
+}
+
+impl WatertightRay {
+    pub fn new(origin: Vec3, direction: Vec3) -> Self {
+        let a = direction.abs();
+        let kz = if a.x > a.y {
+            if a.x > a.z { 0 } else { 2 }
+        } else if a.y > a.z {
+            1
+        } else {
+            2
+        };
+        let mut kx = (kz + 1) % 3;
+        let mut ky = (kx + 1) % 3;
+        if direction[kz] < 0.0 {
+            std::mem::swap(&mut kx, &mut ky);
+        }
+        let shear = Vec3::new(direction[kx], direction[ky], 1.0) / direction[kz];
+        Self {
+            origin,
+            k: [kx, ky, kz],
+            shear,
+        }
+    }
+}
+
+/// Hit distance in (tmin, tmax), or `None`. The same arithmetic as glsl/bvh.glsl
+/// (no fused multiply-adds; edges on zero decided in f64), so both agree bit for bit.
+pub fn intersect_triangle(r: &WatertightRay, tri: &[Vec3; 3], tmin: f32, tmax: f32) -> Option<f32> {
+    let [kx, ky, kz] = r.k;
+    let a = tri[0] - r.origin;
+    let b = tri[1] - r.origin;
+    let c = tri[2] - r.origin;
+    let ax = a[kx] - r.shear.x * a[kz];
+    let ay = a[ky] - r.shear.y * a[kz];
+    let bx = b[kx] - r.shear.x * b[kz];
+    let by = b[ky] - r.shear.y * b[kz];
+    let cx = c[kx] - r.shear.x * c[kz];
+    let cy = c[ky] - r.shear.y * c[kz];
+    let mut u = cx * by - cy * bx;
+    let mut v = ax * cy - ay * cx;
+    let mut w = bx * ay - by * ax;
+    if u == 0.0 || v == 0.0 || w == 0.0 {
+        let d = |x: f32| x as f64;
+        u = (d(cx) * d(by) - d(cy) * d(bx)) as f32;
+        v = (d(ax) * d(cy) - d(ay) * d(cx)) as f32;
+        w = (d(bx) * d(ay) - d(by) * d(ax)) as f32;
+    }
+    if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
+        return None;
+    }
+    let det = u + v + w;
+    if det == 0.0 {
+        return None;
+    }
+    let az = r.shear.z * a[kz];
+    let bz = r.shear.z * b[kz];
+    let cz = r.shear.z * c[kz];
+    let t_scaled = u * az + v * bz + w * cz;
+    let sign = if det < 0.0 { -1.0 } else { 1.0 };
+    let ts = t_scaled * sign;
+    let ad = det * sign;
+    if ts <= tmin * ad || ts >= tmax * ad {
+        return None;
+    }
+    Some(t_scaled * (1.0 / det))
+}

@@ -1,0 +1,254 @@
+//! Scenes as flat triangle arrays with materials, area lights and a camera; glTF
+//! loading, the built-in Cornell box and the BVH. Nothing here knows Vulkan.
+
+mod builtin;
+pub mod bvh;
+mod camera;
+mod gltf_loader;
+
+pub use builtin::cornell_box;
+pub use bvh::{BvhStats, SceneBvh};
+pub use camera::Camera;
+pub use gltf_loader::load_gltf;
+
+use glam::{DVec3, Vec3};
+use std::collections::BTreeSet;
+use std::path::PathBuf;
+
+/// Errors of scene loading: each names the file and the problem.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    #[error("{path}: cannot read: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path}: not a valid glTF/GLB file: {message}")]
+    Parse { path: PathBuf, message: String },
+    #[error("{path}: {message}")]
+    Invalid { path: PathBuf, message: String },
+}
+
+/// A Lambertian material with emission, the model pathregen renders (glTF baseColorFactor,
+/// emissiveFactor x KHR_materials_emissive_strength).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    pub name: String,
+    pub base_color: Vec3,
+    pub emission: Vec3,
+    pub double_sided: bool,
+}
+
+impl Material {
+    pub fn diffuse(name: &str, base_color: Vec3) -> Self {
+        Self {
+            name: name.to_string(),
+            base_color,
+            emission: Vec3::ZERO,
+            double_sided: false,
+        }
+    }
+
+    /// Hemispherical reflectance of the Lambertian BRDF: the largest channel of the
+    /// albedo, also the Russian-roulette continuation probability (§3.1), in [0, 1].
+    pub fn reflectance(&self) -> f32 {
+        let r = self.base_color.max_element();
+        if r.is_finite() {
+            r.clamp(0.0, 1.0)
+        } else {
+            0.0
+        }
+    }
+
+    pub fn is_emissive(&self) -> bool {
+        self.emission.max_element() > 0.0
+    }
+}
+
+/// A triangle in scene order: positions (counter-clockwise seen from its front),
+/// vertex normals and a material index.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SceneTriangle {
+    pub positions: [Vec3; 3],
+    pub normals: [Vec3; 3],
+    pub material: u32,
+}
+
+impl SceneTriangle {
+    pub fn area(&self) -> f32 {
+        let [a, b, c] = self.positions;
+        0.5 * (b - a).cross(c - a).length()
+    }
+    pub fn geometric_normal(&self) -> Vec3 {
+        let [a, b, c] = self.positions;
+        (b - a).cross(c - a).normalize_or_zero()
+    }
+}
+
+/// An emissive triangle, for next-event estimation chosen by power.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AreaLight {
+    pub triangle: u32,
+    pub area: f32,
+    /// Emitted power (W, mean over RGB): L * area * pi, twice that if double-sided.
+    pub power: f32,
+}
+
+/// Material features a scene uses that pathregen does not model yet, one per name.
+#[derive(Clone, Debug, Default)]
+pub struct Unmodelled(pub BTreeSet<String>);
+
+/// A scene ready for the BVH builder and the renderer.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub name: String,
+    pub triangles: Vec<SceneTriangle>,
+    pub materials: Vec<Material>,
+    pub lights: Vec<AreaLight>,
+    pub camera: Camera,
+    /// Whether the camera came from the file (or the built-in scene) rather than framing.
+    pub camera_from_scene: bool,
+    /// World position of the local origin: positions were rebased by this (in f64) so a
+    /// scene far from the world origin keeps full float precision.
+    pub world_offset: DVec3,
+    pub unmodelled: Unmodelled,
+    pub warnings: Vec<String>,
+}
+
+impl Scene {
+    /// Builds a scene from triangles and materials: computes the area lights and frames
+    /// an automatic camera when `camera` is `None`.
+    pub fn new(
+        name: &str,
+        triangles: Vec<SceneTriangle>,
+        materials: Vec<Material>,
+        camera: Option<Camera>,
+    ) -> Self {
+        let lights = find_lights(&triangles, &materials);
+        let camera_from_scene = camera.is_some();
+        let mut scene = Self {
+            name: name.to_string(),
+            triangles,
+            materials,
+            lights,
+            camera: Camera::default(),
+            camera_from_scene,
+            world_offset: DVec3::ZERO,
+            unmodelled: Unmodelled::default(),
+            warnings: Vec::new(),
+        };
+        scene.camera = camera.unwrap_or_else(|| Camera::framing(scene.bounds()));
+        scene
+    }
+
+    /// Axis-aligned bounds (min, max); zero for an empty scene.
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        let mut lo = Vec3::splat(f32::INFINITY);
+        let mut hi = Vec3::splat(f32::NEG_INFINITY);
+        for t in &self.triangles {
+            for p in t.positions {
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+        }
+        if lo.x > hi.x {
+            (Vec3::ZERO, Vec3::ZERO)
+        } else {
+            (lo, hi)
+        }
+    }
+
+    /// Largest extent of the bounds (1 for an empty or flat-point scene).
+    pub fn extent(&self) -> f32 {
+        let (lo, hi) = self.bounds();
+        let e = (hi - lo).max_element();
+        if e > 0.0 && e.is_finite() {
+            e
+        } else {
+            1.0
+        }
+    }
+
+    /// ρS = (1/S) Σ ρ_i S_i, the area-weighted mean reflectance (§3.3).
+    pub fn mean_reflectance(&self) -> f64 {
+        let mut area = 0.0f64;
+        let mut weighted = 0.0f64;
+        for t in &self.triangles {
+            let a = t.area() as f64;
+            if !(a > 0.0) || !a.is_finite() {
+                continue;
+            }
+            area += a;
+            weighted += a * self.materials[t.material as usize].reflectance() as f64;
+        }
+        if area > 0.0 {
+            weighted / area
+        } else {
+            0.0
+        }
+    }
+
+    /// Multiplies every albedo by `factor`, clamped to at most `max_albedo` per channel
+    /// (the darker and brighter variants of Table 1).
+    pub fn scale_reflectance(&mut self, factor: f32, max_albedo: f32) {
+        for m in &mut self.materials {
+            m.base_color = (m.base_color * factor).min(Vec3::splat(max_albedo));
+        }
+    }
+
+    /// Uniformly scales and translates the scene (and its camera) in world space.
+    pub fn transform(&mut self, scale: f32, translation: Vec3) {
+        for t in &mut self.triangles {
+            for p in &mut t.positions {
+                *p = *p * scale + translation;
+            }
+        }
+        self.lights = find_lights(&self.triangles, &self.materials);
+        self.camera.position = self.camera.position * scale + translation;
+        self.camera.target = self.camera.target * scale + translation;
+        self.camera.focus_distance *= scale;
+        self.camera.aperture_radius *= scale;
+    }
+
+    /// One line of facts for the console.
+    pub fn summary(&self) -> String {
+        let emissive = self.materials.iter().filter(|m| m.is_emissive()).count();
+        let mut s = format!(
+            "scene '{}': {} triangles, {} materials ({} emissive), {} area lights, rho_S {:.4}",
+            self.name,
+            self.triangles.len(),
+            self.materials.len(),
+            emissive,
+            self.lights.len(),
+            self.mean_reflectance()
+        );
+        if !self.unmodelled.0.is_empty() {
+            let list: Vec<&str> = self.unmodelled.0.iter().map(|s| s.as_str()).collect();
+            s.push_str(&format!("; features not modelled: {}", list.join(", ")));
+        }
+        s
+    }
+}
+
+fn find_lights(triangles: &[SceneTriangle], materials: &[Material]) -> Vec<AreaLight> {
+    triangles
+        .iter()
+        .enumerate()
+        .filter_map(|(i, t)| {
+            let m = &materials[t.material as usize];
+            let area = t.area();
+            if !m.is_emissive() || !(area > 0.0) || !area.is_finite() {
+                return None;
+            }
+            let sides = if m.double_sided { 2.0 } else { 1.0 };
+            let radiance = (m.emission.x + m.emission.y + m.emission.z) / 3.0;
+            let power = radiance * area * std::f32::consts::PI * sides;
+            (power > 0.0 && power.is_finite()).then_some(AreaLight {
+                triangle: i as u32,
+                area,
+                power,
+            })
+        })
+        .collect()
+}
