@@ -15,7 +15,8 @@ mod shared {
 }
 
 fn main() {
-    let manifest = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
+    let manifest =
+        PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
     let out_dir = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
     println!("cargo:rerun-if-changed=src/render/shared.rs");
     println!("cargo:rerun-if-changed=glsl");
@@ -38,7 +39,10 @@ fn main() {
         };
         let included = Rc::new(RefCell::new(BTreeSet::new()));
         let mut options = shaderc::CompileOptions::new().expect("shaderc options");
-        options.set_target_env(shaderc::TargetEnv::Vulkan, shaderc::EnvVersion::Vulkan1_2 as u32);
+        options.set_target_env(
+            shaderc::TargetEnv::Vulkan,
+            shaderc::EnvVersion::Vulkan1_2 as u32,
+        );
         options.set_target_spirv(shaderc::SpirvVersion::V1_5);
         options.set_optimization_level(shaderc::OptimizationLevel::Performance);
         options.set_generate_debug_info();
@@ -62,7 +66,13 @@ fn main() {
                 content,
             })
         });
-        let result = compiler.compile_into_spirv(&text, shaderc::ShaderKind::Compute, &rel, "main", Some(&options));
+        let result = compiler.compile_into_spirv(
+            &text,
+            shaderc::ShaderKind::Compute,
+            &rel,
+            "main",
+            Some(&options),
+        );
         for f in included.borrow().iter() {
             println!("cargo:rerun-if-changed={f}");
         }
@@ -85,7 +95,11 @@ fn main() {
                 eprintln!("{line}");
             }
         }
-        panic!("{} kernel(s) failed to compile:\n{}", errors.len(), errors.join("\n"));
+        panic!(
+            "{} kernel(s) failed to compile:\n{}",
+            errors.len(),
+            errors.join("\n")
+        );
     }
 }
 
@@ -93,7 +107,11 @@ fn main() {
 fn format_error(message: &str) -> String {
     message
         .lines()
-        .filter(|l| !l.trim().is_empty() && !l.contains("error(s) generated") && !l.starts_with("compilation error"))
+        .filter(|l| {
+            !l.trim().is_empty()
+                && !l.contains("error(s) generated")
+                && !l.starts_with("compilation error")
+        })
         .map(|l| l.replacen(": error: ", ": ", 1))
         .collect::<Vec<_>>()
         .join("\n")

@@ -82,7 +82,9 @@ impl Image {
                 let h = resolution.height();
                 (w, Image::new(w as u32, h as u32))
             },
-            |(w, img): &mut (usize, Image), pos: exr::prelude::Vec2<usize>, (r, g, b, _a): (f32, f32, f32, f32)| {
+            |(w, img): &mut (usize, Image),
+             pos: exr::prelude::Vec2<usize>,
+             (r, g, b, _a): (f32, f32, f32, f32)| {
                 img.pixels[pos.y() * *w + pos.x()] = [r, g, b];
             },
         )
@@ -110,11 +112,17 @@ fn temporary_path(path: &Path) -> PathBuf {
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "output".into());
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     dir.join(format!(".{name}.{}.tmp", std::process::id()))
 }
 
-fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), OutputError> {
+fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), String>,
+) -> Result<(), OutputError> {
     let tmp = temporary_path(path);
     let fail = |message: String| OutputError::Write {
         path: path.to_path_buf(),
@@ -183,7 +191,7 @@ impl Image {
     /// Compares with `reference`, downsampling it if it is an integer multiple larger.
     pub fn compare(&self, reference: &Image) -> Option<Comparison> {
         let reference = if reference.width != self.width {
-            if self.width == 0 || reference.width % self.width != 0 {
+            if self.width == 0 || !reference.width.is_multiple_of(self.width) {
                 return None;
             }
             let f = reference.width / self.width;

@@ -22,7 +22,7 @@ pub struct Cli {
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Render a scene (the built-in Cornell box when SCENE is omitted).
-    Render(render::RenderArgs),
+    Render(Box<render::RenderArgs>),
     /// List the Vulkan devices.
     Devices,
     /// Compare an EXR with a reference EXR (same size or an integer multiple larger).
@@ -80,11 +80,15 @@ impl From<ModeArg> for pathregen::render::Mode {
 pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
     let parts: Vec<&str> = s.split(',').map(|p| p.trim()).collect();
     if parts.len() != 3 {
-        return Err(format!("'{s}' is not three comma-separated numbers \"x,y,z\""));
+        return Err(format!(
+            "'{s}' is not three comma-separated numbers \"x,y,z\""
+        ));
     }
     let mut v = [0f32; 3];
     for (i, p) in parts.iter().enumerate() {
-        v[i] = p.parse::<f32>().map_err(|_| format!("'{p}' in '{s}' is not a number"))?;
+        v[i] = p
+            .parse::<f32>()
+            .map_err(|_| format!("'{p}' in '{s}' is not a number"))?;
         if !v[i].is_finite() {
             return Err(format!("'{p}' in '{s}' is not finite"));
         }
@@ -95,7 +99,7 @@ pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
 pub fn run(cli: Cli) -> Result<i32> {
     match cli.command {
         None => render::run(render::RenderArgs::default_render()),
-        Some(Command::Render(a)) => render::run(a),
+        Some(Command::Render(a)) => render::run(*a),
         Some(Command::Compare { image, reference }) => {
             let a = pathregen::output::Image::read_exr(&image)?;
             let b = pathregen::output::Image::read_exr(&reference)?;
@@ -110,8 +114,14 @@ pub fn run(cli: Cli) -> Result<i32> {
                     reference.display()
                 );
             };
-            println!("mean           {:.5} {:.5} {:.5}", c.mean[0], c.mean[1], c.mean[2]);
-            println!("reference mean {:.5} {:.5} {:.5}", c.reference_mean[0], c.reference_mean[1], c.reference_mean[2]);
+            println!(
+                "mean           {:.5} {:.5} {:.5}",
+                c.mean[0], c.mean[1], c.mean[2]
+            );
+            println!(
+                "reference mean {:.5} {:.5} {:.5}",
+                c.reference_mean[0], c.reference_mean[1], c.reference_mean[2]
+            );
             println!(
                 "relative bias  {:+.3}% {:+.3}% {:+.3}%",
                 c.relative_bias[0] * 100.0,
@@ -140,7 +150,10 @@ pub fn load_scene(args: &SceneArgs) -> Result<Scene> {
         eprintln!("warning: {w}");
     }
     for f in &scene.unmodelled.0 {
-        eprintln!("warning: {}: {f} is used by the scene but not modelled yet", scene.name);
+        eprintln!(
+            "warning: {}: {f} is used by the scene but not modelled yet",
+            scene.name
+        );
     }
     let offset = scene.world_offset.as_vec3();
     if let Some(p) = args.camera_pos {
@@ -170,7 +183,9 @@ pub fn load_scene(args: &SceneArgs) -> Result<Scene> {
         }
         scene.camera.focus_distance = d;
     } else if args.camera_pos.is_some() || args.camera_target.is_some() {
-        scene.camera.focus_distance = (scene.camera.target - scene.camera.position).length().max(1e-6);
+        scene.camera.focus_distance = (scene.camera.target - scene.camera.position)
+            .length()
+            .max(1e-6);
     }
     if let Some(s) = args.reflectance_scale {
         if !(s >= 0.0 && s.is_finite()) {
@@ -193,7 +208,13 @@ pub fn open_gpu(device: &Option<String>) -> Result<Context> {
 
 /// `out.exr` -> `out-<tag>.exr`.
 pub fn tagged_path(path: &Path, tag: &str) -> PathBuf {
-    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    let ext = path.extension().map(|e| format!(".{}", e.to_string_lossy())).unwrap_or_default();
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let ext = path
+        .extension()
+        .map(|e| format!(".{}", e.to_string_lossy()))
+        .unwrap_or_default();
     path.with_file_name(format!("{stem}-{tag}{ext}"))
 }

@@ -20,6 +20,12 @@ pub enum Aov {
     Primid,
 }
 
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NormalizeArg {
+    Pixel,
+    Lane,
+}
+
 #[derive(Args, Debug, Clone)]
 pub struct RenderArgs {
     #[command(flatten)]
@@ -28,14 +34,14 @@ pub struct RenderArgs {
     #[arg(long, value_enum, default_value_t = ModeArg::Pr)]
     pub mode: ModeArg,
     /// Samples (passes) per pixel; each pass gives every pixel one lane.
-    #[arg(long, default_value_t = 64)]
+    #[arg(long, default_value_t = 64, allow_hyphen_values = true)]
     pub spp: u32,
     /// Render for this many seconds instead (progressive; --spp then caps the passes).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub time: Option<f64>,
-    #[arg(long, default_value_t = 256)]
+    #[arg(long, default_value_t = 256, allow_hyphen_values = true)]
     pub width: u32,
-    #[arg(long, default_value_t = 256)]
+    #[arg(long, default_value_t = 256, allow_hyphen_values = true)]
     pub height: u32,
     /// Linear RGB OpenEXR output.
     #[arg(long, short, default_value = "pathregen.exr")]
@@ -50,10 +56,10 @@ pub struct RenderArgs {
     #[arg(long, default_value_t = 0.0)]
     pub exposure: f32,
     /// Fraction of paths accepted to be cut at lm = log_rho_S(c) (§3.3), in (0, 1).
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
     pub c: f64,
     /// Bounces of the PR regeneration phase.
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = 100, allow_hyphen_values = true)]
     pub tr: u32,
     /// Seed of the random streams (same seed, same image).
     #[arg(long, default_value_t = 0)]
@@ -67,6 +73,10 @@ pub struct RenderArgs {
     /// Instead of rendering, write a primary-ray AOV.
     #[arg(long, value_enum)]
     pub aov: Option<Aov>,
+    /// PR pixel normalization: pixel (all completed paths are samples of the pixel) or
+    /// lane (each lane's mean, weight one); see docs/estimator.md.
+    #[arg(long, value_enum, default_value_t = NormalizeArg::Pixel)]
+    pub normalize: NormalizeArg,
     /// Lane-bounces per dispatch (default by device: 2^24 GPU, 2^18 CPU).
     #[arg(long)]
     pub dispatch_budget: Option<u64>,
@@ -90,7 +100,11 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         bail!("--spp 0: at least one sample per pixel is needed");
     }
     if a.width == 0 || a.height == 0 {
-        bail!("--width/--height {}x{}: both must be at least 1", a.width, a.height);
+        bail!(
+            "--width/--height {}x{}: both must be at least 1",
+            a.width,
+            a.height
+        );
     }
     if let Some(t) = a.time {
         if !(t > 0.0 && t.is_finite()) {
@@ -101,7 +115,15 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         bail!("--snapshot-every 0: must be at least 1");
     }
     pathregen::render::cut_depth(0.5, a.c).map_err(anyhow::Error::msg)?;
-    let png = if a.no_png { None } else { Some(a.png.clone().unwrap_or_else(|| a.output.with_extension("png"))) };
+    let png = if a.no_png {
+        None
+    } else {
+        Some(
+            a.png
+                .clone()
+                .unwrap_or_else(|| a.output.with_extension("png")),
+        )
+    };
     check_writable(&a.output)?;
     if let Some(p) = &png {
         check_writable(p)?;
@@ -141,6 +163,10 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         profile: false,
         dispatch_budget: a.dispatch_budget,
         lm_override: None,
+        normalization: match a.normalize {
+            NormalizeArg::Pixel => pathregen::render::Normalization::Pixel,
+            NormalizeArg::Lane => pathregen::render::Normalization::Lane,
+        },
     };
     let mut session = renderer.session(&settings, &scene.camera)?;
     let cut = session.cut.clone();
@@ -150,8 +176,15 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         cut.rho_s,
         cut.c,
         cut.lm,
-        if settings.mode == Mode::Pr { format!(", Tr {}", settings.tr) } else { String::new() },
-        cut.note.as_ref().map(|n| format!(" ({n})")).unwrap_or_default()
+        if settings.mode == Mode::Pr {
+            format!(", Tr {}", settings.tr)
+        } else {
+            String::new()
+        },
+        cut.note
+            .as_ref()
+            .map(|n| format!(" ({n})"))
+            .unwrap_or_default()
     );
     if scene.lights.is_empty() {
         eprintln!("warning: no emissive triangles: the image will be black");
@@ -164,7 +197,11 @@ pub fn run(a: RenderArgs) -> Result<i32> {
     }
     let deadline = a.time.map(|t| Instant::now() + Duration::from_secs_f64(t));
     let max_passes = a.spp;
-    let bar = indicatif::ProgressBar::new(if deadline.is_some() { 0 } else { max_passes as u64 });
+    let bar = indicatif::ProgressBar::new(if deadline.is_some() {
+        0
+    } else {
+        max_passes as u64
+    });
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} spp {elapsed_precise} {msg}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
@@ -203,7 +240,10 @@ pub fn run(a: RenderArgs) -> Result<i32> {
     }
     print_summary(&session);
     if interrupted.load(Ordering::SeqCst) {
-        eprintln!("interrupted after {} passes; the image so far was written", session.passes());
+        eprintln!(
+            "interrupted after {} passes; the image so far was written",
+            session.passes()
+        );
         return Ok(130);
     }
     Ok(0)
@@ -222,10 +262,16 @@ fn print_summary(session: &pathregen::render::Session) {
     for (name, ms) in &s.gpu_ms {
         println!("gpu ms {name:<12} {ms:.2}");
     }
-    println!("dispatches:        {} (longest {:.2} ms)", s.dispatches, s.max_dispatch_ms);
+    println!(
+        "dispatches:        {} (longest {:.2} ms)",
+        s.dispatches, s.max_dispatch_ms
+    );
     println!("Mrays/s:           {:.2}", s.mrays_per_s());
     println!("paths completed:   {}", s.paths_completed);
-    println!("mean path length:  {:.3} (la, segments)", s.mean_path_length());
+    println!(
+        "mean path length:  {:.3} (la, segments)",
+        s.mean_path_length()
+    );
     if s.nonfinite_paths > 0 {
         println!("non-finite paths dropped: {}", s.nonfinite_paths);
     }
@@ -250,12 +296,23 @@ fn aov_images(aov: Aov, hits: &[pathregen::render::layout::Hit], w: u32, h: u32)
             }
             Aov::Normal => {
                 let n = if miss { [0.0; 3] } else { hit.normal };
-                (n, if miss { [0.0; 3] } else { n.map(|c| c * 0.5 + 0.5) })
+                (
+                    n,
+                    if miss {
+                        [0.0; 3]
+                    } else {
+                        n.map(|c| c * 0.5 + 0.5)
+                    },
+                )
             }
             Aov::Primid => {
                 let id = if miss { -1.0 } else { hit.triangle as f32 };
                 let hash = (hit.triangle.wrapping_mul(2654435761)) >> 8;
-                let col = [(hash & 255) as f32 / 255.0, ((hash >> 8) & 255) as f32 / 255.0, ((hash >> 16) & 255) as f32 / 255.0];
+                let col = [
+                    (hash & 255) as f32 / 255.0,
+                    ((hash >> 8) & 255) as f32 / 255.0,
+                    ((hash >> 16) & 255) as f32 / 255.0,
+                ];
                 ([id; 3], if miss { [0.0; 3] } else { col })
             }
         };

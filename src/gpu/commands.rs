@@ -52,7 +52,13 @@ impl Recorder<'_> {
                 &[],
             );
             if !push.is_empty() {
-                d.cmd_push_constants(self.cb, kernel.layout, vk::ShaderStageFlags::COMPUTE, 0, push);
+                d.cmd_push_constants(
+                    self.cb,
+                    kernel.layout,
+                    vk::ShaderStageFlags::COMPUTE,
+                    0,
+                    push,
+                );
             }
             if groups > 0 {
                 d.cmd_dispatch(self.cb, groups, 1, 1);
@@ -132,21 +138,36 @@ impl Recorder<'_> {
         self.copy(buffer.raw, readback.raw(), 0, 0, size);
     }
 
-    fn copy(&mut self, src: vk::Buffer, dst: vk::Buffer, src_offset: u64, dst_offset: u64, size: u64) {
+    fn copy(
+        &mut self,
+        src: vk::Buffer,
+        dst: vk::Buffer,
+        src_offset: u64,
+        dst_offset: u64,
+        size: u64,
+    ) {
         let region = vk::BufferCopy {
             src_offset,
             dst_offset,
             size,
         };
         // SAFETY: recording; both buffers outlive the submission.
-        unsafe { self.ctx.shared.device.cmd_copy_buffer(self.cb, src, dst, &[region]) };
+        unsafe {
+            self.ctx
+                .shared
+                .device
+                .cmd_copy_buffer(self.cb, src, dst, &[region])
+        };
         self.barrier();
     }
 }
 
 impl Context {
     /// Records commands with `record`, submits them, waits, and returns the timings.
-    pub fn submit(&self, record: impl FnOnce(&mut Recorder) -> GpuResult<()>) -> GpuResult<Timings> {
+    pub fn submit(
+        &self,
+        record: impl FnOnce(&mut Recorder) -> GpuResult<()>,
+    ) -> GpuResult<Timings> {
         let d = &self.shared.device;
         // SAFETY: the previous submission was waited on, so the command buffer and the
         // query pool are free to reset.
@@ -227,11 +248,18 @@ impl Context {
         if bytes.is_empty() {
             return Ok(());
         }
-        let staging = self.create_staging(&format!("{} (upload)", buffer.name()), bytes.len() as u64)?;
+        let staging =
+            self.create_staging(&format!("{} (upload)", buffer.name()), bytes.len() as u64)?;
         // SAFETY: the mapping is at least bytes.len() long and not used by the GPU yet.
         unsafe { std::ptr::copy_nonoverlapping(bytes.as_ptr(), staging.mapped, bytes.len()) };
         self.submit(|rec| {
-            rec.copy(staging.buffer.raw, buffer.raw, 0, offset, bytes.len() as u64);
+            rec.copy(
+                staging.buffer.raw,
+                buffer.raw,
+                0,
+                offset,
+                bytes.len() as u64,
+            );
             Ok(())
         })?;
         Ok(())
@@ -255,7 +283,9 @@ impl Context {
     pub fn download<T: bytemuck::Pod>(&self, buffer: &Buffer) -> GpuResult<Vec<T>> {
         let bytes = self.download_bytes(buffer)?;
         let n = bytes.len() / std::mem::size_of::<T>();
-        Ok(bytemuck::pod_collect_to_vec(&bytes[..n * std::mem::size_of::<T>()]))
+        Ok(bytemuck::pod_collect_to_vec(
+            &bytes[..n * std::mem::size_of::<T>()],
+        ))
     }
 
     /// Fills a whole buffer with the 32-bit `value`.

@@ -126,7 +126,9 @@ unsafe extern "system" fn debug_callback(
         if data.is_null() || (*data).p_message.is_null() {
             String::from("(no message)")
         } else {
-            CStr::from_ptr((*data).p_message).to_string_lossy().into_owned()
+            CStr::from_ptr((*data).p_message)
+                .to_string_lossy()
+                .into_owned()
         }
     };
     let log = unsafe { &*(user as *const MessageLog) };
@@ -221,8 +223,7 @@ impl Context {
         check_features(&instance, physical, &info)?;
 
         // SAFETY: physical is a handle enumerated from this instance.
-        let families =
-            unsafe { instance.get_physical_device_queue_family_properties(physical) };
+        let families = unsafe { instance.get_physical_device_queue_family_properties(physical) };
         let family = families
             .iter()
             .position(|f| f.queue_flags.contains(vk::QueueFlags::COMPUTE))
@@ -250,8 +251,7 @@ impl Context {
         std::mem::forget(guard);
 
         // SAFETY: physical belongs to instance.
-        let memory_properties =
-            unsafe { instance.get_physical_device_memory_properties(physical) };
+        let memory_properties = unsafe { instance.get_physical_device_memory_properties(physical) };
         let pool_sizes = [vk::DescriptorPoolSize {
             ty: vk::DescriptorType::STORAGE_BUFFER,
             descriptor_count: 4096,
@@ -263,7 +263,8 @@ impl Context {
         // SAFETY: device is alive; the pool is destroyed in Shared::drop.
         let descriptor_pool = unsafe { device.create_descriptor_pool(&pool_info, None) }
             .call("vkCreateDescriptorPool")?;
-        let debug_device = validation.then(|| ash::ext::debug_utils::Device::new(&instance, &device));
+        let debug_device =
+            validation.then(|| ash::ext::debug_utils::Device::new(&instance, &device));
         let shared = Arc::new(Shared {
             _entry: entry,
             instance,
@@ -343,7 +344,10 @@ impl Context {
             let entry = ash::Entry::load().map_err(|e| GpuError::Loader(e.to_string()))?;
             let app = vk::ApplicationInfo::default().api_version(vk::API_VERSION_1_2);
             let instance = entry
-                .create_instance(&vk::InstanceCreateInfo::default().application_info(&app), None)
+                .create_instance(
+                    &vk::InstanceCreateInfo::default().application_info(&app),
+                    None,
+                )
                 .call("vkCreateInstance")?;
             let devices = instance.enumerate_physical_devices().unwrap_or_default();
             let list = devices
@@ -392,10 +396,13 @@ impl Drop for InstanceGuard<'_> {
     }
 }
 
-fn choose_device(instance: &ash::Instance, wanted: Option<&str>) -> GpuResult<(vk::PhysicalDevice, usize)> {
+fn choose_device(
+    instance: &ash::Instance,
+    wanted: Option<&str>,
+) -> GpuResult<(vk::PhysicalDevice, usize)> {
     // SAFETY: enumeration on a live instance.
-    let devices = unsafe { instance.enumerate_physical_devices() }
-        .call("vkEnumeratePhysicalDevices")?;
+    let devices =
+        unsafe { instance.enumerate_physical_devices() }.call("vkEnumeratePhysicalDevices")?;
     if devices.is_empty() {
         return Err(GpuError::NoDevice);
     }
@@ -446,7 +453,11 @@ fn choose_device(instance: &ash::Instance, wanted: Option<&str>) -> GpuResult<(v
     Ok((devices[best], best))
 }
 
-fn describe_device(instance: &ash::Instance, physical: vk::PhysicalDevice, index: usize) -> DeviceInfo {
+fn describe_device(
+    instance: &ash::Instance,
+    physical: vk::PhysicalDevice,
+    index: usize,
+) -> DeviceInfo {
     let mut subgroup = vk::PhysicalDeviceSubgroupProperties::default();
     let mut driver = vk::PhysicalDeviceDriverProperties::default();
     let mut props2 = vk::PhysicalDeviceProperties2::default()
@@ -462,7 +473,10 @@ fn describe_device(instance: &ash::Instance, physical: vk::PhysicalDevice, index
         .map(|h| h.size)
         .max()
         .unwrap_or(0);
-    let cstr = |c: Result<&CStr, _>| c.map(|s: &CStr| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let cstr = |c: Result<&CStr, _>| {
+        c.map(|s: &CStr| s.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    };
     let v = props.api_version;
     DeviceInfo {
         index,
@@ -490,7 +504,11 @@ fn describe_device(instance: &ash::Instance, physical: vk::PhysicalDevice, index
     }
 }
 
-fn check_features(instance: &ash::Instance, physical: vk::PhysicalDevice, info: &DeviceInfo) -> GpuResult<()> {
+fn check_features(
+    instance: &ash::Instance,
+    physical: vk::PhysicalDevice,
+    info: &DeviceInfo,
+) -> GpuResult<()> {
     let missing = |feature: &str| GpuError::MissingFeature {
         device: info.name.clone(),
         feature: feature.to_string(),
@@ -503,14 +521,23 @@ fn check_features(instance: &ash::Instance, physical: vk::PhysicalDevice, info: 
     let mut subgroup = vk::PhysicalDeviceSubgroupProperties::default();
     let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut subgroup);
     unsafe { instance.get_physical_device_properties2(physical, &mut props2) };
-    if !subgroup.supported_stages.contains(vk::ShaderStageFlags::COMPUTE) {
+    if !subgroup
+        .supported_stages
+        .contains(vk::ShaderStageFlags::COMPUTE)
+    {
         return Err(missing("subgroup operations in compute shaders"));
     }
     for (flag, name) in [
         (vk::SubgroupFeatureFlags::BASIC, "subgroup basic operations"),
         (vk::SubgroupFeatureFlags::VOTE, "subgroup vote operations"),
-        (vk::SubgroupFeatureFlags::BALLOT, "subgroup ballot operations"),
-        (vk::SubgroupFeatureFlags::ARITHMETIC, "subgroup arithmetic operations"),
+        (
+            vk::SubgroupFeatureFlags::BALLOT,
+            "subgroup ballot operations",
+        ),
+        (
+            vk::SubgroupFeatureFlags::ARITHMETIC,
+            "subgroup arithmetic operations",
+        ),
     ] {
         if !subgroup.supported_operations.contains(flag) {
             return Err(missing(name));

@@ -26,11 +26,17 @@ pub enum GpuError {
     )]
     NoDevice,
     #[error("--device {requested}: no such Vulkan device; available: {available}")]
-    DeviceNotFound { requested: String, available: String },
+    DeviceNotFound {
+        requested: String,
+        available: String,
+    },
     #[error("Vulkan device '{device}' lacks {feature}, which pathregen needs")]
     MissingFeature { device: String, feature: String },
     #[error("{call} failed: {result}")]
-    Vulkan { call: &'static str, result: vk::Result },
+    Vulkan {
+        call: &'static str,
+        result: vk::Result,
+    },
     #[error(
         "the GPU device was lost (VK_ERROR_DEVICE_LOST) during a submission whose last dispatch \
          was '{last_dispatch}'"

@@ -47,7 +47,12 @@ impl Context {
         let usage = vk::BufferUsageFlags::STORAGE_BUFFER
             | vk::BufferUsageFlags::TRANSFER_SRC
             | vk::BufferUsageFlags::TRANSFER_DST;
-        self.allocate(name, size.max(4), usage, vk::MemoryPropertyFlags::DEVICE_LOCAL)
+        self.allocate(
+            name,
+            size.max(4),
+            usage,
+            vk::MemoryPropertyFlags::DEVICE_LOCAL,
+        )
     }
 
     pub(crate) fn create_staging(&self, name: &str, size: u64) -> GpuResult<Staging> {
@@ -59,9 +64,12 @@ impl Context {
         )?;
         // SAFETY: memory is host-visible, not mapped yet, and freed only with `buffer`.
         let mapped = unsafe {
-            self.shared
-                .device
-                .map_memory(buffer.memory, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty())
+            self.shared.device.map_memory(
+                buffer.memory,
+                0,
+                vk::WHOLE_SIZE,
+                vk::MemoryMapFlags::empty(),
+            )
         }
         .call("vkMapMemory")? as *mut u8;
         Ok(Staging { buffer, mapped })
@@ -139,7 +147,11 @@ impl Context {
     }
 
     /// A storage buffer initialised with `data`.
-    pub fn create_buffer_with<T: bytemuck::Pod>(&self, name: &str, data: &[T]) -> GpuResult<Buffer> {
+    pub fn create_buffer_with<T: bytemuck::Pod>(
+        &self,
+        name: &str,
+        data: &[T],
+    ) -> GpuResult<Buffer> {
         let bytes: &[u8] = bytemuck::cast_slice(data);
         let buffer = self.create_buffer(name, bytes.len() as u64)?;
         if !bytes.is_empty() {
@@ -218,7 +230,9 @@ impl Kernel {
                 })
                 .collect();
             let data: &[u8] = bytemuck::cast_slice(specialization);
-            let spec = vk::SpecializationInfo::default().map_entries(&entries).data(data);
+            let spec = vk::SpecializationInfo::default()
+                .map_entries(&entries)
+                .data(data);
             let stage = vk::PipelineShaderStageCreateInfo::default()
                 .stage(vk::ShaderStageFlags::COMPUTE)
                 .module(module)
@@ -264,7 +278,9 @@ impl Drop for Kernel {
         // SAFETY: no submission using this pipeline is in flight (all are waited on).
         unsafe {
             self.shared.device.destroy_pipeline(self.raw, None);
-            self.shared.device.destroy_pipeline_layout(self.layout, None);
+            self.shared
+                .device
+                .destroy_pipeline_layout(self.layout, None);
             self.shared
                 .device
                 .destroy_descriptor_set_layout(self.set_layout, None);

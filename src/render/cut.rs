@@ -29,10 +29,12 @@ pub struct CutDepth {
 /// lm = ceil(ln c / ln ρS), clamped as documented above. `c` must lie in (0, 1).
 pub fn cut_depth(rho_s: f64, c: f64) -> Result<CutDepth, String> {
     if !(c > 0.0 && c < 1.0) {
-        return Err(format!("--c {c}: the cut fraction must lie strictly between 0 and 1"));
+        return Err(format!(
+            "--c {c}: the cut fraction must lie strictly between 0 and 1"
+        ));
     }
     let mut notes = Vec::new();
-    let rho_used = if !(rho_s >= RHO_MIN) {
+    let rho_used = if rho_s.is_nan() || rho_s < RHO_MIN {
         notes.push(format!("rho_S {rho_s:.3e} is below {RHO_MIN}, clamped"));
         RHO_MIN
     } else if rho_s > RHO_MAX {
@@ -44,7 +46,9 @@ pub fn cut_depth(rho_s: f64, c: f64) -> Result<CutDepth, String> {
     let raw = (c.ln() / rho_used.ln()).ceil();
     let lm = if raw < LM_MIN as f64 {
         if raw < LM_MIN as f64 - 0.5 {
-            notes.push(format!("lm {raw} raised to {LM_MIN} so direct light is kept"));
+            notes.push(format!(
+                "lm {raw} raised to {LM_MIN} so direct light is kept"
+            ));
         }
         LM_MIN
     } else if raw > LM_MAX as f64 {
@@ -85,7 +89,11 @@ mod tests {
         for c in [1e-6, 1e-3, 0.01, 0.1, 0.5] {
             for rho in [0.0, 1e-4, 0.1, 0.5, 0.9, 0.999, 1.0, 2.0, f64::NAN] {
                 let d = cut_depth(rho, c).unwrap();
-                assert!((LM_MIN..=LM_MAX).contains(&d.lm), "rho {rho} c {c}: lm {}", d.lm);
+                assert!(
+                    (LM_MIN..=LM_MAX).contains(&d.lm),
+                    "rho {rho} c {c}: lm {}",
+                    d.lm
+                );
             }
         }
     }

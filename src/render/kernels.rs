@@ -18,7 +18,14 @@ pub const PRIMARY_AOV: &[u8] = spirv!("primary_aov");
 pub const LAYOUT_PROBE: &[u8] = spirv!("layout_probe");
 
 const PUSH: u32 = std::mem::size_of::<DispatchParams>() as u32;
-const SCENE: [u32; 6] = [b::FRAME, b::BVH_NODES, b::TRIANGLES, b::TRIANGLE_SHADING, b::MATERIALS, b::LIGHTS];
+const SCENE: [u32; 6] = [
+    b::FRAME,
+    b::BVH_NODES,
+    b::TRIANGLES,
+    b::TRIANGLE_SHADING,
+    b::MATERIALS,
+    b::LIGHTS,
+];
 
 /// `regenerate_paths` (§3.1, 3.2) or `close_paths` (§3.3, and the NO baseline).
 pub fn trace_paths(ctx: &Context, regenerate: bool, profile: bool) -> GpuResult<Kernel> {
@@ -33,18 +40,33 @@ pub fn trace_paths(ctx: &Context, regenerate: bool, profile: bool) -> GpuResult<
         (true, true) => "regenerate_paths (profile)",
         (false, true) => "close_paths (profile)",
     };
-    let spirv = if profile { TRACE_PATHS_PROFILE } else { TRACE_PATHS };
+    let spirv = if profile {
+        TRACE_PATHS_PROFILE
+    } else {
+        TRACE_PATHS
+    };
     Kernel::new(ctx, name, spirv, &bindings, PUSH, &[regenerate as u32])
 }
 
 pub fn accumulate_film(ctx: &Context) -> GpuResult<Kernel> {
-    Kernel::new(ctx, "accumulate_film", ACCUMULATE_FILM, &[b::LANE_RESULTS, b::FILM], PUSH, &[])
+    Kernel::new(
+        ctx,
+        "accumulate_film",
+        ACCUMULATE_FILM,
+        &[b::LANE_RESULTS, b::FILM],
+        PUSH,
+        &[],
+    )
 }
 
 pub fn trace_rays(ctx: &Context, any_hit: bool) -> GpuResult<Kernel> {
     let mut bindings = SCENE.to_vec();
     bindings.extend([b::RAYS, b::HITS]);
-    let name = if any_hit { "trace_rays (any hit)" } else { "trace_rays (closest hit)" };
+    let name = if any_hit {
+        "trace_rays (any hit)"
+    } else {
+        "trace_rays (closest hit)"
+    };
     Kernel::new(ctx, name, TRACE_RAYS, &bindings, PUSH, &[any_hit as u32])
 }
 
@@ -55,5 +77,12 @@ pub fn primary_aov(ctx: &Context) -> GpuResult<Kernel> {
 }
 
 pub fn layout_probe(ctx: &Context) -> GpuResult<Kernel> {
-    Kernel::new(ctx, "layout_probe", LAYOUT_PROBE, &[b::PROBE_IN, b::PROBE_OUT], 0, &[])
+    Kernel::new(
+        ctx,
+        "layout_probe",
+        LAYOUT_PROBE,
+        &[b::PROBE_IN, b::PROBE_OUT],
+        0,
+        &[],
+    )
 }

@@ -1,15 +1,17 @@
 //! Light transport: the NO and PR integrators (kernels in glsl/), lm, progressive
 //! accumulation. Drives the GPU through [`crate::gpu`] only.
 
-/// Numbers shared with GLSL (binding slots, workgroup size); build.rs reads this file.
-pub mod shared;
 pub mod cut;
 pub mod kernels;
 pub mod layout;
 mod renderer;
+/// Numbers shared with GLSL (binding slots, workgroup size); build.rs reads this file.
+pub mod shared;
 
 pub use cut::{cut_depth, CutDepth};
-pub use renderer::{Mode, ProfileData, RenderSettings, RenderStats, Renderer, Session};
+pub use renderer::{
+    Mode, Normalization, ProfileData, RenderSettings, RenderStats, Renderer, Session,
+};
 
 use crate::gpu::GpuError;
 

@@ -5,10 +5,13 @@
 use super::cut::{cut_depth, CutDepth};
 use super::kernels;
 use super::layout::{
-    BounceCounters, Counters, DispatchParams, FilmPixel, FrameParams, Hit, LaneResult, Light, Material, PathState,
-    Ray, Triangle, TriangleShading,
+    BounceCounters, Counters, DispatchParams, FilmPixel, FrameParams, Hit, LaneResult, Light,
+    Material, PathState, Ray, Triangle, TriangleShading,
 };
-use super::shared::{binding as b, dispatch_flag, frame_flag, material_flag, PROFILE_MAX_BOUNCES, PROFILE_RESTART_BINS, WORKGROUP_SIZE};
+use super::shared::{
+    binding as b, dispatch_flag, frame_flag, material_flag, PROFILE_MAX_BOUNCES,
+    PROFILE_RESTART_BINS, WORKGROUP_SIZE,
+};
 use super::RenderError;
 use crate::gpu::{BindGroup, Buffer, Context, Kernel, Readback};
 use crate::output::Image;
@@ -53,6 +56,19 @@ pub struct RenderSettings {
     pub dispatch_budget: Option<u64>,
     /// Overrides lm (for tests of the cut); `None` computes it from ρS and c.
     pub lm_override: Option<u32>,
+    /// How PR normalizes a pixel (docs/estimator.md).
+    pub normalization: Normalization,
+}
+
+/// How completed paths become a pixel value under path regeneration.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Normalization {
+    /// Every completed path is a sample of its pixel: radiance sum / path count over all
+    /// passes (the paper's).
+    Pixel,
+    /// Each lane contributes the mean of its paths with weight one (primary-hit reuse
+    /// only; fresh camera rays always use `Pixel`).
+    Lane,
 }
 
 impl Default for RenderSettings {
@@ -68,6 +84,7 @@ impl Default for RenderSettings {
             profile: false,
             dispatch_budget: None,
             lm_override: None,
+            normalization: Normalization::Pixel,
         }
     }
 }
@@ -95,7 +112,11 @@ impl RenderStats {
         self.camera_rays + self.extension_rays + self.shadow_rays
     }
     pub fn ms(&self, name: &str) -> f64 {
-        self.gpu_ms.iter().filter(|(n, _)| n == name).map(|(_, v)| v).sum()
+        self.gpu_ms
+            .iter()
+            .filter(|(n, _)| n == name)
+            .map(|(_, v)| v)
+            .sum()
     }
     /// GPU time of the path-tracing dispatches (regeneration + closing).
     pub fn trace_ms(&self) -> f64 {
@@ -211,7 +232,11 @@ impl<'c> Renderer<'c> {
                 base_color: m.base_color.into(),
                 emission: m.emission.into(),
                 reflectance: m.reflectance(),
-                flags: if m.double_sided { material_flag::DOUBLE_SIDED } else { 0 },
+                flags: if m.double_sided {
+                    material_flag::DOUBLE_SIDED
+                } else {
+                    0
+                },
             })
             .collect();
         let node_bytes: &[u8] = bytemuck::cast_slice(bvh.nodes());
@@ -250,7 +275,15 @@ impl<'c> Renderer<'c> {
         cut_depth(self.rho_s, c).map_err(RenderError::Settings)
     }
 
-    fn frame_params(&self, camera: &Camera, width: u32, height: u32, max_depth: u32, seed: u32, flags: u32) -> Result<FrameParams, RenderError> {
+    fn frame_params(
+        &self,
+        camera: &Camera,
+        width: u32,
+        height: u32,
+        max_depth: u32,
+        seed: u32,
+        flags: u32,
+    ) -> Result<FrameParams, RenderError> {
         let (forward, right, up) = camera
             .basis(width as f32 / height as f32)
             .ok_or_else(|| RenderError::Settings("the camera is degenerate (target at its position, up along the view, or a field of view outside (0, 180) degrees)".into()))?;
@@ -285,12 +318,21 @@ impl<'c> Renderer<'c> {
     }
 
     /// Starts a progressive render; call [`Session::run_pass`] for each sample pass.
-    pub fn session(&self, settings: &RenderSettings, camera: &Camera) -> Result<Session<'_, 'c>, RenderError> {
+    pub fn session(
+        &self,
+        settings: &RenderSettings,
+        camera: &Camera,
+    ) -> Result<Session<'_, 'c>, RenderError> {
         Session::new(self, settings, camera)
     }
 
     /// Renders `spp` passes and returns the image with its statistics.
-    pub fn render(&self, settings: &RenderSettings, camera: &Camera, spp: u32) -> Result<(Image, RenderStats), RenderError> {
+    pub fn render(
+        &self,
+        settings: &RenderSettings,
+        camera: &Camera,
+        spp: u32,
+    ) -> Result<(Image, RenderStats), RenderError> {
         let mut s = self.session(settings, camera)?;
         for _ in 0..spp {
             s.run_pass()?;
@@ -302,7 +344,13 @@ impl<'c> Renderer<'c> {
     pub fn trace_rays(&self, rays: &[Ray], any_hit: bool) -> Result<(Vec<Hit>, f64), RenderError> {
         let ctx = self.ctx;
         let kernel = kernels::trace_rays(ctx, any_hit)?;
-        let frame = ctx.create_buffer_with("frame", &[FrameParams { scene_scale: self.scene_scale, ..Default::default() }])?;
+        let frame = ctx.create_buffer_with(
+            "frame",
+            &[FrameParams {
+                scene_scale: self.scene_scale,
+                ..Default::default()
+            }],
+        )?;
         let ray_buf = ctx.create_buffer_with("rays", rays)?;
         let hits = ctx.create_buffer("hits", (rays.len() * std::mem::size_of::<Hit>()) as u64)?;
         ctx.fill_buffer(&hits, super::layout::SENTINEL)?;
@@ -310,7 +358,8 @@ impl<'c> Renderer<'c> {
         bindings.push((b::RAYS, &ray_buf));
         bindings.push((b::HITS, &hits));
         let group = ctx.bind_group(&kernel, &bindings)?;
-        let max_lanes = (ctx.info().max_workgroup_count_x as u64 * WORKGROUP_SIZE as u64).min(1 << 22) as usize;
+        let max_lanes =
+            (ctx.info().max_workgroup_count_x as u64 * WORKGROUP_SIZE as u64).min(1 << 22) as usize;
         let mut ms = 0.0;
         let mut offset = 0usize;
         while offset < rays.len() {
@@ -322,7 +371,12 @@ impl<'c> Renderer<'c> {
             };
             let t = ctx.submit(|rec| {
                 rec.timed("trace_rays", |rec| {
-                    rec.dispatch(&kernel, &group, bytemuck::bytes_of(&push), groups(count as u64))
+                    rec.dispatch(
+                        &kernel,
+                        &group,
+                        bytemuck::bytes_of(&push),
+                        groups(count as u64),
+                    )
                 });
                 Ok(())
             })?;
@@ -333,17 +387,26 @@ impl<'c> Renderer<'c> {
     }
 
     /// One camera ray through each pixel centre: the depth / normal / primid AOVs.
-    pub fn primary_aov(&self, camera: &Camera, width: u32, height: u32) -> Result<Vec<Hit>, RenderError> {
+    pub fn primary_aov(
+        &self,
+        camera: &Camera,
+        width: u32,
+        height: u32,
+    ) -> Result<Vec<Hit>, RenderError> {
         check_image_size(self.ctx, width, height, std::mem::size_of::<Hit>() as u64)?;
         let ctx = self.ctx;
         let kernel = kernels::primary_aov(ctx)?;
-        let frame = ctx.create_buffer_with("frame", &[self.frame_params(camera, width, height, 1, 0, 0)?])?;
+        let frame = ctx.create_buffer_with(
+            "frame",
+            &[self.frame_params(camera, width, height, 1, 0, 0)?],
+        )?;
         let n = width as usize * height as usize;
         let hits = ctx.create_buffer("aov hits", (n * std::mem::size_of::<Hit>()) as u64)?;
         let mut bindings = self.scene_bindings(&frame);
         bindings.push((b::HITS, &hits));
         let group = ctx.bind_group(&kernel, &bindings)?;
-        let max_lanes = (ctx.info().max_workgroup_count_x as u64 * WORKGROUP_SIZE as u64).min(1 << 22) as usize;
+        let max_lanes =
+            (ctx.info().max_workgroup_count_x as u64 * WORKGROUP_SIZE as u64).min(1 << 22) as usize;
         let mut offset = 0;
         while offset < n {
             let count = (n - offset).min(max_lanes);
@@ -353,7 +416,12 @@ impl<'c> Renderer<'c> {
                 ..Default::default()
             };
             ctx.submit(|rec| {
-                rec.dispatch(&kernel, &group, bytemuck::bytes_of(&push), groups(count as u64));
+                rec.dispatch(
+                    &kernel,
+                    &group,
+                    bytemuck::bytes_of(&push),
+                    groups(count as u64),
+                );
                 Ok(())
             })?;
             offset += count;
@@ -381,15 +449,28 @@ fn check_fits(ctx: &Context, what: &str, bytes: u64) -> Result<(), RenderError> 
     Ok(())
 }
 
-fn check_image_size(ctx: &Context, width: u32, height: u32, bytes_per_pixel: u64) -> Result<(), RenderError> {
+fn check_image_size(
+    ctx: &Context,
+    width: u32,
+    height: u32,
+    bytes_per_pixel: u64,
+) -> Result<(), RenderError> {
     if width == 0 || height == 0 {
-        return Err(RenderError::Settings(format!("image size {width}x{height}: width and height must be at least 1")));
+        return Err(RenderError::Settings(format!(
+            "image size {width}x{height}: width and height must be at least 1"
+        )));
     }
     let pixels = width as u64 * height as u64;
     if pixels > u32::MAX as u64 / 2 {
-        return Err(RenderError::TooLarge(format!("image size {width}x{height} has more than 2^31 pixels")));
+        return Err(RenderError::TooLarge(format!(
+            "image size {width}x{height} has more than 2^31 pixels"
+        )));
     }
-    check_fits(ctx, &format!("a {width}x{height} image"), pixels * bytes_per_pixel)
+    check_fits(
+        ctx,
+        &format!("a {width}x{height} image"),
+        pixels * bytes_per_pixel,
+    )
 }
 
 /// A progressive render in progress: per-chunk path state, the f64 film, counters.
@@ -418,12 +499,18 @@ pub struct Session<'r, 'c> {
 }
 
 impl<'r, 'c> Session<'r, 'c> {
-    fn new(renderer: &'r Renderer<'c>, settings: &RenderSettings, camera: &Camera) -> Result<Self, RenderError> {
+    fn new(
+        renderer: &'r Renderer<'c>,
+        settings: &RenderSettings,
+        camera: &Camera,
+    ) -> Result<Self, RenderError> {
         let ctx = renderer.ctx;
         let (w, h) = (settings.width, settings.height);
         check_image_size(ctx, w, h, std::mem::size_of::<FilmPixel>() as u64)?;
         if settings.mode == Mode::Pr && settings.tr == 0 {
-            return Err(RenderError::Settings("--tr 0: the regeneration phase needs at least one bounce".into()));
+            return Err(RenderError::Settings(
+                "--tr 0: the regeneration phase needs at least one bounce".into(),
+            ));
         }
         let mut cut = renderer.cut_depth(settings.c)?;
         if let Some(lm) = settings.lm_override {
@@ -432,13 +519,18 @@ impl<'r, 'c> Session<'r, 'c> {
         let lanes_per_pass = w * h;
         let budget = settings
             .dispatch_budget
-            .unwrap_or(if ctx.info().is_cpu { CPU_BUDGET } else { GPU_BUDGET })
+            .unwrap_or(if ctx.info().is_cpu {
+                CPU_BUDGET
+            } else {
+                GPU_BUDGET
+            })
             .max(WORKGROUP_SIZE as u64);
         let bounces = match settings.mode {
             Mode::Pr => settings.tr as u64 + cut.lm as u64,
             Mode::No => cut.lm as u64,
         };
-        let max_lanes = (ctx.info().max_workgroup_count_x as u64 * WORKGROUP_SIZE as u64).min(1 << 22);
+        let max_lanes =
+            (ctx.info().max_workgroup_count_x as u64 * WORKGROUP_SIZE as u64).min(1 << 22);
         let min_lanes = (WORKGROUP_SIZE as u64 * 16).min(lanes_per_pass as u64);
         let chunk_lanes = (budget / bounces.max(1))
             .max(min_lanes)
@@ -446,8 +538,13 @@ impl<'r, 'c> Session<'r, 'c> {
             .min(max_lanes)
             .max(1) as u32;
         let bounces_per_dispatch = (budget / chunk_lanes as u64).clamp(1, u32::MAX as u64) as u32;
-        check_fits(ctx, "path states", chunk_lanes as u64 * std::mem::size_of::<PathState>() as u64)?;
-        let state_bytes = chunk_lanes as u64 * (std::mem::size_of::<PathState>() + std::mem::size_of::<LaneResult>()) as u64;
+        check_fits(
+            ctx,
+            "path states",
+            chunk_lanes as u64 * std::mem::size_of::<PathState>() as u64,
+        )?;
+        let state_bytes = chunk_lanes as u64
+            * (std::mem::size_of::<PathState>() + std::mem::size_of::<LaneResult>()) as u64;
         let film_bytes = lanes_per_pass as u64 * std::mem::size_of::<FilmPixel>() as u64;
         let info = ctx.info();
         if state_bytes + film_bytes > info.device_local_bytes {
@@ -459,17 +556,31 @@ impl<'r, 'c> Session<'r, 'c> {
             )));
         }
 
-        let flags = if settings.regenerate_from_camera { frame_flag::REGENERATE_FROM_CAMERA } else { 0 };
+        let flags = if settings.regenerate_from_camera {
+            frame_flag::REGENERATE_FROM_CAMERA
+        } else {
+            0
+        };
         let frame_params = renderer.frame_params(camera, w, h, cut.lm, settings.seed, flags)?;
         let frame = ctx.create_buffer_with("frame", &[frame_params])?;
-        let states = ctx.create_buffer("path states", chunk_lanes as u64 * std::mem::size_of::<PathState>() as u64)?;
-        let lane_results = ctx.create_buffer("lane results", chunk_lanes as u64 * std::mem::size_of::<LaneResult>() as u64)?;
+        let states = ctx.create_buffer(
+            "path states",
+            chunk_lanes as u64 * std::mem::size_of::<PathState>() as u64,
+        )?;
+        let lane_results = ctx.create_buffer(
+            "lane results",
+            chunk_lanes as u64 * std::mem::size_of::<LaneResult>() as u64,
+        )?;
         let film = ctx.create_buffer("film", film_bytes)?;
         ctx.fill_buffer(&film, 0)?;
         let counters = ctx.create_buffer("counters", std::mem::size_of::<Counters>() as u64)?;
-        let counters_readback = ctx.create_readback("counters (readback)", std::mem::size_of::<Counters>() as u64)?;
+        let counters_readback = ctx.create_readback(
+            "counters (readback)",
+            std::mem::size_of::<Counters>() as u64,
+        )?;
         let profile = if settings.profile {
-            let bytes = (PROFILE_MAX_BOUNCES as usize * std::mem::size_of::<BounceCounters>() + PROFILE_RESTART_BINS as usize * 4) as u64;
+            let bytes = (PROFILE_MAX_BOUNCES as usize * std::mem::size_of::<BounceCounters>()
+                + PROFILE_RESTART_BINS as usize * 4) as u64;
             let buf = ctx.create_buffer("profile counters", bytes)?;
             let rb = ctx.create_readback("profile counters (readback)", bytes)?;
             Some((buf, rb))
@@ -492,7 +603,10 @@ impl<'r, 'c> Session<'r, 'c> {
         // Both trace kernels share one set layout shape; a group per kernel keeps
         // validation exact.
         let groups_trace = ctx.bind_group(&close, &bindings)?;
-        let group_accumulate = ctx.bind_group(&accumulate, &[(b::LANE_RESULTS, &lane_results), (b::FILM, &film)])?;
+        let group_accumulate = ctx.bind_group(
+            &accumulate,
+            &[(b::LANE_RESULTS, &lane_results), (b::FILM, &film)],
+        )?;
         Ok(Self {
             renderer,
             settings: settings.clone(),
@@ -510,7 +624,10 @@ impl<'r, 'c> Session<'r, 'c> {
             chunk_lanes,
             bounces_per_dispatch,
             pass: 0,
-            lane_mean: settings.mode == Mode::Pr && !settings.regenerate_from_camera && camera.aperture_radius <= 0.0,
+            lane_mean: settings.mode == Mode::Pr
+                && settings.normalization == Normalization::Lane
+                && !settings.regenerate_from_camera
+                && camera.aperture_radius <= 0.0,
             stats: RenderStats::default(),
             profile_data: ProfileData::default(),
             started: Instant::now(),
@@ -602,7 +719,14 @@ impl<'r, 'c> Session<'r, 'c> {
                 };
                 // The two trace kernels have identically defined set layouts, so one
                 // descriptor set serves both (Vulkan's layout compatibility).
-                rec.timed(name, |rec| rec.dispatch(kernel, groups_trace, bytemuck::bytes_of(&push), groups(lane_count as u64)));
+                rec.timed(name, |rec| {
+                    rec.dispatch(
+                        kernel,
+                        groups_trace,
+                        bytemuck::bytes_of(&push),
+                        groups(lane_count as u64),
+                    )
+                });
             }
             let push = DispatchParams {
                 lane_offset,
@@ -610,7 +734,14 @@ impl<'r, 'c> Session<'r, 'c> {
                 pass_index: pass,
                 ..Default::default()
             };
-            rec.timed("accumulate", |rec| rec.dispatch(accumulate, group_acc, bytemuck::bytes_of(&push), groups(lane_count as u64)));
+            rec.timed("accumulate", |rec| {
+                rec.dispatch(
+                    accumulate,
+                    group_acc,
+                    bytemuck::bytes_of(&push),
+                    groups(lane_count as u64),
+                )
+            });
             rec.read_back(counters, counters_rb);
             if let Some((p, rb)) = profile {
                 rec.read_back(p, rb);
@@ -687,4 +818,3 @@ impl<'r, 'c> Session<'r, 'c> {
         p
     }
 }
-

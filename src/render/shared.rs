@@ -83,13 +83,19 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("BINDING_PROBE_IN", binding::PROBE_IN),
     ("BINDING_PROBE_OUT", binding::PROBE_OUT),
     ("DISPATCH_START_PATHS", dispatch_flag::START_PATHS),
-    ("DISPATCH_WRITE_LANE_RESULTS", dispatch_flag::WRITE_LANE_RESULTS),
+    (
+        "DISPATCH_WRITE_LANE_RESULTS",
+        dispatch_flag::WRITE_LANE_RESULTS,
+    ),
     ("DISPATCH_LANE_MEAN", dispatch_flag::LANE_MEAN),
     ("PATH_ALIVE", path_flag::ALIVE),
     ("PATH_LANE_DONE", path_flag::LANE_DONE),
     ("PATH_HAS_PRIMARY", path_flag::HAS_PRIMARY),
     ("MATERIAL_DOUBLE_SIDED", material_flag::DOUBLE_SIDED),
-    ("FRAME_REGENERATE_FROM_CAMERA", frame_flag::REGENERATE_FROM_CAMERA),
+    (
+        "FRAME_REGENERATE_FROM_CAMERA",
+        frame_flag::REGENERATE_FROM_CAMERA,
+    ),
 ];
 
 /// Kernels that build.rs compiles: (SPIR-V name, GLSL source under glsl/, extra defines).

@@ -72,11 +72,24 @@ impl SceneBvh {
     }
 
     /// Closest hit in (tmin, tmax): (t, scene triangle index).
-    pub fn trace_closest(&self, origin: Vec3, direction: Vec3, tmin: f32, tmax: f32) -> Option<(f32, u32)> {
+    pub fn trace_closest(
+        &self,
+        origin: Vec3,
+        direction: Vec3,
+        tmin: f32,
+        tmax: f32,
+    ) -> Option<(f32, u32)> {
         if self.cwbvh.nodes.is_empty() {
             return None;
         }
-        let ray = Ray::new(Vec3A::from(origin), Vec3A::from(direction), tmin, tmax);
+        // obvhs picks slab planes by `direction < 0` but inverts -0.0 to a negative
+        // number, so a -0.0 component misses; adding +0.0 makes it +0.0.
+        let ray = Ray::new(
+            Vec3A::from(origin),
+            Vec3A::from(direction + Vec3::ZERO),
+            tmin,
+            tmax,
+        );
         let wray = WatertightRay::new(origin, direction);
         let mut hit = RayHit::none();
         let found = self.cwbvh.ray_traverse(ray, &mut hit, |r, slot| {
@@ -102,7 +115,11 @@ impl WatertightRay {
     pub fn new(origin: Vec3, direction: Vec3) -> Self {
         let a = direction.abs();
         let kz = if a.x > a.y {
-            if a.x > a.z { 0 } else { 2 }
+            if a.x > a.z {
+                0
+            } else {
+                2
+            }
         } else if a.y > a.z {
             1
         } else {

@@ -145,11 +145,13 @@ pub fn load_gltf_bytes(path: &Path, bytes: &[u8]) -> Result<Scene, SceneError> {
         }
     }
     for (t, w) in loader.triangles.iter_mut().zip(&loader.world_positions) {
-        for k in 0..3 {
-            t.positions[k] = (w[k] - offset).as_vec3();
+        for (p, w) in t.positions.iter_mut().zip(w) {
+            *p = (*w - offset).as_vec3();
         }
         if t.positions.iter().any(|p| !p.is_finite()) {
-            return Err(invalid("a vertex position overflows single precision after its node transform".into()));
+            return Err(invalid(
+                "a vertex position overflows single precision after its node transform".into(),
+            ));
         }
     }
     let camera = loader.camera.map(|(pos, forward, up, yfov)| {
@@ -217,7 +219,11 @@ impl Loader<'_> {
                     let pos = world.transform_point3(DVec3::ZERO);
                     let forward = world.transform_vector3(-DVec3::Z).normalize_or_zero();
                     let up = world.transform_vector3(DVec3::Y).normalize_or_zero();
-                    if forward != DVec3::ZERO && up != DVec3::ZERO && p.yfov() > 0.0 && p.yfov() < 3.14 {
+                    if forward != DVec3::ZERO
+                        && up != DVec3::ZERO
+                        && p.yfov() > 0.0
+                        && p.yfov() < std::f32::consts::PI
+                    {
                         self.camera = Some((pos, forward, up, p.yfov()));
                     }
                 }
@@ -229,7 +235,11 @@ impl Loader<'_> {
         Ok(())
     }
 
-    fn material_index(&mut self, material: &gltf::Material, unmodelled: &mut BTreeSet<String>) -> u32 {
+    fn material_index(
+        &mut self,
+        material: &gltf::Material,
+        unmodelled: &mut BTreeSet<String>,
+    ) -> u32 {
         if let Some(i) = material.index() {
             return i as u32;
         }
@@ -267,7 +277,12 @@ impl Loader<'_> {
             let pos_acc = prim
                 .get(&gltf::Semantic::Positions)
                 .ok_or_else(|| self.invalid(format!("{what} has no POSITION attribute")))?;
-            self.check_accessor(&pos_acc, &what, "POSITION", gltf::accessor::Dimensions::Vec3)?;
+            self.check_accessor(
+                &pos_acc,
+                &what,
+                "POSITION",
+                gltf::accessor::Dimensions::Vec3,
+            )?;
             let normal_acc = prim.get(&gltf::Semantic::Normals);
             if let Some(a) = &normal_acc {
                 self.check_accessor(a, &what, "NORMAL", gltf::accessor::Dimensions::Vec3)?;
@@ -288,15 +303,20 @@ impl Loader<'_> {
                 Some(p) => p.collect(),
                 None => return Err(self.invalid(format!("{what}: POSITION cannot be read"))),
             };
-            if let Some(v) = positions.iter().position(|p| p.iter().any(|c| !c.is_finite())) {
-                return Err(self.invalid(format!("{what}: vertex {v} has a non-finite (NaN or Inf) position")));
+            if let Some(v) = positions
+                .iter()
+                .position(|p| p.iter().any(|c| !c.is_finite()))
+            {
+                return Err(self.invalid(format!(
+                    "{what}: vertex {v} has a non-finite (NaN or Inf) position"
+                )));
             }
             let normals: Option<Vec<[f32; 3]>> = reader.read_normals().map(|n| n.collect());
             let indices: Vec<u32> = match reader.read_indices() {
                 Some(i) => i.into_u32().collect(),
                 None => (0..positions.len() as u32).collect(),
             };
-            if indices.len() % 3 != 0 {
+            if !indices.len().is_multiple_of(3) {
                 return Err(self.invalid(format!(
                     "{what}: {} indices is not a whole number of triangles",
                     indices.len()
@@ -319,7 +339,10 @@ impl Loader<'_> {
                     ids.swap(1, 2);
                 }
                 let w = ids.map(|i| world_pos[i]);
-                let geometric = (w[1] - w[0]).cross(w[2] - w[0]).normalize_or_zero().as_vec3();
+                let geometric = (w[1] - w[0])
+                    .cross(w[2] - w[0])
+                    .normalize_or_zero()
+                    .as_vec3();
                 let n = ids.map(|i| {
                     let n = normals
                         .as_ref()
@@ -357,15 +380,22 @@ impl Loader<'_> {
     ) -> Result<(), SceneError> {
         let name = format!("{what}: {attribute} (accessor {})", acc.index());
         if acc.sparse().is_some() {
-            return Err(self.invalid(format!("{name} is sparse, which pathregen does not support")));
+            return Err(self.invalid(format!(
+                "{name} is sparse, which pathregen does not support"
+            )));
         }
         if acc.dimensions() != dims {
-            return Err(self.invalid(format!("{name} has type {:?}, expected {dims:?}", acc.dimensions())));
+            return Err(self.invalid(format!(
+                "{name} has type {:?}, expected {dims:?}",
+                acc.dimensions()
+            )));
         }
         let float = acc.data_type() == gltf::accessor::DataType::F32;
         let integer = matches!(
             acc.data_type(),
-            gltf::accessor::DataType::U8 | gltf::accessor::DataType::U16 | gltf::accessor::DataType::U32
+            gltf::accessor::DataType::U8
+                | gltf::accessor::DataType::U16
+                | gltf::accessor::DataType::U32
         );
         if (dims == gltf::accessor::Dimensions::Vec3 && !float)
             || (dims == gltf::accessor::Dimensions::Scalar && !integer)
@@ -378,7 +408,9 @@ impl Loader<'_> {
         let elem = acc.size();
         let stride = view.stride().unwrap_or(elem);
         if stride < elem {
-            return Err(self.invalid(format!("{name}: byte stride {stride} is smaller than an element ({elem})")));
+            return Err(self.invalid(format!(
+                "{name}: byte stride {stride} is smaller than an element ({elem})"
+            )));
         }
         let count = acc.count();
         if count > 0 {
@@ -394,8 +426,15 @@ impl Loader<'_> {
                 )));
             }
         }
-        let buffer_len = self.buffers.get(view.buffer().index()).map_or(0, |d| d.len());
-        if view.offset().checked_add(view.length()).is_none_or(|e| e > buffer_len) {
+        let buffer_len = self
+            .buffers
+            .get(view.buffer().index())
+            .map_or(0, |d| d.len());
+        if view
+            .offset()
+            .checked_add(view.length())
+            .is_none_or(|e| e > buffer_len)
+        {
             return Err(self.invalid(format!(
                 "buffer view {} reaches past the end of buffer {} ({} bytes)",
                 view.index(),
@@ -412,7 +451,13 @@ fn convert_material(m: &gltf::Material, unmodelled: &mut BTreeSet<String>) -> Ma
     let [r, g, b, _] = pbr.base_color_factor();
     let strength = m.emissive_strength().unwrap_or(1.0);
     let e = m.emissive_factor();
-    let sanitize = |v: Vec3| if v.is_finite() { v.max(Vec3::ZERO) } else { Vec3::ZERO };
+    let sanitize = |v: Vec3| {
+        if v.is_finite() {
+            v.max(Vec3::ZERO)
+        } else {
+            Vec3::ZERO
+        }
+    };
     let mut note = |s: &str| {
         unmodelled.insert(s.to_string());
     };
@@ -480,7 +525,11 @@ fn check_images(
                 if !file.is_file() {
                     return Err(SceneError::Invalid {
                         path: path.to_path_buf(),
-                        message: format!("image {} refers to {}, which does not exist", image.index(), file.display()),
+                        message: format!(
+                            "image {} refers to {}, which does not exist",
+                            image.index(),
+                            file.display()
+                        ),
                     });
                 }
                 let r = image::ImageReader::open(&file)
@@ -490,7 +539,10 @@ fn check_images(
                 (uri.to_string(), r)
             }
             gltf::image::Source::View { view, mime_type } => {
-                let data = buffers.get(view.buffer().index()).map(|d| &d.0[..]).unwrap_or(&[]);
+                let data = buffers
+                    .get(view.buffer().index())
+                    .map(|d| &d.0[..])
+                    .unwrap_or(&[]);
                 let end = view.offset().saturating_add(view.length());
                 let r = if end <= data.len() {
                     image::ImageReader::new(std::io::Cursor::new(&data[view.offset()..end]))

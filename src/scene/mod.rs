@@ -176,7 +176,7 @@ impl Scene {
         let mut weighted = 0.0f64;
         for t in &self.triangles {
             let a = t.area() as f64;
-            if !(a > 0.0) || !a.is_finite() {
+            if a.is_nan() || a <= 0.0 || !a.is_finite() {
                 continue;
             }
             area += a;
@@ -238,7 +238,7 @@ fn find_lights(triangles: &[SceneTriangle], materials: &[Material]) -> Vec<AreaL
         .filter_map(|(i, t)| {
             let m = &materials[t.material as usize];
             let area = t.area();
-            if !m.is_emissive() || !(area > 0.0) || !area.is_finite() {
+            if !m.is_emissive() || area.is_nan() || area <= 0.0 || !area.is_finite() {
                 return None;
             }
             let sides = if m.double_sided { 2.0 } else { 1.0 };

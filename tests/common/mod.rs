@@ -1,0 +1,160 @@
+//! Shared test support: a validated GPU context, ../shared lookup, statistics.
+#![allow(dead_code)]
+
+use pathregen::gpu::{Context, GpuOptions};
+use std::path::PathBuf;
+
+/// A Vulkan context with validation layers on. Call [`assert_clean`] at the end: any
+/// validation message fails the test.
+pub fn gpu() -> Context {
+    match Context::new(&GpuOptions {
+        device: std::env::var("PATHREGEN_TEST_DEVICE").ok(),
+        validation: Some(true),
+    }) {
+        Ok(c) => c,
+        Err(e) => {
+            panic!("cannot open a Vulkan device with validation ({e}); run scripts/install-deps.sh")
+        }
+    }
+}
+
+pub fn assert_clean(ctx: &Context) {
+    let messages = ctx.take_validation_messages();
+    assert!(
+        messages.is_empty(),
+        "validation messages:\n{}",
+        messages.join("\n")
+    );
+}
+
+/// `../shared/<rel>` if present. When absent the test is skipped with a notice, unless
+/// PATHREGEN_REQUIRE_SHARED=1 (CI), which makes it fail naming what is missing.
+pub fn shared(rel: &str) -> Option<PathBuf> {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared")
+        .join(rel);
+    if p.exists() {
+        return Some(p);
+    }
+    if std::env::var("PATHREGEN_REQUIRE_SHARED").is_ok_and(|v| v == "1") {
+        panic!(
+            "missing {} (PATHREGEN_REQUIRE_SHARED=1): ../shared must sit beside the project",
+            p.display()
+        );
+    }
+    eprintln!("notice: skipping, {} is absent", p.display());
+    None
+}
+
+/// Mean and standard error of the mean of independent estimates.
+pub fn mean_and_error(xs: &[f64]) -> (f64, f64) {
+    let n = xs.len() as f64;
+    let mean = xs.iter().sum::<f64>() / n;
+    let var = xs.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (n - 1.0).max(1.0);
+    (mean, (var / n).sqrt())
+}
+
+/// Mean of each channel over the pixels inside block (bx, by) of size `b`.
+pub fn block_means(img: &pathregen::output::Image, b: u32) -> Vec<[f64; 3]> {
+    let (nx, ny) = (img.width / b, img.height / b);
+    let mut out = vec![[0.0; 3]; (nx * ny) as usize];
+    for y in 0..ny * b {
+        for x in 0..nx * b {
+            let p = img.get(x, y);
+            let o = &mut out[((y / b) * nx + x / b) as usize];
+            for c in 0..3 {
+                o[c] += p[c] as f64 / (b * b) as f64;
+            }
+        }
+    }
+    out
+}
+
+use glam::Vec3;
+use pathregen::scene::{Camera, Material, Scene, SceneTriangle};
+
+/// A closed cube [-1,1]^3 seen from inside: every face emits `le` and reflects with
+/// albedo `rho` (one-sided, front faces pointing inwards). Radiance is Le / (1 - rho)
+/// everywhere; cut at lm segments it is Le (1 - rho^lm) / (1 - rho).
+pub fn furnace(rho: f32, le: f32) -> Scene {
+    let m = Material {
+        name: "furnace".into(),
+        base_color: Vec3::splat(rho),
+        emission: Vec3::splat(le),
+        double_sided: false,
+    };
+    let mut tris = Vec::new();
+    // Each face as (corner, edge u, edge v) with u x v pointing into the cube.
+    let faces = [
+        (Vec3::new(-1.0, -1.0, -1.0), Vec3::Z * 2.0, Vec3::X * 2.0), // floor, normal +y
+        (Vec3::new(-1.0, 1.0, -1.0), Vec3::X * 2.0, Vec3::Z * 2.0),  // ceiling, -y
+        (Vec3::new(-1.0, -1.0, -1.0), Vec3::X * 2.0, Vec3::Y * 2.0), // back, +z
+        (Vec3::new(-1.0, -1.0, 1.0), Vec3::Y * 2.0, Vec3::X * 2.0),  // front, -z
+        (Vec3::new(-1.0, -1.0, -1.0), Vec3::Y * 2.0, Vec3::Z * 2.0), // left, +x
+        (Vec3::new(1.0, -1.0, -1.0), Vec3::Z * 2.0, Vec3::Y * 2.0),  // right, -x
+    ];
+    for (o, u, v) in faces {
+        let n = u.cross(v).normalize();
+        for [a, b, c] in [[o, o + u, o + u + v], [o, o + u + v, o + v]] {
+            tris.push(SceneTriangle {
+                positions: [a, b, c],
+                normals: [n; 3],
+                material: 0,
+            });
+        }
+    }
+    for t in &tris {
+        assert!(
+            t.geometric_normal()
+                .dot(-(t.positions[0] + t.positions[1] + t.positions[2]))
+                > 0.0,
+            "furnace face must face inwards"
+        );
+    }
+    let camera = Camera {
+        position: Vec3::new(0.1, -0.2, 0.3),
+        target: Vec3::new(0.5, 0.1, -1.0),
+        up: Vec3::Y,
+        yfov: 1.2,
+        aperture_radius: 0.0,
+        focus_distance: 1.0,
+    };
+    Scene::new("furnace", tris, vec![m], Some(camera))
+}
+
+/// Channel means of `k` independent renders (seeds 1..=k), each of `spp` passes: the
+/// mean image and, per channel, the image mean and its standard error across renders.
+pub fn render_batches(
+    renderer: &pathregen::render::Renderer,
+    settings: &pathregen::render::RenderSettings,
+    camera: &Camera,
+    spp: u32,
+    k: u32,
+) -> (
+    pathregen::output::Image,
+    [(f64, f64); 3],
+    Vec<pathregen::output::Image>,
+) {
+    let mut images = Vec::new();
+    for seed in 1..=k {
+        let mut s = settings.clone();
+        s.seed = seed;
+        let (img, stats) = renderer.render(&s, camera, spp).expect("render");
+        assert_eq!(stats.nonfinite_paths, 0, "non-finite paths");
+        assert!(img.all_finite(), "NaN or Inf in the image");
+        images.push(img);
+    }
+    let n = images[0].pixels.len();
+    let mut mean = pathregen::output::Image::new(images[0].width, images[0].height);
+    for i in 0..n {
+        for c in 0..3 {
+            mean.pixels[i][c] =
+                (images.iter().map(|im| im.pixels[i][c] as f64).sum::<f64>() / k as f64) as f32;
+        }
+    }
+    let per_channel = [0, 1, 2].map(|c| {
+        let xs: Vec<f64> = images.iter().map(|im| im.mean()[c]).collect();
+        mean_and_error(&xs)
+    });
+    (mean, per_channel, images)
+}

@@ -1,0 +1,91 @@
+//! Layout probe: the GPU reads every field of every host-GPU struct, each 32-bit word
+//! holding a distinct sentinel, and writes the words back in declaration order. Any
+//! offset or size that differs between src/render/layout.rs and glsl/layout.glsl shows
+//! up as a wrong word; the output buffer starts as 0xFFFFFFFF so "never written" differs
+//! from "written zero".
+
+mod common;
+
+use pathregen::render::layout::*;
+use pathregen::render::shared::binding;
+use std::mem::size_of;
+
+#[test]
+fn every_field_of_every_struct_round_trips_through_the_gpu() {
+    let ctx = common::gpu();
+    // The probe block's order: FilmPixel (8-byte aligned) first, then the rest.
+    let sizes = [
+        size_of::<FilmPixel>(),
+        size_of::<FrameParams>(),
+        size_of::<DispatchParams>(),
+        size_of::<Triangle>(),
+        size_of::<TriangleShading>(),
+        size_of::<Material>(),
+        size_of::<Light>(),
+        size_of::<PathState>(),
+        size_of::<LaneResult>(),
+        size_of::<Counters>(),
+        size_of::<BounceCounters>(),
+        size_of::<Ray>(),
+        size_of::<Hit>(),
+    ];
+    let words: usize = sizes.iter().sum::<usize>() / 4;
+    // Sentinel i is the bit pattern of the float 1 + i: distinct, and a normal number,
+    // so float fields pass through unchanged.
+    let input: Vec<u32> = (0..words).map(|i| (1.0f32 + i as f32).to_bits()).collect();
+    let probe_in = ctx.create_buffer_with("probe in", &input).unwrap();
+    let probe_out = ctx
+        .create_buffer("probe out", (words as u64 + 4) * 4)
+        .unwrap();
+    ctx.fill_buffer(&probe_out, SENTINEL).unwrap();
+    let kernel = pathregen::render::kernels::layout_probe(&ctx).unwrap();
+    let group = ctx
+        .bind_group(
+            &kernel,
+            &[
+                (binding::PROBE_IN, &probe_in),
+                (binding::PROBE_OUT, &probe_out),
+            ],
+        )
+        .unwrap();
+    ctx.submit(|rec| {
+        rec.dispatch(&kernel, &group, &[], 1);
+        Ok(())
+    })
+    .unwrap();
+    let out: Vec<u32> = ctx.download(&probe_out).unwrap();
+    let mut offset = 0;
+    let names = [
+        "FilmPixel",
+        "FrameParams",
+        "DispatchParams",
+        "Triangle",
+        "TriangleShading",
+        "Material",
+        "Light",
+        "PathState",
+        "LaneResult",
+        "Counters",
+        "BounceCounters",
+        "Ray",
+        "Hit",
+    ];
+    for (name, size) in names.iter().zip(sizes) {
+        for w in offset..offset + size / 4 {
+            assert_eq!(
+                out[w],
+                input[w],
+                "{name}: word {} of the struct came back as {:#x}, expected {:#x}",
+                w - offset,
+                out[w],
+                input[w]
+            );
+        }
+        offset += size / 4;
+    }
+    assert!(
+        out[words..].iter().all(|&w| w == SENTINEL),
+        "the probe wrote past the last struct"
+    );
+    common::assert_clean(&ctx);
+}

@@ -1,0 +1,207 @@
+//! Difftest: the same rays through the GPU traversal (glsl/bvh.glsl) and through
+//! obvhs's CPU traversal with the CPU twin of the triangle test (src/scene/bvh.rs), on
+//! the Cornell box and on a generated scene of more than 100,000 triangles, coherent
+//! and incoherent rays: same triangle (exact ties aside), t within 1e-4 relative.
+
+mod common;
+
+use glam::Vec3;
+use pathregen::render::layout::Ray;
+use pathregen::render::Renderer;
+use pathregen::scene::{Material, Scene, SceneBvh, SceneTriangle};
+
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f32 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((self.0 >> 40) as f32) / (1u64 << 24) as f32
+    }
+    fn dir(&mut self) -> Vec3 {
+        loop {
+            let v = Vec3::new(
+                self.next() * 2.0 - 1.0,
+                self.next() * 2.0 - 1.0,
+                self.next() * 2.0 - 1.0,
+            );
+            let l = v.length();
+            if l > 0.1 && l <= 1.0 {
+                return v / l;
+            }
+        }
+    }
+}
+
+/// A displaced grid (terrain) plus a cloud of small random triangles: > 100k triangles.
+fn generated_scene() -> Scene {
+    let mut tris = Vec::new();
+    let n = 200; // 2 * 200 * 200 = 80,000 grid triangles
+    let h =
+        |x: f32, z: f32| 0.3 * (3.0 * x).sin() * (2.0 * z).cos() + 0.1 * (11.0 * x + 7.0 * z).sin();
+    for i in 0..n {
+        for j in 0..n {
+            let p = |a: usize, b: usize| {
+                let x = a as f32 / n as f32 * 4.0 - 2.0;
+                let z = b as f32 / n as f32 * 4.0 - 2.0;
+                Vec3::new(x, h(x, z), z)
+            };
+            let (a, b, c, d) = (p(i, j), p(i + 1, j), p(i + 1, j + 1), p(i, j + 1));
+            for t in [[a, c, b], [a, d, c]] {
+                tris.push(t);
+            }
+        }
+    }
+    let mut rng = Rng(42);
+    for _ in 0..30_000 {
+        let centre = Vec3::new(
+            rng.next() * 4.0 - 2.0,
+            rng.next() * 1.5 + 0.2,
+            rng.next() * 4.0 - 2.0,
+        );
+        let s = 0.05;
+        tris.push([centre, centre + rng.dir() * s, centre + rng.dir() * s]);
+    }
+    let triangles: Vec<SceneTriangle> = tris
+        .into_iter()
+        .map(|p| {
+            let mut t = SceneTriangle {
+                positions: p,
+                normals: [Vec3::ZERO; 3],
+                material: 0,
+            };
+            let n = t.geometric_normal();
+            t.normals = [n; 3];
+            t
+        })
+        .collect();
+    assert!(triangles.len() >= 100_000);
+    Scene::new(
+        "generated",
+        triangles,
+        vec![Material::diffuse("grey", Vec3::splat(0.5))],
+        None,
+    )
+}
+
+fn rays_for(scene: &Scene, count: usize, seed: u64) -> (Vec<Ray>, Vec<Ray>) {
+    let (lo, hi) = scene.bounds();
+    let mut rng = Rng(seed);
+    // Coherent: a pinhole grid from the scene's camera.
+    let cam = &scene.camera;
+    let (f, r, u) = cam.basis(1.0).unwrap();
+    let side = (count as f32).sqrt().ceil() as usize;
+    let mut coherent = Vec::new();
+    for y in 0..side {
+        for x in 0..side {
+            let sx = (x as f32 + 0.5) / side as f32 * 2.0 - 1.0;
+            let sy = 1.0 - (y as f32 + 0.5) / side as f32 * 2.0;
+            let d = (f + r * sx + u * sy).normalize();
+            coherent.push(Ray {
+                origin: cam.position.into(),
+                tmin: 0.0,
+                direction: d.into(),
+                tmax: f32::INFINITY,
+            });
+        }
+    }
+    // Incoherent: random origins in the bounds, random directions; some axis-aligned
+    // (exactly zero direction components).
+    let mut incoherent = Vec::new();
+    for i in 0..count {
+        let o = lo + (hi - lo) * Vec3::new(rng.next(), rng.next(), rng.next());
+        let mut d = rng.dir();
+        if i % 16 == 0 {
+            d = [Vec3::X, -Vec3::Y, Vec3::Z, -Vec3::X][i / 16 % 4];
+        }
+        incoherent.push(Ray {
+            origin: o.into(),
+            tmin: 0.0,
+            direction: d.into(),
+            tmax: f32::INFINITY,
+        });
+    }
+    (coherent, incoherent)
+}
+
+fn difftest(scene: &Scene, count: usize) {
+    let ctx = common::gpu();
+    let bvh = SceneBvh::build(scene);
+    let renderer = Renderer::with_bvh(&ctx, scene, &bvh).unwrap();
+    let (coherent, incoherent) = rays_for(scene, count, 7);
+    for (kind, rays) in [("coherent", &coherent), ("incoherent", &incoherent)] {
+        let (gpu, _) = renderer.trace_rays(rays, false).unwrap();
+        let (gpu_any, _) = renderer.trace_rays(rays, true).unwrap();
+        let mut hits = 0;
+        let mut ties = 0;
+        for (i, (r, g)) in rays.iter().zip(&gpu).enumerate() {
+            let cpu = bvh.trace_closest(r.origin.into(), r.direction.into(), r.tmin, r.tmax);
+            match cpu {
+                None => assert_eq!(
+                    g.triangle,
+                    u32::MAX,
+                    "{kind} ray {i}: GPU hit {} where the CPU missed",
+                    g.triangle
+                ),
+                Some((t, tri)) => {
+                    hits += 1;
+                    assert_ne!(
+                        g.triangle,
+                        u32::MAX,
+                        "{kind} ray {i}: GPU missed where the CPU hit {tri} at {t}"
+                    );
+                    assert!(
+                        (g.t - t).abs() <= 1e-4 * t.abs().max(1e-30),
+                        "{kind} ray {i}: t {} on the GPU, {t} on the CPU",
+                        g.t
+                    );
+                    if g.triangle != tri {
+                        // An exact tie: the GPU's triangle is hit at the same distance.
+                        ties += 1;
+                        let tri_pos = scene.triangles[g.triangle as usize].positions;
+                        let w = pathregen::scene::bvh::WatertightRay::new(
+                            r.origin.into(),
+                            r.direction.into(),
+                        );
+                        let tg = pathregen::scene::bvh::intersect_triangle(
+                            &w,
+                            &tri_pos,
+                            0.0,
+                            f32::INFINITY,
+                        );
+                        assert_eq!(
+                            tg,
+                            Some(t),
+                            "{kind} ray {i}: triangle {} vs {tri} is not a tie",
+                            g.triangle
+                        );
+                    }
+                }
+            }
+            let any = gpu_any[i].triangle != u32::MAX;
+            assert_eq!(
+                any,
+                cpu.is_some(),
+                "{kind} ray {i}: any-hit disagrees with closest hit"
+            );
+        }
+        assert!(
+            hits > rays.len() / 10,
+            "{kind}: only {hits} of {} rays hit: a weak test",
+            rays.len()
+        );
+        assert!(ties * 100 <= hits, "{kind}: {ties} ties in {hits} hits");
+    }
+    common::assert_clean(&ctx);
+}
+
+#[test]
+fn gpu_traversal_matches_obvhs_on_the_cornell_box() {
+    difftest(&pathregen::scene::cornell_box(), 10_000);
+}
+
+#[test]
+fn gpu_traversal_matches_obvhs_on_a_generated_scene_of_100k_triangles() {
+    difftest(&generated_scene(), 12_000);
+}

@@ -1,0 +1,136 @@
+//! NO and PR renders of the Cornell box against Mitsuba 3's converged reference
+//! (../shared/reference/cornell-box): per-channel mean bias within 1% and within 3 sigma
+//! of its noise (sigma from independent renders), 16x16-block errors within the noise;
+//! and NO against PR likewise. c is 1e-4 so the lm cut (below c) is far under the noise.
+//!
+//! PR regenerating from camera rays is consistent and held to 3 sigma. PR reusing the
+//! primary hit (the default) weights each primary sample by its number of paths, a bias
+//! measured at -0.4% to -0.7% at Tr = 100 and concentrated at the light's edges
+//! (docs/estimator.md); it is held to the 1% bound only.
+
+mod common;
+
+use pathregen::output::Image;
+use pathregen::render::{Mode, RenderSettings, Renderer};
+
+const SIZE: u32 = 64; // the 256x256 reference box-filtered 4x4, exact for a box pixel filter
+
+fn settings(mode: Mode) -> RenderSettings {
+    RenderSettings {
+        mode,
+        width: SIZE,
+        height: SIZE,
+        c: 1e-4,
+        tr: 30,
+        ..Default::default()
+    }
+}
+
+fn check_against(
+    name: &str,
+    mean_img: &Image,
+    channels: &[(f64, f64); 3],
+    images: &[Image],
+    reference: &Image,
+    three_sigma: bool,
+) {
+    let reference = reference.downsample(reference.width / SIZE);
+    let ref_mean = reference.mean();
+    for c in 0..3 {
+        let (m, err) = channels[c];
+        let bias = m - ref_mean[c];
+        let rel = bias / ref_mean[c];
+        assert!(
+            rel.abs() < 0.01 && (!three_sigma || bias.abs() < 3.0 * err.max(1e-4 * ref_mean[c])),
+            "{name} channel {c}: mean {m:.5} vs reference {:.5} ({:+.3}%, 3 sigma = {:.3}%)",
+            ref_mean[c],
+            rel * 100.0,
+            300.0 * err / ref_mean[c]
+        );
+        let max_noise = if three_sigma { 0.004 } else { 0.006 };
+        assert!(
+            err / ref_mean[c] < max_noise,
+            "{name}: noise {:.3}% too large for a 1% test",
+            100.0 * err / ref_mean[c]
+        );
+    }
+    // 16x16-pixel blocks: the relative error of each block mean stays within 4 sigma of
+    // that block's noise (from the spread of the independent renders) plus 1.5% (3% for
+    // the primary-reuse weighting bias).
+    let blocks_ref = common::block_means(&reference, 16);
+    let blocks_mean = common::block_means(mean_img, 16);
+    let per_image: Vec<Vec<[f64; 3]>> = images
+        .iter()
+        .map(|im| common::block_means(im, 16))
+        .collect();
+    for (i, (b, r)) in blocks_mean.iter().zip(&blocks_ref).enumerate() {
+        for c in 0..3 {
+            let xs: Vec<f64> = per_image.iter().map(|p| p[i][c]).collect();
+            let (_, err) = common::mean_and_error(&xs);
+            let allowance = if three_sigma { 0.015 } else { 0.03 };
+            let tol = 4.0 * err + allowance * r[c];
+            assert!(
+                (b[c] - r[c]).abs() <= tol,
+                "{name} block {i} channel {c}: {:.5} vs reference {:.5} (tolerance {tol:.5})",
+                b[c],
+                r[c]
+            );
+        }
+    }
+}
+
+#[test]
+fn no_and_pr_match_the_mitsuba_reference_and_each_other() {
+    let Some(path) = common::shared("reference/cornell-box/cornell-box-16k.exr") else {
+        return;
+    };
+    let reference = Image::read_exr(&path).expect("reading the reference EXR");
+    let ctx = common::gpu();
+    let scene = pathregen::scene::cornell_box();
+    let renderer = Renderer::new(&ctx, &scene).unwrap();
+
+    let (no_img, no_ch, no_images) =
+        common::render_batches(&renderer, &settings(Mode::No), &scene.camera, 96, 8);
+    check_against("NO", &no_img, &no_ch, &no_images, &reference, true);
+    let camera_regen = RenderSettings {
+        regenerate_from_camera: true,
+        ..settings(Mode::Pr)
+    };
+    let (pr_img, pr_ch, pr_images) =
+        common::render_batches(&renderer, &camera_regen, &scene.camera, 24, 8);
+    check_against(
+        "PR (--regen-camera)",
+        &pr_img,
+        &pr_ch,
+        &pr_images,
+        &reference,
+        true,
+    );
+    let reuse = RenderSettings {
+        tr: 100,
+        ..settings(Mode::Pr)
+    };
+    let (re_img, re_ch, re_images) =
+        common::render_batches(&renderer, &reuse, &scene.camera, 12, 8);
+    check_against(
+        "PR (primary reuse)",
+        &re_img,
+        &re_ch,
+        &re_images,
+        &reference,
+        false,
+    );
+
+    for c in 0..3 {
+        let d = pr_ch[c].0 - no_ch[c].0;
+        let err = (pr_ch[c].1.powi(2) + no_ch[c].1.powi(2)).sqrt();
+        assert!(
+            d.abs() < 3.0 * err && (d / no_ch[c].0).abs() < 0.01,
+            "PR vs NO channel {c}: {:.5} vs {:.5} (3 sigma {:.5})",
+            pr_ch[c].0,
+            no_ch[c].0,
+            3.0 * err
+        );
+    }
+    common::assert_clean(&ctx);
+}
