@@ -223,3 +223,163 @@ impl Image {
         })
     }
 }
+
+/// A bar chart: for each x, bars of each series drawn over one another (first series
+/// behind), scaled to the largest value. Written as PNG and, with axis labels, as SVG.
+pub struct BarChart<'a> {
+    pub title: &'a str,
+    pub x_label: &'a str,
+    pub y_label: &'a str,
+    /// (name, colour as RGB, values)
+    pub series: Vec<(&'a str, [u8; 3], Vec<f64>)>,
+}
+
+impl BarChart<'_> {
+    fn max(&self) -> f64 {
+        self.series
+            .iter()
+            .flat_map(|s| s.2.iter().copied())
+            .fold(0.0, f64::max)
+            .max(1e-300)
+    }
+
+    fn bars(&self) -> usize {
+        self.series
+            .iter()
+            .map(|s| s.2.len())
+            .max()
+            .unwrap_or(0)
+            .max(1)
+    }
+
+    /// Writes the chart as an 8-bit PNG of `width` x `height` pixels, atomically.
+    pub fn write_png(&self, path: &Path, width: u32, height: u32) -> Result<(), OutputError> {
+        let (ml, mr, mt, mb) = (40u32, 10u32, 10u32, 30u32);
+        let mut img = image::RgbImage::from_pixel(width, height, image::Rgb([255, 255, 255]));
+        let pw = width.saturating_sub(ml + mr).max(1);
+        let ph = height.saturating_sub(mt + mb).max(1);
+        let max = self.max();
+        let n = self.bars();
+        for (_, colour, values) in &self.series {
+            for (i, v) in values.iter().enumerate() {
+                let x0 = ml + (i as u64 * pw as u64 / n as u64) as u32;
+                let x1 = (ml + ((i as u64 + 1) * pw as u64 / n as u64) as u32).max(x0 + 1);
+                let bh = ((v / max).clamp(0.0, 1.0) * ph as f64).round() as u32;
+                for x in x0..x1.saturating_sub(u32::from(x1 - x0 > 2)) {
+                    for y in (mt + ph - bh)..(mt + ph) {
+                        img.put_pixel(x, y, image::Rgb(*colour));
+                    }
+                }
+            }
+        }
+        for x in ml..ml + pw {
+            img.put_pixel(x, mt + ph, image::Rgb([0, 0, 0]));
+        }
+        for y in mt..=mt + ph {
+            img.put_pixel(ml, y, image::Rgb([0, 0, 0]));
+        }
+        write_atomically(path, |tmp| {
+            img.save_with_format(tmp, image::ImageFormat::Png)
+                .map_err(|e| e.to_string())
+        })
+    }
+
+    /// Writes the chart as SVG with title, axis labels and a legend, atomically.
+    pub fn write_svg(&self, path: &Path) -> Result<(), OutputError> {
+        let (w, h, ml, mb, mt) = (800.0, 400.0, 70.0, 50.0, 40.0);
+        let (pw, ph) = (w - ml - 20.0, h - mb - mt);
+        let max = self.max();
+        let n = self.bars() as f64;
+        let mut s = format!(
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"{}\" y=\"20\" text-anchor=\"middle\" font-size=\"14\">{}</text>\n",
+            w / 2.0,
+            xml(self.title)
+        );
+        for (name, c, values) in &self.series {
+            for (i, v) in values.iter().enumerate() {
+                let bh = (v / max).clamp(0.0, 1.0) * ph;
+                s.push_str(&format!(
+                    "<rect x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\" fill=\"rgb({},{},{})\"><title>{} {}: {}</title></rect>\n",
+                    ml + i as f64 * pw / n,
+                    mt + ph - bh,
+                    (pw / n * 0.9).max(0.5),
+                    bh,
+                    c[0],
+                    c[1],
+                    c[2],
+                    xml(name),
+                    i,
+                    v
+                ));
+            }
+        }
+        s.push_str(&format!(
+            "<line x1=\"{ml}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"black\"/>\n<line x1=\"{ml}\" y1=\"{mt}\" x2=\"{ml}\" y2=\"{}\" stroke=\"black\"/>\n",
+            mt + ph,
+            ml + pw,
+            mt + ph,
+            mt + ph
+        ));
+        for k in 0..=4 {
+            let v = max * k as f64 / 4.0;
+            let y = mt + ph - ph * k as f64 / 4.0;
+            s.push_str(&format!(
+                "<text x=\"{}\" y=\"{y:.1}\" text-anchor=\"end\">{}</text>\n",
+                ml - 5.0,
+                short(v)
+            ));
+        }
+        for k in 0..=4 {
+            let i = ((n - 1.0) * k as f64 / 4.0).round();
+            let x = ml + (i + 0.5) * pw / n;
+            s.push_str(&format!(
+                "<text x=\"{x:.1}\" y=\"{}\" text-anchor=\"middle\">{i}</text>\n",
+                mt + ph + 15.0
+            ));
+        }
+        s.push_str(&format!(
+            "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n<text x=\"15\" y=\"{}\" transform=\"rotate(-90 15 {})\" text-anchor=\"middle\">{}</text>\n",
+            ml + pw / 2.0,
+            h - 10.0,
+            xml(self.x_label),
+            mt + ph / 2.0,
+            mt + ph / 2.0,
+            xml(self.y_label)
+        ));
+        for (k, (name, c, _)) in self.series.iter().enumerate() {
+            let y = mt + 15.0 * k as f64 + 5.0;
+            s.push_str(&format!(
+                "<rect x=\"{}\" y=\"{y}\" width=\"10\" height=\"10\" fill=\"rgb({},{},{})\"/><text x=\"{}\" y=\"{}\">{}</text>\n",
+                ml + pw - 160.0,
+                c[0],
+                c[1],
+                c[2],
+                ml + pw - 145.0,
+                y + 9.0,
+                xml(name)
+            ));
+        }
+        s.push_str("</svg>\n");
+        write_atomically(path, |tmp| {
+            std::fs::write(tmp, s.as_bytes()).map_err(|e| e.to_string())
+        })
+    }
+}
+
+fn xml(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+fn short(v: f64) -> String {
+    if v >= 1e9 {
+        format!("{:.1}G", v / 1e9)
+    } else if v >= 1e6 {
+        format!("{:.1}M", v / 1e6)
+    } else if v >= 1e3 {
+        format!("{:.1}k", v / 1e3)
+    } else {
+        format!("{v:.2}")
+    }
+}

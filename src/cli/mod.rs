@@ -1,5 +1,7 @@
 //! Subcommands and their flags.
 
+mod bench;
+mod presets;
 mod render;
 
 use anyhow::{bail, Context as _, Result};
@@ -23,6 +25,8 @@ pub struct Cli {
 pub enum Command {
     /// Render a scene (the built-in Cornell box when SCENE is omitted).
     Render(Box<render::RenderArgs>),
+    /// Benchmark: BVH build, closest-hit Mrays/s, NO vs PR (measured, never asserted).
+    Bench(bench::BenchArgs),
     /// List the Vulkan devices.
     Devices,
     /// Compare an EXR with a reference EXR (same size or an integer multiple larger).
@@ -131,6 +135,7 @@ pub fn run(cli: Cli) -> Result<i32> {
             println!("rmse           {:.5}", c.rmse);
             Ok(0)
         }
+        Some(Command::Bench(a)) => bench::run(a),
         Some(Command::Devices) => {
             for d in Context::list_devices()? {
                 println!("{d}");
