@@ -298,6 +298,11 @@ void main() {
     // Lanes stay in the loop until their whole subgroup is idle, as SIMD hardware does;
     // that is what the profiling counters measure.
     for (uint i = 0u; i < dispatch.bounce_count; i++) {
+        // A lane whose restarts all ended at once last bounce (RR at the primary hit)
+        // tries again, so it idles at most one bounce.
+        if (ALLOW_REGENERATION && in_range && (s.flags & (PATH_ALIVE | PATH_LANE_DONE)) == 0u) {
+            regenerate_path(s, pixel);
+        }
         bool lane_active = in_range && (s.flags & PATH_ALIVE) != 0u;
 #ifdef PROFILE
         count_bounce(dispatch.bounce_base + i, lane_active);

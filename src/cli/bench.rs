@@ -126,6 +126,7 @@ pub fn run(a: BenchArgs) -> Result<i32> {
                 height: h,
                 ..Default::default()
             };
+            renderer.render(&s, &scene.camera, 1)?; // warm-up
             let (_, st) = renderer.render(&s, &scene.camera, a.spp)?;
             modes.push(st);
         }

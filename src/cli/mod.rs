@@ -2,6 +2,7 @@
 
 mod bench;
 mod presets;
+mod profile;
 mod render;
 
 use anyhow::{bail, Context as _, Result};
@@ -27,6 +28,10 @@ pub enum Command {
     Render(Box<render::RenderArgs>),
     /// Benchmark: BVH build, closest-hit Mrays/s, NO vs PR (measured, never asserted).
     Bench(bench::BenchArgs),
+    /// Per-bounce subgroup utilization and restarts (the paper's Figures 1 and 2) as JSON + charts.
+    Profile(Box<profile::ProfileArgs>),
+    /// The paper's Table 1: NO vs PR Mrays/s per scene and darker/brighter variants.
+    Table1(profile::Table1Args),
     /// List the Vulkan devices.
     Devices,
     /// Compare an EXR with a reference EXR (same size or an integer multiple larger).
@@ -136,6 +141,8 @@ pub fn run(cli: Cli) -> Result<i32> {
             Ok(0)
         }
         Some(Command::Bench(a)) => bench::run(a),
+        Some(Command::Profile(a)) => profile::run_profile(*a),
+        Some(Command::Table1(a)) => profile::run_table1(a),
         Some(Command::Devices) => {
             for d in Context::list_devices()? {
                 println!("{d}");

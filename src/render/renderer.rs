@@ -16,6 +16,7 @@ use super::RenderError;
 use crate::gpu::{BindGroup, Buffer, Context, Kernel, Readback};
 use crate::output::Image;
 use crate::scene::{Camera, Scene, SceneBvh};
+use std::cell::OnceCell;
 use std::time::{Duration, Instant};
 
 /// Which integrator.
@@ -165,6 +166,24 @@ pub struct Renderer<'c> {
     light_count: u32,
     scene_scale: f32,
     triangle_count: usize,
+    /// Pipelines, built on first use and shared by every session (lavapipe compiles
+    /// them on creation, which must not land in a measured pass).
+    kernels: KernelCache,
+}
+
+#[derive(Default)]
+struct KernelCache {
+    /// [regenerate, close, regenerate (profile), close (profile)]
+    trace: [OnceCell<Kernel>; 4],
+    accumulate: OnceCell<Kernel>,
+}
+
+fn cached<'a>(cell: &'a OnceCell<Kernel>, make: impl FnOnce() -> crate::gpu::GpuResult<Kernel>) -> Result<&'a Kernel, RenderError> {
+    if let Some(k) = cell.get() {
+        return Ok(k);
+    }
+    let k = make()?;
+    Ok(cell.get_or_init(|| k))
 }
 
 /// Lane-bounces per dispatch by default.
@@ -259,6 +278,7 @@ impl<'c> Renderer<'c> {
             light_count: lights.len() as u32,
             scene_scale: scene.extent(),
             triangle_count: scene.triangles.len(),
+            kernels: KernelCache::default(),
         })
     }
 
@@ -478,9 +498,9 @@ pub struct Session<'r, 'c> {
     renderer: &'r Renderer<'c>,
     settings: RenderSettings,
     pub cut: CutDepth,
-    regenerate: Option<Kernel>,
-    close: Kernel,
-    accumulate: Kernel,
+    regenerate: Option<&'r Kernel>,
+    close: &'r Kernel,
+    accumulate: &'r Kernel,
     groups_trace: BindGroup,
     group_accumulate: BindGroup,
     _buffers: Vec<Buffer>,
@@ -587,12 +607,14 @@ impl<'r, 'c> Session<'r, 'c> {
         } else {
             None
         };
+        let cache = &renderer.kernels;
+        let p = settings.profile as usize * 2;
         let regenerate = match settings.mode {
-            Mode::Pr => Some(kernels::trace_paths(ctx, true, settings.profile)?),
+            Mode::Pr => Some(cached(&cache.trace[p], || kernels::trace_paths(ctx, true, settings.profile))?),
             Mode::No => None,
         };
-        let close = kernels::trace_paths(ctx, false, settings.profile)?;
-        let accumulate = kernels::accumulate_film(ctx)?;
+        let close = cached(&cache.trace[p + 1], || kernels::trace_paths(ctx, false, settings.profile))?;
+        let accumulate = cached(&cache.accumulate, || kernels::accumulate_film(ctx))?;
         let mut bindings = renderer.scene_bindings(&frame);
         bindings.push((b::PATH_STATES, &states));
         bindings.push((b::LANE_RESULTS, &lane_results));
@@ -669,7 +691,7 @@ impl<'r, 'c> Session<'r, 'c> {
         let lm = self.cut.lm;
         let mut phases: Vec<(&Kernel, &'static str, u32, u32)> = Vec::new(); // kernel, name, base, count
         let mut base = 0u32;
-        if let Some(regen) = &self.regenerate {
+        if let Some(regen) = self.regenerate {
             let mut done = 0;
             while done < self.settings.tr {
                 let n = (self.settings.tr - done).min(per);
@@ -681,7 +703,7 @@ impl<'r, 'c> Session<'r, 'c> {
         let mut done = 0;
         while done < lm {
             let n = (lm - done).min(per);
-            phases.push((&self.close, "closing", base + done, n));
+            phases.push((self.close, "closing", base + done, n));
             done += n;
         }
         let pass = self.pass;
@@ -691,7 +713,7 @@ impl<'r, 'c> Session<'r, 'c> {
         let counters_rb = &self.counters_readback;
         let profile = &self.profile;
         let groups_trace = &self.groups_trace;
-        let accumulate = &self.accumulate;
+        let accumulate = self.accumulate;
         let group_acc = &self.group_accumulate;
         let timings = ctx.submit(|rec| {
             rec.fill(counters, 0);

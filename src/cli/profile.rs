@@ -1,0 +1,305 @@
+//! `pathregen profile` (Figures 1 and 2 of the paper: per-bounce subgroup occupancy and
+//! restarts per lane) and `pathregen table1` (Table 1: NO vs PR Mrays/s per scene and its
+//! darker and brighter variants).
+
+use super::presets::PRESETS;
+use super::{load_scene, open_gpu, ModeArg, SceneArgs};
+use anyhow::{Context as _, Result};
+use clap::Args;
+use pathregen::gpu::Context;
+use pathregen::output::BarChart;
+use pathregen::render::{Mode, ProfileData, RenderSettings, RenderStats, Renderer};
+use pathregen::scene::Scene;
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+
+#[derive(Args, Debug, Clone)]
+pub struct ProfileArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    #[arg(long, value_enum, default_value_t = ModeArg::Pr)]
+    pub mode: ModeArg,
+    #[arg(long, default_value_t = 256)]
+    pub width: u32,
+    #[arg(long, default_value_t = 256)]
+    pub height: u32,
+    #[arg(long, default_value_t = 4)]
+    pub spp: u32,
+    #[arg(long, default_value_t = 100)]
+    pub tr: u32,
+    #[arg(long, default_value_t = 0.01)]
+    pub c: f64,
+    /// JSON output (also the stem of the charts: FILE-fig1.png/.svg, FILE-fig2.png/.svg).
+    #[arg(long, default_value = "profile.json")]
+    pub json: PathBuf,
+    /// Skip the unprofiled run that measures the cost of profiling.
+    #[arg(long)]
+    pub no_overhead: bool,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct Table1Args {
+    #[arg(long, default_value = "../shared")]
+    pub shared: PathBuf,
+    #[arg(long)]
+    pub device: Option<String>,
+    #[arg(long, default_value_t = 512)]
+    pub width: u32,
+    #[arg(long, default_value_t = 512)]
+    pub height: u32,
+    #[arg(long, default_value_t = 4)]
+    pub spp: u32,
+    #[arg(long, default_value_t = 100)]
+    pub tr: u32,
+    #[arg(long, default_value_t = 0.01)]
+    pub c: f64,
+    /// Only these presets (cornell-box, sibenik, sponza-dabrovic, cornell-box-mcguire).
+    #[arg(long, value_delimiter = ',')]
+    pub scenes: Option<Vec<String>>,
+    #[arg(long, default_value = "table1.json")]
+    pub json: PathBuf,
+    #[arg(long, default_value = "table1.md")]
+    pub markdown: PathBuf,
+}
+
+/// Everything `profile` reports of one run.
+pub fn profile_json(
+    ctx: &Context,
+    scene: &Scene,
+    settings: &RenderSettings,
+    spp: u32,
+    stats: &RenderStats,
+    profile: &ProfileData,
+    lm: u32,
+    rho_s: f64,
+) -> Value {
+    let info = ctx.info();
+    let bounces: Vec<Value> = profile
+        .bounces
+        .iter()
+        .enumerate()
+        .map(|(i, b)| json!({"index": i, "active_lanes": b[0], "total_lanes": b[1], "active_subgroups": b[2]}))
+        .collect();
+    let active: u64 = profile.bounces.iter().map(|b| b[0]).sum();
+    let total: u64 = profile.bounces.iter().map(|b| b[1]).sum();
+    let mut v = json!({
+        "device": info.name, "driver": info.driver, "subgroup_size": info.subgroup_size,
+        "scene": scene.name, "mode": settings.mode.name(), "width": settings.width, "height": settings.height,
+        "spp": spp, "rho_s": rho_s, "lm": lm, "tr": settings.tr, "c": settings.c,
+        "bounces": bounces,
+        "utilization": if total > 0 { active as f64 / total as f64 } else { 0.0 },
+        "dispatches": stats.gpu_ms.iter().map(|(n, ms)| json!({"name": n, "gpu_ms": ms})).collect::<Vec<_>>(),
+        "rays": {"camera": stats.camera_rays, "extension": stats.extension_rays, "shadow": stats.shadow_rays},
+        "mrays_per_s": stats.mrays_per_s(), "paths_completed": stats.paths_completed,
+        "mean_path_length": stats.mean_path_length(), "restarts": stats.restarts,
+        "longest_dispatch_ms": stats.max_dispatch_ms,
+    });
+    if settings.mode == Mode::Pr {
+        v["restarts_histogram"] = json!(profile.restarts_histogram);
+    }
+    v
+}
+
+fn stem_path(json: &Path, suffix: &str) -> PathBuf {
+    let stem = json.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "profile".into());
+    json.with_file_name(format!("{stem}-{suffix}"))
+}
+
+pub fn write_charts(json_path: &Path, profile: &ProfileData, mode: Mode) -> Result<()> {
+    let total: Vec<f64> = profile.bounces.iter().map(|b| b[1] as f64).collect();
+    let active: Vec<f64> = profile.bounces.iter().map(|b| b[0] as f64).collect();
+    let fig1 = BarChart {
+        title: &format!("Figure 1: lanes of running subgroups per bounce ({})", mode.name()),
+        x_label: "bounce",
+        y_label: "lanes",
+        series: vec![("all lanes", [190, 190, 190], total), ("active lanes", [40, 90, 200], active)],
+    };
+    fig1.write_png(&stem_path(json_path, "fig1.png"), 800, 400)?;
+    fig1.write_svg(&stem_path(json_path, "fig1.svg"))?;
+    if mode == Mode::Pr {
+        let mut hist: Vec<f64> = profile.restarts_histogram.iter().map(|&v| v as f64).collect();
+        while hist.len() > 1 && hist.last() == Some(&0.0) {
+            hist.pop();
+        }
+        let fig2 = BarChart {
+            title: "Figure 2: restarts per lane",
+            x_label: "restarts",
+            y_label: "lanes",
+            series: vec![("lanes", [200, 80, 40], hist)],
+        };
+        fig2.write_png(&stem_path(json_path, "fig2.png"), 800, 400)?;
+        fig2.write_svg(&stem_path(json_path, "fig2.svg"))?;
+    }
+    Ok(())
+}
+
+pub fn run_profile(a: ProfileArgs) -> Result<i32> {
+    let scene = load_scene(&a.scene)?;
+    let ctx = open_gpu(&a.scene.device)?;
+    let renderer = Renderer::new(&ctx, &scene)?;
+    let settings = RenderSettings {
+        mode: a.mode.into(),
+        width: a.width,
+        height: a.height,
+        tr: a.tr,
+        c: a.c,
+        profile: true,
+        ..Default::default()
+    };
+    renderer.render(&settings, &scene.camera, 1)?; // warm-up: pipelines, caches
+    let mut session = renderer.session(&settings, &scene.camera)?;
+    for _ in 0..a.spp {
+        session.run_pass()?;
+    }
+    let profile = session.profile();
+    let lm = session.cut.lm;
+    let mut doc = profile_json(&ctx, &scene, &settings, a.spp, session.stats(), &profile, lm, renderer.rho_s);
+    if !a.no_overhead {
+        let plain = RenderSettings {
+            profile: false,
+            ..settings.clone()
+        };
+        renderer.render(&plain, &scene.camera, 1)?;
+        let (_, st) = renderer.render(&plain, &scene.camera, a.spp)?;
+        doc["unprofiled_mrays_per_s"] = json!(st.mrays_per_s());
+        doc["profiling_overhead"] = json!(st.mrays_per_s() / session.stats().mrays_per_s().max(1e-12) - 1.0);
+    }
+    write_json(&a.json, &doc)?;
+    write_charts(&a.json, &profile, settings.mode)?;
+    println!(
+        "{} {}: utilization {:.1}%, {:.2} Mrays/s profiled{}, la {:.3}, lm {lm}",
+        scene.name,
+        settings.mode.name(),
+        doc["utilization"].as_f64().unwrap_or(0.0) * 100.0,
+        session.stats().mrays_per_s(),
+        doc.get("unprofiled_mrays_per_s")
+            .and_then(|v| v.as_f64())
+            .map(|v| format!(" ({v:.2} unprofiled)"))
+            .unwrap_or_default(),
+        session.stats().mean_path_length()
+    );
+    println!("wrote {} and its charts", a.json.display());
+    Ok(0)
+}
+
+fn write_json(path: &Path, v: &Value) -> Result<()> {
+    let text = serde_json::to_string_pretty(v)?;
+    let tmp = path.with_extension("json.tmp");
+    std::fs::write(&tmp, text).with_context(|| format!("{}: cannot write", path.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("{}: cannot write", path.display()))?;
+    Ok(())
+}
+
+/// Reflectance factor of a variant: darker halves every albedo (ρS about 0.5x), brighter
+/// scales ρS to about 0.8 (or half-way to 1 if it is already above 0.8).
+fn variant_factor(variant: &str, rho_s: f64) -> f32 {
+    match variant {
+        "darker" => 0.5,
+        "brighter" => {
+            let target = if rho_s < 0.78 { 0.8 } else { (rho_s + 1.0) / 2.0 };
+            (target / rho_s.max(1e-6)) as f32
+        }
+        _ => 1.0,
+    }
+}
+
+pub fn run_table1(a: Table1Args) -> Result<i32> {
+    let ctx = open_gpu(&a.device)?;
+    let info = ctx.info().clone();
+    let mut rows = Vec::new();
+    let mut md = vec![
+        format!(
+            "Table 1 on {} ({}), subgroup size {}, {}x{}, {} spp per mode, c = {}, Tr = {}",
+            info.name, info.driver, info.subgroup_size, a.width, a.height, a.spp, a.c, a.tr
+        ),
+        String::new(),
+        "| scene | variant | rho_S | la (NO) | la (PR) | lm | NO Mrays/s | PR Mrays/s | S = PR/NO | NO util. | PR util. | NO ms/spp | PR ms/spp |".into(),
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|".into(),
+    ];
+    for preset in PRESETS {
+        if let Some(only) = &a.scenes {
+            if !only.iter().any(|s| s == preset.name) {
+                continue;
+            }
+        }
+        let Some(mut sargs) = preset.scene_args(&a.shared, &a.device) else {
+            continue;
+        };
+        let base = load_scene(&sargs)?;
+        let rho_base = base.mean_reflectance();
+        for variant in ["darker", "scene", "brighter"] {
+            sargs.reflectance_scale = Some(variant_factor(variant, rho_base));
+            let scene = if variant == "scene" { base.clone() } else { load_scene(&sargs)? };
+            let renderer = Renderer::new(&ctx, &scene)?;
+            let mut per_mode = Vec::new();
+            for mode in [Mode::No, Mode::Pr] {
+                let settings = RenderSettings {
+                    mode,
+                    width: a.width,
+                    height: a.height,
+                    tr: a.tr,
+                    c: a.c,
+                    ..Default::default()
+                };
+                // Unprofiled for the throughput (after a warm-up pass), profiled (one
+                // pass) for utilization.
+                renderer.render(&settings, &scene.camera, 1)?;
+                let (_, st) = renderer.render(&settings, &scene.camera, a.spp)?;
+                let prof_settings = RenderSettings {
+                    profile: true,
+                    ..settings.clone()
+                };
+                let mut ps = renderer.session(&prof_settings, &scene.camera)?;
+                ps.run_pass()?;
+                let p = ps.profile();
+                let act: u64 = p.bounces.iter().map(|b| b[0]).sum();
+                let tot: u64 = p.bounces.iter().map(|b| b[1]).sum();
+                per_mode.push((st, act as f64 / tot.max(1) as f64, ps.cut.lm));
+            }
+            let (no, no_util, lm) = &per_mode[0];
+            let (pr, pr_util, _) = &per_mode[1];
+            let s = pr.mrays_per_s() / no.mrays_per_s().max(1e-12);
+            md.push(format!(
+                "| {} | {} | {:.3} | {:.2} | {:.2} | {} | {:.2} | {:.2} | {:.2} | {:.0}% | {:.0}% | {:.1} | {:.1} |",
+                preset.name,
+                variant,
+                renderer.rho_s,
+                no.mean_path_length(),
+                pr.mean_path_length(),
+                lm,
+                no.mrays_per_s(),
+                pr.mrays_per_s(),
+                s,
+                no_util * 100.0,
+                pr_util * 100.0,
+                no.trace_ms() / a.spp as f64,
+                pr.trace_ms() / a.spp as f64,
+            ));
+            rows.push(json!({
+                "scene": preset.name, "variant": variant, "reflectance_scale": variant_factor(variant, rho_base),
+                "rho_s": renderer.rho_s, "lm": lm, "la_no": no.mean_path_length(), "la_pr": pr.mean_path_length(),
+                "no": {"mrays_per_s": no.mrays_per_s(), "rays": no.rays(), "shadow_rays": no.shadow_rays, "gpu_ms": no.trace_ms(), "paths": no.paths_completed, "utilization": no_util},
+                "pr": {"mrays_per_s": pr.mrays_per_s(), "rays": pr.rays(), "shadow_rays": pr.shadow_rays, "gpu_ms": pr.trace_ms(), "paths": pr.paths_completed, "utilization": pr_util},
+                "speedup": s,
+            }));
+        }
+    }
+    md.push(String::new());
+    md.push(
+        "Mrays/s counts every ray traced (camera, extension and shadow) over the GPU time of the \
+         path-tracing dispatches. Quality: both modes run the same spp; PR completes more paths per \
+         pixel sample (see la and paths), so at equal spp it is the less noisy; the paper instead \
+         adjusted spp for similar quality and compared throughput, as the S column does."
+            .into(),
+    );
+    let doc = json!({
+        "device": info.name, "driver": info.driver, "subgroup_size": info.subgroup_size,
+        "width": a.width, "height": a.height, "spp": a.spp, "c": a.c, "tr": a.tr,
+        "command": std::env::args().collect::<Vec<_>>().join(" "), "rows": rows,
+    });
+    write_json(&a.json, &doc)?;
+    let text = md.join("\n") + "\n";
+    std::fs::write(&a.markdown, &text).with_context(|| format!("{}: cannot write", a.markdown.display()))?;
+    println!("{text}");
+    Ok(0)
+}
