@@ -145,7 +145,10 @@ uint intersect_node(uint node, vec3 origin, vec3 inv_dir, uint oct_inv4, float t
             vec3 t_near = q_near * scaled_inv_dir + scaled_origin;
             vec3 t_far = q_far * scaled_inv_dir + scaled_origin;
             float t0 = max(max(t_near.x, t_near.y), max(t_near.z, tmin));
-            float t1 = min(min(t_far.x, t_far.y), min(t_far.z, tmax));
+            // Robust slab test (Ize 2013): widen the far distance by 1 + 2 gamma_3 so
+            // rounding never culls a box, flat child boxes of axis-aligned walls included.
+            float t1 = min(min(t_far.x, t_far.y), t_far.z) * 1.0000008;
+            t1 = min(t1, tmax);
             if (t0 <= t1) {
                 hit_mask |= extract_byte(child_bits4, i) << extract_byte(bit_index4, i);
             }

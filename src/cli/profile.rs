@@ -63,6 +63,7 @@ pub struct Table1Args {
 }
 
 /// Everything `profile` reports of one run.
+#[allow(clippy::too_many_arguments)]
 pub fn profile_json(
     ctx: &Context,
     scene: &Scene,
@@ -101,7 +102,10 @@ pub fn profile_json(
 }
 
 fn stem_path(json: &Path, suffix: &str) -> PathBuf {
-    let stem = json.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "profile".into());
+    let stem = json
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "profile".into());
     json.with_file_name(format!("{stem}-{suffix}"))
 }
 
@@ -109,15 +113,25 @@ pub fn write_charts(json_path: &Path, profile: &ProfileData, mode: Mode) -> Resu
     let total: Vec<f64> = profile.bounces.iter().map(|b| b[1] as f64).collect();
     let active: Vec<f64> = profile.bounces.iter().map(|b| b[0] as f64).collect();
     let fig1 = BarChart {
-        title: &format!("Figure 1: lanes of running subgroups per bounce ({})", mode.name()),
+        title: &format!(
+            "Figure 1: lanes of running subgroups per bounce ({})",
+            mode.name()
+        ),
         x_label: "bounce",
         y_label: "lanes",
-        series: vec![("all lanes", [190, 190, 190], total), ("active lanes", [40, 90, 200], active)],
+        series: vec![
+            ("all lanes", [190, 190, 190], total),
+            ("active lanes", [40, 90, 200], active),
+        ],
     };
     fig1.write_png(&stem_path(json_path, "fig1.png"), 800, 400)?;
     fig1.write_svg(&stem_path(json_path, "fig1.svg"))?;
     if mode == Mode::Pr {
-        let mut hist: Vec<f64> = profile.restarts_histogram.iter().map(|&v| v as f64).collect();
+        let mut hist: Vec<f64> = profile
+            .restarts_histogram
+            .iter()
+            .map(|&v| v as f64)
+            .collect();
         while hist.len() > 1 && hist.last() == Some(&0.0) {
             hist.pop();
         }
@@ -153,7 +167,16 @@ pub fn run_profile(a: ProfileArgs) -> Result<i32> {
     }
     let profile = session.profile();
     let lm = session.cut.lm;
-    let mut doc = profile_json(&ctx, &scene, &settings, a.spp, session.stats(), &profile, lm, renderer.rho_s);
+    let mut doc = profile_json(
+        &ctx,
+        &scene,
+        &settings,
+        a.spp,
+        session.stats(),
+        &profile,
+        lm,
+        renderer.rho_s,
+    );
     if !a.no_overhead {
         let plain = RenderSettings {
             profile: false,
@@ -162,7 +185,8 @@ pub fn run_profile(a: ProfileArgs) -> Result<i32> {
         renderer.render(&plain, &scene.camera, 1)?;
         let (_, st) = renderer.render(&plain, &scene.camera, a.spp)?;
         doc["unprofiled_mrays_per_s"] = json!(st.mrays_per_s());
-        doc["profiling_overhead"] = json!(st.mrays_per_s() / session.stats().mrays_per_s().max(1e-12) - 1.0);
+        doc["profiling_overhead"] =
+            json!(st.mrays_per_s() / session.stats().mrays_per_s().max(1e-12) - 1.0);
     }
     write_json(&a.json, &doc)?;
     write_charts(&a.json, &profile, settings.mode)?;
@@ -196,7 +220,11 @@ fn variant_factor(variant: &str, rho_s: f64) -> f32 {
     match variant {
         "darker" => 0.5,
         "brighter" => {
-            let target = if rho_s < 0.78 { 0.8 } else { (rho_s + 1.0) / 2.0 };
+            let target = if rho_s < 0.78 {
+                0.8
+            } else {
+                (rho_s + 1.0) / 2.0
+            };
             (target / rho_s.max(1e-6)) as f32
         }
         _ => 1.0,
@@ -229,7 +257,11 @@ pub fn run_table1(a: Table1Args) -> Result<i32> {
         let rho_base = base.mean_reflectance();
         for variant in ["darker", "scene", "brighter"] {
             sargs.reflectance_scale = Some(variant_factor(variant, rho_base));
-            let scene = if variant == "scene" { base.clone() } else { load_scene(&sargs)? };
+            let scene = if variant == "scene" {
+                base.clone()
+            } else {
+                load_scene(&sargs)?
+            };
             let renderer = Renderer::new(&ctx, &scene)?;
             let mut per_mode = Vec::new();
             for mode in [Mode::No, Mode::Pr] {
@@ -299,7 +331,8 @@ pub fn run_table1(a: Table1Args) -> Result<i32> {
     });
     write_json(&a.json, &doc)?;
     let text = md.join("\n") + "\n";
-    std::fs::write(&a.markdown, &text).with_context(|| format!("{}: cannot write", a.markdown.display()))?;
+    std::fs::write(&a.markdown, &text)
+        .with_context(|| format!("{}: cannot write", a.markdown.display()))?;
     println!("{text}");
     Ok(0)
 }

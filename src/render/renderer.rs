@@ -178,7 +178,10 @@ struct KernelCache {
     accumulate: OnceCell<Kernel>,
 }
 
-fn cached<'a>(cell: &'a OnceCell<Kernel>, make: impl FnOnce() -> crate::gpu::GpuResult<Kernel>) -> Result<&'a Kernel, RenderError> {
+fn cached(
+    cell: &OnceCell<Kernel>,
+    make: impl FnOnce() -> crate::gpu::GpuResult<Kernel>,
+) -> Result<&Kernel, RenderError> {
     if let Some(k) = cell.get() {
         return Ok(k);
     }
@@ -610,10 +613,14 @@ impl<'r, 'c> Session<'r, 'c> {
         let cache = &renderer.kernels;
         let p = settings.profile as usize * 2;
         let regenerate = match settings.mode {
-            Mode::Pr => Some(cached(&cache.trace[p], || kernels::trace_paths(ctx, true, settings.profile))?),
+            Mode::Pr => Some(cached(&cache.trace[p], || {
+                kernels::trace_paths(ctx, true, settings.profile)
+            })?),
             Mode::No => None,
         };
-        let close = cached(&cache.trace[p + 1], || kernels::trace_paths(ctx, false, settings.profile))?;
+        let close = cached(&cache.trace[p + 1], || {
+            kernels::trace_paths(ctx, false, settings.profile)
+        })?;
         let accumulate = cached(&cache.accumulate, || kernels::accumulate_film(ctx))?;
         let mut bindings = renderer.scene_bindings(&frame);
         bindings.push((b::PATH_STATES, &states));
@@ -624,9 +631,9 @@ impl<'r, 'c> Session<'r, 'c> {
         }
         // Both trace kernels share one set layout shape; a group per kernel keeps
         // validation exact.
-        let groups_trace = ctx.bind_group(&close, &bindings)?;
+        let groups_trace = ctx.bind_group(close, &bindings)?;
         let group_accumulate = ctx.bind_group(
-            &accumulate,
+            accumulate,
             &[(b::LANE_RESULTS, &lane_results), (b::FILM, &film)],
         )?;
         Ok(Self {
