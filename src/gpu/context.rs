@@ -199,8 +199,18 @@ impl Context {
             instance_info = instance_info.push_next(&mut messenger_info);
         }
         // SAFETY: the create info and everything it points to lives across the call.
-        let instance =
-            unsafe { entry.create_instance(&instance_info, None) }.call("vkCreateInstance")?;
+        let instance = match unsafe { entry.create_instance(&instance_info, None) } {
+            Ok(i) => i,
+            // The loader found no driver at all.
+            Err(vk::Result::ERROR_INCOMPATIBLE_DRIVER)
+            | Err(vk::Result::ERROR_INITIALIZATION_FAILED) => return Err(GpuError::NoDevice),
+            Err(result) => {
+                return Err(GpuError::Vulkan {
+                    call: "vkCreateInstance",
+                    result,
+                })
+            }
+        };
         let (debug_instance, messenger) = if validation {
             let d = ash::ext::debug_utils::Instance::new(&entry, &instance);
             // SAFETY: instance is alive; the messenger is destroyed before it in Drop.

@@ -1,0 +1,314 @@
+//! Bad input, each its own test: the message names the file or flag and the problem, the
+//! exit code is non-zero, nothing panics, and no output file appears.
+
+use base64::Engine as _;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("pathregen-bad-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn render(scene: &Path, out_dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pathregen"))
+        .arg("render")
+        .arg(scene)
+        .args([
+            "--width", "8", "--height", "8", "--spp", "1", "--tr", "4", "-o",
+        ])
+        .arg(out_dir.join("out.exr"))
+        .output()
+        .unwrap()
+}
+
+fn assert_rejected(name: &str, scene: &Path, needle: &str) {
+    let d = scene.parent().unwrap();
+    let o = render(scene, d);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{name}: accepted");
+    assert_eq!(o.status.code(), Some(1), "{name}: exit code");
+    assert!(!stderr.contains("panicked"), "{name}: panicked: {stderr}");
+    let file = scene.file_name().unwrap().to_string_lossy();
+    assert!(
+        stderr.contains(&*file),
+        "{name}: message does not name {file}: {stderr}"
+    );
+    assert!(
+        stderr.to_lowercase().contains(&needle.to_lowercase()),
+        "{name}: message lacks '{needle}': {stderr}"
+    );
+    assert!(
+        !d.join("out.exr").exists() && !d.join("out.png").exists(),
+        "{name}: an output was written"
+    );
+}
+
+/// A one-triangle emissive glTF; `edit` may change the JSON and the buffer bytes.
+fn triangle_gltf(
+    edit: impl FnOnce(&mut serde_json::Value, &mut Vec<u8>),
+) -> (serde_json::Value, Vec<u8>) {
+    let mut bin = Vec::new();
+    for v in [[-1.0f32, -1.0, -3.0], [1.0, -1.0, -3.0], [0.0, 1.0, -3.0]] {
+        for c in v {
+            bin.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    for i in [0u16, 1, 2, 0] {
+        bin.extend_from_slice(&i.to_le_bytes());
+    }
+    let mut json = serde_json::json!({
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1, "material": 0}]}],
+        "materials": [{"emissiveFactor": [1.0, 1.0, 1.0], "pbrMetallicRoughness": {"metallicFactor": 0.0}}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [-1.0, -1.0, -3.0], "max": [1.0, 1.0, -3.0]},
+            {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}
+        ],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": 36},
+            {"buffer": 0, "byteOffset": 36, "byteLength": 6}
+        ],
+        "buffers": [{"byteLength": 44}]
+    });
+    edit(&mut json, &mut bin);
+    (json, bin)
+}
+
+fn write_gltf(d: &Path, name: &str, (mut json, bin): (serde_json::Value, Vec<u8>)) -> PathBuf {
+    if json["buffers"][0].get("uri").is_none() {
+        let uri = format!(
+            "data:application/octet-stream;base64,{}",
+            base64::engine::general_purpose::STANDARD.encode(&bin)
+        );
+        json["buffers"][0]["uri"] = serde_json::Value::String(uri);
+    }
+    let p = d.join(name);
+    std::fs::write(&p, serde_json::to_string(&json).unwrap()).unwrap();
+    p
+}
+
+fn write_glb(d: &Path, name: &str, (json, mut bin): (serde_json::Value, Vec<u8>)) -> PathBuf {
+    let mut js = serde_json::to_vec(&json).unwrap();
+    while js.len() % 4 != 0 {
+        js.push(b' ');
+    }
+    while bin.len() % 4 != 0 {
+        bin.push(0);
+    }
+    let total = 12 + 8 + js.len() + 8 + bin.len();
+    let mut out = Vec::new();
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(js.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&js);
+    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"BIN\0");
+    out.extend_from_slice(&bin);
+    let p = d.join(name);
+    std::fs::write(&p, out).unwrap();
+    p
+}
+
+#[test]
+fn the_valid_triangle_renders() {
+    // The base case of the mutations below is accepted, as glTF and as GLB.
+    let d = dir("valid");
+    let gltf = write_gltf(&d, "ok.gltf", triangle_gltf(|_, _| {}));
+    let o = render(&gltf, &d);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let glb = write_glb(
+        &d,
+        "ok.glb",
+        triangle_gltf(|j, _| j["buffers"][0]["byteLength"] = 44.into()),
+    );
+    let o = render(&glb, &d);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn missing_file() {
+    let d = dir("missing");
+    assert_rejected("missing file", &d.join("nothing-here.gltf"), "cannot read");
+}
+
+#[test]
+fn not_a_gltf() {
+    let d = dir("notgltf");
+    let p = d.join("notes.gltf");
+    std::fs::write(&p, "this is not a scene").unwrap();
+    assert_rejected("not a glTF", &p, "not a valid glTF");
+}
+
+#[test]
+fn truncated_glb() {
+    let d = dir("truncated");
+    let full = write_glb(&d, "full.glb", triangle_gltf(|_, _| {}));
+    let bytes = std::fs::read(&full).unwrap();
+    let p = d.join("cut.glb");
+    std::fs::write(&p, &bytes[..bytes.len() - 20]).unwrap();
+    std::fs::remove_file(full).unwrap();
+    assert_rejected("truncated GLB", &p, "cut.glb");
+}
+
+#[test]
+fn accessor_out_of_range() {
+    let d = dir("accessor");
+    let p = write_gltf(
+        &d,
+        "acc.gltf",
+        triangle_gltf(|j, _| j["accessors"][0]["count"] = 30.into()),
+    );
+    assert_rejected("accessor out of range", &p, "past the end");
+}
+
+#[test]
+fn buffer_view_out_of_range() {
+    let d = dir("view");
+    let p = write_gltf(
+        &d,
+        "view.gltf",
+        triangle_gltf(|j, _| {
+            j["bufferViews"][0]["byteLength"] = 400.into();
+            j["accessors"][0]["count"] = 30.into();
+        }),
+    );
+    assert_rejected("buffer view out of range", &p, "past the end");
+}
+
+#[test]
+fn indices_past_the_vertex_count() {
+    let d = dir("indices");
+    let p = write_gltf(
+        &d,
+        "idx.gltf",
+        triangle_gltf(|_, bin| {
+            bin[36..38].copy_from_slice(&7u16.to_le_bytes());
+        }),
+    );
+    assert_rejected("index past the vertex count", &p, "past the vertex count");
+}
+
+#[test]
+fn nan_and_inf_positions() {
+    for (name, v) in [("nan.gltf", f32::NAN), ("inf.gltf", f32::INFINITY)] {
+        let d = dir(name);
+        let p = write_gltf(
+            &d,
+            name,
+            triangle_gltf(|_, bin| {
+                bin[4..8].copy_from_slice(&v.to_le_bytes());
+            }),
+        );
+        assert_rejected(name, &p, "non-finite");
+    }
+}
+
+#[test]
+fn unsupported_primitive_mode() {
+    let d = dir("mode");
+    let p = write_gltf(
+        &d,
+        "lines.gltf",
+        triangle_gltf(|j, _| j["meshes"][0]["primitives"][0]["mode"] = 1.into()),
+    );
+    assert_rejected("LINES primitive", &p, "only TRIANGLES");
+}
+
+#[test]
+fn missing_external_buffer() {
+    let d = dir("extbuf");
+    let p = write_gltf(
+        &d,
+        "ext.gltf",
+        triangle_gltf(|j, _| j["buffers"][0]["uri"] = "missing.bin".into()),
+    );
+    assert_rejected("missing external buffer", &p, "missing.bin");
+}
+
+#[test]
+fn missing_external_image() {
+    let d = dir("extimg");
+    let p = write_gltf(
+        &d,
+        "img.gltf",
+        triangle_gltf(|j, _| {
+            j["images"] = serde_json::json!([{"uri": "missing.png"}]);
+            j["textures"] = serde_json::json!([{"source": 0}]);
+            j["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] =
+                serde_json::json!({"index": 0});
+        }),
+    );
+    assert_rejected("missing external image", &p, "missing.png");
+}
+
+#[test]
+fn a_scene_with_no_light_warns_that_the_image_will_be_black() {
+    let d = dir("nolight");
+    let p = write_gltf(
+        &d,
+        "dark.gltf",
+        triangle_gltf(|j, _| j["materials"][0]["emissiveFactor"] = serde_json::json!([0, 0, 0])),
+    );
+    let o = render(&p, &d);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("dark.gltf") && stderr.contains("black"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn no_vulkan_device_says_how_to_install_lavapipe() {
+    let o = Command::new(env!("CARGO_BIN_EXE_pathregen"))
+        .args([
+            "render", "--width", "4", "--height", "4", "--spp", "1", "-o",
+        ])
+        .arg(dir("novk").join("x.exr"))
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        stderr.contains("mesa-vulkan-drivers") && !stderr.contains("panicked"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn sigint_writes_the_image_so_far_and_exits_130() {
+    let d = dir("sigint");
+    let out = d.join("long.exr");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_pathregen"))
+        .args([
+            "render", "--width", "32", "--height", "32", "--spp", "1000000", "--tr", "10", "-o",
+        ])
+        .arg(&out)
+        .stderr(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Wait until it renders (the device is open and passes run), then interrupt.
+    std::thread::sleep(std::time::Duration::from_secs(4));
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let result = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert_eq!(result.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("interrupted"), "{stderr}");
+    let img = pathregen::output::Image::read_exr(&out).expect("the image so far, whole");
+    assert!(img.all_finite() && img.mean()[0] > 0.0);
+}
