@@ -289,7 +289,7 @@ fn no_vulkan_device_says_how_to_install_lavapipe() {
 fn sigint_writes_the_image_so_far_and_exits_130() {
     let d = dir("sigint");
     let out = d.join("long.exr");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_pathregen"))
+    let child = Command::new(env!("CARGO_BIN_EXE_pathregen"))
         .args([
             "render", "--width", "32", "--height", "32", "--spp", "1000000", "--tr", "10", "-o",
         ])

@@ -9,7 +9,7 @@ mod gltf_loader;
 pub use builtin::cornell_box;
 pub use bvh::{BvhStats, SceneBvh};
 pub use camera::Camera;
-pub use gltf_loader::load_gltf;
+pub use gltf_loader::{load_gltf, load_gltf_bytes};
 
 use glam::{DVec3, Vec3};
 use std::collections::BTreeSet;
