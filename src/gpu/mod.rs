@@ -44,6 +44,8 @@ pub enum GpuError {
     DeviceLost { last_dispatch: String },
     #[error("out of GPU memory allocating '{name}' ({bytes} bytes)")]
     OutOfMemory { name: String, bytes: u64 },
+    #[error("kernel '{kernel}' was bound without buffers for bindings {missing:?}")]
+    UnboundBindings { kernel: String, missing: Vec<u32> },
     #[error("invalid SPIR-V for kernel '{0}'")]
     InvalidSpirv(String),
 }

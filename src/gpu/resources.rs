@@ -336,9 +336,9 @@ impl Context {
             unsafe {
                 let _ = d.free_descriptor_sets(self.shared.descriptor_pool, &[raw]);
             }
-            return Err(GpuError::MissingFeature {
-                device: kernel.name().to_string(),
-                feature: format!("buffers for bindings {missing:?} (a bug in pathregen)"),
+            return Err(GpuError::UnboundBindings {
+                kernel: kernel.name().to_string(),
+                missing,
             });
         }
         let writes: Vec<_> = kernel

@@ -176,6 +176,9 @@ struct KernelCache {
     /// [regenerate, close, regenerate (profile), close (profile)]
     trace: [OnceCell<Kernel>; 4],
     accumulate: OnceCell<Kernel>,
+    /// [closest hit, any hit]
+    trace_rays: [OnceCell<Kernel>; 2],
+    primary_aov: OnceCell<Kernel>,
 }
 
 fn cached(
@@ -366,7 +369,9 @@ impl<'c> Renderer<'c> {
     /// Traces `rays` (closest or any hit) and returns the hits and the GPU milliseconds.
     pub fn trace_rays(&self, rays: &[Ray], any_hit: bool) -> Result<(Vec<Hit>, f64), RenderError> {
         let ctx = self.ctx;
-        let kernel = kernels::trace_rays(ctx, any_hit)?;
+        let kernel = cached(&self.kernels.trace_rays[any_hit as usize], || {
+            kernels::trace_rays(ctx, any_hit)
+        })?;
         let frame = ctx.create_buffer_with(
             "frame",
             &[FrameParams {
@@ -380,7 +385,7 @@ impl<'c> Renderer<'c> {
         let mut bindings = self.scene_bindings(&frame);
         bindings.push((b::RAYS, &ray_buf));
         bindings.push((b::HITS, &hits));
-        let group = ctx.bind_group(&kernel, &bindings)?;
+        let group = ctx.bind_group(kernel, &bindings)?;
         let max_lanes =
             (ctx.info().max_workgroup_count_x as u64 * WORKGROUP_SIZE as u64).min(1 << 22) as usize;
         let mut ms = 0.0;
@@ -395,7 +400,7 @@ impl<'c> Renderer<'c> {
             let t = ctx.submit(|rec| {
                 rec.timed("trace_rays", |rec| {
                     rec.dispatch(
-                        &kernel,
+                        kernel,
                         &group,
                         bytemuck::bytes_of(&push),
                         groups(count as u64),
@@ -418,7 +423,7 @@ impl<'c> Renderer<'c> {
     ) -> Result<Vec<Hit>, RenderError> {
         check_image_size(self.ctx, width, height, std::mem::size_of::<Hit>() as u64)?;
         let ctx = self.ctx;
-        let kernel = kernels::primary_aov(ctx)?;
+        let kernel = cached(&self.kernels.primary_aov, || kernels::primary_aov(ctx))?;
         let frame = ctx.create_buffer_with(
             "frame",
             &[self.frame_params(camera, width, height, 1, 0, 0)?],
@@ -427,7 +432,7 @@ impl<'c> Renderer<'c> {
         let hits = ctx.create_buffer("aov hits", (n * std::mem::size_of::<Hit>()) as u64)?;
         let mut bindings = self.scene_bindings(&frame);
         bindings.push((b::HITS, &hits));
-        let group = ctx.bind_group(&kernel, &bindings)?;
+        let group = ctx.bind_group(kernel, &bindings)?;
         let max_lanes =
             (ctx.info().max_workgroup_count_x as u64 * WORKGROUP_SIZE as u64).min(1 << 22) as usize;
         let mut offset = 0;
@@ -440,7 +445,7 @@ impl<'c> Renderer<'c> {
             };
             ctx.submit(|rec| {
                 rec.dispatch(
-                    &kernel,
+                    kernel,
                     &group,
                     bytemuck::bytes_of(&push),
                     groups(count as u64),
@@ -677,7 +682,6 @@ impl<'r, 'c> Session<'r, 'c> {
 
     /// Renders one more sample per pixel (one lane per pixel).
     pub fn run_pass(&mut self) -> Result<(), RenderError> {
-        let ctx = self.renderer.ctx;
         let lanes_per_pass = self.settings.width * self.settings.height;
         let mut offset = 0u32;
         while offset < lanes_per_pass {
@@ -685,7 +689,6 @@ impl<'r, 'c> Session<'r, 'c> {
             self.run_chunk(offset, count)?;
             offset += count;
         }
-        let _ = ctx;
         self.pass += 1;
         self.stats.passes = self.pass;
         self.stats.wall = self.started.elapsed();
