@@ -147,7 +147,9 @@ pub fn run(a: BenchArgs) -> Result<i32> {
                         session.run_pass()?;
                     }
                     let img = session.image()?;
-                    let cmp = img.compare(reference).expect("same size");
+                    let cmp = img
+                        .compare(reference)
+                        .ok_or_else(|| anyhow::anyhow!("reference size mismatch"))?;
                     equal_time.push(json!({
                         "mode": mode.name(), "seconds": t0.elapsed().as_secs_f64(), "spp": session.passes(),
                         "rmse": cmp.rmse, "relative_bias": cmp.relative_bias,
