@@ -5,7 +5,7 @@
 
 use super::{Camera, Material, Scene, SceneError, SceneTriangle, Unmodelled};
 use glam::{DMat3, DMat4, DVec3, Vec3};
-use std::collections::{BTreeSet, HashSet};
+use std::collections::{BTreeSet, HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
 /// Extensions pathregen models fully.
@@ -16,6 +16,18 @@ const GEOMETRY_EXTENSIONS: &[&str] = &[
     "EXT_meshopt_compression",
     "KHR_mesh_quantization",
 ];
+
+/// Most triangles a scene may flatten to, node instancing included: more would not fit
+/// the renderer's buffers and is almost certainly a hostile file (a few kilobytes of
+/// nodes can instance one mesh millions of times). Fuzz builds use a smaller limit so
+/// the fuzzer's memory cap is not hit by legitimate-looking instancing.
+#[allow(unexpected_cfgs)]
+const MAX_TRIANGLES: u64 = if cfg!(fuzzing) { 1 << 20 } else { 1 << 26 };
+/// Deepest node hierarchy accepted (the walk is iterative; this bounds hostile chains).
+const MAX_NODE_DEPTH: usize = 1024;
+/// Largest |coordinate| of a rebased vertex or camera position: the watertight
+/// ray-triangle test multiplies three coordinates, which must stay inside f32 range.
+const MAX_COORDINATE: f32 = 1e10;
 
 struct Loader<'a> {
     path: &'a Path,
@@ -42,21 +54,23 @@ pub fn load_gltf_bytes(path: &Path, bytes: &[u8]) -> Result<Scene, SceneError> {
         path: path.to_path_buf(),
         message,
     };
-    let parsed = std::panic::catch_unwind(|| gltf::Gltf::from_slice(bytes));
+    let parse_error = |message: String| SceneError::Parse {
+        path: path.to_path_buf(),
+        message,
+    };
+    check_glb_header(bytes).map_err(parse_error)?;
+    // Parse, check what gltf-json's validation would index unchecked, then validate. The
+    // unwind guard is a last resort for panics in the gltf crate that no check foresaw.
+    let parsed = std::panic::catch_unwind(|| -> Result<gltf::Gltf, String> {
+        let g = gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| e.to_string())?;
+        check_attribute_indices(g.document.as_json())?;
+        validate_json(g.document.as_json())?;
+        Ok(g)
+    });
     let gltf = match parsed {
         Ok(Ok(g)) => g,
-        Ok(Err(e)) => {
-            return Err(SceneError::Parse {
-                path: path.to_path_buf(),
-                message: e.to_string(),
-            })
-        }
-        Err(_) => {
-            return Err(SceneError::Parse {
-                path: path.to_path_buf(),
-                message: "the glTF parser failed on this input".into(),
-            })
-        }
+        Ok(Err(message)) => return Err(parse_error(message)),
+        Err(_) => return Err(parse_error("the glTF parser failed on this input".into())),
     };
     let doc = &gltf.document;
     for ext in doc.extensions_required() {
@@ -70,7 +84,12 @@ pub fn load_gltf_bytes(path: &Path, bytes: &[u8]) -> Result<Scene, SceneError> {
     for buffer in doc.buffers() {
         if let gltf::buffer::Source::Uri(uri) = buffer.source() {
             if !uri.starts_with("data:") {
-                let file = base.join(percent_decode(uri));
+                let file = base.join(percent_decode(uri).ok_or_else(|| {
+                    invalid(format!(
+                        "buffer {} has a URI that is not percent-encoded UTF-8",
+                        buffer.index()
+                    ))
+                })?);
                 if !file.is_file() {
                     return Err(invalid(format!(
                         "buffer {} refers to {}, which does not exist",
@@ -124,9 +143,31 @@ pub fn load_gltf_bytes(path: &Path, bytes: &[u8]) -> Result<Scene, SceneError> {
         default_material: None,
         materials,
     };
-    let mut visited = HashSet::new();
-    for node in scene.nodes() {
-        loader.visit(&node, DMat4::IDENTITY, &mut visited, &mut unmodelled)?;
+    let instances = loader.flatten(&scene)?;
+    // Validate every mesh once and count the triangles of all its instances before
+    // reading any geometry, so instancing cannot make a small file allocate gigabytes.
+    let mut mesh_triangles: HashMap<usize, u64> = HashMap::new();
+    let mut total: u64 = 0;
+    for (node, _) in &instances {
+        if let Some(mesh) = node.mesh() {
+            let n = match mesh_triangles.get(&mesh.index()) {
+                Some(&n) => n,
+                None => {
+                    let n = loader.validate_mesh(&mesh)?;
+                    mesh_triangles.insert(mesh.index(), n);
+                    n
+                }
+            };
+            total = total.saturating_add(n);
+        }
+    }
+    if total > MAX_TRIANGLES {
+        return Err(invalid(format!(
+            "the scene instances {total} triangles, more than the {MAX_TRIANGLES} pathregen supports"
+        )));
+    }
+    for (node, world) in &instances {
+        loader.visit(node, world, &mut unmodelled)?;
     }
     if loader.triangles.is_empty() {
         warnings.push("the scene has no triangles".into());
@@ -148,24 +189,44 @@ pub fn load_gltf_bytes(path: &Path, bytes: &[u8]) -> Result<Scene, SceneError> {
         for (p, w) in t.positions.iter_mut().zip(w) {
             *p = (*w - offset).as_vec3();
         }
-        if t.positions.iter().any(|p| !p.is_finite()) {
-            return Err(invalid(
-                "a vertex position overflows single precision after its node transform".into(),
+        // Infinities here are f32 overflows of finite f64 world positions.
+        if let Some(p) = t
+            .positions
+            .iter()
+            .find(|p| !p.is_finite() || p.abs().max_element() > MAX_COORDINATE)
+        {
+            return Err(invalid(format!(
+                "a vertex lies at {p} after its node transform (relative to the scene centre), \
+                 beyond the +-{MAX_COORDINATE:e} pathregen can trace in single precision"
+            )));
+        }
+    }
+    let mut camera = None;
+    if let Some((pos, forward, up, yfov)) = loader.camera {
+        let position = (pos - offset).as_vec3();
+        if position.abs().max_element() <= MAX_COORDINATE {
+            // Focus on the scene: its half diagonal plus the distance to its centre.
+            let dist = if lo.x <= hi.x {
+                (hi - lo).length().max(1e-9) * 0.5 + (pos - (lo + hi) * 0.5).length()
+            } else {
+                1.0
+            };
+            camera = Some(Camera {
+                position,
+                target: position + forward.as_vec3() * dist as f32,
+                up: up.as_vec3(),
+                yfov,
+                aperture_radius: 0.0,
+                focus_distance: dist as f32,
+            });
+        } else {
+            warnings.push(format!(
+                "{}: the camera lies at {position} from the scene centre, beyond the \
+                 +-{MAX_COORDINATE:e} pathregen can trace; framing the scene instead",
+                path.display()
             ));
         }
     }
-    let camera = loader.camera.map(|(pos, forward, up, yfov)| {
-        let position = (pos - offset).as_vec3();
-        let dist = (hi - lo).length().max(1e-9) * 0.5 + (pos - (lo + hi) * 0.5).length();
-        Camera {
-            position,
-            target: position + forward.as_vec3() * dist as f32,
-            up: up.as_vec3(),
-            yfov,
-            aperture_radius: 0.0,
-            focus_distance: dist as f32,
-        }
-    });
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -192,26 +253,61 @@ impl Loader<'_> {
         }
     }
 
+    /// The scene's nodes depth-first in document order with their world transforms,
+    /// without recursion: rejects cycles, shared nodes, over-deep chains and non-finite
+    /// transforms.
+    fn flatten<'d>(
+        &self,
+        scene: &gltf::Scene<'d>,
+    ) -> Result<Vec<(gltf::Node<'d>, DMat4)>, SceneError> {
+        let mut out = Vec::new();
+        let mut visited = HashSet::new();
+        let roots: Vec<gltf::Node<'d>> = scene.nodes().collect();
+        let mut stack: Vec<(gltf::Node<'d>, DMat4, usize)> = roots
+            .into_iter()
+            .rev()
+            .map(|n| (n, DMat4::IDENTITY, 1))
+            .collect();
+        while let Some((node, parent, depth)) = stack.pop() {
+            if !visited.insert(node.index()) {
+                return Err(self.invalid(format!(
+                    "node {} is reached twice (the node hierarchy is not a tree)",
+                    node.index()
+                )));
+            }
+            if depth > MAX_NODE_DEPTH {
+                return Err(self.invalid(format!(
+                    "node {} is nested {depth} levels deep, more than the {MAX_NODE_DEPTH} \
+                     pathregen supports",
+                    node.index()
+                )));
+            }
+            let local =
+                DMat4::from_cols_array_2d(&node.transform().matrix().map(|c| c.map(f64::from)));
+            let world = parent * local;
+            if !world.is_finite() {
+                return Err(
+                    self.invalid(format!("node {} has a non-finite transform", node.index()))
+                );
+            }
+            let children: Vec<gltf::Node<'d>> = node.children().collect();
+            for child in children.into_iter().rev() {
+                stack.push((child, world, depth + 1));
+            }
+            out.push((node, world));
+        }
+        Ok(out)
+    }
+
+    /// One node of [`Self::flatten`]'s list: its mesh's triangles and the first camera.
     fn visit(
         &mut self,
         node: &gltf::Node,
-        parent: DMat4,
-        visited: &mut HashSet<usize>,
+        world: &DMat4,
         unmodelled: &mut BTreeSet<String>,
     ) -> Result<(), SceneError> {
-        if !visited.insert(node.index()) {
-            return Err(self.invalid(format!(
-                "node {} is reached twice (the node hierarchy is not a tree)",
-                node.index()
-            )));
-        }
-        let local = DMat4::from_cols_array_2d(&node.transform().matrix().map(|c| c.map(f64::from)));
-        let world = parent * local;
-        if !world.is_finite() {
-            return Err(self.invalid(format!("node {} has a non-finite transform", node.index())));
-        }
         if let Some(mesh) = node.mesh() {
-            self.add_mesh(&mesh, &world, unmodelled)?;
+            self.add_mesh(&mesh, world, unmodelled)?;
         }
         if self.camera.is_none() {
             if let Some(cam) = node.camera() {
@@ -229,10 +325,56 @@ impl Loader<'_> {
                 }
             }
         }
-        for child in node.children() {
-            self.visit(&child, world, visited, unmodelled)?;
-        }
         Ok(())
+    }
+
+    /// Checks a mesh's primitives (mode, accessors in range, whole triangles) and returns
+    /// its triangle count; reads no vertex data.
+    fn validate_mesh(&self, mesh: &gltf::Mesh) -> Result<u64, SceneError> {
+        let mesh_name = mesh_name(mesh);
+        let mut triangles = 0u64;
+        for prim in mesh.primitives() {
+            let what = format!("{mesh_name} primitive {}", prim.index());
+            if prim.mode() != gltf::mesh::Mode::Triangles {
+                return Err(self.invalid(format!(
+                    "{what} uses mode {:?}; only TRIANGLES is supported",
+                    prim.mode()
+                )));
+            }
+            let pos_acc = prim
+                .get(&gltf::Semantic::Positions)
+                .ok_or_else(|| self.invalid(format!("{what} has no POSITION attribute")))?;
+            self.check_accessor(
+                &pos_acc,
+                &what,
+                "POSITION",
+                gltf::accessor::Dimensions::Vec3,
+            )?;
+            if let Some(a) = prim.get(&gltf::Semantic::Normals) {
+                self.check_accessor(&a, &what, "NORMAL", gltf::accessor::Dimensions::Vec3)?;
+                if a.count() != pos_acc.count() {
+                    return Err(self.invalid(format!(
+                        "{what}: NORMAL has {} entries for {} positions",
+                        a.count(),
+                        pos_acc.count()
+                    )));
+                }
+            }
+            let count = match prim.indices() {
+                Some(a) => {
+                    self.check_accessor(&a, &what, "indices", gltf::accessor::Dimensions::Scalar)?;
+                    a.count()
+                }
+                None => pos_acc.count(),
+            };
+            if !count.is_multiple_of(3) {
+                return Err(self.invalid(format!(
+                    "{what}: {count} indices is not a whole number of triangles"
+                )));
+            }
+            triangles = triangles.saturating_add(count as u64 / 3);
+        }
+        Ok(triangles)
     }
 
     fn material_index(
@@ -260,43 +402,11 @@ impl Loader<'_> {
         world: &DMat4,
         unmodelled: &mut BTreeSet<String>,
     ) -> Result<(), SceneError> {
-        let mesh_name = mesh
-            .name()
-            .map(|n| format!("mesh '{n}'"))
-            .unwrap_or_else(|| format!("mesh {}", mesh.index()));
+        let mesh_name = mesh_name(mesh);
         let normal_matrix = DMat3::from_mat4(*world).inverse().transpose();
         let flip = DMat3::from_mat4(*world).determinant() < 0.0;
         for prim in mesh.primitives() {
             let what = format!("{mesh_name} primitive {}", prim.index());
-            if prim.mode() != gltf::mesh::Mode::Triangles {
-                return Err(self.invalid(format!(
-                    "{what} uses mode {:?}; only TRIANGLES is supported",
-                    prim.mode()
-                )));
-            }
-            let pos_acc = prim
-                .get(&gltf::Semantic::Positions)
-                .ok_or_else(|| self.invalid(format!("{what} has no POSITION attribute")))?;
-            self.check_accessor(
-                &pos_acc,
-                &what,
-                "POSITION",
-                gltf::accessor::Dimensions::Vec3,
-            )?;
-            let normal_acc = prim.get(&gltf::Semantic::Normals);
-            if let Some(a) = &normal_acc {
-                self.check_accessor(a, &what, "NORMAL", gltf::accessor::Dimensions::Vec3)?;
-                if a.count() != pos_acc.count() {
-                    return Err(self.invalid(format!(
-                        "{what}: NORMAL has {} entries for {} positions",
-                        a.count(),
-                        pos_acc.count()
-                    )));
-                }
-            }
-            if let Some(a) = prim.indices() {
-                self.check_accessor(&a, &what, "indices", gltf::accessor::Dimensions::Scalar)?;
-            }
             let buffers = &self.buffers;
             let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
             let positions: Vec<[f32; 3]> = match reader.read_positions() {
@@ -316,12 +426,6 @@ impl Loader<'_> {
                 Some(i) => i.into_u32().collect(),
                 None => (0..positions.len() as u32).collect(),
             };
-            if !indices.len().is_multiple_of(3) {
-                return Err(self.invalid(format!(
-                    "{what}: {} indices is not a whole number of triangles",
-                    indices.len()
-                )));
-            }
             if let Some(&bad) = indices.iter().find(|&&i| i as usize >= positions.len()) {
                 return Err(self.invalid(format!(
                     "{what}: index {bad} is past the vertex count {}",
@@ -446,6 +550,12 @@ impl Loader<'_> {
     }
 }
 
+fn mesh_name(mesh: &gltf::Mesh) -> String {
+    mesh.name()
+        .map(|n| format!("mesh '{n}'"))
+        .unwrap_or_else(|| format!("mesh {}", mesh.index()))
+}
+
 fn convert_material(m: &gltf::Material, unmodelled: &mut BTreeSet<String>) -> Material {
     let pbr = m.pbr_metallic_roughness();
     let [r, g, b, _] = pbr.base_color_factor();
@@ -521,7 +631,16 @@ fn check_images(
                 if uri.starts_with("data:") {
                     continue;
                 }
-                let file: PathBuf = base.join(percent_decode(uri));
+                let Some(decoded) = percent_decode(uri) else {
+                    return Err(SceneError::Invalid {
+                        path: path.to_path_buf(),
+                        message: format!(
+                            "image {} has a URI that is not percent-encoded UTF-8",
+                            image.index()
+                        ),
+                    });
+                };
+                let file: PathBuf = base.join(decoded);
                 if !file.is_file() {
                     return Err(SceneError::Invalid {
                         path: path.to_path_buf(),
@@ -567,8 +686,108 @@ fn check_images(
     Ok(())
 }
 
-/// Decodes %XX escapes of a relative URI.
-fn percent_decode(uri: &str) -> String {
+/// gltf-json's validation reads each primitive's POSITION accessor by index before it
+/// checks that the index exists (a panic); check every attribute index first.
+fn check_attribute_indices(root: &gltf::json::Root) -> Result<(), String> {
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            for (semantic, index) in &prim.attributes {
+                if index.value() >= root.accessors.len() {
+                    let semantic = match semantic {
+                        gltf::json::validation::Checked::Valid(s) => s.to_string(),
+                        gltf::json::validation::Checked::Invalid => "(unknown)".into(),
+                    };
+                    return Err(format!(
+                        "mesh {m} primitive {p}: attribute {semantic} refers to accessor {}, but \
+                         there are {} accessors",
+                        index.value(),
+                        root.accessors.len()
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The gltf crate's own validation (index ranges, required fields), as `Gltf::from_slice`
+/// runs it.
+fn validate_json(root: &gltf::json::Root) -> Result<(), String> {
+    use gltf::json::validation::Validate;
+    let mut errors = Vec::new();
+    root.validate(root, gltf::json::Path::new, &mut |path, error| {
+        errors.push((path(), error))
+    });
+    if errors.is_empty() {
+        Ok(())
+    } else {
+        Err(gltf::Error::Validation(errors).to_string())
+    }
+}
+
+/// Checks a GLB container's header and chunk lengths against the bytes there are, so a
+/// truncated or lying file is an error that says so (and the gltf crate, whose header
+/// arithmetic can underflow, only ever sees consistent lengths). Not GLB: no check.
+fn check_glb_header(bytes: &[u8]) -> Result<(), String> {
+    if !bytes.starts_with(b"glTF") {
+        return Ok(());
+    }
+    let u32_at = |i: usize| -> Option<usize> {
+        let b = bytes.get(i..i + 4)?;
+        Some(u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
+    };
+    let (Some(version), Some(length), Some(json_len)) = (u32_at(4), u32_at(8), u32_at(12)) else {
+        return Err(format!(
+            "GLB file of {} bytes is shorter than its 20-byte header (truncated file?)",
+            bytes.len()
+        ));
+    };
+    if version != 2 {
+        return Err(format!(
+            "GLB version {version}; only version 2 is supported"
+        ));
+    }
+    if length < 20 || length > bytes.len() {
+        return Err(format!(
+            "GLB header declares {length} bytes but the file has {} (truncated file?)",
+            bytes.len()
+        ));
+    }
+    if bytes.get(16..20) != Some(b"JSON".as_slice()) {
+        return Err("the first GLB chunk is not JSON".into());
+    }
+    // Chunks are bounded by the bytes there are (as the gltf crate reads them), so a
+    // file whose header undercounts its length still loads.
+    let json_end = 20usize.saturating_add(json_len);
+    if json_end > bytes.len() {
+        return Err(format!(
+            "GLB JSON chunk declares {json_len} bytes but only {} follow (truncated file?)",
+            bytes.len() - 20
+        ));
+    }
+    let rest = bytes.len() - json_end;
+    if rest == 0 {
+        return Ok(());
+    }
+    let bin_len = match u32_at(json_end) {
+        Some(n) if rest >= 8 => n,
+        _ => return Err("the GLB file ends inside a chunk header (truncated file?)".into()),
+    };
+    if bytes.get(json_end + 4..json_end + 8) != Some(b"BIN\0".as_slice()) {
+        return Err("the second GLB chunk is not BIN".into());
+    }
+    if bin_len > rest - 8 {
+        return Err(format!(
+            "GLB BIN chunk declares {bin_len} bytes but only {} follow (truncated file?)",
+            rest - 8
+        ));
+    }
+    Ok(())
+}
+
+/// Decodes %XX escapes of a relative URI; `None` if the result is not UTF-8 (which the
+/// gltf crate's importer would panic on).
+fn percent_decode(uri: &str) -> Option<String> {
     let hex = |c: u8| (c as char).to_digit(16).map(|d| d as u8);
     let bytes = uri.as_bytes();
     let mut out = Vec::with_capacity(bytes.len());
@@ -584,5 +803,5 @@ fn percent_decode(uri: &str) -> String {
         out.push(bytes[i]);
         i += 1;
     }
-    String::from_utf8_lossy(&out).into_owned()
+    String::from_utf8(out).ok()
 }
