@@ -256,3 +256,26 @@ fn truncated_glb_chunks_are_parse_errors() {
         }
     }
 }
+
+#[test]
+fn a_camera_without_the_object_its_type_names_is_rejected() {
+    // Review: "type": "perspective" with only "orthographic" passes gltf-json's
+    // validation; gltf's Camera::projection then unwrapped the missing object.
+    assert_rejected(
+        &input("camera-type-without-its-object.gltf"),
+        None,
+        "camera 0",
+    );
+}
+
+#[test]
+fn an_embedded_image_without_a_mime_type_is_rejected() {
+    // Review: gltf's Image::source unwraps mimeType when bufferView is set.
+    assert_rejected(&input("image-view-without-mime-type.gltf"), None, "image 0");
+}
+
+#[test]
+fn an_image_without_uri_or_buffer_view_is_rejected() {
+    // Review: gltf's Image::source unwraps the uri when there is no bufferView.
+    assert_rejected(&input("image-without-source.gltf"), None, "image 0");
+}

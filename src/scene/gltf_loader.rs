@@ -65,6 +65,7 @@ pub fn load_gltf_bytes(path: &Path, bytes: &[u8]) -> Result<Scene, SceneError> {
         let g = gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| e.to_string())?;
         check_attribute_indices(g.document.as_json())?;
         validate_json(g.document.as_json())?;
+        check_optional_fields(g.document.as_json())?;
         Ok(g)
     });
     let gltf = match parsed {
@@ -705,6 +706,37 @@ fn check_attribute_indices(root: &gltf::json::Root) -> Result<(), String> {
                     ));
                 }
             }
+        }
+    }
+    Ok(())
+}
+
+/// Fields that gltf-json's validation lets be absent but the gltf crate's accessors
+/// unwrap (`Camera::projection`, `Image::source`).
+fn check_optional_fields(root: &gltf::json::Root) -> Result<(), String> {
+    use gltf::json::camera::Type;
+    use gltf::json::validation::Checked;
+    for (i, cam) in root.cameras.iter().enumerate() {
+        let present = match cam.type_ {
+            Checked::Valid(Type::Perspective) => cam.perspective.is_some(),
+            Checked::Valid(Type::Orthographic) => cam.orthographic.is_some(),
+            Checked::Invalid => false,
+        };
+        if !present {
+            return Err(format!(
+                "camera {i} lacks the projection object its \"type\" names"
+            ));
+        }
+    }
+    for (i, image) in root.images.iter().enumerate() {
+        if image.buffer_view.is_some() {
+            if image.mime_type.is_none() {
+                return Err(format!(
+                    "image {i} is stored in a buffer view but has no mimeType"
+                ));
+            }
+        } else if image.uri.is_none() {
+            return Err(format!("image {i} has neither a uri nor a bufferView"));
         }
     }
     Ok(())
