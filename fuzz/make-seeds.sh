@@ -108,6 +108,23 @@ d["accessors"] = [
 d["bufferViews"] = [{"buffer": 0, "byteLength": 72, "byteStride": 24}, {"buffer": 0, "byteOffset": 72, "byteLength": 3}]
 d["buffers"][0]["byteLength"] = len(inter)
 write("interleaved.glb", glb(d, inter))
+# Orthographic camera, and a 1x1 PNG stored in a buffer view used as a base colour texture.
+d = tri_doc()
+d["cameras"].append({"type": "orthographic", "orthographic": {"xmag": 1, "ymag": 1, "zfar": 10, "znear": 0.1}})
+d["nodes"].append({"camera": 1})
+d["nodes"][0]["children"].append(3)
+import zlib
+def png_chunk(t, b):
+    return struct.pack(">I", len(b)) + t + b + struct.pack(">I", zlib.crc32(t + b) & 0xffffffff)
+png = (b"\x89PNG\r\n\x1a\n" + png_chunk(b"IHDR", struct.pack(">IIBBBBB", 1, 1, 8, 2, 0, 0, 0))
+       + png_chunk(b"IDAT", zlib.compress(b"\0\xff\x80\x00")) + png_chunk(b"IEND", b""))
+img_blob = blob + png + b"\0" * (-len(png) % 4)
+d["bufferViews"].append({"buffer": 0, "byteOffset": len(blob), "byteLength": len(png)})
+d["images"] = [{"bufferView": 3, "mimeType": "image/png"}]
+d["textures"] = [{"source": 0}]
+d["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {"index": 0}
+d["buffers"][0]["byteLength"] = len(img_blob)
+write("camera-texture.glb", glb(d, img_blob))
 write("minimal.gltf", {"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}], "nodes": [{}]})
 write("empty-glb.glb", glb({"asset": {"version": "2.0"}}, None))
 print("seeds in", out, ":", len(os.listdir(out)))
