@@ -221,7 +221,7 @@ fn a_nan_transform_is_rejected() {
         j["nodes"][0]["rotation"] = serde_json::json!([0.0, 0.0, 0.0, 0.0]);
         j["nodes"][0]["scale"] = serde_json::json!([1e300, 1, 1]);
     });
-    assert_rejected(Path::new("nan.gltf"), Some(&bytes), "node 0");
+    assert_rejected(Path::new("nan.gltf"), Some(&bytes), "non-finite transform");
 }
 
 #[test]
@@ -278,4 +278,16 @@ fn an_embedded_image_without_a_mime_type_is_rejected() {
 fn an_image_without_uri_or_buffer_view_is_rejected() {
     // Review: gltf's Image::source unwraps the uri when there is no bufferView.
     assert_rejected(&input("image-without-source.gltf"), None, "image 0");
+}
+
+#[test]
+fn an_accessor_with_count_zero_is_rejected() {
+    // Fuzzer: a Cornell box GLB whose index accessor had "count": 0; the gltf crate's
+    // reader computed `count - 1` (overflow panic in checked builds; in release the
+    // indices silently read as absent).
+    assert_rejected(
+        &input("index-accessor-count-zero.gltf"),
+        None,
+        "has count 0",
+    );
 }

@@ -17,10 +17,10 @@ const GEOMETRY_EXTENSIONS: &[&str] = &[
     "KHR_mesh_quantization",
 ];
 
-/// Most triangles a scene may flatten to, node instancing included: more would not fit
-/// the renderer's buffers and is almost certainly a hostile file (a few kilobytes of
-/// nodes can instance one mesh millions of times). Fuzz builds use a smaller limit so
-/// the fuzzer's memory cap is not hit by legitimate-looking instancing.
+/// Most triangles a scene may flatten to, node instancing included: 2^26 triangles are
+/// 2.4 GB of GPU positions alone (and about 10 GB while loading), so more is almost
+/// certainly a hostile file (a few kilobytes of nodes can instance one mesh millions of
+/// times). Fuzz builds use a smaller limit to stay inside the fuzzer's memory cap.
 #[allow(unexpected_cfgs)]
 const MAX_TRIANGLES: u64 = if cfg!(fuzzing) { 1 << 20 } else { 1 << 26 };
 /// Deepest node hierarchy accepted (the walk is iterative; this bounds hostile chains).
@@ -518,7 +518,11 @@ impl Loader<'_> {
             )));
         }
         let count = acc.count();
-        if count > 0 {
+        if count == 0 {
+            // glTF requires count >= 1; the gltf crate's reader computes `count - 1`.
+            return Err(self.invalid(format!("{name} has count 0")));
+        }
+        {
             let end = stride
                 .checked_mul(count - 1)
                 .and_then(|x| x.checked_add(elem))
