@@ -18,8 +18,7 @@ impl Timings {
         self.scopes
             .iter()
             .filter(|(n, _)| n == name)
-            .map(|(_, ms)| ms)
-            .sum()
+            .fold(0.0, |a, (_, ms)| a + ms) // an empty f64 sum() is -0.0
     }
 }
 

@@ -116,8 +116,7 @@ impl RenderStats {
         self.gpu_ms
             .iter()
             .filter(|(n, _)| n == name)
-            .map(|(_, v)| v)
-            .sum()
+            .fold(0.0, |a, (_, v)| a + v) // an empty f64 sum() is -0.0
     }
     /// GPU time of the path-tracing dispatches (regeneration + closing).
     pub fn trace_ms(&self) -> f64 {
