@@ -291,3 +291,43 @@ fn an_accessor_with_count_zero_is_rejected() {
         "has count 0",
     );
 }
+
+#[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "obvhs validates its CWBVH in debug builds and asserts on this scene"
+)]
+fn a_scene_of_extreme_extent_builds_a_bvh() {
+    // Fuzzer: unit-scale boxes plus one sliver reaching z = -204 * 2^21. obvhs's
+    // debug-only validator asserts (a child origin outside its parent's quantized box);
+    // release builds must still load it and build a BVH over every triangle.
+    let scene = load_checked(&input("bvh-extreme-extent.glb"), None).unwrap();
+    assert_eq!(scene.triangles.len(), 11);
+}
+
+/// Scene triangles (of at most `max_area`) that a ray aimed at their centroid misses.
+fn missed_triangles(scene: &Scene, max_area: f32) -> Vec<usize> {
+    let bvh = SceneBvh::build(scene);
+    let mut missed = Vec::new();
+    for (i, t) in scene.triangles.iter().enumerate() {
+        let n = t.geometric_normal();
+        if n == glam::Vec3::ZERO || t.area() > max_area {
+            continue;
+        }
+        let c = (t.positions[0] + t.positions[1] + t.positions[2]) / 3.0;
+        if bvh.trace_closest(c + n * 0.5, -n, 0.0, 1.0).is_none() {
+            missed.push(i);
+        }
+    }
+    missed
+}
+
+#[test]
+#[ignore = "known issue: obvhs 0.4 quantizes child boxes relative to an f32 origin; in a \
+            scene of extent 4e8 the rounding of (child min - origin) drops unit-scale geometry"]
+fn a_scene_of_extreme_extent_keeps_its_small_triangles_traceable() {
+    // Every ray toward the 10 unit-scale triangles misses (they all hit without the
+    // sliver). Fix belongs in the BVH (src/scene/bvh.rs or obvhs), not the loader.
+    let scene = load_checked(&input("bvh-extreme-extent.glb"), None).unwrap();
+    assert_eq!(missed_triangles(&scene, 1e3), Vec::<usize>::new());
+}
