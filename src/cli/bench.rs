@@ -14,8 +14,9 @@ use serde_json::json;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
+/// Flags shared by the benchmark suites (`bench`, `table1`).
 #[derive(Args, Debug, Clone)]
-pub struct BenchArgs {
+pub struct SuiteArgs {
     /// Folder holding scenes/ and reference/ (the project's ../shared).
     #[arg(long, default_value = "../shared")]
     pub shared: PathBuf,
@@ -26,15 +27,21 @@ pub struct BenchArgs {
     pub width: u32,
     #[arg(long, default_value_t = 512)]
     pub height: u32,
-    /// Passes for the equal-spp comparison.
+    /// Passes per measured render.
     #[arg(long, default_value_t = 4)]
     pub spp: u32,
-    /// Seconds per mode for the equal-time comparison.
-    #[arg(long, default_value_t = 5.0)]
-    pub time: f64,
     /// Only these presets (cornell-box, sibenik, sponza-dabrovic, cornell-box-mcguire).
     #[arg(long, value_delimiter = ',')]
     pub scenes: Option<Vec<String>>,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct BenchArgs {
+    #[command(flatten)]
+    pub common: SuiteArgs,
+    /// Seconds per mode for the equal-time comparison.
+    #[arg(long, default_value_t = 5.0)]
+    pub time: f64,
     /// Write all figures as JSON.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -51,7 +58,8 @@ impl Lcg {
     }
 }
 
-pub fn run(a: BenchArgs) -> Result<i32> {
+pub fn run(b: BenchArgs) -> Result<i32> {
+    let a = &b.common;
     let ctx = open_gpu(&a.device)?;
     let info = ctx.info().clone();
     let reference =
@@ -143,7 +151,7 @@ pub fn run(a: BenchArgs) -> Result<i32> {
                     };
                     let mut session = renderer.session(&s, &scene.camera)?;
                     let t0 = Instant::now();
-                    while t0.elapsed() < Duration::from_secs_f64(a.time) {
+                    while t0.elapsed() < Duration::from_secs_f64(b.time) {
                         session.run_pass()?;
                     }
                     let img = session.image()?;
@@ -204,10 +212,10 @@ pub fn run(a: BenchArgs) -> Result<i32> {
     }
     let doc = json!({
         "device": info.name, "driver": info.driver, "subgroup_size": info.subgroup_size,
-        "width": a.width, "height": a.height, "spp": a.spp, "equal_time_seconds": a.time,
+        "width": a.width, "height": a.height, "spp": a.spp, "equal_time_seconds": b.time,
         "command": std::env::args().collect::<Vec<_>>().join(" "), "scenes": results,
     });
-    if let Some(p) = &a.json {
+    if let Some(p) = &b.json {
         std::fs::write(p, serde_json::to_string_pretty(&doc)?)?;
     }
     for l in lines {

@@ -39,23 +39,12 @@ pub struct ProfileArgs {
 
 #[derive(Args, Debug, Clone)]
 pub struct Table1Args {
-    #[arg(long, default_value = "../shared")]
-    pub shared: PathBuf,
-    #[arg(long)]
-    pub device: Option<String>,
-    #[arg(long, default_value_t = 512)]
-    pub width: u32,
-    #[arg(long, default_value_t = 512)]
-    pub height: u32,
-    #[arg(long, default_value_t = 4)]
-    pub spp: u32,
+    #[command(flatten)]
+    pub common: super::bench::SuiteArgs,
     #[arg(long, default_value_t = 100)]
     pub tr: u32,
     #[arg(long, default_value_t = 0.01)]
     pub c: f64,
-    /// Only these presets (cornell-box, sibenik, sponza-dabrovic, cornell-box-mcguire).
-    #[arg(long, value_delimiter = ',')]
-    pub scenes: Option<Vec<String>>,
     #[arg(long, default_value = "table1.json")]
     pub json: PathBuf,
     #[arg(long, default_value = "table1.md")]
@@ -231,14 +220,15 @@ fn variant_factor(variant: &str, rho_s: f64) -> f32 {
     }
 }
 
-pub fn run_table1(a: Table1Args) -> Result<i32> {
+pub fn run_table1(t: Table1Args) -> Result<i32> {
+    let a = &t.common;
     let ctx = open_gpu(&a.device)?;
     let info = ctx.info().clone();
     let mut rows = Vec::new();
     let mut md = vec![
         format!(
             "Table 1 on {} ({}), subgroup size {}, {}x{}, {} spp per mode, c = {}, Tr = {}",
-            info.name, info.driver, info.subgroup_size, a.width, a.height, a.spp, a.c, a.tr
+            info.name, info.driver, info.subgroup_size, a.width, a.height, a.spp, t.c, t.tr
         ),
         String::new(),
         "| scene | variant | rho_S | la (NO) | la (PR) | lm | NO Mrays/s | PR Mrays/s | S = PR/NO | NO util. | PR util. | NO ms/spp | PR ms/spp |".into(),
@@ -269,8 +259,8 @@ pub fn run_table1(a: Table1Args) -> Result<i32> {
                     mode,
                     width: a.width,
                     height: a.height,
-                    tr: a.tr,
-                    c: a.c,
+                    tr: t.tr,
+                    c: t.c,
                     ..Default::default()
                 };
                 // Unprofiled for the throughput (after a warm-up pass), profiled (one
@@ -326,13 +316,13 @@ pub fn run_table1(a: Table1Args) -> Result<i32> {
     );
     let doc = json!({
         "device": info.name, "driver": info.driver, "subgroup_size": info.subgroup_size,
-        "width": a.width, "height": a.height, "spp": a.spp, "c": a.c, "tr": a.tr,
+        "width": a.width, "height": a.height, "spp": a.spp, "c": t.c, "tr": t.tr,
         "command": std::env::args().collect::<Vec<_>>().join(" "), "rows": rows,
     });
-    write_json(&a.json, &doc)?;
+    write_json(&t.json, &doc)?;
     let text = md.join("\n") + "\n";
-    std::fs::write(&a.markdown, &text)
-        .with_context(|| format!("{}: cannot write", a.markdown.display()))?;
+    std::fs::write(&t.markdown, &text)
+        .with_context(|| format!("{}: cannot write", t.markdown.display()))?;
     println!("{text}");
     Ok(0)
 }

@@ -385,31 +385,7 @@ impl<'c> Renderer<'c> {
         bindings.push((b::RAYS, &ray_buf));
         bindings.push((b::HITS, &hits));
         let group = ctx.bind_group(kernel, &bindings)?;
-        let max_lanes =
-            (ctx.info().max_workgroup_count_x as u64 * WORKGROUP_SIZE as u64).min(1 << 22) as usize;
-        let mut ms = 0.0;
-        let mut offset = 0usize;
-        while offset < rays.len() {
-            let count = (rays.len() - offset).min(max_lanes);
-            let push = DispatchParams {
-                lane_offset: offset as u32,
-                lane_count: count as u32,
-                ..Default::default()
-            };
-            let t = ctx.submit(|rec| {
-                rec.timed("trace_rays", |rec| {
-                    rec.dispatch(
-                        kernel,
-                        &group,
-                        bytemuck::bytes_of(&push),
-                        groups(count as u64),
-                    )
-                });
-                Ok(())
-            })?;
-            ms += t.ms("trace_rays");
-            offset += count;
-        }
+        let ms = dispatch_lanes(ctx, kernel, &group, rays.len())?;
         Ok((ctx.download::<Hit>(&hits)?, ms))
     }
 
@@ -432,29 +408,45 @@ impl<'c> Renderer<'c> {
         let mut bindings = self.scene_bindings(&frame);
         bindings.push((b::HITS, &hits));
         let group = ctx.bind_group(kernel, &bindings)?;
-        let max_lanes =
-            (ctx.info().max_workgroup_count_x as u64 * WORKGROUP_SIZE as u64).min(1 << 22) as usize;
-        let mut offset = 0;
-        while offset < n {
-            let count = (n - offset).min(max_lanes);
-            let push = DispatchParams {
-                lane_offset: offset as u32,
-                lane_count: count as u32,
-                ..Default::default()
-            };
-            ctx.submit(|rec| {
-                rec.dispatch(
-                    kernel,
-                    &group,
-                    bytemuck::bytes_of(&push),
-                    groups(count as u64),
-                );
-                Ok(())
-            })?;
-            offset += count;
-        }
+        dispatch_lanes(ctx, kernel, &group, n)?;
         Ok(ctx.download::<Hit>(&hits)?)
     }
+}
+
+/// Runs a one-invocation-per-item kernel over `n` items in dispatches the device's
+/// workgroup-count limit allows; returns the GPU milliseconds.
+fn dispatch_lanes(
+    ctx: &Context,
+    kernel: &Kernel,
+    group: &BindGroup,
+    n: usize,
+) -> Result<f64, RenderError> {
+    let max_lanes =
+        (ctx.info().max_workgroup_count_x as u64 * WORKGROUP_SIZE as u64).min(1 << 22) as usize;
+    let mut ms = 0.0;
+    let mut offset = 0usize;
+    while offset < n {
+        let count = (n - offset).min(max_lanes);
+        let push = DispatchParams {
+            lane_offset: offset as u32,
+            lane_count: count as u32,
+            ..Default::default()
+        };
+        let t = ctx.submit(|rec| {
+            rec.timed(kernel.name(), |rec| {
+                rec.dispatch(
+                    kernel,
+                    group,
+                    bytemuck::bytes_of(&push),
+                    groups(count as u64),
+                )
+            });
+            Ok(())
+        })?;
+        ms += t.ms(kernel.name());
+        offset += count;
+    }
+    Ok(ms)
 }
 
 fn groups(lanes: u64) -> u32 {
