@@ -45,6 +45,9 @@ pub struct Table1Args {
     pub tr: u32,
     #[arg(long, default_value_t = 0.01)]
     pub c: f64,
+    /// PR regenerates from new camera rays instead of reusing the primary hit.
+    #[arg(long)]
+    pub regen_camera: bool,
     #[arg(long, default_value = "table1.json")]
     pub json: PathBuf,
     #[arg(long, default_value = "table1.md")]
@@ -227,8 +230,16 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
     let mut rows = Vec::new();
     let mut md = vec![
         format!(
-            "Table 1 on {} ({}), subgroup size {}, {}x{}, {} spp per mode, c = {}, Tr = {}",
-            info.name, info.driver, info.subgroup_size, a.width, a.height, a.spp, t.c, t.tr
+            "Table 1 on {} ({}), subgroup size {}, {}x{}, {} spp per mode, c = {}, Tr = {}, PR regenerates from {}",
+            info.name,
+            info.driver,
+            info.subgroup_size,
+            a.width,
+            a.height,
+            a.spp,
+            t.c,
+            t.tr,
+            if t.regen_camera { "new camera rays" } else { "the cached primary hit" }
         ),
         String::new(),
         "| scene | variant | rho_S | la (NO) | la (PR) | lm | NO Mrays/s | PR Mrays/s | S = PR/NO | NO util. | PR util. | NO ms/spp | PR ms/spp |".into(),
@@ -261,6 +272,7 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
                     height: a.height,
                     tr: t.tr,
                     c: t.c,
+                    regenerate_from_camera: t.regen_camera,
                     ..Default::default()
                 };
                 // Unprofiled for the throughput (after a warm-up pass), profiled (one
@@ -316,7 +328,7 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
     );
     let doc = json!({
         "device": info.name, "driver": info.driver, "subgroup_size": info.subgroup_size,
-        "width": a.width, "height": a.height, "spp": a.spp, "c": t.c, "tr": t.tr,
+        "width": a.width, "height": a.height, "spp": a.spp, "c": t.c, "tr": t.tr, "regen_camera": t.regen_camera,
         "command": std::env::args().collect::<Vec<_>>().join(" "), "rows": rows,
     });
     write_json(&t.json, &doc)?;

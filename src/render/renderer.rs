@@ -194,6 +194,9 @@ fn cached(
 /// Lane-bounces per dispatch by default.
 const GPU_BUDGET: u64 = 1 << 24;
 const CPU_BUDGET: u64 = 1 << 18;
+/// Lanes per dispatch (path state is 128 bytes a lane).
+const GPU_LANES: u64 = 1 << 20;
+const CPU_LANES: u64 = 1 << 15;
 
 impl<'c> Renderer<'c> {
     /// Builds the BVH of `scene` and uploads everything the kernels read.
@@ -544,15 +547,12 @@ impl<'r, 'c> Session<'r, 'c> {
                 GPU_BUDGET
             })
             .max(WORKGROUP_SIZE as u64);
-        let bounces = match settings.mode {
-            Mode::Pr => settings.tr as u64 + cut.lm as u64,
-            Mode::No => cut.lm as u64,
-        };
+        // As many lanes per dispatch as keep the device full (a GPU needs hundreds of
+        // thousands); the bounce budget then bounds how many bounces one dispatch runs.
         let max_lanes =
             (ctx.info().max_workgroup_count_x as u64 * WORKGROUP_SIZE as u64).min(1 << 22);
-        let min_lanes = (WORKGROUP_SIZE as u64 * 16).min(lanes_per_pass as u64);
-        let chunk_lanes = (budget / bounces.max(1))
-            .max(min_lanes)
+        let target_lanes = if ctx.info().is_cpu { CPU_LANES } else { GPU_LANES };
+        let chunk_lanes = target_lanes
             .min(lanes_per_pass as u64)
             .min(max_lanes)
             .max(1) as u32;
