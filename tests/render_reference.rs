@@ -40,6 +40,12 @@ fn check_against(
         let (m, err) = channels[c];
         let bias = m - ref_mean[c];
         let rel = bias / ref_mean[c];
+        println!(
+            "{name} channel {c}: mean {m:.5}, reference {:.5}, bias {:+.3}% (sigma {:.3}%)",
+            ref_mean[c],
+            100.0 * rel,
+            100.0 * err / ref_mean[c]
+        );
         assert!(
             rel.abs() < 0.01 && (!three_sigma || bias.abs() < 3.0 * err.max(1e-4 * ref_mean[c])),
             "{name} channel {c}: mean {m:.5} vs reference {:.5} ({:+.3}%, 3 sigma = {:.3}%)",
