@@ -176,49 +176,50 @@ void shade_hit(inout PathState s, vec3 ray_dir, TriangleHit h) {
     s.bsdf_pdf = pdf;
 }
 
-// A lane whose primary hit can never continue (black back face, zero reflectance, lm
-// of one) would complete empty paths without tracing; its pixel work is over.
+// A lane whose every path would be the same (a black back face, or lm of one: nothing
+// but the primary hit's emission) has no work left after its first path.
 bool primary_is_dead_end(uint triangle_index, vec3 ray_dir) {
     Triangle tri = triangles[triangle_index];
     Material mat = materials[triangle_shading[triangle_index].material];
     vec3 ng = cross(tri.v1 - tri.v0, tri.v2 - tri.v0);
     bool back = dot(ng, ray_dir) >= 0.0 && (mat.flags & MATERIAL_DOUBLE_SIDED) == 0u;
-    return back || !(mat.reflectance > 0.0) || frame.max_depth <= 1u;
+    return back || frame.max_depth <= 1u;
 }
 
-// §3.2: restart the path of a lane whose path just ended.
+// §3.2: restart the path of a lane whose path just ended. Reusing the primary hit, the
+// new path's first vertex is shaded in the next bounce instead of tracing a ray, so
+// every lane does one shading step per bounce and no lane makes its subgroup wait.
 void regenerate_path(inout PathState s, uint pixel) {
     if ((s.flags & PATH_LANE_DONE) != 0u) {
         return;
     }
+    s.restarts += 1u;
     bool from_camera = (frame.flags & FRAME_REGENERATE_FROM_CAMERA) != 0u || frame.lens_radius > 0.0 ||
                        (s.flags & PATH_HAS_PRIMARY) == 0u;
-    s.restarts += 1u;
     if (from_camera) {
         start_camera_path(s, pixel);
         return;
     }
-    // Reuse the primary hit: the new path's first segment is the cached one. RR may end
-    // it at once; try again a few times so the lane has a ray to trace next bounce.
-    for (uint attempt = 0u; attempt < 8u && (s.flags & PATH_ALIVE) == 0u; attempt++) {
-        if (attempt > 0u) {
-            s.restarts += 1u;
-        }
-        s.throughput = vec3(1.0);
-        s.path_radiance = vec3(0.0);
-        s.bsdf_pdf = 0.0;
-        s.depth = 1u;
-        s.flags |= PATH_ALIVE;
-        TriangleHit h;
-        h.t = s.primary_t;
-        h.triangle = s.primary_triangle;
-        h.b1 = s.primary_u;
-        h.b2 = s.primary_v;
-        shade_hit(s, s.primary_direction, h);
-    }
+    s.throughput = vec3(1.0);
+    s.path_radiance = vec3(0.0);
+    s.bsdf_pdf = 0.0;
+    s.depth = 0u;
+    s.flags |= PATH_ALIVE | PATH_PRIMARY_PENDING;
 }
 
 void trace_bounce(inout PathState s, uint pixel) {
+    if ((s.flags & PATH_PRIMARY_PENDING) != 0u) {
+        // The first segment of a regenerated path is the cached primary one (§3.2).
+        s.flags &= ~PATH_PRIMARY_PENDING;
+        TriangleHit cached;
+        cached.t = s.primary_t;
+        cached.triangle = s.primary_triangle;
+        cached.b1 = s.primary_u;
+        cached.b2 = s.primary_v;
+        s.depth = 1u;
+        shade_hit(s, s.primary_direction, cached);
+        return;
+    }
     TriangleHit h = trace_closest(s.ray_origin, s.ray_direction, INFINITY);
     if (s.depth == 0u) {
         camera_rays += 1u;
@@ -298,11 +299,6 @@ void main() {
     // Lanes stay in the loop until their whole subgroup is idle, as SIMD hardware does;
     // that is what the profiling counters measure.
     for (uint i = 0u; i < dispatch.bounce_count; i++) {
-        // A lane whose restarts all ended at once last bounce (RR at the primary hit)
-        // tries again, so it idles at most one bounce.
-        if (ALLOW_REGENERATION && in_range && (s.flags & (PATH_ALIVE | PATH_LANE_DONE)) == 0u) {
-            regenerate_path(s, pixel);
-        }
         bool lane_active = in_range && (s.flags & PATH_ALIVE) != 0u;
 #ifdef PROFILE
         count_bounce(dispatch.bounce_base + i, lane_active);

@@ -49,6 +49,8 @@ pub mod path_flag {
     pub const ALIVE: u32 = 1;
     pub const LANE_DONE: u32 = 2;
     pub const HAS_PRIMARY: u32 = 4;
+    /// A regenerated path whose first vertex, the cached primary hit, is shaded next bounce.
+    pub const PRIMARY_PENDING: u32 = 8;
 }
 
 /// Bits of `Material::flags`.
@@ -91,6 +93,7 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("PATH_ALIVE", path_flag::ALIVE),
     ("PATH_LANE_DONE", path_flag::LANE_DONE),
     ("PATH_HAS_PRIMARY", path_flag::HAS_PRIMARY),
+    ("PATH_PRIMARY_PENDING", path_flag::PRIMARY_PENDING),
     ("MATERIAL_DOUBLE_SIDED", material_flag::DOUBLE_SIDED),
     (
         "FRAME_REGENERATE_FROM_CAMERA",
