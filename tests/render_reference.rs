@@ -3,10 +3,10 @@
 //! of its noise (sigma from independent renders), 16x16-block errors within the noise;
 //! and NO against PR likewise. c is 1e-4 so the lm cut (below c) is far under the noise.
 //!
-//! PR regenerating from camera rays is consistent and held to 3 sigma. PR reusing the
-//! primary hit (the default) weights each primary sample by its number of paths, a bias
-//! measured at -0.4% to -0.7% at Tr = 100 and concentrated at the light's edges
-//! (docs/estimator.md); it is held to the 1% bound only.
+//! PR regenerating from camera rays is consistent. PR reusing the primary hit (the
+//! default) weights each primary sample by its number of paths, a bias measured at
+//! -0.1% to -0.4% at Tr = 100, concentrated at the light's edges (docs/estimator.md),
+//! below the noise of this test; its 16x16 blocks get a 3% allowance for it.
 
 mod common;
 
@@ -126,6 +126,14 @@ fn no_and_pr_match_the_mitsuba_reference_and_each_other() {
         &reference,
         false,
     );
+    for c in 0..3 {
+        let bias = re_ch[c].0 - reference.mean()[c];
+        assert!(
+            bias.abs() < 3.0 * re_ch[c].1,
+            "PR (primary reuse) channel {c}: bias {bias:.5} beyond 3 sigma ({:.5})",
+            3.0 * re_ch[c].1
+        );
+    }
 
     for c in 0..3 {
         let d = pr_ch[c].0 - no_ch[c].0;
