@@ -126,12 +126,13 @@ fn no_and_pr_match_the_mitsuba_reference_and_each_other() {
         &reference,
         false,
     );
-    for c in 0..3 {
-        let bias = re_ch[c].0 - reference.mean()[c];
+    let ref_mean = reference.mean();
+    for (c, (mean, err)) in re_ch.iter().enumerate() {
+        let bias = mean - ref_mean[c];
         assert!(
-            bias.abs() < 3.0 * re_ch[c].1,
+            bias.abs() < 3.0 * err,
             "PR (primary reuse) channel {c}: bias {bias:.5} beyond 3 sigma ({:.5})",
-            3.0 * re_ch[c].1
+            3.0 * err
         );
     }
 
