@@ -514,27 +514,58 @@ fn describe_device(
     }
 }
 
+/// What pathregen requires of a device, as queried.
+#[derive(Clone, Copy, Debug)]
+struct Capabilities {
+    api_version: u32,
+    subgroup_stages: vk::ShaderStageFlags,
+    subgroup_operations: vk::SubgroupFeatureFlags,
+    shader_float64: bool,
+    scalar_block_layout: bool,
+    host_query_reset: bool,
+    compute_timestamps: bool,
+}
+
+fn query_capabilities(instance: &ash::Instance, physical: vk::PhysicalDevice) -> Capabilities {
+    // SAFETY: physical belongs to instance; the pNext chains live across the calls.
+    unsafe {
+        let props = instance.get_physical_device_properties(physical);
+        let mut subgroup = vk::PhysicalDeviceSubgroupProperties::default();
+        let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut subgroup);
+        instance.get_physical_device_properties2(physical, &mut props2);
+        let mut f12 = vk::PhysicalDeviceVulkan12Features::default();
+        let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f12);
+        instance.get_physical_device_features2(physical, &mut f2);
+        Capabilities {
+            api_version: props.api_version,
+            subgroup_stages: subgroup.supported_stages,
+            subgroup_operations: subgroup.supported_operations,
+            shader_float64: f2.features.shader_float64 == vk::TRUE,
+            scalar_block_layout: f12.scalar_block_layout == vk::TRUE,
+            host_query_reset: f12.host_query_reset == vk::TRUE,
+            compute_timestamps: props.limits.timestamp_compute_and_graphics == vk::TRUE,
+        }
+    }
+}
+
 fn check_features(
     instance: &ash::Instance,
     physical: vk::PhysicalDevice,
     info: &DeviceInfo,
 ) -> GpuResult<()> {
+    check_capabilities(&query_capabilities(instance, physical), &info.name)
+}
+
+/// The first missing requirement, named, or Ok.
+fn check_capabilities(c: &Capabilities, device: &str) -> GpuResult<()> {
     let missing = |feature: &str| GpuError::MissingFeature {
-        device: info.name.clone(),
+        device: device.to_string(),
         feature: feature.to_string(),
     };
-    // SAFETY: physical belongs to instance.
-    let props = unsafe { instance.get_physical_device_properties(physical) };
-    if props.api_version < vk::API_VERSION_1_2 {
+    if c.api_version < vk::API_VERSION_1_2 {
         return Err(missing("Vulkan 1.2"));
     }
-    let mut subgroup = vk::PhysicalDeviceSubgroupProperties::default();
-    let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut subgroup);
-    unsafe { instance.get_physical_device_properties2(physical, &mut props2) };
-    if !subgroup
-        .supported_stages
-        .contains(vk::ShaderStageFlags::COMPUTE)
-    {
+    if !c.subgroup_stages.contains(vk::ShaderStageFlags::COMPUTE) {
         return Err(missing("subgroup operations in compute shaders"));
     }
     for (flag, name) in [
@@ -549,24 +580,76 @@ fn check_features(
             "subgroup arithmetic operations",
         ),
     ] {
-        if !subgroup.supported_operations.contains(flag) {
+        if !c.subgroup_operations.contains(flag) {
             return Err(missing(name));
         }
     }
-    let mut f12 = vk::PhysicalDeviceVulkan12Features::default();
-    let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f12);
-    unsafe { instance.get_physical_device_features2(physical, &mut f2) };
-    if f2.features.shader_float64 == vk::FALSE {
+    if !c.shader_float64 {
         return Err(missing("shaderFloat64 (the f64 accumulation film)"));
     }
-    if f12.scalar_block_layout == vk::FALSE {
+    if !c.scalar_block_layout {
         return Err(missing("scalarBlockLayout"));
     }
-    if f12.host_query_reset == vk::FALSE {
+    if !c.host_query_reset {
         return Err(missing("hostQueryReset"));
     }
-    if props.limits.timestamp_compute_and_graphics == vk::FALSE {
+    if !c.compute_timestamps {
         return Err(missing("timestamp queries on compute queues"));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn full() -> Capabilities {
+        Capabilities {
+            api_version: vk::API_VERSION_1_3,
+            subgroup_stages: vk::ShaderStageFlags::COMPUTE,
+            subgroup_operations: vk::SubgroupFeatureFlags::BASIC
+                | vk::SubgroupFeatureFlags::VOTE
+                | vk::SubgroupFeatureFlags::BALLOT
+                | vk::SubgroupFeatureFlags::ARITHMETIC,
+            shader_float64: true,
+            scalar_block_layout: true,
+            host_query_reset: true,
+            compute_timestamps: true,
+        }
+    }
+
+    #[test]
+    fn a_device_lacking_a_feature_is_refused_naming_it() {
+        assert!(check_capabilities(&full(), "dev").is_ok());
+        type Edit = Box<dyn Fn(&mut Capabilities)>;
+        let cases: [(Edit, &str); 6] = [
+            (
+                Box::new(|c| c.api_version = vk::API_VERSION_1_1),
+                "Vulkan 1.2",
+            ),
+            (
+                Box::new(|c| c.subgroup_stages = vk::ShaderStageFlags::FRAGMENT),
+                "compute shaders",
+            ),
+            (
+                Box::new(|c| {
+                    c.subgroup_operations =
+                        vk::SubgroupFeatureFlags::BASIC | vk::SubgroupFeatureFlags::VOTE
+                }),
+                "ballot",
+            ),
+            (Box::new(|c| c.shader_float64 = false), "shaderFloat64"),
+            (
+                Box::new(|c| c.scalar_block_layout = false),
+                "scalarBlockLayout",
+            ),
+            (Box::new(|c| c.compute_timestamps = false), "timestamp"),
+        ];
+        for (edit, name) in cases {
+            let mut c = full();
+            edit(&mut c);
+            let e = check_capabilities(&c, "Some GPU").unwrap_err().to_string();
+            assert!(e.contains(name) && e.contains("Some GPU"), "{e}");
+        }
+    }
 }
