@@ -186,6 +186,13 @@ bool primary_is_dead_end(uint triangle_index, vec3 ray_dir) {
     return back || frame.max_depth <= 1u;
 }
 
+// Whether restarts reuse the lane's primary hit (§3.2). The host sets
+// FRAME_REGENERATE_FROM_CAMERA for --regen-camera and for a thin lens, whose new paths
+// need new camera rays.
+bool reuses_primary_hit() {
+    return (frame.flags & FRAME_REGENERATE_FROM_CAMERA) == 0u;
+}
+
 // §3.2: restart the path of a lane whose path just ended. Reusing the primary hit, the
 // new path's first vertex is shaded in the next bounce instead of tracing a ray, so
 // every lane does one shading step per bounce and no lane makes its subgroup wait.
@@ -194,9 +201,7 @@ void regenerate_path(inout PathState s, uint pixel) {
         return;
     }
     s.restarts += 1u;
-    bool from_camera = (frame.flags & FRAME_REGENERATE_FROM_CAMERA) != 0u || frame.lens_radius > 0.0 ||
-                       (s.flags & PATH_HAS_PRIMARY) == 0u;
-    if (from_camera) {
+    if (!reuses_primary_hit() || (s.flags & PATH_HAS_PRIMARY) == 0u) {
         start_camera_path(s, pixel);
         return;
     }
@@ -228,8 +233,7 @@ void trace_bounce(inout PathState s, uint pixel) {
     }
     s.depth += 1u;
     if (h.triangle == 0xffffffffu) {
-        if (s.depth == 1u && (s.flags & PATH_HAS_PRIMARY) == 0u && (frame.flags & FRAME_REGENERATE_FROM_CAMERA) == 0u &&
-            frame.lens_radius == 0.0) {
+        if (s.depth == 1u && (s.flags & PATH_HAS_PRIMARY) == 0u && reuses_primary_hit()) {
             s.flags |= PATH_LANE_DONE;  // the pixel sample sees nothing: nothing to reuse
         }
         end_path(s);
@@ -243,8 +247,7 @@ void trace_bounce(inout PathState s, uint pixel) {
         s.primary_v = h.b2;
         s.primary_triangle = h.triangle;
         s.flags |= PATH_HAS_PRIMARY;
-        if (ALLOW_REGENERATION && (frame.flags & FRAME_REGENERATE_FROM_CAMERA) == 0u && frame.lens_radius == 0.0 &&
-            primary_is_dead_end(h.triangle, s.ray_direction)) {
+        if (ALLOW_REGENERATION && reuses_primary_hit() && primary_is_dead_end(h.triangle, s.ray_direction)) {
             s.flags |= PATH_LANE_DONE;
         }
     }

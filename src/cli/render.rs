@@ -114,6 +114,7 @@ pub fn run(a: RenderArgs) -> Result<i32> {
     if a.snapshot_every == Some(0) {
         bail!("--snapshot-every 0: must be at least 1");
     }
+    // Reject --c before loading the scene and opening the device (any ρS will do).
     pathregen::render::cut_depth(0.5, a.c).map_err(anyhow::Error::msg)?;
     let png = if a.no_png {
         None
@@ -162,7 +163,6 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         regenerate_from_camera: a.regen_camera,
         profile: false,
         dispatch_budget: a.dispatch_budget,
-        lm_override: None,
         normalization: match a.normalize {
             NormalizeArg::Pixel => pathregen::render::Normalization::Pixel,
             NormalizeArg::Lane => pathregen::render::Normalization::Lane,

@@ -55,8 +55,6 @@ pub struct RenderSettings {
     /// Lane-bounces per dispatch (lanes x bounces); `None` picks by device type so a
     /// dispatch stays well under a watchdog (tens of ms on a GPU, < 2 s on lavapipe).
     pub dispatch_budget: Option<u64>,
-    /// Overrides lm (for tests of the cut); `None` computes it from ρS and c.
-    pub lm_override: Option<u32>,
     /// How PR normalizes a pixel (docs/estimator.md).
     pub normalization: Normalization,
 }
@@ -84,7 +82,6 @@ impl Default for RenderSettings {
             regenerate_from_camera: false,
             profile: false,
             dispatch_budget: None,
-            lm_override: None,
             normalization: Normalization::Pixel,
         }
     }
@@ -164,7 +161,6 @@ pub struct Renderer<'c> {
     pub rho_s: f64,
     light_count: u32,
     scene_scale: f32,
-    triangle_count: usize,
     /// Pipelines, built on first use and shared by every session (lavapipe compiles
     /// them on creation, which must not land in a measured pass).
     kernels: KernelCache,
@@ -285,17 +281,8 @@ impl<'c> Renderer<'c> {
             rho_s: scene.mean_reflectance(),
             light_count: lights.len() as u32,
             scene_scale: scene.extent(),
-            triangle_count: scene.triangles.len(),
             kernels: KernelCache::default(),
         })
-    }
-
-    pub fn context(&self) -> &Context {
-        self.ctx
-    }
-
-    pub fn triangle_count(&self) -> usize {
-        self.triangle_count
     }
 
     /// lm for this scene and cut fraction c.
@@ -534,10 +521,7 @@ impl<'r, 'c> Session<'r, 'c> {
                 "--tr 0: the regeneration phase needs at least one bounce".into(),
             ));
         }
-        let mut cut = renderer.cut_depth(settings.c)?;
-        if let Some(lm) = settings.lm_override {
-            cut.lm = lm.max(1);
-        }
+        let cut = renderer.cut_depth(settings.c)?;
         let lanes_per_pass = w * h;
         let budget = settings
             .dispatch_budget
@@ -551,7 +535,11 @@ impl<'r, 'c> Session<'r, 'c> {
         // thousands); the bounce budget then bounds how many bounces one dispatch runs.
         let max_lanes =
             (ctx.info().max_workgroup_count_x as u64 * WORKGROUP_SIZE as u64).min(1 << 22);
-        let target_lanes = if ctx.info().is_cpu { CPU_LANES } else { GPU_LANES };
+        let target_lanes = if ctx.info().is_cpu {
+            CPU_LANES
+        } else {
+            GPU_LANES
+        };
         let chunk_lanes = target_lanes
             .min(lanes_per_pass as u64)
             .min(max_lanes)
@@ -575,10 +563,13 @@ impl<'r, 'c> Session<'r, 'c> {
             )));
         }
 
-        let flags = if settings.regenerate_from_camera {
-            frame_flag::REGENERATE_FROM_CAMERA
-        } else {
+        // §3.2: restarts reuse the primary hit unless asked not to, or unless a thin
+        // lens needs a new camera ray for every path. Decided here once for the kernels.
+        let reuse_primary = !settings.regenerate_from_camera && camera.aperture_radius <= 0.0;
+        let flags = if reuse_primary {
             0
+        } else {
+            frame_flag::REGENERATE_FROM_CAMERA
         };
         let frame_params = renderer.frame_params(camera, w, h, cut.lm, settings.seed, flags)?;
         let frame = ctx.create_buffer_with("frame", &[frame_params])?;
@@ -651,8 +642,7 @@ impl<'r, 'c> Session<'r, 'c> {
             pass: 0,
             lane_mean: settings.mode == Mode::Pr
                 && settings.normalization == Normalization::Lane
-                && !settings.regenerate_from_camera
-                && camera.aperture_radius <= 0.0,
+                && reuse_primary,
             stats: RenderStats::default(),
             profile_data: ProfileData::default(),
             started: Instant::now(),
@@ -661,14 +651,6 @@ impl<'r, 'c> Session<'r, 'c> {
 
     pub fn passes(&self) -> u32 {
         self.pass
-    }
-
-    pub fn chunk_lanes(&self) -> u32 {
-        self.chunk_lanes
-    }
-
-    pub fn bounces_per_dispatch(&self) -> u32 {
-        self.bounces_per_dispatch
     }
 
     /// Renders one more sample per pixel (one lane per pixel).
@@ -819,17 +801,8 @@ impl<'r, 'c> Session<'r, 'c> {
         Ok(img)
     }
 
-    /// The film's raw f64 sums (radiance, paths) per pixel.
-    pub fn film(&self) -> Result<Vec<FilmPixel>, RenderError> {
-        Ok(self.renderer.ctx.download(&self.film)?)
-    }
-
     pub fn stats(&self) -> &RenderStats {
         &self.stats
-    }
-
-    pub fn settings(&self) -> &RenderSettings {
-        &self.settings
     }
 
     /// Profiling counters (empty unless `settings.profile`), trimmed to the bounces used.

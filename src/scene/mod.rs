@@ -197,20 +197,6 @@ impl Scene {
         }
     }
 
-    /// Uniformly scales and translates the scene (and its camera) in world space.
-    pub fn transform(&mut self, scale: f32, translation: Vec3) {
-        for t in &mut self.triangles {
-            for p in &mut t.positions {
-                *p = *p * scale + translation;
-            }
-        }
-        self.lights = find_lights(&self.triangles, &self.materials);
-        self.camera.position = self.camera.position * scale + translation;
-        self.camera.target = self.camera.target * scale + translation;
-        self.camera.focus_distance *= scale;
-        self.camera.aperture_radius *= scale;
-    }
-
     /// One line of facts for the console.
     pub fn summary(&self) -> String {
         let emissive = self.materials.iter().filter(|m| m.is_emissive()).count();
