@@ -28,7 +28,10 @@ struct DispatchParams {
     uint bounce_base;
     uint bounce_count;
     uint flags;
-    uint pass_index;
+    uint pixel_offset;
+    uint pixel_count;
+    uint sample_base;
+    uint sample_count;
 };
 
 struct Triangle {
@@ -79,9 +82,10 @@ struct PathState {
     uint segments_completed;
     uint restarts;
     uint flags;
+    uint job;
 };
 
-struct LaneResult {
+struct SampleResult {
     vec3 radiance_sum;
     uint paths;
 };

@@ -16,7 +16,7 @@ layout(scalar, set = 0, binding = BINDING_PROBE_IN) readonly buffer ProbeIn {
     Material material;
     Light light;
     PathState state;
-    LaneResult lane;
+    SampleResult lane;
     Counters counters;
     BounceCounters bounce;
     Ray ray;
@@ -39,7 +39,8 @@ void main() {
     U(probe.frame.seed); U(probe.frame.flags); U(probe.frame.lanes_per_pass);
 
     U(probe.dispatch.lane_offset); U(probe.dispatch.lane_count); U(probe.dispatch.bounce_base);
-    U(probe.dispatch.bounce_count); U(probe.dispatch.flags); U(probe.dispatch.pass_index);
+    U(probe.dispatch.bounce_count); U(probe.dispatch.flags); U(probe.dispatch.pixel_offset);
+    U(probe.dispatch.pixel_count); U(probe.dispatch.sample_base); U(probe.dispatch.sample_count);
 
     V(probe.triangle.v0); V(probe.triangle.v1); V(probe.triangle.v2);
 
@@ -55,6 +56,7 @@ void main() {
     V(probe.state.primary_direction); F(probe.state.primary_t); F(probe.state.primary_u); F(probe.state.primary_v);
     U(probe.state.primary_triangle); F(probe.state.bsdf_pdf); U(probe.state.rng); U(probe.state.depth);
     U(probe.state.paths_completed); U(probe.state.segments_completed); U(probe.state.restarts); U(probe.state.flags);
+    U(probe.state.job);
 
     V(probe.lane.radiance_sum); U(probe.lane.paths);
 

@@ -23,8 +23,10 @@ float random_float(inout uint state) {
     return float(next_random(state) >> 8u) * (1.0 / 16777216.0);
 }
 
-uint seed_lane(uint pixel, uint pass_index, uint seed) {
-    return pcg_hash(pixel ^ pcg_hash(pass_index ^ pcg_hash(seed)));
+// The random stream of one pixel sample: a function of (pixel, sample index, seed)
+// only, so a sample is the same whichever lane, batch or device renders it.
+uint seed_sample(uint pixel, uint sample_index, uint seed) {
+    return pcg_hash(pixel ^ pcg_hash(sample_index ^ pcg_hash(seed)));
 }
 
 // Orthonormal basis around unit n (Duff et al. 2017).

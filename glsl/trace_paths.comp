@@ -1,15 +1,20 @@
 // Path tracing with path regeneration (Novák, Havran, Dachsbacher 2010).
 //
-// One lane is one pixel sample. Each bounce a live lane traces one extension ray (the
-// camera ray on its first), adds emission found by it (MIS with next-event
-// estimation), samples one light, plays Russian roulette and samples the BSDF.
+// Work comes from a pool of jobs, one job per pixel sample (see DispatchParams). Each
+// bounce a live lane traces one extension ray (the camera ray on its first), adds
+// emission found by it (MIS with next-event estimation), samples one light, plays
+// Russian roulette and samples the BSDF. A finished path writes its radiance to its
+// job's slot of SAMPLE_RESULTS; accumulate_film sums the slots in sample order.
+// Each job's random stream is seeded by (pixel, sample index, seed) alone, so the image
+// does not depend on which lane ran which job, and every pixel gets exactly the samples
+// of its batch whatever the path lengths: the estimate is unbiased at any spp.
 //
 // Compiled as two pipelines by the specialization constant ALLOW_REGENERATION:
-//   regenerate_paths (true):  the regeneration phase, Tr bounces (§3.1): a lane whose
-//       path ended (RR, escape, or the lm cut) starts a new path at once, by default
-//       from its cached primary hit (§3.2);
+//   regenerate_paths (true):  the regeneration phase (§3.1): a lane whose path ended
+//       (RR, escape, or the lm cut) starts the next job of the pool at once, or, with
+//       FRAME_REUSE_PRIMARY_HIT, restarts from its cached primary hit (§3.2);
 //   close_paths (false): the closing phase, Tc = lm bounces (§3.3) with no restarts,
-//       and also the NO baseline (one path per lane, started by DISPATCH_START_PATHS).
+//       and also the NO baseline (one job per lane).
 // With PROFILE defined, per-bounce subgroup occupancy is counted (§5, Figures 1 and 2).
 #version 460
 #extension GL_KHR_shader_subgroup_basic : require
@@ -26,7 +31,9 @@ layout(constant_id = 0) const bool ALLOW_REGENERATION = false;
 
 layout(push_constant) uniform Push { DispatchParams dispatch; };
 layout(scalar, set = 0, binding = BINDING_PATH_STATES) buffer PathStates { PathState path_states[]; };
-layout(scalar, set = 0, binding = BINDING_LANE_RESULTS) writeonly buffer LaneResults { LaneResult lane_results[]; };
+layout(scalar, set = 0, binding = BINDING_SAMPLE_RESULTS) writeonly buffer SampleResults { SampleResult sample_results[]; };
+// Next job to hand out; the host sets it to the lane count before a batch.
+layout(scalar, set = 0, binding = BINDING_SAMPLE_POOL) buffer SamplePool { uint next_job; };
 layout(scalar, set = 0, binding = BINDING_COUNTERS) buffer CounterBuffer { Counters counters; };
 #ifdef PROFILE
 layout(scalar, set = 0, binding = BINDING_PROFILE_COUNTERS) buffer ProfileCounters {
@@ -43,10 +50,18 @@ uint extension_rays = 0u;
 uint shadow_rays = 0u;
 uint nonfinite_paths = 0u;
 
-void start_camera_path(inout PathState s, uint pixel) {
+uint job_count() {
+    return dispatch.pixel_count * dispatch.sample_count;
+}
+
+uint job_pixel(uint job) {
+    return dispatch.pixel_offset + job % dispatch.pixel_count;
+}
+
+void start_camera_path(inout PathState s) {
     vec2 jitter = vec2(random_float(s.rng), random_float(s.rng));
     vec2 lens = vec2(random_float(s.rng), random_float(s.rng));
-    generate_camera_ray(pixel, jitter, lens, s.ray_origin, s.ray_direction);
+    generate_camera_ray(job_pixel(s.job), jitter, lens, s.ray_origin, s.ray_direction);
     s.throughput = vec3(1.0);
     s.path_radiance = vec3(0.0);
     s.bsdf_pdf = 0.0;
@@ -54,15 +69,36 @@ void start_camera_path(inout PathState s, uint pixel) {
     s.flags |= PATH_ALIVE;
 }
 
+// Starts pool job `job`: a new pixel sample with its own random stream.
+void start_job(inout PathState s, uint job) {
+    s.job = job;
+    uint sample_index = dispatch.sample_base + job / dispatch.pixel_count;
+    s.rng = seed_sample(job_pixel(job), sample_index, frame.seed);
+    s.lane_radiance = vec3(0.0);
+    s.flags &= ~(PATH_HAS_PRIMARY | PATH_LANE_DONE | PATH_PRIMARY_PENDING);
+    start_camera_path(s);
+}
+
+// Whether restarts reuse the lane's primary hit (§3.2); the host sets
+// FRAME_REUSE_PRIMARY_HIT for that variant only (never with a thin lens).
+bool reuses_primary_hit() {
+    return (frame.flags & FRAME_REUSE_PRIMARY_HIT) != 0u;
+}
+
 void end_path(inout PathState s) {
-    if (any(isnan(s.path_radiance)) || any(isinf(s.path_radiance))) {
+    vec3 radiance = s.path_radiance;
+    if (any(isnan(radiance)) || any(isinf(radiance))) {
         nonfinite_paths += 1u;
-    } else {
-        s.lane_radiance += s.path_radiance;
+        radiance = vec3(0.0);
     }
     s.paths_completed += 1u;
     s.segments_completed += s.depth;
     s.flags &= ~PATH_ALIVE;
+    if (reuses_primary_hit()) {
+        s.lane_radiance += radiance;  // written once per lane at the batch's end
+    } else {
+        sample_results[s.job] = SampleResult(radiance, 1u);
+    }
 }
 
 // Next-event estimation: one emissive triangle chosen by power, a uniform point on it.
@@ -186,23 +222,24 @@ bool primary_is_dead_end(uint triangle_index, vec3 ray_dir) {
     return back || frame.max_depth <= 1u;
 }
 
-// Whether restarts reuse the lane's primary hit (§3.2). The host sets
-// FRAME_REGENERATE_FROM_CAMERA for --regen-camera and for a thin lens, whose new paths
-// need new camera rays.
-bool reuses_primary_hit() {
-    return (frame.flags & FRAME_REGENERATE_FROM_CAMERA) == 0u;
-}
-
-// §3.2: restart the path of a lane whose path just ended. Reusing the primary hit, the
-// new path's first vertex is shaded in the next bounce instead of tracing a ray, so
-// every lane does one shading step per bounce and no lane makes its subgroup wait.
-void regenerate_path(inout PathState s, uint pixel) {
+// §3.1: give a lane whose path just ended new work at once: the next job of the pool,
+// or, reusing the primary hit (§3.2), a new path from the cached first vertex, which is
+// shaded in the next bounce instead of tracing a ray.
+void regenerate_path(inout PathState s) {
+    if (!reuses_primary_hit()) {
+        uint job = atomicAdd(next_job, 1u);
+        if (job < job_count()) {
+            s.restarts += 1u;
+            start_job(s, job);
+        }
+        return;
+    }
     if ((s.flags & PATH_LANE_DONE) != 0u) {
         return;
     }
     s.restarts += 1u;
-    if (!reuses_primary_hit() || (s.flags & PATH_HAS_PRIMARY) == 0u) {
-        start_camera_path(s, pixel);
+    if ((s.flags & PATH_HAS_PRIMARY) == 0u) {
+        start_camera_path(s);
         return;
     }
     s.throughput = vec3(1.0);
@@ -212,46 +249,52 @@ void regenerate_path(inout PathState s, uint pixel) {
     s.flags |= PATH_ALIVE | PATH_PRIMARY_PENDING;
 }
 
-void trace_bounce(inout PathState s, uint pixel) {
+// One bounce: find the vertex at the end of the current segment (traced, or the cached
+// primary hit of a reused path), then shade it at one place for every lane, so a
+// subgroup runs one shading step and one shadow-ray traversal per bounce.
+void trace_bounce(inout PathState s) {
+    TriangleHit h;
+    vec3 direction;
     if ((s.flags & PATH_PRIMARY_PENDING) != 0u) {
         // The first segment of a regenerated path is the cached primary one (§3.2).
         s.flags &= ~PATH_PRIMARY_PENDING;
-        TriangleHit cached;
-        cached.t = s.primary_t;
-        cached.triangle = s.primary_triangle;
-        cached.b1 = s.primary_u;
-        cached.b2 = s.primary_v;
+        h.t = s.primary_t;
+        h.triangle = s.primary_triangle;
+        h.b1 = s.primary_u;
+        h.b2 = s.primary_v;
         s.depth = 1u;
-        shade_hit(s, s.primary_direction, cached);
-        return;
-    }
-    TriangleHit h = trace_closest(s.ray_origin, s.ray_direction, INFINITY);
-    if (s.depth == 0u) {
-        camera_rays += 1u;
+        direction = s.primary_direction;
     } else {
-        extension_rays += 1u;
-    }
-    s.depth += 1u;
-    if (h.triangle == 0xffffffffu) {
-        if (s.depth == 1u && (s.flags & PATH_HAS_PRIMARY) == 0u && reuses_primary_hit()) {
-            s.flags |= PATH_LANE_DONE;  // the pixel sample sees nothing: nothing to reuse
+        h = trace_closest(s.ray_origin, s.ray_direction, INFINITY);
+        if (s.depth == 0u) {
+            camera_rays += 1u;
+        } else {
+            extension_rays += 1u;
         }
-        end_path(s);
-        return;
-    }
-    if (s.depth == 1u && (s.flags & PATH_HAS_PRIMARY) == 0u) {
-        s.primary_origin = s.ray_origin;
-        s.primary_direction = s.ray_direction;
-        s.primary_t = h.t;
-        s.primary_u = h.b1;
-        s.primary_v = h.b2;
-        s.primary_triangle = h.triangle;
-        s.flags |= PATH_HAS_PRIMARY;
-        if (ALLOW_REGENERATION && reuses_primary_hit() && primary_is_dead_end(h.triangle, s.ray_direction)) {
-            s.flags |= PATH_LANE_DONE;
+        s.depth += 1u;
+        direction = s.ray_direction;
+        bool caches_primary = reuses_primary_hit() && s.depth == 1u && (s.flags & PATH_HAS_PRIMARY) == 0u;
+        if (h.triangle == 0xffffffffu) {
+            if (caches_primary) {
+                s.flags |= PATH_LANE_DONE;  // the pixel sample sees nothing: nothing to reuse
+            }
+            end_path(s);
+            return;
+        }
+        if (caches_primary) {
+            s.primary_origin = s.ray_origin;
+            s.primary_direction = s.ray_direction;
+            s.primary_t = h.t;
+            s.primary_u = h.b1;
+            s.primary_v = h.b2;
+            s.primary_triangle = h.triangle;
+            s.flags |= PATH_HAS_PRIMARY;
+            if (primary_is_dead_end(h.triangle, s.ray_direction)) {
+                s.flags |= PATH_LANE_DONE;
+            }
         }
     }
-    shade_hit(s, s.ray_direction, h);
+    shade_hit(s, direction, h);
 }
 
 #ifdef PROFILE
@@ -268,16 +311,12 @@ void count_bounce(uint bounce, bool lane_active) {
 #endif
 
 void main() {
-    uint local_lane = gl_GlobalInvocationID.x;
-    bool in_range = local_lane < dispatch.lane_count;
-    uint lane = dispatch.lane_offset + local_lane;
-    uint pixel = lane % frame.lanes_per_pass;
+    uint lane = gl_GlobalInvocationID.x;
+    bool in_range = lane < dispatch.lane_count;
 
     PathState s;
     if (in_range) {
         if ((dispatch.flags & DISPATCH_START_PATHS) != 0u) {
-            s.rng = seed_lane(pixel, dispatch.pass_index, frame.seed);
-            s.lane_radiance = vec3(0.0);
             s.paths_completed = 0u;
             s.segments_completed = 0u;
             s.restarts = 0u;
@@ -288,9 +327,11 @@ void main() {
             s.primary_u = 0.0;
             s.primary_v = 0.0;
             s.primary_triangle = 0u;
-            start_camera_path(s, pixel);
+            if (lane < job_count()) {
+                start_job(s, lane);  // the host starts the pool's counter past the lanes
+            }
         } else {
-            s = path_states[local_lane];
+            s = path_states[lane];
         }
     } else {
         s.flags = 0u;
@@ -310,37 +351,38 @@ void main() {
             break;
         }
         if (lane_active) {
-            trace_bounce(s, pixel);
+            trace_bounce(s);
             if (ALLOW_REGENERATION && (s.flags & PATH_ALIVE) == 0u) {
-                regenerate_path(s, pixel);
+                regenerate_path(s);
             }
         }
     }
 
     if (in_range) {
-        if ((dispatch.flags & DISPATCH_WRITE_LANE_RESULTS) != 0u) {
+        if ((dispatch.flags & DISPATCH_FINISH_BATCH) != 0u) {
             if ((s.flags & PATH_ALIVE) != 0u) {
                 end_path(s);  // only if Tc was shorter than lm
             }
-            // Normalization (docs/estimator.md): paths that reuse the lane's primary hit
-            // share one pixel sample, so the lane contributes the mean of its paths with
-            // weight one; weighting by path count would favour primary points whose
-            // paths are short. Paths from fresh camera rays are independent pixel
-            // samples and count one each (ratio of sums, consistent by Wald's identity).
-            LaneResult r;
-            if ((dispatch.flags & DISPATCH_LANE_MEAN) != 0u && s.paths_completed > 0u) {
-                r.radiance_sum = s.lane_radiance / float(s.paths_completed);
-                r.paths = 1u;
-            } else {
-                r.radiance_sum = s.lane_radiance;
-                r.paths = s.paths_completed;
+            // Primary-hit reuse (the paper's per-lane variant, docs/estimator.md): the
+            // lane's paths share one pixel sample. Either each completed path counts as
+            // a sample (ratio of sums, the paper's), or with DISPATCH_LANE_MEAN the lane
+            // contributes the mean of its paths with weight one.
+            if (reuses_primary_hit() && lane < job_count()) {
+                SampleResult r;
+                if ((dispatch.flags & DISPATCH_LANE_MEAN) != 0u && s.paths_completed > 0u) {
+                    r.radiance_sum = s.lane_radiance / float(s.paths_completed);
+                    r.paths = 1u;
+                } else {
+                    r.radiance_sum = s.lane_radiance;
+                    r.paths = s.paths_completed;
+                }
+                sample_results[s.job] = r;
             }
-            lane_results[local_lane] = r;
 #ifdef PROFILE
             atomicAdd(restart_histogram[min(s.restarts, uint(PROFILE_RESTART_BINS) - 1u)], 1u);
 #endif
         }
-        path_states[local_lane] = s;
+        path_states[lane] = s;
     }
 
     uint paths = in_range ? s.paths_completed - paths_before : 0u;

@@ -4,7 +4,9 @@
 //! Layers: [`gpu`] (Vulkan on ash, no light transport), [`scene`] (glTF to flat arrays
 //! and a BVH, no Vulkan), [`render`] (the integrators, driving `gpu`), and the CLI.
 
+pub mod chart;
 pub mod gpu;
 pub mod output;
 pub mod render;
 pub mod scene;
+pub mod study;

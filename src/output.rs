@@ -50,13 +50,40 @@ impl Image {
 
     /// Writes a linear RGB (f32) OpenEXR file, atomically.
     pub fn write_exr(&self, path: &Path) -> Result<(), OutputError> {
+        self.write_exr_with_metadata(path, &[])
+    }
+
+    /// Writes a linear RGB (f32) OpenEXR file with text attributes (`key`, `value`) in
+    /// its header, atomically.
+    pub fn write_exr_with_metadata(
+        &self,
+        path: &Path,
+        metadata: &[(String, String)],
+    ) -> Result<(), OutputError> {
+        use exr::meta::attribute::{AttributeValue, Text};
+        use exr::prelude::{
+            Encoding, Layer, LayerAttributes, SpecificChannels, Vec2, WritableImage,
+        };
         let w = self.width as usize;
+        let channels = SpecificChannels::rgb(|pos: Vec2<usize>| {
+            let p = self.pixels[pos.y() * w + pos.x()];
+            (p[0], p[1], p[2])
+        });
+        let layer = Layer::new(
+            (w, self.height as usize),
+            LayerAttributes::default(),
+            Encoding::FAST_LOSSLESS,
+            channels,
+        );
+        let mut image = exr::prelude::Image::from_layer(layer);
+        for (key, value) in metadata {
+            let (Some(k), Some(v)) = (Text::new_or_none(key), Text::new_or_none(value)) else {
+                continue; // non-ASCII text cannot be an EXR attribute
+            };
+            image.attributes.other.insert(k, AttributeValue::Text(v));
+        }
         write_atomically(path, |tmp| {
-            exr::prelude::write_rgb_file(tmp, w, self.height as usize, |x, y| {
-                let p = self.pixels[y * w + x];
-                (p[0], p[1], p[2])
-            })
-            .map_err(|e| e.to_string())
+            image.write().to_file(tmp).map_err(|e| e.to_string())
         })
     }
 
@@ -71,6 +98,26 @@ impl Image {
             img.save_with_format(tmp, image::ImageFormat::Png)
                 .map_err(|e| e.to_string())
         })
+    }
+
+    /// The text attributes of an EXR file's header (what [`Self::write_exr_with_metadata`]
+    /// wrote).
+    pub fn read_exr_metadata(path: &Path) -> Result<Vec<(String, String)>, OutputError> {
+        let meta =
+            exr::meta::MetaData::read_from_file(path, false).map_err(|e| OutputError::Read {
+                path: path.to_path_buf(),
+                message: e.to_string(),
+            })?;
+        let mut out = Vec::new();
+        for header in &meta.headers {
+            for (k, v) in &header.shared_attributes.other {
+                if let exr::meta::attribute::AttributeValue::Text(t) = v {
+                    out.push((k.to_string(), t.to_string()));
+                }
+            }
+        }
+        out.sort();
+        Ok(out)
     }
 
     /// Reads the RGB channels of an EXR file (for comparisons with references).
@@ -135,6 +182,29 @@ fn write_atomically(
     std::fs::rename(&tmp, path).map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
         fail(e.to_string())
+    })
+}
+
+/// Writes a text file, atomically.
+pub fn write_text(path: &Path, text: &str) -> Result<(), OutputError> {
+    write_atomically(path, |tmp| {
+        std::fs::write(tmp, text.as_bytes()).map_err(|e| e.to_string())
+    })
+}
+
+/// Writes 8-bit RGB pixels (row-major) as a PNG, atomically.
+pub fn write_png_pixels(
+    path: &Path,
+    width: u32,
+    height: u32,
+    pixels: &[[u8; 3]],
+) -> Result<(), OutputError> {
+    let img = image::RgbImage::from_fn(width, height, |x, y| {
+        image::Rgb(pixels[(y * width + x) as usize])
+    });
+    write_atomically(path, |tmp| {
+        img.save_with_format(tmp, image::ImageFormat::Png)
+            .map_err(|e| e.to_string())
     })
 }
 
@@ -366,7 +436,7 @@ impl BarChart<'_> {
     }
 }
 
-fn xml(s: &str) -> String {
+pub(crate) fn xml(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")

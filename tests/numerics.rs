@@ -315,7 +315,7 @@ fn one_pixel_and_oversized_images() {
 
 #[test]
 fn f64_film_does_not_drift_over_a_million_samples() {
-    use pathregen::render::layout::{DispatchParams, FilmPixel, LaneResult};
+    use pathregen::render::layout::{DispatchParams, FilmPixel, SampleResult};
     use pathregen::render::shared::binding;
     let ctx = common::gpu();
     // A pixel that already holds 1e6 samples of 0.1, then 1000 passes add 0.2 each. In
@@ -329,7 +329,7 @@ fn f64_film_does_not_drift_over_a_million_samples() {
         lanes as usize
     ];
     let results = vec![
-        LaneResult {
+        SampleResult {
             radiance_sum: [0.2, 0.2, 0.2],
             paths: 1
         };
@@ -342,14 +342,14 @@ fn f64_film_does_not_drift_over_a_million_samples() {
         .bind_group(
             &kernel,
             &[
-                (binding::LANE_RESULTS, &lane_results),
+                (binding::SAMPLE_RESULTS, &lane_results),
                 (binding::FILM, &film),
             ],
         )
         .unwrap();
     let push = DispatchParams {
-        lane_offset: 0,
-        lane_count: lanes,
+        pixel_count: lanes,
+        sample_count: 1,
         ..Default::default()
     };
     ctx.submit(|rec| {

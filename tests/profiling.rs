@@ -10,6 +10,7 @@ fn profile(
     renderer: &Renderer,
     scene: &pathregen::scene::Scene,
     mode: Mode,
+    reuse_primary: bool,
 ) -> (pathregen::render::ProfileData, u32) {
     let s = RenderSettings {
         mode,
@@ -17,11 +18,12 @@ fn profile(
         height: 32,
         tr: 30,
         profile: true,
+        reuse_primary,
         ..Default::default()
     };
     let mut session = renderer.session(&s, &scene.camera).unwrap();
-    session.run_pass().unwrap();
-    session.run_pass().unwrap();
+    session.run_pass(u32::MAX).unwrap();
+    session.run_pass(u32::MAX).unwrap();
     (session.profile(), session.cut.lm)
 }
 
@@ -34,8 +36,8 @@ fn subgroup_counters_are_consistent() {
     // ρS about 0.5, as the paper's Figure 1 scene.
     scene.scale_reflectance((0.5 / scene.mean_reflectance()) as f32, 0.99);
     let renderer = Renderer::new(&ctx, &scene).unwrap();
-    for mode in [Mode::No, Mode::Pr] {
-        let (p, lm) = profile(&renderer, &scene, mode);
+    for (mode, reuse) in [(Mode::No, false), (Mode::Pr, false), (Mode::Pr, true)] {
+        let (p, lm) = profile(&renderer, &scene, mode, reuse);
         assert!(!p.bounces.is_empty());
         for (i, [active, total, subgroups]) in p.bounces.iter().enumerate() {
             assert!(
@@ -67,6 +69,17 @@ fn subgroup_counters_are_consistent() {
                     util[4] < 0.5 * util[0],
                     "NO utilization does not fall: {util:?}"
                 );
+            }
+            Mode::Pr if !reuse => {
+                // Lanes draw samples from the pool: every lane is busy until it is
+                // empty, some 10 bounces on here.
+                for b in 1..8 {
+                    let [active, total, _] = p.bounces[b];
+                    assert!(
+                        active as f64 >= 0.99 * total as f64,
+                        "PR regeneration bounce {b}: {active} of {total} lanes busy"
+                    );
+                }
             }
             Mode::Pr => {
                 // Lanes with no restart are those whose camera ray missed (pixel work over).

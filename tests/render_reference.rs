@@ -3,10 +3,11 @@
 //! of its noise (sigma from independent renders), 16x16-block errors within the noise;
 //! and NO against PR likewise. c is 1e-4 so the lm cut (below c) is far under the noise.
 //!
-//! PR regenerating from camera rays is consistent. PR reusing the primary hit (the
-//! default) weights each primary sample by its number of paths, a bias measured at
-//! -0.1% to -0.4% at Tr = 100, concentrated at the light's edges (docs/estimator.md),
-//! below the noise of this test; its 16x16 blocks get a 3% allowance for it.
+//! PR (the default, restarts take the next sample of the pool) renders exactly the
+//! samples NO does. PR reusing the primary hit (the paper's §3.2 variant, opt-in) weights
+//! each primary sample by its number of paths, a bias measured at -0.1% to -0.4% on this
+//! scene, concentrated at the light's edges (docs/estimator.md), below the noise of this
+//! test; its 16x16 blocks get a 3% allowance for it.
 
 mod common;
 
@@ -98,26 +99,18 @@ fn no_and_pr_match_the_mitsuba_reference_and_each_other() {
     let (no_img, no_ch, no_images) =
         common::render_batches(&renderer, &settings(Mode::No), &scene.camera, 96, 8);
     check_against("NO", &no_img, &no_ch, &no_images, &reference, true);
-    let camera_regen = RenderSettings {
-        regenerate_from_camera: true,
-        ..settings(Mode::Pr)
-    };
     let (pr_img, pr_ch, pr_images) =
-        common::render_batches(&renderer, &camera_regen, &scene.camera, 24, 8);
-    check_against(
-        "PR (--regen-camera)",
-        &pr_img,
-        &pr_ch,
-        &pr_images,
-        &reference,
-        true,
-    );
+        common::render_batches(&renderer, &settings(Mode::Pr), &scene.camera, 96, 8);
+    check_against("PR", &pr_img, &pr_ch, &pr_images, &reference, true);
+    // Paths that share a primary hit are correlated: at Tr 30 about 12 share one, so
+    // 600 paths per pixel are some 50 pixel samples.
     let reuse = RenderSettings {
-        tr: 100,
+        tr: 30,
+        reuse_primary: true,
         ..settings(Mode::Pr)
     };
     let (re_img, re_ch, re_images) =
-        common::render_batches(&renderer, &reuse, &scene.camera, 12, 8);
+        common::render_batches(&renderer, &reuse, &scene.camera, 600, 8);
     check_against(
         "PR (primary reuse)",
         &re_img,

@@ -152,14 +152,14 @@ pub fn run(b: BenchArgs) -> Result<i32> {
                     let mut session = renderer.session(&s, &scene.camera)?;
                     let t0 = Instant::now();
                     while t0.elapsed() < Duration::from_secs_f64(b.time) {
-                        session.run_pass()?;
+                        session.run_pass(u32::MAX)?;
                     }
                     let img = session.image()?;
                     let cmp = img
                         .compare(reference)
                         .ok_or_else(|| anyhow::anyhow!("reference size mismatch"))?;
                     equal_time.push(json!({
-                        "mode": mode.name(), "seconds": t0.elapsed().as_secs_f64(), "spp": session.passes(),
+                        "mode": mode.name(), "seconds": t0.elapsed().as_secs_f64(), "spp": session.samples_per_pixel(),
                         "rmse": cmp.rmse, "relative_bias": cmp.relative_bias,
                         "mrays_per_s": session.stats().mrays_per_s(),
                     }));

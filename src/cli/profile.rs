@@ -45,8 +45,12 @@ pub struct Table1Args {
     pub tr: u32,
     #[arg(long, default_value_t = 0.01)]
     pub c: f64,
-    /// PR regenerates from new camera rays instead of reusing the primary hit.
+    /// PR restarts reuse the primary hit (§3.2, the paper's per-lane variant) instead
+    /// of taking the next pixel sample from the pool.
     #[arg(long)]
+    pub reuse_primary: bool,
+    /// Accepted for compatibility: new camera rays are the default.
+    #[arg(long, hide = true)]
     pub regen_camera: bool,
     #[arg(long, default_value = "table1.json")]
     pub json: PathBuf,
@@ -154,9 +158,7 @@ pub fn run_profile(a: ProfileArgs) -> Result<i32> {
     };
     renderer.render(&settings, &scene.camera, 1)?; // warm-up: pipelines, caches
     let mut session = renderer.session(&settings, &scene.camera)?;
-    for _ in 0..a.spp {
-        session.run_pass()?;
-    }
+    session.run_until(a.spp)?;
     let profile = session.profile();
     let lm = session.cut.lm;
     let mut doc = profile_json(
@@ -239,7 +241,7 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
             a.spp,
             t.c,
             t.tr,
-            if t.regen_camera { "new camera rays" } else { "the cached primary hit" }
+            if t.reuse_primary { "the cached primary hit" } else { "new camera rays (the sample pool)" }
         ),
         String::new(),
         "| scene | variant | rho_S | la (NO) | la (PR) | lm | NO Mrays/s | PR Mrays/s | S = PR/NO | NO util. | PR util. | NO ms/spp | PR ms/spp |".into(),
@@ -272,7 +274,7 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
                     height: a.height,
                     tr: t.tr,
                     c: t.c,
-                    regenerate_from_camera: t.regen_camera,
+                    reuse_primary: t.reuse_primary,
                     ..Default::default()
                 };
                 // Unprofiled for the throughput (after a warm-up pass), profiled (one
@@ -284,7 +286,7 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
                     ..settings.clone()
                 };
                 let mut ps = renderer.session(&prof_settings, &scene.camera)?;
-                ps.run_pass()?;
+                ps.run_pass(a.spp)?;
                 let p = ps.profile();
                 let act: u64 = p.bounces.iter().map(|b| b[0]).sum();
                 let tot: u64 = p.bounces.iter().map(|b| b[1]).sum();
@@ -328,7 +330,7 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
     );
     let doc = json!({
         "device": info.name, "driver": info.driver, "subgroup_size": info.subgroup_size,
-        "width": a.width, "height": a.height, "spp": a.spp, "c": t.c, "tr": t.tr, "regen_camera": t.regen_camera,
+        "width": a.width, "height": a.height, "spp": a.spp, "c": t.c, "tr": t.tr, "reuse_primary": t.reuse_primary,
         "command": std::env::args().collect::<Vec<_>>().join(" "), "rows": rows,
     });
     write_json(&t.json, &doc)?;

@@ -3,8 +3,9 @@
 use super::{load_scene, open_gpu, tagged_path, ModeArg, SceneArgs};
 use anyhow::{bail, Result};
 use clap::{Args, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
 use pathregen::output::{check_writable, Image};
-use pathregen::render::{Mode, RenderSettings, Renderer};
+use pathregen::render::{Mode, PassOutcome, RenderSettings, Renderer, Session};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -33,14 +34,22 @@ pub struct RenderArgs {
     /// Integrator: pr (path regeneration) or no (the baseline).
     #[arg(long, value_enum, default_value_t = ModeArg::Pr)]
     pub mode: ModeArg,
-    /// Samples (passes) per pixel; each pass gives every pixel one lane.
-    #[arg(long, default_value_t = 64, allow_hyphen_values = true)]
-    pub spp: u32,
-    /// Render for this many seconds instead (progressive; --spp then caps the passes).
+    /// Samples per pixel: completed paths per pixel, in every mode [default: 64, or
+    /// unlimited with --time].
+    #[arg(long, allow_hyphen_values = true)]
+    pub spp: Option<u32>,
+    /// Render for this many seconds (progressive). With --spp too, stops at whichever
+    /// comes first.
     #[arg(long, allow_hyphen_values = true)]
     pub time: Option<f64>,
+    /// Stop after this many passes (a pass is one regeneration phase of about Tr
+    /// bounces and one closing phase, or one NO batch), for reproducing the paper.
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "spp")]
+    pub passes: Option<u32>,
+    /// Image width in pixels.
     #[arg(long, default_value_t = 256, allow_hyphen_values = true)]
     pub width: u32,
+    /// Image height in pixels.
     #[arg(long, default_value_t = 256, allow_hyphen_values = true)]
     pub height: u32,
     /// Linear RGB OpenEXR output.
@@ -58,23 +67,29 @@ pub struct RenderArgs {
     /// Fraction of paths accepted to be cut at lm = log_rho_S(c) (§3.3), in (0, 1).
     #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
     pub c: f64,
-    /// Bounces of the PR regeneration phase.
+    /// Bounces of the PR regeneration phase (§3.1): each pass draws about Tr / la
+    /// samples per lane from the pool.
     #[arg(long, default_value_t = 100, allow_hyphen_values = true)]
     pub tr: u32,
     /// Seed of the random streams (same seed, same image).
     #[arg(long, default_value_t = 0)]
     pub seed: u32,
-    /// Regenerate paths from new camera rays instead of reusing the primary hit (§3.2).
+    /// PR restarts reuse the lane's primary hit (§3.2, the paper's per-lane variant)
+    /// instead of starting the next pixel sample; biased (docs/estimator.md).
     #[arg(long)]
+    pub reuse_primary: bool,
+    /// Accepted for compatibility: PR restarts from new camera rays by default.
+    #[arg(long, hide = true, conflicts_with = "reuse_primary")]
     pub regen_camera: bool,
-    /// Write the image after N, 2N, 4N, ... passes as OUTPUT-<passes>spp.exr (§4).
+    /// Write the image after N, 2N, 4N, ... samples per pixel as
+    /// OUTPUT-<spp>spp.exr (§4).
     #[arg(long)]
     pub snapshot_every: Option<u32>,
     /// Instead of rendering, write a primary-ray AOV.
     #[arg(long, value_enum)]
     pub aov: Option<Aov>,
-    /// PR pixel normalization: pixel (all completed paths are samples of the pixel) or
-    /// lane (each lane's mean, weight one); see docs/estimator.md.
+    /// Pixel normalization under --reuse-primary: pixel (all completed paths are
+    /// samples of the pixel) or lane (each lane's mean, weight one); docs/estimator.md.
     #[arg(long, value_enum, default_value_t = NormalizeArg::Pixel)]
     pub normalize: NormalizeArg,
     /// Lane-bounces per dispatch (default by device: 2^24 GPU, 2^18 CPU).
@@ -95,9 +110,16 @@ impl RenderArgs {
     }
 }
 
+/// Samples per pixel when neither --spp nor --time is given: the default render of the
+/// built-in scene then finishes in a few seconds on a 2-core CPU (README).
+pub const DEFAULT_SPP: u32 = 64;
+
 pub fn run(a: RenderArgs) -> Result<i32> {
-    if a.spp == 0 {
+    if a.spp == Some(0) {
         bail!("--spp 0: at least one sample per pixel is needed");
+    }
+    if a.passes == Some(0) {
+        bail!("--passes 0: at least one pass is needed");
     }
     if a.width == 0 || a.height == 0 {
         bail!(
@@ -111,11 +133,14 @@ pub fn run(a: RenderArgs) -> Result<i32> {
             bail!("--time {t}: must be a positive number of seconds");
         }
     }
+    if a.tr == 0 && a.mode == ModeArg::Pr {
+        bail!("--tr 0: the regeneration phase needs at least one bounce");
+    }
     if a.snapshot_every == Some(0) {
         bail!("--snapshot-every 0: must be at least 1");
     }
     // Reject --c before loading the scene and opening the device (any ρS will do).
-    pathregen::render::cut_depth(0.5, a.c).map_err(anyhow::Error::msg)?;
+    pathregen::render::cut_depth(0.5, a.c).map_err(|e| anyhow::anyhow!("--c {}: {e}", a.c))?;
     let png = if a.no_png {
         None
     } else {
@@ -160,27 +185,30 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         c: a.c,
         tr: a.tr,
         seed: a.seed,
-        regenerate_from_camera: a.regen_camera,
+        reuse_primary: a.reuse_primary,
         profile: false,
         dispatch_budget: a.dispatch_budget,
         normalization: match a.normalize {
             NormalizeArg::Pixel => pathregen::render::Normalization::Pixel,
             NormalizeArg::Lane => pathregen::render::Normalization::Lane,
         },
+        first_sample: 0,
     };
     let mut session = renderer.session(&settings, &scene.camera)?;
     let cut = session.cut.clone();
+    let variant = match settings.mode {
+        Mode::No => String::new(),
+        Mode::Pr if session.reuses_primary_hit() => {
+            format!(", Tr {}, restarts reuse the primary hit", settings.tr)
+        }
+        Mode::Pr => format!(", Tr {}, restarts take the next sample", settings.tr),
+    };
     eprintln!(
-        "mode {}, rho_S {:.4}, c {}, lm {}{}{}",
+        "mode {}, rho_S {:.4}, c {}, lm {}{variant}{}",
         settings.mode.name(),
         cut.rho_s,
         cut.c,
         cut.lm,
-        if settings.mode == Mode::Pr {
-            format!(", Tr {}", settings.tr)
-        } else {
-            String::new()
-        },
         cut.note
             .as_ref()
             .map(|n| format!(" ({n})"))
@@ -190,68 +218,155 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         eprintln!("warning: no emissive triangles: the image will be black");
     }
 
+    // First Ctrl-C: stop at the next dispatch boundary and write what is complete.
+    // Second: exit at once (every file is written atomically, so earlier outputs stay
+    // whole).
     let interrupted = Arc::new(AtomicBool::new(false));
     {
         let flag = interrupted.clone();
-        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+        let _ = ctrlc::set_handler(move || {
+            if flag.swap(true, Ordering::SeqCst) {
+                eprintln!("\ninterrupted again: exiting without writing");
+                std::process::exit(130);
+            }
+            eprintln!("\ninterrupted: finishing the current dispatch, then writing the image (Ctrl-C again to quit at once)");
+        });
     }
-    let deadline = a.time.map(|t| Instant::now() + Duration::from_secs_f64(t));
-    let max_passes = a.spp;
-    let bar = indicatif::ProgressBar::new(if deadline.is_some() {
-        0
-    } else {
-        max_passes as u64
-    });
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} spp {elapsed_precise} {msg}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
+    // An explicit --time alone renders until the time is up; --spp alone (or neither)
+    // renders exactly that many samples per pixel.
+    let target_spp = match (a.spp, a.time, a.passes) {
+        (Some(n), _, _) => Some(n),
+        (None, None, None) => Some(DEFAULT_SPP),
+        _ => None,
+    };
+    let started = Instant::now();
+    let deadline = a.time.map(|t| started + Duration::from_secs_f64(t));
+    let bar = progress_bar(target_spp, a.time, a.passes);
     let mut next_snapshot = a.snapshot_every;
-    while session.passes() < max_passes {
-        if interrupted.load(Ordering::SeqCst) {
+    loop {
+        let spp = session.samples_per_pixel();
+        if target_spp.is_some_and(|n| spp >= n)
+            || a.passes.is_some_and(|p| session.passes() >= p)
+            || deadline.is_some_and(|d| Instant::now() >= d)
+            || interrupted.load(Ordering::SeqCst)
+        {
             break;
         }
-        if deadline.is_some_and(|d| Instant::now() >= d) {
+        // Past the deadline, a pass in flight is dropped, unless it would be the first.
+        let has_image = spp > 0;
+        let cancel = || {
+            interrupted.load(Ordering::SeqCst)
+                || (has_image && deadline.is_some_and(|d| Instant::now() >= d))
+        };
+        let max = target_spp.map_or(u32::MAX, |n| n - spp);
+        if session.run_pass_cancellable(max, &cancel)? == PassOutcome::Cancelled {
             break;
         }
-        session.run_pass()?;
-        bar.set_position(session.passes() as u64);
-        bar.set_message(format!("{:.1} Mrays/s", session.stats().mrays_per_s()));
+        update_progress(&bar, &session, target_spp, a.time, a.passes, started);
         if let Some(n) = next_snapshot {
-            if session.passes() == n {
+            if session.samples_per_pixel() >= n {
                 let img = session.image()?;
-                let tag = format!("{}spp", n);
+                let tag = format!("{}spp", session.samples_per_pixel());
                 let path = tagged_path(&a.output, &tag);
-                img.write_exr(&path)?;
+                img.write_exr_with_metadata(&path, &metadata(&session, &settings))?;
+                eprintln!("wrote {}", path.display());
                 if let Some(p) = &png {
-                    img.write_png(&tagged_path(p, &tag), a.exposure)?;
+                    let p = tagged_path(p, &tag);
+                    img.write_png(&p, a.exposure)?;
+                    eprintln!("wrote {}", p.display());
                 }
-                next_snapshot = Some(n.saturating_mul(2));
+                next_snapshot = Some(session.samples_per_pixel().saturating_mul(2));
             }
         }
     }
     bar.finish_and_clear();
     let img = session.image()?;
-    img.write_exr(&a.output)?;
+    img.write_exr_with_metadata(&a.output, &metadata(&session, &settings))?;
     eprintln!("wrote {}", a.output.display());
     if let Some(p) = &png {
         img.write_png(p, a.exposure)?;
         eprintln!("wrote {}", p.display());
     }
-    print_summary(&session);
+    print_summary(&session, &settings);
     if interrupted.load(Ordering::SeqCst) {
         eprintln!(
-            "interrupted after {} passes; the image so far was written",
-            session.passes()
+            "interrupted after {} samples per pixel; the image so far was written",
+            session.samples_per_pixel()
         );
         return Ok(130);
     }
     Ok(0)
 }
 
-fn print_summary(session: &pathregen::render::Session) {
+/// What a render was: written into the EXR header.
+fn metadata(session: &Session, settings: &RenderSettings) -> Vec<(String, String)> {
+    let mode = match settings.mode {
+        Mode::Pr if session.reuses_primary_hit() => "pr (reuse primary)".to_string(),
+        m => m.name().to_string(),
+    };
+    vec![
+        ("pathregen:mode".into(), mode),
+        (
+            "pathregen:spp".into(),
+            session.samples_per_pixel().to_string(),
+        ),
+        ("pathregen:passes".into(), session.passes().to_string()),
+        ("pathregen:tr".into(), settings.tr.to_string()),
+        ("pathregen:c".into(), settings.c.to_string()),
+        ("pathregen:lm".into(), session.cut.lm.to_string()),
+        ("pathregen:seed".into(), settings.seed.to_string()),
+        (
+            "pathregen:version".into(),
+            env!("CARGO_PKG_VERSION").to_string(),
+        ),
+    ]
+}
+
+fn progress_bar(spp: Option<u32>, time: Option<f64>, passes: Option<u32>) -> ProgressBar {
+    // Progress runs over whichever limit is set: samples, passes or milliseconds.
+    let len = match (spp, passes, time) {
+        (Some(n), _, _) => n as u64,
+        (None, Some(p), _) => p as u64,
+        (None, None, Some(t)) => (t * 1000.0) as u64,
+        _ => 0,
+    };
+    let bar = ProgressBar::new(len);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {elapsed_precise} (ETA {eta}) {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar
+}
+
+fn update_progress(
+    bar: &ProgressBar,
+    session: &Session,
+    spp: Option<u32>,
+    time: Option<f64>,
+    passes: Option<u32>,
+    started: Instant,
+) {
+    let position = match (spp, passes, time) {
+        (Some(_), _, _) => session.samples_per_pixel() as u64,
+        (None, Some(_), _) => session.passes() as u64,
+        _ => started.elapsed().as_millis() as u64,
+    };
+    bar.set_position(position);
+    bar.set_message(format!(
+        "{} spp, {} passes, {:.1} Mrays/s",
+        session.samples_per_pixel(),
+        session.passes(),
+        session.stats().mrays_per_s()
+    ));
+}
+
+fn print_summary(session: &Session, settings: &RenderSettings) {
     let s = session.stats();
-    println!("passes (spp):      {}", s.passes);
+    println!("samples per pixel: {}", s.samples_per_pixel);
+    println!("passes:            {}", s.passes);
+    if settings.mode == Mode::Pr {
+        println!("Tr:                {}", settings.tr);
+    }
     println!(
         "rays:              {} camera, {} extension, {} shadow ({} total)",
         s.camera_rays,

@@ -30,7 +30,12 @@ const SCENE: [u32; 6] = [
 /// `regenerate_paths` (§3.1, 3.2) or `close_paths` (§3.3, and the NO baseline).
 pub fn trace_paths(ctx: &Context, regenerate: bool, profile: bool) -> GpuResult<Kernel> {
     let mut bindings = SCENE.to_vec();
-    bindings.extend([b::PATH_STATES, b::LANE_RESULTS, b::COUNTERS]);
+    bindings.extend([
+        b::PATH_STATES,
+        b::SAMPLE_RESULTS,
+        b::SAMPLE_POOL,
+        b::COUNTERS,
+    ]);
     if profile {
         bindings.push(b::PROFILE_COUNTERS);
     }
@@ -53,7 +58,7 @@ pub fn accumulate_film(ctx: &Context) -> GpuResult<Kernel> {
         ctx,
         "accumulate_film",
         ACCUMULATE_FILM,
-        &[b::LANE_RESULTS, b::FILM],
+        &[b::SAMPLE_RESULTS, b::FILM],
         PUSH,
         &[],
     )

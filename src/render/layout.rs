@@ -33,18 +33,25 @@ pub struct FrameParams {
     pub lanes_per_pass: u32,
 }
 
-/// Push constants of `trace_paths` and `accumulate_film`.
+/// Push constants of `trace_paths`, `accumulate_film` and the ray kernels.
+///
+/// A batch of the sample pool covers pixels `pixel_offset .. pixel_offset +
+/// pixel_count` times samples `sample_base .. sample_base + sample_count`; its job `j`
+/// is sample `sample_base + j / pixel_count` of pixel `pixel_offset + j % pixel_count`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
 pub struct DispatchParams {
-    /// First lane of this dispatch within the pass.
+    /// First item of this dispatch (ray kernels).
     pub lane_offset: u32,
     pub lane_count: u32,
     /// Global bounce index of this dispatch's first bounce (regeneration, then closing).
     pub bounce_base: u32,
     pub bounce_count: u32,
     pub flags: u32,
-    pub pass_index: u32,
+    pub pixel_offset: u32,
+    pub pixel_count: u32,
+    pub sample_base: u32,
+    pub sample_count: u32,
 }
 
 /// Triangle positions in BVH primitive order (binding TRIANGLES).
@@ -126,12 +133,15 @@ pub struct PathState {
     pub segments_completed: u32,
     pub restarts: u32,
     pub flags: u32,
+    /// The pool job (pixel sample) this lane's current path belongs to.
+    pub job: u32,
 }
 
-/// A lane's result of one pass (binding LANE_RESULTS).
+/// The result of one pool job, one pixel sample (binding SAMPLE_RESULTS): its radiance
+/// and the number of paths summed into it (1, except under primary-hit reuse).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
-pub struct LaneResult {
+pub struct SampleResult {
     pub radiance_sum: [f32; 3],
     pub paths: u32,
 }
@@ -198,18 +208,18 @@ const _: () = {
     assert!(offset_of!(FrameParams, lens_radius) == 48);
     assert!(offset_of!(FrameParams, width) == 60);
     assert!(offset_of!(FrameParams, lanes_per_pass) == 84);
-    assert!(size_of::<DispatchParams>() == 24);
+    assert!(size_of::<DispatchParams>() == 36);
     assert!(size_of::<Triangle>() == 36);
     assert!(size_of::<TriangleShading>() == 48);
     assert!(offset_of!(TriangleShading, material) == 36);
     assert!(size_of::<Material>() == 32);
     assert!(offset_of!(Material, reflectance) == 24);
     assert!(size_of::<Light>() == 16);
-    assert!(size_of::<PathState>() == 128);
+    assert!(size_of::<PathState>() == 132);
     assert!(offset_of!(PathState, primary_t) == 84);
     assert!(offset_of!(PathState, bsdf_pdf) == 100);
     assert!(offset_of!(PathState, flags) == 124);
-    assert!(size_of::<LaneResult>() == 16);
+    assert!(size_of::<SampleResult>() == 16);
     assert!(size_of::<Counters>() == 32);
     assert!(size_of::<BounceCounters>() == 12);
     assert!(size_of::<Ray>() == 32);

@@ -10,7 +10,7 @@ pub mod shared;
 
 pub use cut::{cut_depth, CutDepth};
 pub use renderer::{
-    Mode, Normalization, ProfileData, RenderSettings, RenderStats, Renderer, Session,
+    Mode, Normalization, PassOutcome, ProfileData, RenderSettings, RenderStats, Renderer, Session,
 };
 
 use crate::gpu::GpuError;

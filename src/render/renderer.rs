@@ -5,8 +5,8 @@
 use super::cut::{cut_depth, CutDepth};
 use super::kernels;
 use super::layout::{
-    BounceCounters, Counters, DispatchParams, FilmPixel, FrameParams, Hit, LaneResult, Light,
-    Material, PathState, Ray, Triangle, TriangleShading,
+    BounceCounters, Counters, DispatchParams, FilmPixel, FrameParams, Hit, Light, Material,
+    PathState, Ray, SampleResult, Triangle, TriangleShading,
 };
 use super::shared::{
     binding as b, dispatch_flag, frame_flag, material_flag, PROFILE_MAX_BOUNCES,
@@ -48,25 +48,30 @@ pub struct RenderSettings {
     /// Bounces of the regeneration phase (PR).
     pub tr: u32,
     pub seed: u32,
-    /// Regenerate from new camera rays instead of reusing the primary hit (§3.2).
-    pub regenerate_from_camera: bool,
+    /// PR restarts reuse the lane's primary hit (§3.2, the paper's per-lane variant)
+    /// instead of taking the next pixel sample from the pool. Biased: see
+    /// docs/estimator.md. Ignored with a thin lens, whose paths need new camera rays.
+    pub reuse_primary: bool,
     /// Count per-bounce subgroup occupancy with the profiling kernels.
     pub profile: bool,
     /// Lane-bounces per dispatch (lanes x bounces); `None` picks by device type so a
     /// dispatch stays well under a watchdog (tens of ms on a GPU, < 2 s on lavapipe).
     pub dispatch_budget: Option<u64>,
-    /// How PR normalizes a pixel (docs/estimator.md).
+    /// How primary-hit reuse normalizes a pixel (docs/estimator.md).
     pub normalization: Normalization,
+    /// Index of every pixel's first sample: a render of samples `first_sample ..
+    /// first_sample + spp` (each sample's random stream depends on its index only).
+    pub first_sample: u32,
 }
 
-/// How completed paths become a pixel value under path regeneration.
+/// How completed paths become a pixel value under primary-hit reuse (the pool's
+/// samples are always one path each).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Normalization {
     /// Every completed path is a sample of its pixel: radiance sum / path count over all
     /// passes (the paper's).
     Pixel,
-    /// Each lane contributes the mean of its paths with weight one (primary-hit reuse
-    /// only; fresh camera rays always use `Pixel`).
+    /// Each lane contributes the mean of its paths with weight one.
     Lane,
 }
 
@@ -79,10 +84,11 @@ impl Default for RenderSettings {
             c: 0.01,
             tr: 100,
             seed: 0,
-            regenerate_from_camera: false,
+            reuse_primary: false,
             profile: false,
             dispatch_budget: None,
             normalization: Normalization::Pixel,
+            first_sample: 0,
         }
     }
 }
@@ -91,6 +97,8 @@ impl Default for RenderSettings {
 #[derive(Clone, Debug, Default)]
 pub struct RenderStats {
     pub passes: u32,
+    /// Samples per pixel rendered (every pixel has the same number after each pass).
+    pub samples_per_pixel: u32,
     pub camera_rays: u64,
     pub extension_rays: u64,
     pub shadow_rays: u64,
@@ -190,9 +198,16 @@ fn cached(
 /// Lane-bounces per dispatch by default.
 const GPU_BUDGET: u64 = 1 << 24;
 const CPU_BUDGET: u64 = 1 << 18;
-/// Lanes per dispatch (path state is 128 bytes a lane).
-const GPU_LANES: u64 = 1 << 20;
+/// Lanes of one batch (path state is 132 bytes a lane). NO gives each lane one sample,
+/// so it wants many; PR lanes take samples from the pool until it is empty, so about
+/// as many as the device keeps resident do (persistent threads, Aila and Laine 2009).
+const GPU_LANES_NO: u64 = 1 << 20;
+const GPU_LANES_PR: u64 = 1 << 18;
 const CPU_LANES: u64 = 1 << 15;
+/// Sample results of one batch (16 bytes each): a PR batch holds about Tr / la samples
+/// per lane, so its regeneration phase lasts about Tr bounces.
+const GPU_SLOTS: u64 = 1 << 23;
+const CPU_SLOTS: u64 = 1 << 20;
 
 impl<'c> Renderer<'c> {
     /// Builds the BVH of `scene` and uploads everything the kernels read.
@@ -341,7 +356,7 @@ impl<'c> Renderer<'c> {
         Session::new(self, settings, camera)
     }
 
-    /// Renders `spp` passes and returns the image with its statistics.
+    /// Renders `spp` samples per pixel and returns the image with its statistics.
     pub fn render(
         &self,
         settings: &RenderSettings,
@@ -349,9 +364,7 @@ impl<'c> Renderer<'c> {
         spp: u32,
     ) -> Result<(Image, RenderStats), RenderError> {
         let mut s = self.session(settings, camera)?;
-        for _ in 0..spp {
-            s.run_pass()?;
-        }
+        s.run_until(spp)?;
         Ok((s.image()?, s.stats().clone()))
     }
 
@@ -482,7 +495,33 @@ fn check_image_size(
     )
 }
 
-/// A progressive render in progress: per-chunk path state, the f64 film, counters.
+/// How one pass is cut into batches: every batch covers `block` pixels times
+/// `samples` samples (the last block may be smaller).
+#[derive(Clone, Copy, Debug)]
+struct PassPlan {
+    block: u32,
+    samples: u32,
+    /// Bounces of the regeneration phase under primary-hit reuse (Tr, or fewer in a
+    /// last pass that needs fewer paths).
+    reuse_bounces: u32,
+}
+
+/// Whether a pass ran to its end or was cancelled at a dispatch boundary (its partial
+/// batch is then discarded, so the film holds only whole samples).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PassOutcome {
+    Completed,
+    Cancelled,
+}
+
+/// A progressive render in progress: path state, the pool of pixel samples, the f64
+/// film, counters.
+///
+/// Each pass adds the same number of samples to every pixel. A pass is cut into
+/// batches; a batch is a pool of jobs (pixel samples). NO gives each lane one job; PR
+/// lanes take the next job whenever a path ends (§3.1) until the pool is empty, then
+/// the closing phase finishes the paths still alive (§3.3). Every job's result lands
+/// in its own slot, so each pixel gets exactly its samples whatever the path lengths.
 pub struct Session<'r, 'c> {
     renderer: &'r Renderer<'c>,
     settings: RenderSettings,
@@ -490,17 +529,25 @@ pub struct Session<'r, 'c> {
     regenerate: Option<&'r Kernel>,
     close: &'r Kernel,
     accumulate: &'r Kernel,
-    groups_trace: BindGroup,
+    group_trace: BindGroup,
     group_accumulate: BindGroup,
     _buffers: Vec<Buffer>,
     film: Buffer,
+    pool: Buffer,
+    pool_readback: Readback,
     counters: Buffer,
     counters_readback: Readback,
     profile: Option<(Buffer, Readback)>,
-    chunk_lanes: u32,
-    bounces_per_dispatch: u32,
+    lane_cap: u32,
+    slot_cap: u32,
+    budget: u64,
+    samples: u32,
+    /// Paths summed into the film (under reuse, more than one per sample).
+    film_paths: u64,
     pass: u32,
-    /// PR with primary-hit reuse: a lane's paths share one pixel sample.
+    /// PR restarts reuse the primary hit (§3.2) instead of drawing from the pool.
+    reuse: bool,
+    /// Under reuse: a lane's paths share one pixel sample; write their mean.
     lane_mean: bool,
     stats: RenderStats,
     profile_data: ProfileData,
@@ -514,73 +561,68 @@ impl<'r, 'c> Session<'r, 'c> {
         camera: &Camera,
     ) -> Result<Self, RenderError> {
         let ctx = renderer.ctx;
+        let info = ctx.info();
         let (w, h) = (settings.width, settings.height);
         check_image_size(ctx, w, h, std::mem::size_of::<FilmPixel>() as u64)?;
         if settings.mode == Mode::Pr && settings.tr == 0 {
             return Err(RenderError::Settings(
-                "--tr 0: the regeneration phase needs at least one bounce".into(),
+                "Tr 0: the regeneration phase needs at least one bounce".into(),
             ));
         }
         let cut = renderer.cut_depth(settings.c)?;
-        let lanes_per_pass = w * h;
+        let pixels = w as u64 * h as u64;
         let budget = settings
             .dispatch_budget
-            .unwrap_or(if ctx.info().is_cpu {
-                CPU_BUDGET
-            } else {
-                GPU_BUDGET
-            })
+            .unwrap_or(if info.is_cpu { CPU_BUDGET } else { GPU_BUDGET })
             .max(WORKGROUP_SIZE as u64);
-        // As many lanes per dispatch as keep the device full (a GPU needs hundreds of
-        // thousands); the bounce budget then bounds how many bounces one dispatch runs.
-        let max_lanes =
-            (ctx.info().max_workgroup_count_x as u64 * WORKGROUP_SIZE as u64).min(1 << 22);
-        let target_lanes = if ctx.info().is_cpu {
-            CPU_LANES
+        // §3.2: reuse only if asked, and never with a thin lens, whose new paths need
+        // new camera rays. Decided here once for the kernels.
+        let reuse =
+            settings.mode == Mode::Pr && settings.reuse_primary && camera.aperture_radius <= 0.0;
+        let max_lanes = (info.max_workgroup_count_x as u64 * WORKGROUP_SIZE as u64).min(1 << 22);
+        let lane_cap = match (info.is_cpu, settings.mode == Mode::Pr && !reuse) {
+            (true, _) => CPU_LANES,
+            (false, true) => GPU_LANES_PR,
+            (false, false) => GPU_LANES_NO,
+        }
+        .min(max_lanes);
+        // NO and reuse give each lane one job; the pool holds many jobs per lane.
+        let slot_cap = if settings.mode == Mode::Pr && !reuse {
+            let slots = if info.is_cpu { CPU_SLOTS } else { GPU_SLOTS };
+            slots.max(lane_cap)
         } else {
-            GPU_LANES
+            lane_cap
         };
-        let chunk_lanes = target_lanes
-            .min(lanes_per_pass as u64)
-            .min(max_lanes)
-            .max(1) as u32;
-        let bounces_per_dispatch = (budget / chunk_lanes as u64).clamp(1, u32::MAX as u64) as u32;
-        check_fits(
-            ctx,
-            "path states",
-            chunk_lanes as u64 * std::mem::size_of::<PathState>() as u64,
-        )?;
-        let state_bytes = chunk_lanes as u64
-            * (std::mem::size_of::<PathState>() + std::mem::size_of::<LaneResult>()) as u64;
-        let film_bytes = lanes_per_pass as u64 * std::mem::size_of::<FilmPixel>() as u64;
-        let info = ctx.info();
-        if state_bytes + film_bytes > info.device_local_bytes {
+        // No more lanes or slots than a render of this size can use.
+        let lane_cap = lane_cap.min(pixels.max(1) * if reuse { 1 } else { 64 });
+        let slot_cap = slot_cap
+            .min(pixels * u32::MAX as u64 / pixels.max(1))
+            .max(lane_cap);
+        let state_bytes = lane_cap * std::mem::size_of::<PathState>() as u64;
+        let slot_bytes = slot_cap * std::mem::size_of::<SampleResult>() as u64;
+        let film_bytes = pixels * std::mem::size_of::<FilmPixel>() as u64;
+        check_fits(ctx, "path states", state_bytes)?;
+        check_fits(ctx, "sample results", slot_bytes)?;
+        if state_bytes + slot_bytes + film_bytes > info.device_local_bytes {
             return Err(RenderError::TooLarge(format!(
                 "a {w}x{h} render needs {:.1} MiB of GPU memory, more than {} has ({:.1} MiB)",
-                (state_bytes + film_bytes) as f64 / 1048576.0,
+                (state_bytes + slot_bytes + film_bytes) as f64 / 1048576.0,
                 info.name,
                 info.device_local_bytes as f64 / 1048576.0
             )));
         }
 
-        // §3.2: restarts reuse the primary hit unless asked not to, or unless a thin
-        // lens needs a new camera ray for every path. Decided here once for the kernels.
-        let reuse_primary = !settings.regenerate_from_camera && camera.aperture_radius <= 0.0;
-        let flags = if reuse_primary {
-            0
+        let flags = if reuse {
+            frame_flag::REUSE_PRIMARY_HIT
         } else {
-            frame_flag::REGENERATE_FROM_CAMERA
+            0
         };
         let frame_params = renderer.frame_params(camera, w, h, cut.lm, settings.seed, flags)?;
         let frame = ctx.create_buffer_with("frame", &[frame_params])?;
-        let states = ctx.create_buffer(
-            "path states",
-            chunk_lanes as u64 * std::mem::size_of::<PathState>() as u64,
-        )?;
-        let lane_results = ctx.create_buffer(
-            "lane results",
-            chunk_lanes as u64 * std::mem::size_of::<LaneResult>() as u64,
-        )?;
+        let states = ctx.create_buffer("path states", state_bytes)?;
+        let results = ctx.create_buffer("sample results", slot_bytes)?;
+        let pool = ctx.create_buffer("sample pool", 4)?;
+        let pool_readback = ctx.create_readback("sample pool (readback)", 4)?;
         let film = ctx.create_buffer("film", film_bytes)?;
         ctx.fill_buffer(&film, 0)?;
         let counters = ctx.create_buffer("counters", std::mem::size_of::<Counters>() as u64)?;
@@ -611,17 +653,18 @@ impl<'r, 'c> Session<'r, 'c> {
         let accumulate = cached(&cache.accumulate, || kernels::accumulate_film(ctx))?;
         let mut bindings = renderer.scene_bindings(&frame);
         bindings.push((b::PATH_STATES, &states));
-        bindings.push((b::LANE_RESULTS, &lane_results));
+        bindings.push((b::SAMPLE_RESULTS, &results));
+        bindings.push((b::SAMPLE_POOL, &pool));
         bindings.push((b::COUNTERS, &counters));
         if let Some((p, _)) = &profile {
             bindings.push((b::PROFILE_COUNTERS, p));
         }
-        // Both trace kernels share one set layout shape; a group per kernel keeps
-        // validation exact.
-        let groups_trace = ctx.bind_group(close, &bindings)?;
+        // The two trace kernels have identically defined set layouts, so one
+        // descriptor set serves both (Vulkan's layout compatibility).
+        let group_trace = ctx.bind_group(close, &bindings)?;
         let group_accumulate = ctx.bind_group(
             accumulate,
-            &[(b::LANE_RESULTS, &lane_results), (b::FILM, &film)],
+            &[(b::SAMPLE_RESULTS, &results), (b::FILM, &film)],
         )?;
         Ok(Self {
             renderer,
@@ -630,132 +673,288 @@ impl<'r, 'c> Session<'r, 'c> {
             regenerate,
             close,
             accumulate,
-            groups_trace,
+            group_trace,
             group_accumulate,
-            _buffers: vec![frame, states, lane_results],
+            _buffers: vec![frame, states, results],
             film,
+            pool,
+            pool_readback,
             counters,
             counters_readback,
             profile,
-            chunk_lanes,
-            bounces_per_dispatch,
+            lane_cap: lane_cap as u32,
+            slot_cap: slot_cap as u32,
+            budget,
+            samples: 0,
+            film_paths: 0,
             pass: 0,
-            lane_mean: settings.mode == Mode::Pr
-                && settings.normalization == Normalization::Lane
-                && reuse_primary,
+            reuse,
+            lane_mean: reuse && settings.normalization == Normalization::Lane,
             stats: RenderStats::default(),
             profile_data: ProfileData::default(),
             started: Instant::now(),
         })
     }
 
+    /// Passes run so far.
     pub fn passes(&self) -> u32 {
         self.pass
     }
 
-    /// Renders one more sample per pixel (one lane per pixel).
-    pub fn run_pass(&mut self) -> Result<(), RenderError> {
-        let lanes_per_pass = self.settings.width * self.settings.height;
-        let mut offset = 0u32;
-        while offset < lanes_per_pass {
-            let count = (lanes_per_pass - offset).min(self.chunk_lanes);
-            self.run_chunk(offset, count)?;
-            offset += count;
+    /// Samples every pixel has so far.
+    pub fn samples_per_pixel(&self) -> u32 {
+        self.samples
+    }
+
+    /// Whether restarts reuse the primary hit (the paper's per-lane variant).
+    pub fn reuses_primary_hit(&self) -> bool {
+        self.reuse
+    }
+
+    /// Mean segments per path so far, or an estimate from ρS before any path ended.
+    fn mean_path_length(&self) -> f64 {
+        if self.stats.paths_completed >= 1024 {
+            return self.stats.mean_path_length().max(1.0);
         }
-        self.pass += 1;
-        self.stats.passes = self.pass;
-        self.stats.wall = self.started.elapsed();
+        (1.0 / (1.0 - self.cut.rho_used)).clamp(1.0, self.cut.lm as f64)
+    }
+
+    /// How the next pass is cut, adding at most `max_samples` samples per pixel.
+    fn plan(&self, max_samples: u32) -> PassPlan {
+        let pixels = self.settings.width as u64 * self.settings.height as u64;
+        let lanes = self.lane_cap as u64;
+        let max_samples = max_samples.max(1) as u64;
+        let (block, samples) = if self.settings.mode == Mode::No || self.reuse {
+            // One job per lane: as many samples per pixel as fill the lanes.
+            let samples = (lanes / pixels).clamp(1, max_samples);
+            (pixels.min(lanes / samples), samples)
+        } else {
+            // §3.1: enough jobs that the regeneration phase lasts about Tr bounces.
+            let block = pixels.min(self.slot_cap as u64);
+            let per_lane = self.settings.tr as f64 / self.mean_path_length();
+            let wanted = (per_lane * lanes as f64 / block as f64).round() as u64;
+            let samples = wanted.clamp(1, (self.slot_cap as u64 / block).max(1));
+            (block, samples.min(max_samples))
+        };
+        // Under reuse every completed path counts as a sample of its pixel (the
+        // paper's normalization): a last pass runs only as many bounces as the paths it
+        // still needs take, about la each.
+        let reuse_bounces = if self.lane_mean {
+            self.settings.tr
+        } else {
+            // Before any path has ended, la is unknown: assume the shortest (one
+            // segment) so the first pass never overshoots; later passes use the
+            // measured la.
+            let la = if self.stats.paths_completed > 0 {
+                self.mean_path_length()
+            } else {
+                1.0
+            };
+            // The closing phase completes each lane's path in flight: one more.
+            let needed = ((max_samples as f64 - 0.5).max(0.5) * la).ceil();
+            (needed as u64).clamp(1, self.settings.tr as u64) as u32
+        };
+        PassPlan {
+            block: block.max(1) as u32,
+            samples: samples as u32,
+            reuse_bounces,
+        }
+    }
+
+    /// Renders one more pass: the same number of samples (at least one, at most
+    /// `max_samples`) for every pixel.
+    pub fn run_pass(&mut self, max_samples: u32) -> Result<(), RenderError> {
+        self.run_pass_cancellable(max_samples, &|| false)
+            .map(|_| ())
+    }
+
+    /// Runs passes until every pixel has `spp` samples.
+    pub fn run_until(&mut self, spp: u32) -> Result<(), RenderError> {
+        while self.samples < spp {
+            self.run_pass(spp - self.samples)?;
+        }
         Ok(())
     }
 
-    fn run_chunk(&mut self, lane_offset: u32, lane_count: u32) -> Result<(), RenderError> {
-        let ctx = self.renderer.ctx;
-        let per = self.bounces_per_dispatch;
-        let lm = self.cut.lm;
-        let mut phases: Vec<(&Kernel, &'static str, u32, u32)> = Vec::new(); // kernel, name, base, count
-        let mut base = 0u32;
-        if let Some(regen) = self.regenerate {
-            let mut done = 0;
-            while done < self.settings.tr {
-                let n = (self.settings.tr - done).min(per);
-                phases.push((regen, "regeneration", base + done, n));
-                done += n;
+    /// Like [`Self::run_pass`], but checks `cancel` before every dispatch and, once it
+    /// returns true, stops there and drops the unfinished batch.
+    pub fn run_pass_cancellable(
+        &mut self,
+        max_samples: u32,
+        cancel: &dyn Fn() -> bool,
+    ) -> Result<PassOutcome, RenderError> {
+        let plan = self.plan(max_samples);
+        let pixels = self.settings.width * self.settings.height;
+        let sample_base = self
+            .settings
+            .first_sample
+            .checked_add(self.samples)
+            .and_then(|b| b.checked_add(plan.samples))
+            .map(|end| end - plan.samples)
+            .ok_or_else(|| {
+                RenderError::Settings("sample indices past 2^32: too many samples".into())
+            })?;
+        let mut offset = 0u32;
+        while offset < pixels {
+            let block = (pixels - offset).min(plan.block);
+            let batch = DispatchParams {
+                pixel_offset: offset,
+                pixel_count: block,
+                sample_base,
+                sample_count: plan.samples,
+                ..Default::default()
+            };
+            let paths_before = self.stats.paths_completed;
+            if self.run_batch(batch, plan.reuse_bounces, cancel)? == PassOutcome::Cancelled {
+                return Ok(PassOutcome::Cancelled);
             }
-            base += self.settings.tr;
+            self.film_paths += self.stats.paths_completed - paths_before;
+            offset += block;
         }
-        let mut done = 0;
+        self.samples = if self.reuse && !self.lane_mean {
+            // Mean completed paths per pixel: each is a sample under this normalization.
+            (self.film_paths as f64 / pixels as f64).round() as u32
+        } else {
+            self.samples + plan.samples
+        };
+        self.pass += 1;
+        self.stats.passes = self.pass;
+        self.stats.samples_per_pixel = self.samples;
+        self.stats.wall = self.started.elapsed();
+        Ok(PassOutcome::Completed)
+    }
+
+    /// One batch: its dispatches, each its own submission so that a cancel lands
+    /// within one dispatch, then the accumulation into the film.
+    fn run_batch(
+        &mut self,
+        mut batch: DispatchParams,
+        reuse_bounces: u32,
+        cancel: &dyn Fn() -> bool,
+    ) -> Result<PassOutcome, RenderError> {
+        let jobs = batch.pixel_count as u64 * batch.sample_count as u64;
+        let lanes = jobs.min(self.lane_cap as u64) as u32;
+        batch.lane_count = lanes;
+        let per = (self.budget / lanes as u64).clamp(1, u32::MAX as u64) as u32;
+        let lm = self.cut.lm;
+        let mut bounce = 0u32;
+        let mut first = true;
+        // The regeneration phase (§3.1): Tr bounces under reuse; from the pool, until
+        // the pool is empty.
+        if let Some(regenerate) = self.regenerate {
+            let mut done = 0u32;
+            loop {
+                if cancel() {
+                    return Ok(PassOutcome::Cancelled);
+                }
+                let n = if self.reuse {
+                    (reuse_bounces - done).min(per)
+                } else {
+                    per
+                };
+                let push = DispatchParams {
+                    bounce_base: bounce,
+                    bounce_count: n,
+                    flags: if first { dispatch_flag::START_PATHS } else { 0 },
+                    ..batch
+                };
+                let fetched = self.submit_trace(regenerate, "regeneration", push, first, false)?;
+                first = false;
+                bounce += n;
+                done += n;
+                let finished = if self.reuse {
+                    done >= reuse_bounces
+                } else {
+                    fetched as u64 >= jobs
+                };
+                if finished {
+                    break;
+                }
+            }
+        }
+        // The closing phase (§3.3): lm bounces end every path still alive; for NO,
+        // the only phase.
+        let mut done = 0u32;
         while done < lm {
+            if cancel() {
+                return Ok(PassOutcome::Cancelled);
+            }
             let n = (lm - done).min(per);
-            phases.push((self.close, "closing", base + done, n));
+            let last = done + n >= lm;
+            let mut flags = if first { dispatch_flag::START_PATHS } else { 0 };
+            if last {
+                flags |= dispatch_flag::FINISH_BATCH;
+                if self.lane_mean {
+                    flags |= dispatch_flag::LANE_MEAN;
+                }
+            }
+            let push = DispatchParams {
+                bounce_base: bounce,
+                bounce_count: n,
+                flags,
+                ..batch
+            };
+            self.submit_trace(self.close, "closing", push, first, last)?;
+            first = false;
+            bounce += n;
             done += n;
         }
-        let pass = self.pass;
-        let last = phases.len() - 1;
-        let lane_mean = self.lane_mean;
-        let counters = &self.counters;
-        let counters_rb = &self.counters_readback;
+        Ok(PassOutcome::Completed)
+    }
+
+    /// Submits one trace dispatch (and, after the batch's last, the accumulation), reads
+    /// back the counters; returns how many jobs the pool has handed out.
+    fn submit_trace(
+        &mut self,
+        kernel: &Kernel,
+        name: &'static str,
+        push: DispatchParams,
+        start: bool,
+        accumulate: bool,
+    ) -> Result<u32, RenderError> {
+        let ctx = self.renderer.ctx;
+        let (counters, counters_rb) = (&self.counters, &self.counters_readback);
+        let (pool, pool_rb) = (&self.pool, &self.pool_readback);
         let profile = &self.profile;
-        let groups_trace = &self.groups_trace;
-        let accumulate = self.accumulate;
-        let group_acc = &self.group_accumulate;
+        let group_trace = &self.group_trace;
+        let (acc_kernel, group_acc) = (self.accumulate, &self.group_accumulate);
         let timings = ctx.submit(|rec| {
             rec.fill(counters, 0);
+            if start {
+                // Lane i starts with job i; restarts take jobs from lane_count on.
+                rec.fill(pool, push.lane_count);
+            }
             if let Some((p, _)) = profile {
                 rec.fill(p, 0);
             }
-            for (i, (kernel, name, bounce_base, bounce_count)) in phases.iter().enumerate() {
-                let mut flags = 0;
-                if i == 0 {
-                    flags |= dispatch_flag::START_PATHS;
-                }
-                if i == last {
-                    flags |= dispatch_flag::WRITE_LANE_RESULTS;
-                    if lane_mean {
-                        flags |= dispatch_flag::LANE_MEAN;
-                    }
-                }
-                let push = DispatchParams {
-                    lane_offset,
-                    lane_count,
-                    bounce_base: *bounce_base,
-                    bounce_count: *bounce_count,
-                    flags,
-                    pass_index: pass,
-                };
-                // The two trace kernels have identically defined set layouts, so one
-                // descriptor set serves both (Vulkan's layout compatibility).
-                rec.timed(name, |rec| {
+            rec.timed(name, |rec| {
+                rec.dispatch(
+                    kernel,
+                    group_trace,
+                    bytemuck::bytes_of(&push),
+                    groups(push.lane_count as u64),
+                )
+            });
+            if accumulate {
+                rec.timed("accumulate", |rec| {
                     rec.dispatch(
-                        kernel,
-                        groups_trace,
+                        acc_kernel,
+                        group_acc,
                         bytemuck::bytes_of(&push),
-                        groups(lane_count as u64),
+                        groups(push.pixel_count as u64),
                     )
                 });
             }
-            let push = DispatchParams {
-                lane_offset,
-                lane_count,
-                pass_index: pass,
-                ..Default::default()
-            };
-            rec.timed("accumulate", |rec| {
-                rec.dispatch(
-                    accumulate,
-                    group_acc,
-                    bytemuck::bytes_of(&push),
-                    groups(lane_count as u64),
-                )
-            });
             rec.read_back(counters, counters_rb);
+            rec.read_back(pool, pool_rb);
             if let Some((p, rb)) = profile {
                 rec.read_back(p, rb);
             }
             Ok(())
         })?;
-        for (name, ms) in &timings.scopes {
-            self.stats.add_ms(name, *ms);
-            if name != "accumulate" {
+        for (scope, ms) in &timings.scopes {
+            self.stats.add_ms(scope, *ms);
+            if scope != "accumulate" {
                 self.stats.dispatches += 1;
                 self.stats.max_dispatch_ms = self.stats.max_dispatch_ms.max(*ms);
             }
@@ -785,11 +984,10 @@ impl<'r, 'c> Session<'r, 'c> {
                 pd.restarts_histogram[i] += words[nb * 3 + i] as u64;
             }
         }
-        Ok(())
+        Ok(self.pool_readback.read::<u32>()[0])
     }
 
-    /// The image so far: per pixel, radiance sum over completed paths divided by their
-    /// number (every completed path of a lane is a sample of its pixel).
+    /// The image so far: per pixel, the radiance sum of its samples over their number.
     pub fn image(&self) -> Result<Image, RenderError> {
         let film: Vec<FilmPixel> = self.renderer.ctx.download(&self.film)?;
         let mut img = Image::new(self.settings.width, self.settings.height);
@@ -799,6 +997,11 @@ impl<'r, 'c> Session<'r, 'c> {
             }
         }
         Ok(img)
+    }
+
+    /// Per pixel, the f64 radiance sum and the number of samples (paths, under reuse).
+    pub fn film(&self) -> Result<Vec<FilmPixel>, RenderError> {
+        Ok(self.renderer.ctx.download(&self.film)?)
     }
 
     pub fn stats(&self) -> &RenderStats {

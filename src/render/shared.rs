@@ -24,7 +24,7 @@ pub mod binding {
     pub const MATERIALS: u32 = 4;
     pub const LIGHTS: u32 = 5;
     pub const PATH_STATES: u32 = 6;
-    pub const LANE_RESULTS: u32 = 7;
+    pub const SAMPLE_RESULTS: u32 = 7;
     pub const FILM: u32 = 8;
     pub const COUNTERS: u32 = 9;
     pub const PROFILE_COUNTERS: u32 = 10;
@@ -32,14 +32,16 @@ pub mod binding {
     pub const HITS: u32 = 12;
     pub const PROBE_IN: u32 = 13;
     pub const PROBE_OUT: u32 = 14;
+    pub const SAMPLE_POOL: u32 = 15;
 }
 
 /// Bits of `DispatchParams::flags`.
 pub mod dispatch_flag {
-    /// Start every lane's first path (camera ray) before the first bounce.
+    /// Give every lane its first pool job (lane i takes job i) before the first bounce.
     pub const START_PATHS: u32 = 1;
-    /// Write each lane's completed-path sum to LANE_RESULTS after the last bounce.
-    pub const WRITE_LANE_RESULTS: u32 = 2;
+    /// The batch's last dispatch: end any path still alive and, under primary-hit
+    /// reuse, write each lane's sum to SAMPLE_RESULTS.
+    pub const FINISH_BATCH: u32 = 2;
     /// The lane's paths reused one primary hit: write their mean with weight one.
     pub const LANE_MEAN: u32 = 4;
 }
@@ -60,8 +62,9 @@ pub mod material_flag {
 
 /// Bits of `FrameParams::flags`.
 pub mod frame_flag {
-    /// Regenerate paths from a new camera ray instead of reusing the primary hit (§3.2).
-    pub const REGENERATE_FROM_CAMERA: u32 = 1;
+    /// Restarts reuse the lane's primary hit (§3.2, the paper's per-lane variant)
+    /// instead of taking the next pixel sample from the pool.
+    pub const REUSE_PRIMARY_HIT: u32 = 1;
 }
 
 /// Names and values handed to GLSL as `#define NAME VALUE`.
@@ -76,7 +79,8 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("BINDING_MATERIALS", binding::MATERIALS),
     ("BINDING_LIGHTS", binding::LIGHTS),
     ("BINDING_PATH_STATES", binding::PATH_STATES),
-    ("BINDING_LANE_RESULTS", binding::LANE_RESULTS),
+    ("BINDING_SAMPLE_RESULTS", binding::SAMPLE_RESULTS),
+    ("BINDING_SAMPLE_POOL", binding::SAMPLE_POOL),
     ("BINDING_FILM", binding::FILM),
     ("BINDING_COUNTERS", binding::COUNTERS),
     ("BINDING_PROFILE_COUNTERS", binding::PROFILE_COUNTERS),
@@ -85,20 +89,14 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("BINDING_PROBE_IN", binding::PROBE_IN),
     ("BINDING_PROBE_OUT", binding::PROBE_OUT),
     ("DISPATCH_START_PATHS", dispatch_flag::START_PATHS),
-    (
-        "DISPATCH_WRITE_LANE_RESULTS",
-        dispatch_flag::WRITE_LANE_RESULTS,
-    ),
+    ("DISPATCH_FINISH_BATCH", dispatch_flag::FINISH_BATCH),
     ("DISPATCH_LANE_MEAN", dispatch_flag::LANE_MEAN),
     ("PATH_ALIVE", path_flag::ALIVE),
     ("PATH_LANE_DONE", path_flag::LANE_DONE),
     ("PATH_HAS_PRIMARY", path_flag::HAS_PRIMARY),
     ("PATH_PRIMARY_PENDING", path_flag::PRIMARY_PENDING),
     ("MATERIAL_DOUBLE_SIDED", material_flag::DOUBLE_SIDED),
-    (
-        "FRAME_REGENERATE_FROM_CAMERA",
-        frame_flag::REGENERATE_FROM_CAMERA,
-    ),
+    ("FRAME_REUSE_PRIMARY_HIT", frame_flag::REUSE_PRIMARY_HIT),
 ];
 
 /// Kernels that build.rs compiles: (SPIR-V name, GLSL source under glsl/, extra defines).

@@ -71,7 +71,46 @@ pub fn block_means(img: &pathregen::output::Image, b: u32) -> Vec<[f64; 3]> {
 }
 
 use glam::Vec3;
+use pathregen::render::{Mode, RenderSettings};
 use pathregen::scene::{Camera, Material, Scene, SceneTriangle};
+
+/// Every integrator the generic tests (furnace, NaN, determinism, references) run on,
+/// as pbrt-v4's integrators_test does: a name and its settings (other fields default).
+pub fn integrators() -> Vec<(&'static str, RenderSettings)> {
+    vec![
+        (
+            "NO",
+            RenderSettings {
+                mode: Mode::No,
+                ..Default::default()
+            },
+        ),
+        (
+            "PR",
+            RenderSettings {
+                mode: Mode::Pr,
+                ..Default::default()
+            },
+        ),
+        (
+            "PR (primary reuse)",
+            RenderSettings {
+                mode: Mode::Pr,
+                reuse_primary: true,
+                ..Default::default()
+            },
+        ),
+    ]
+}
+
+/// `base` with the mode and regeneration variant of an integrator from [`integrators`].
+pub fn with_integrator(base: &RenderSettings, integrator: &RenderSettings) -> RenderSettings {
+    RenderSettings {
+        mode: integrator.mode,
+        reuse_primary: integrator.reuse_primary,
+        ..base.clone()
+    }
+}
 
 /// A closed cube [-1,1]^3 seen from inside: every face emits `le` and reflects with
 /// albedo `rho` (one-sided, front faces pointing inwards). Radiance is Le / (1 - rho)
