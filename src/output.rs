@@ -69,19 +69,20 @@ impl Image {
             let p = self.pixels[pos.y() * w + pos.x()];
             (p[0], p[1], p[2])
         });
-        let layer = Layer::new(
-            (w, self.height as usize),
-            LayerAttributes::default(),
-            Encoding::FAST_LOSSLESS,
-            channels,
-        );
-        let mut image = exr::prelude::Image::from_layer(layer);
+        let mut attributes = LayerAttributes::default();
         for (key, value) in metadata {
             let (Some(k), Some(v)) = (Text::new_or_none(key), Text::new_or_none(value)) else {
                 continue; // non-ASCII text cannot be an EXR attribute
             };
-            image.attributes.other.insert(k, AttributeValue::Text(v));
+            attributes.other.insert(k, AttributeValue::Text(v));
         }
+        let layer = Layer::new(
+            (w, self.height as usize),
+            attributes,
+            Encoding::FAST_LOSSLESS,
+            channels,
+        );
+        let image = exr::prelude::Image::from_layer(layer);
         write_atomically(path, |tmp| {
             image.write().to_file(tmp).map_err(|e| e.to_string())
         })
@@ -110,7 +111,8 @@ impl Image {
             })?;
         let mut out = Vec::new();
         for header in &meta.headers {
-            for (k, v) in &header.shared_attributes.other {
+            let shared = header.shared_attributes.other.iter();
+            for (k, v) in shared.chain(header.own_attributes.other.iter()) {
                 if let exr::meta::attribute::AttributeValue::Text(t) = v {
                     out.push((k.to_string(), t.to_string()));
                 }

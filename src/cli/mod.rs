@@ -4,6 +4,7 @@ mod bench;
 mod presets;
 mod profile;
 mod render;
+mod study;
 
 use anyhow::{bail, Context as _, Result};
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -32,6 +33,9 @@ pub enum Command {
     Profile(Box<profile::ProfileArgs>),
     /// The paper's Table 1: NO vs PR Mrays/s per scene and darker/brighter variants.
     Table1(profile::Table1Args),
+    /// The speed/accuracy trade as curves: error vs time per setting (mode, c, Tr)
+    /// against a reference, and the time each setting needs to reach NO's error.
+    Study(Box<study::StudyArgs>),
     /// List the Vulkan devices.
     Devices,
     /// Compare an EXR with a reference EXR (same size or an integer multiple larger).
@@ -141,6 +145,7 @@ pub fn run(cli: Cli) -> Result<i32> {
             Ok(0)
         }
         Some(Command::Bench(a)) => bench::run(a),
+        Some(Command::Study(a)) => study::run(*a),
         Some(Command::Profile(a)) => profile::run_profile(*a),
         Some(Command::Table1(a)) => profile::run_table1(a),
         Some(Command::Devices) => {

@@ -280,6 +280,18 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         }
     }
     bar.finish_and_clear();
+    if session.samples_per_pixel() == 0 {
+        // Interrupted before the first pass finished: an empty image would replace
+        // whatever the output held, so write nothing.
+        eprintln!("interrupted before any sample finished: nothing written");
+        return Ok(130);
+    }
+    if interrupted.load(Ordering::SeqCst) {
+        eprintln!(
+            "writing the image of the {} samples per pixel finished so far",
+            session.samples_per_pixel()
+        );
+    }
     let img = session.image()?;
     img.write_exr_with_metadata(&a.output, &metadata(&session, &settings))?;
     eprintln!("wrote {}", a.output.display());
