@@ -7,6 +7,7 @@
 pub mod chart;
 pub mod gpu;
 pub mod output;
+pub mod part;
 pub mod render;
 pub mod scene;
 pub mod study;

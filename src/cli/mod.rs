@@ -36,10 +36,54 @@ pub enum Command {
     /// The speed/accuracy trade as curves: error vs time per setting (mode, c, Tr)
     /// against a reference, and the time each setting needs to reach NO's error.
     Study(Box<study::StudyArgs>),
+    /// Merge parts rendered with `render --sample-range` into one frame: they must share
+    /// scene, settings and resolution and tile one sample range; written atomically.
+    Merge(MergeArgs),
     /// List the Vulkan devices.
     Devices,
     /// Compare an EXR with a reference EXR (same size or an integer multiple larger).
     Compare { image: PathBuf, reference: PathBuf },
+}
+
+#[derive(Args, Debug)]
+pub struct MergeArgs {
+    /// The parts (EXR files written by `render --sample-range A..B`).
+    #[arg(required = true)]
+    pub parts: Vec<PathBuf>,
+    /// The merged frame (linear EXR).
+    #[arg(long, short, default_value = "frame.exr")]
+    pub output: PathBuf,
+    /// Also write an sRGB PNG (FILE, or the output with .png).
+    #[arg(long, value_name = "FILE", num_args = 0..=1, default_missing_value = BESIDE)]
+    pub png: Option<PathBuf>,
+}
+
+/// `--png` given without a file: the PNG goes beside the EXR.
+const BESIDE: &str = "(beside the output)";
+
+fn merge(a: MergeArgs) -> Result<i32> {
+    pathregen::output::check_writable(&a.output)?;
+    let mut parts = Vec::new();
+    for p in &a.parts {
+        parts.push((p.clone(), pathregen::part::read_part(p)?));
+    }
+    let (image, (from, to), attributes) = pathregen::part::merge(&parts)?;
+    image.write_exr_with_metadata(&a.output, &attributes)?;
+    eprintln!(
+        "wrote {} ({} parts, samples {from}..{to})",
+        a.output.display(),
+        parts.len()
+    );
+    if let Some(png) = a.png {
+        let png = if png.as_os_str() == BESIDE {
+            a.output.with_extension("png")
+        } else {
+            png
+        };
+        image.write_png(&png, 0.0)?;
+        eprintln!("wrote {}", png.display());
+    }
+    Ok(0)
 }
 
 /// Flags shared by every subcommand that opens a scene on the GPU.
@@ -146,6 +190,7 @@ pub fn run(cli: Cli) -> Result<i32> {
         }
         Some(Command::Bench(a)) => bench::run(a),
         Some(Command::Study(a)) => study::run(*a),
+        Some(Command::Merge(a)) => merge(a),
         Some(Command::Profile(a)) => profile::run_profile(*a),
         Some(Command::Table1(a)) => profile::run_table1(a),
         Some(Command::Devices) => {

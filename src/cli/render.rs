@@ -46,6 +46,10 @@ pub struct RenderArgs {
     /// bounces and one closing phase, or one NO batch), for reproducing the paper.
     #[arg(long, allow_hyphen_values = true, conflicts_with = "spp")]
     pub passes: Option<u32>,
+    /// Render exactly samples A to B-1 of every pixel (A..B) and write a part for
+    /// `pathregen merge`: per pixel the mean and the sample count, with the settings.
+    #[arg(long, value_parser = parse_sample_range, conflicts_with_all = ["spp", "time", "passes", "reuse_primary", "aov"])]
+    pub sample_range: Option<(u32, u32)>,
     /// Image width in pixels.
     #[arg(long, default_value_t = 256, allow_hyphen_values = true)]
     pub width: u32,
@@ -113,6 +117,11 @@ impl RenderArgs {
 /// Samples per pixel when neither --spp nor --time is given: the default render of the
 /// built-in scene then finishes in a few seconds on a 2-core CPU (README).
 pub const DEFAULT_SPP: u32 = 64;
+
+fn parse_sample_range(s: &str) -> Result<(u32, u32), String> {
+    pathregen::part::parse_range(s)
+        .ok_or_else(|| format!("'{s}' is not a sample range A..B with A < B"))
+}
 
 pub fn run(a: RenderArgs) -> Result<i32> {
     if a.spp == Some(0) {
@@ -192,9 +201,10 @@ pub fn run(a: RenderArgs) -> Result<i32> {
             NormalizeArg::Pixel => pathregen::render::Normalization::Pixel,
             NormalizeArg::Lane => pathregen::render::Normalization::Lane,
         },
-        first_sample: 0,
+        first_sample: a.sample_range.map_or(0, |r| r.0),
     };
     let mut session = renderer.session(&settings, &scene.camera)?;
+    let identity = identity(&scene, &settings);
     let cut = session.cut.clone();
     let variant = match settings.mode {
         Mode::No => String::new(),
@@ -234,9 +244,10 @@ pub fn run(a: RenderArgs) -> Result<i32> {
     }
     // An explicit --time alone renders until the time is up; --spp alone (or neither)
     // renders exactly that many samples per pixel.
-    let target_spp = match (a.spp, a.time, a.passes) {
-        (Some(n), _, _) => Some(n),
-        (None, None, None) => Some(DEFAULT_SPP),
+    let target_spp = match (a.spp, a.time, a.passes, a.sample_range) {
+        (_, _, _, Some((from, to))) => Some(to - from),
+        (Some(n), _, _, _) => Some(n),
+        (None, None, None, None) => Some(DEFAULT_SPP),
         _ => None,
     };
     let started = Instant::now();
@@ -268,7 +279,7 @@ pub fn run(a: RenderArgs) -> Result<i32> {
                 let img = session.image()?;
                 let tag = format!("{}spp", session.samples_per_pixel());
                 let path = tagged_path(&a.output, &tag);
-                img.write_exr_with_metadata(&path, &metadata(&session, &settings))?;
+                img.write_exr_with_metadata(&path, &metadata(&session, &identity))?;
                 eprintln!("wrote {}", path.display());
                 if let Some(p) = &png {
                     let p = tagged_path(p, &tag);
@@ -292,8 +303,28 @@ pub fn run(a: RenderArgs) -> Result<i32> {
             session.samples_per_pixel()
         );
     }
+    if a.sample_range.is_some() {
+        let (sums, counts) = session.sums()?;
+        pathregen::part::write_part(
+            &a.output,
+            a.width,
+            a.height,
+            &sums,
+            &counts,
+            session.sample_range(),
+            &metadata(&session, &identity),
+        )?;
+        let (from, to) = session.sample_range();
+        eprintln!("wrote {} (part: samples {from}..{to})", a.output.display());
+        print_summary(&session, &settings);
+        return Ok(if interrupted.load(Ordering::SeqCst) {
+            130
+        } else {
+            0
+        });
+    }
     let img = session.image()?;
-    img.write_exr_with_metadata(&a.output, &metadata(&session, &settings))?;
+    img.write_exr_with_metadata(&a.output, &metadata(&session, &identity))?;
     eprintln!("wrote {}", a.output.display());
     if let Some(p) = &png {
         img.write_png(p, a.exposure)?;
@@ -310,28 +341,44 @@ pub fn run(a: RenderArgs) -> Result<i32> {
     Ok(0)
 }
 
-/// What a render was: written into the EXR header.
-fn metadata(session: &Session, settings: &RenderSettings) -> Vec<(String, String)> {
+/// What makes renders parts of one frame (`pathregen::part::IDENTITY_KEYS`).
+fn identity(scene: &pathregen::scene::Scene, settings: &RenderSettings) -> Vec<(String, String)> {
     let mode = match settings.mode {
-        Mode::Pr if session.reuses_primary_hit() => "pr (reuse primary)".to_string(),
+        Mode::Pr if settings.reuse_primary => "pr (reuse primary)".to_string(),
         m => m.name().to_string(),
     };
     vec![
-        ("pathregen:mode".into(), mode),
         (
-            "pathregen:spp".into(),
-            session.samples_per_pixel().to_string(),
+            "pathregen:scene".into(),
+            format!("{:016x}", scene.content_hash()),
         ),
-        ("pathregen:passes".into(), session.passes().to_string()),
-        ("pathregen:tr".into(), settings.tr.to_string()),
+        ("pathregen:mode".into(), mode),
         ("pathregen:c".into(), settings.c.to_string()),
-        ("pathregen:lm".into(), session.cut.lm.to_string()),
+        ("pathregen:tr".into(), settings.tr.to_string()),
         ("pathregen:seed".into(), settings.seed.to_string()),
         (
-            "pathregen:version".into(),
-            env!("CARGO_PKG_VERSION").to_string(),
+            "pathregen:resolution".into(),
+            format!("{}x{}", settings.width, settings.height),
         ),
     ]
+}
+
+/// What a render was: written into the EXR header.
+fn metadata(session: &Session, identity: &[(String, String)]) -> Vec<(String, String)> {
+    let mut m = identity.to_vec();
+    m.extend([
+        (
+            "pathregen:spp".to_string(),
+            session.samples_per_pixel().to_string(),
+        ),
+        ("pathregen:passes".to_string(), session.passes().to_string()),
+        ("pathregen:lm".to_string(), session.cut.lm.to_string()),
+        (
+            "pathregen:version".to_string(),
+            env!("CARGO_PKG_VERSION").to_string(),
+        ),
+    ]);
+    m
 }
 
 fn progress_bar(spp: Option<u32>, time: Option<f64>, passes: Option<u32>) -> ProgressBar {

@@ -999,9 +999,16 @@ impl<'r, 'c> Session<'r, 'c> {
         Ok(img)
     }
 
-    /// Per pixel, the f64 radiance sum and the number of samples (paths, under reuse).
-    pub fn film(&self) -> Result<Vec<FilmPixel>, RenderError> {
-        Ok(self.renderer.ctx.download(&self.film)?)
+    /// Per pixel, the f64 radiance sums and the number of samples (paths, under reuse).
+    pub fn sums(&self) -> Result<(Vec<[f64; 3]>, Vec<f64>), RenderError> {
+        let film: Vec<FilmPixel> = self.renderer.ctx.download(&self.film)?;
+        Ok(film.iter().map(|f| (f.radiance_sum, f.paths)).unzip())
+    }
+
+    /// The sample indices this session has rendered: `first_sample ..` its end.
+    pub fn sample_range(&self) -> (u32, u32) {
+        let a = self.settings.first_sample;
+        (a, a + self.samples)
     }
 
     pub fn stats(&self) -> &RenderStats {

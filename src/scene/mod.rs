@@ -238,3 +238,43 @@ fn find_lights(triangles: &[SceneTriangle], materials: &[Material]) -> Vec<AreaL
         })
         .collect()
 }
+
+impl Scene {
+    /// A 64-bit FNV-1a hash of what a render sees: triangles, materials and camera.
+    /// Parts of one frame (`crate::part`) must carry the same hash.
+    pub fn content_hash(&self) -> u64 {
+        let mut h = Fnv(0xcbf2_9ce4_8422_2325);
+        for t in &self.triangles {
+            for v in t.positions.iter().chain(&t.normals) {
+                h.floats(&v.to_array());
+            }
+            h.bytes(&t.material.to_le_bytes());
+        }
+        for m in &self.materials {
+            h.floats(&m.base_color.to_array());
+            h.floats(&m.emission.to_array());
+            h.bytes(&[m.double_sided as u8]);
+        }
+        let c = &self.camera;
+        h.floats(&c.position.to_array());
+        h.floats(&c.target.to_array());
+        h.floats(&c.up.to_array());
+        h.floats(&[c.yfov, c.aperture_radius, c.focus_distance]);
+        h.0
+    }
+}
+
+struct Fnv(u64);
+
+impl Fnv {
+    fn bytes(&mut self, b: &[u8]) {
+        for &x in b {
+            self.0 = (self.0 ^ x as u64).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    fn floats(&mut self, f: &[f32]) {
+        for x in f {
+            self.bytes(&x.to_le_bytes());
+        }
+    }
+}
