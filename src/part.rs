@@ -297,12 +297,15 @@ pub fn merge(
     let mut sums = vec![[0f64; 3]; n];
     let mut counts = vec![0f64; n];
     for (_, p) in &order {
-        for i in 0..n {
-            let c = p.count[i] as f64;
-            for k in 0..3 {
-                sums[i][k] += p.mean[i][k] as f64 * c;
+        for ((sum, count), (mean, &c)) in sums
+            .iter_mut()
+            .zip(counts.iter_mut())
+            .zip(p.mean.iter().zip(&p.count))
+        {
+            for (s, m) in sum.iter_mut().zip(mean) {
+                *s += *m as f64 * c as f64;
             }
-            counts[i] += c;
+            *count += c as f64;
         }
     }
     let mut image = Image::new(first.width, first.height);
@@ -317,7 +320,11 @@ pub fn merge(
         .collect();
     attributes.push((RANGE_KEY.to_string(), format!("{}..{}", range.0, range.1)));
     attributes.push(("pathregen:parts".to_string(), parts.len().to_string()));
-    Ok((image, range, attributes))
+    Ok(Merged {
+        image,
+        samples: range,
+        attributes,
+    })
 }
 
 fn show(v: Option<&String>) -> String {

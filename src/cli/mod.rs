@@ -67,7 +67,11 @@ fn merge(a: MergeArgs) -> Result<i32> {
     for p in &a.parts {
         parts.push((p.clone(), pathregen::part::read_part(p)?));
     }
-    let (image, (from, to), attributes) = pathregen::part::merge(&parts)?;
+    let pathregen::part::Merged {
+        image,
+        samples: (from, to),
+        attributes,
+    } = pathregen::part::merge(&parts)?;
     image.write_exr_with_metadata(&a.output, &attributes)?;
     eprintln!(
         "wrote {} ({} parts, samples {from}..{to})",
