@@ -231,12 +231,19 @@ fn catch<T>(f: impl FnOnce() -> T + std::panic::UnwindSafe) -> Result<T, String>
     r
 }
 
+/// A merged frame.
+pub struct Merged {
+    /// Each pixel the count-weighted mean of the parts.
+    pub image: Image,
+    /// The sample range the parts tile.
+    pub samples: (u32, u32),
+    /// The parts' common attributes, the range and the number of parts.
+    pub attributes: Vec<(String, String)>,
+}
+
 /// Merges parts of one frame: they must share scene, settings and resolution, and their
-/// sample ranges must tile one range with no gap or overlap. Returns the image (each
-/// pixel the count-weighted mean of the parts), the merged range and the attributes.
-pub fn merge(
-    parts: &[(PathBuf, Part)],
-) -> Result<(Image, (u32, u32), Vec<(String, String)>), PartError> {
+/// sample ranges must tile one range with no gap or overlap.
+pub fn merge(parts: &[(PathBuf, Part)]) -> Result<Merged, PartError> {
     let (first_path, first) = parts.first().ok_or(PartError::Empty)?;
     let mismatch = |path: &Path, message: String| PartError::Mismatch {
         path: path.to_path_buf(),
