@@ -187,3 +187,102 @@ fn truncated_and_hostile_parts_are_errors_naming_the_file() {
     assert!(pathregen(&args).status.success());
     refused(&[&a, &plain], &d, "not a pathregen part", &plain);
 }
+
+fn assert_same_image(a: &Path, b: &Path, what: &str) {
+    let (x, y) = (read(a), read(b));
+    assert_eq!((x.width, x.height), (y.width, y.height));
+    let mut worst = 0f32;
+    for (p, q) in x.pixels.iter().zip(&y.pixels) {
+        for c in 0..3 {
+            worst = worst.max((p[c] - q[c]).abs() / q[c].abs().max(1e-3));
+        }
+    }
+    assert!(
+        worst < 1e-5,
+        "{what}: differs from the single-device render by {worst}"
+    );
+}
+
+/// Two contexts on the same lavapipe device share one frame dynamically and give the
+/// single-device render of the same seed; `--devices all` opens every device.
+#[test]
+fn several_devices_render_the_same_frame() {
+    let d = tmp("devices");
+    let single = d.join("single.exr");
+    let mut args = vec!["render", "--tr", "20", "--spp", "12", "--no-png"];
+    args.extend(SIZE);
+    args.extend(["-o", single.to_str().unwrap()]);
+    assert!(pathregen(&args).status.success());
+    for devices in ["0,0", "all"] {
+        let out = d.join(format!("multi-{}.exr", devices.replace(',', "-")));
+        let mut args = vec![
+            "render",
+            "--tr",
+            "20",
+            "--spp",
+            "12",
+            "--no-png",
+            "--devices",
+            devices,
+        ];
+        args.extend(SIZE);
+        args.extend(["-o", out.to_str().unwrap()]);
+        let o = pathregen(&args);
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(stdout.contains("device 0 ("), "{stdout}");
+        assert_same_image(&out, &single, devices);
+    }
+}
+
+/// A device lost mid-frame is reported, its range is redone on the others, and the
+/// frame is whole; if every device is lost, the render fails and writes nothing.
+#[test]
+fn a_lost_device_is_reported_and_its_work_redone() {
+    let d = tmp("lost");
+    let single = d.join("single.exr");
+    let mut args = vec!["render", "--tr", "20", "--spp", "12", "--no-png"];
+    args.extend(SIZE);
+    args.extend(["-o", single.to_str().unwrap()]);
+    assert!(pathregen(&args).status.success());
+    let out = d.join("multi.exr");
+    let mut args = vec![
+        "render",
+        "--tr",
+        "20",
+        "--spp",
+        "12",
+        "--no-png",
+        "--devices",
+        "0,0",
+        "--debug-fail-range",
+        "5",
+    ];
+    args.extend(SIZE);
+    args.extend(["-o", out.to_str().unwrap()]);
+    let o = pathregen(&args);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        stdout.contains("lost") && stdout.contains("redone"),
+        "{stdout}"
+    );
+    assert_same_image(&out, &single, "after a lost device");
+    let gone = d.join("gone.exr");
+    let mut args = vec![
+        "render",
+        "--spp",
+        "4",
+        "--no-png",
+        "--devices",
+        "0",
+        "--debug-fail-range",
+        "0",
+    ];
+    args.extend(SIZE);
+    args.extend(["-o", gone.to_str().unwrap()]);
+    let o = pathregen(&args);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("every device stopped"));
+    assert!(!gone.exists());
+}

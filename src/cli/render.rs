@@ -50,6 +50,15 @@ pub struct RenderArgs {
     /// `pathregen merge`: per pixel the mean and the sample count, with the settings.
     #[arg(long, value_parser = parse_sample_range, conflicts_with_all = ["spp", "time", "passes", "reuse_primary", "aov"])]
     pub sample_range: Option<(u32, u32)>,
+    /// Render on several Vulkan devices at once: `all`, or a comma-separated list of
+    /// indices or name parts (the same one twice opens it twice). Samples are split in
+    /// ranges taken dynamically, and the host adds them.
+    #[arg(long, conflicts_with_all = ["time", "passes", "reuse_primary", "aov", "snapshot_every"])]
+    pub devices: Option<String>,
+    /// Debugging device loss with --devices: the first device to render the range
+    /// that starts at sample S fails as if lost.
+    #[arg(long, hide = true, requires = "devices")]
+    pub debug_fail_range: Option<u32>,
     /// Image width in pixels.
     #[arg(long, default_value_t = 256, allow_hyphen_values = true)]
     pub width: u32,
@@ -166,6 +175,25 @@ pub fn run(a: RenderArgs) -> Result<i32> {
 
     let scene = load_scene(&a.scene)?;
     eprintln!("{}", scene.summary());
+    let settings = RenderSettings {
+        mode: a.mode.into(),
+        width: a.width,
+        height: a.height,
+        c: a.c,
+        tr: a.tr,
+        seed: a.seed,
+        reuse_primary: a.reuse_primary,
+        profile: false,
+        dispatch_budget: a.dispatch_budget,
+        normalization: match a.normalize {
+            NormalizeArg::Pixel => pathregen::render::Normalization::Pixel,
+            NormalizeArg::Lane => pathregen::render::Normalization::Lane,
+        },
+        first_sample: a.sample_range.map_or(0, |r| r.0),
+    };
+    if let Some(devices) = &a.devices {
+        return run_on_devices(&a, devices, &scene, &settings, png.as_deref());
+    }
     let ctx = open_gpu(&a.scene.device)?;
     let renderer = Renderer::new(&ctx, &scene)?;
     eprintln!(
@@ -187,22 +215,6 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         return Ok(0);
     }
 
-    let settings = RenderSettings {
-        mode: a.mode.into(),
-        width: a.width,
-        height: a.height,
-        c: a.c,
-        tr: a.tr,
-        seed: a.seed,
-        reuse_primary: a.reuse_primary,
-        profile: false,
-        dispatch_budget: a.dispatch_budget,
-        normalization: match a.normalize {
-            NormalizeArg::Pixel => pathregen::render::Normalization::Pixel,
-            NormalizeArg::Lane => pathregen::render::Normalization::Lane,
-        },
-        first_sample: a.sample_range.map_or(0, |r| r.0),
-    };
     let mut session = renderer.session(&settings, &scene.camera)?;
     let identity = identity(&scene, &settings);
     let cut = session.cut.clone();
@@ -337,6 +349,110 @@ pub fn run(a: RenderArgs) -> Result<i32> {
             session.samples_per_pixel()
         );
         return Ok(130);
+    }
+    Ok(0)
+}
+
+/// `render --devices`: one frame over several devices (`pathregen::render::multi`).
+fn run_on_devices(
+    a: &RenderArgs,
+    devices: &str,
+    scene: &pathregen::scene::Scene,
+    settings: &RenderSettings,
+    png: Option<&std::path::Path>,
+) -> Result<i32> {
+    let selectors: Vec<String> = if devices == "all" {
+        (0..pathregen::gpu::Context::list_devices()?.len())
+            .map(|i| i.to_string())
+            .collect()
+    } else {
+        devices.split(',').map(|d| d.trim().to_string()).collect()
+    };
+    if selectors.iter().any(|s| s.is_empty()) {
+        bail!("--devices {devices}: an empty device name");
+    }
+    let fault = a
+        .debug_fail_range
+        .map(|range_start| pathregen::render::multi::InjectedFault { range_start });
+    let spp = match a.sample_range {
+        Some((from, to)) => to - from,
+        None => a.spp.unwrap_or(DEFAULT_SPP),
+    };
+    // Ranges small enough that devices of different speeds share the work, large
+    // enough to keep each busy: 8 per device.
+    let range_len = spp.div_ceil(8 * selectors.len() as u32).max(1);
+    eprintln!(
+        "rendering {spp} spp on {} devices ({}), ranges of {range_len} samples",
+        selectors.len(),
+        selectors.join(", ")
+    );
+    let frame = pathregen::render::multi::render_on_devices(
+        &selectors,
+        scene,
+        &scene.camera,
+        settings,
+        spp,
+        range_len,
+        fault,
+    )?;
+    for d in &frame.devices {
+        let rate = if d.seconds > 0.0 {
+            d.rays as f64 / d.seconds / 1e6
+        } else {
+            0.0
+        };
+        println!(
+            "device {} ({}): {} spp in {:.2} s, {:.1} Mrays/s{}",
+            d.selector,
+            d.name,
+            d.samples,
+            d.seconds,
+            rate,
+            d.lost
+                .as_ref()
+                .map(|l| format!(", lost: {l}; its range was redone on the others"))
+                .unwrap_or_default()
+        );
+    }
+    println!("samples per pixel: {spp}");
+    println!("wall time:         {:.2} s", frame.wall.as_secs_f64());
+    let mut identity = identity(scene, settings);
+    identity.push(("pathregen:spp".into(), spp.to_string()));
+    identity.push(("pathregen:devices".into(), selectors.join(",")));
+    if a.sample_range.is_some() {
+        let range = (settings.first_sample, settings.first_sample + spp);
+        pathregen::part::write_part(
+            &a.output,
+            a.width,
+            a.height,
+            &frame.sums,
+            &frame.counts,
+            range,
+            &identity,
+        )?;
+        eprintln!(
+            "wrote {} (part: samples {}..{})",
+            a.output.display(),
+            range.0,
+            range.1
+        );
+        return Ok(0);
+    }
+    let mut img = pathregen::output::Image::new(a.width, a.height);
+    for (p, (s, n)) in img
+        .pixels
+        .iter_mut()
+        .zip(frame.sums.iter().zip(&frame.counts))
+    {
+        if *n > 0.0 {
+            *p = s.map(|v| (v / n) as f32);
+        }
+    }
+    img.write_exr_with_metadata(&a.output, &identity)?;
+    eprintln!("wrote {}", a.output.display());
+    if let Some(p) = png {
+        img.write_png(p, a.exposure)?;
+        eprintln!("wrote {}", p.display());
     }
     Ok(0)
 }

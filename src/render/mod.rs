@@ -4,6 +4,7 @@
 pub mod cut;
 pub mod kernels;
 pub mod layout;
+pub mod multi;
 mod renderer;
 /// Numbers shared with GLSL (binding slots, workgroup size); build.rs reads this file.
 pub mod shared;
