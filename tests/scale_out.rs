@@ -286,3 +286,48 @@ fn a_lost_device_is_reported_and_its_work_redone() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("every device stopped"));
     assert!(!gone.exists());
 }
+
+/// The Slurm array of deploy/slurm, run by the local runner with the environment Slurm
+/// gives each task (a single-node Slurm is not started in CI): its merged frame is the
+/// single render of the same samples.
+#[test]
+fn the_slurm_array_renders_a_frame_through_the_local_runner() {
+    let d = tmp("slurm");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for script in [
+        "deploy/slurm/render-array.sbatch",
+        "deploy/slurm/merge.sbatch",
+        "deploy/slurm/submit.sh",
+    ] {
+        let ok = Command::new("bash")
+            .arg("-n")
+            .arg(root.join(script))
+            .status()
+            .unwrap();
+        assert!(ok.success(), "{script} has a syntax error");
+    }
+    let parts = d.join("parts");
+    let o = Command::new("bash")
+        .arg(root.join("deploy/run-array-locally.sh"))
+        .env("PATHREGEN", env!("CARGO_BIN_EXE_pathregen"))
+        .env("TASKS", "3")
+        .env("PARALLEL", "2")
+        .env("SPP", "10")
+        .env("WIDTH", "24")
+        .env("HEIGHT", "16")
+        .env("RENDER_FLAGS", "--tr 20")
+        .env("OUT_DIR", &parts)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for i in 0..3 {
+        assert!(parts.join(format!("part-0000{i}.exr")).is_file());
+    }
+    let single = d.join("single.exr");
+    let mut args = vec!["render", "--tr", "20", "--spp", "10", "--no-png"];
+    args.extend(SIZE);
+    args.extend(["-o", single.to_str().unwrap()]);
+    assert!(pathregen(&args).status.success());
+    assert_same_image(&parts.join("frame.exr"), &single, "the Slurm array");
+    assert!(parts.join("frame.png").is_file());
+}
