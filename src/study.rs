@@ -183,6 +183,24 @@ pub fn time_to_error(curve: &[(f64, f64)], target: f64) -> Option<f64> {
     None
 }
 
+/// Inverse efficiency of a curve: the median of RMSE² x time over its points from a
+/// quarter of its last time on. For an unbiased estimator RMSE² falls as 1/t, so this
+/// is the time it takes to reach an RMSE of 1 (divide by E² for an RMSE of E): a figure
+/// of merit that does not hinge on where one noisy curve crosses a level.
+pub fn time_mse_product(curve: &[(f64, f64)]) -> Option<f64> {
+    let last = curve.last()?.0;
+    let mut k: Vec<f64> = curve
+        .iter()
+        .filter(|&&(t, e)| t >= 0.25 * last && t > 0.0 && e.is_finite())
+        .map(|&(t, e)| e * e * t)
+        .collect();
+    if k.is_empty() {
+        return None;
+    }
+    k.sort_by(f64::total_cmp);
+    Some(k[k.len() / 2])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -231,5 +249,8 @@ mod tests {
         let mid = time_to_error(&curve, 0.0707).unwrap();
         assert!((mid - 2.0).abs() < 0.01, "{mid}");
         assert_eq!(time_to_error(&curve, 0.01), None);
+        // RMSE 0.1/sqrt(t): RMSE² t = 0.01 at every point.
+        let k = time_mse_product(&curve).unwrap();
+        assert!((k - 0.01).abs() < 1e-12, "{k}");
     }
 }

@@ -9,7 +9,7 @@ use clap::Args;
 use pathregen::chart::{colour, LineChart, Series};
 use pathregen::output::{BarChart, Image};
 use pathregen::render::{Mode, RenderSettings, Renderer};
-use pathregen::study::{measure, time_to_error, ErrorMetrics, Reference};
+use pathregen::study::{measure, time_mse_product, time_to_error, ErrorMetrics, Reference};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -270,19 +270,22 @@ pub fn run(a: StudyArgs) -> Result<i32> {
         .last()
         .map(|p| p.metrics.rmse)
         .unwrap_or(0.0);
-    let base_time = time_to_error(&curve(&results[baseline].2), target);
+    // Time-to-equal-error ratios from RMSE² x time (robust to where a noisy curve
+    // crosses the target); the interpolated crossing is reported too.
+    let base_k = time_mse_product(&curve(&results[baseline].2));
     let mut doc_settings = Vec::new();
     let mut table = Vec::new();
     for (s, lm, pts) in &results {
         let t = time_to_error(&curve(pts), target);
-        let ratio = match (t, base_time) {
-            (Some(t), Some(b)) if b > 0.0 => Some(t / b),
+        let k = time_mse_product(&curve(pts));
+        let ratio = match (k, base_k) {
+            (Some(k), Some(b)) if b > 0.0 => Some(k / b),
             _ => None,
         };
         table.push((s.name(), t, ratio, pts.last().map(|p| p.metrics.clone())));
         doc_settings.push(json!({
             "name": s.name(), "mode": s.mode_name(), "c": s.c, "tr": s.tr, "lm": lm,
-            "seconds_to_target": t, "time_ratio_to_baseline": ratio,
+            "seconds_to_target": t, "time_mse_product": k, "time_ratio_to_baseline": ratio,
             "curve": pts.iter().map(|p| json!({
                 "seconds": p.seconds, "spp": p.spp, "passes": p.passes, "metrics": p.metrics,
             })).collect::<Vec<Value>>(),
@@ -308,7 +311,7 @@ pub fn run(a: StudyArgs) -> Result<i32> {
     write_charts(&a.json, &scene.name, &results, &table)?;
 
     println!(
-        "| setting | s to RMSE {target:.4} | x NO | final RMSE | final bias | RMSE w/o lights |"
+        "| setting | s to RMSE {target:.4} | time x NO at equal error | final RMSE | final bias | RMSE w/o lights |"
     );
     println!("|---|---|---|---|---|---|");
     for (name, t, ratio, m) in &table {
@@ -394,7 +397,7 @@ fn write_charts(
         chart.write_png(&beside(json, tag, "png"))?;
     }
     let speedup = BarChart {
-        title: "time to NO's final error, relative to NO (lower is faster; 0: never)",
+        title: "time to equal error relative to the baseline (RMSE^2 x time; lower is faster)",
         x_label: "setting (order of the JSON)",
         y_label: "time ratio",
         series: vec![(
