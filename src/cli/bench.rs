@@ -23,8 +23,10 @@ pub struct SuiteArgs {
     /// Vulkan device: an index or part of its name.
     #[arg(long)]
     pub device: Option<String>,
+    /// Image width in pixels.
     #[arg(long, default_value_t = 512)]
     pub width: u32,
+    /// Image height in pixels.
     #[arg(long, default_value_t = 512)]
     pub height: u32,
     /// Passes per measured render.

@@ -152,6 +152,25 @@ pub fn run(cli: Cli) -> Result<i32> {
     }
 }
 
+/// The error and its causes on one line, "outer: cause: root cause", leaving out a
+/// cause whose text the line already holds: library errors such as
+/// `SceneError::Io` show their source in their own message and also return it as
+/// `source()`, which anyhow's `{:#}` would print twice.
+pub fn error_report(e: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if line.contains(&text) {
+            continue;
+        }
+        if !line.is_empty() {
+            line.push_str(": ");
+        }
+        line.push_str(&text);
+    }
+    line
+}
+
 /// Loads the scene (or the built-in one) and applies the camera and reflectance flags.
 pub fn load_scene(args: &SceneArgs) -> Result<Scene> {
     let mut scene = match &args.scene {

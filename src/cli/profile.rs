@@ -17,16 +17,22 @@ use std::path::{Path, PathBuf};
 pub struct ProfileArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
+    /// Integrator: pr (path regeneration) or no (the baseline).
     #[arg(long, value_enum, default_value_t = ModeArg::Pr)]
     pub mode: ModeArg,
+    /// Image width in pixels.
     #[arg(long, default_value_t = 256)]
     pub width: u32,
+    /// Image height in pixels.
     #[arg(long, default_value_t = 256)]
     pub height: u32,
+    /// Profiled passes (samples per pixel), after one warm-up pass.
     #[arg(long, default_value_t = 4)]
     pub spp: u32,
+    /// Bounces of the PR regeneration phase (Tr, §3.1).
     #[arg(long, default_value_t = 100)]
     pub tr: u32,
+    /// Fraction of paths accepted to be cut at lm = log_rho_S(c) (§3.3), in (0, 1).
     #[arg(long, default_value_t = 0.01)]
     pub c: f64,
     /// JSON output (also the stem of the charts: FILE-fig1.png/.svg, FILE-fig2.png/.svg).
@@ -41,15 +47,19 @@ pub struct ProfileArgs {
 pub struct Table1Args {
     #[command(flatten)]
     pub common: super::bench::SuiteArgs,
+    /// Bounces of the PR regeneration phase (Tr, §3.1).
     #[arg(long, default_value_t = 100)]
     pub tr: u32,
+    /// Fraction of paths accepted to be cut at lm = log_rho_S(c) (§3.3), in (0, 1).
     #[arg(long, default_value_t = 0.01)]
     pub c: f64,
     /// PR regenerates from new camera rays instead of reusing the primary hit.
     #[arg(long)]
     pub regen_camera: bool,
+    /// Write the table as JSON here.
     #[arg(long, default_value = "table1.json")]
     pub json: PathBuf,
+    /// Write the table as Markdown here (also printed).
     #[arg(long, default_value = "table1.md")]
     pub markdown: PathBuf,
 }

@@ -22,7 +22,9 @@ pub enum Aov {
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum NormalizeArg {
+    /// Every completed path is a sample of its pixel (the paper's).
     Pixel,
+    /// Each lane contributes the mean of its paths with weight one.
     Lane,
 }
 
@@ -39,8 +41,10 @@ pub struct RenderArgs {
     /// Render for this many seconds instead (progressive; --spp then caps the passes).
     #[arg(long, allow_hyphen_values = true)]
     pub time: Option<f64>,
+    /// Image width in pixels.
     #[arg(long, default_value_t = 256, allow_hyphen_values = true)]
     pub width: u32,
+    /// Image height in pixels.
     #[arg(long, default_value_t = 256, allow_hyphen_values = true)]
     pub height: u32,
     /// Linear RGB OpenEXR output.

@@ -1,6 +1,8 @@
 //! Shared test support: a validated GPU context, ../shared lookup, statistics.
 #![allow(dead_code)]
 
+pub mod cli;
+
 use pathregen::gpu::{Context, GpuOptions};
 use std::path::PathBuf;
 
