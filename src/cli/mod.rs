@@ -46,26 +46,27 @@ pub struct SceneArgs {
     /// Vulkan device: an index or part of its name (see `pathregen devices`).
     #[arg(long)]
     pub device: Option<String>,
-    /// Camera position "x,y,z" (overrides the scene's camera).
-    #[arg(long, value_parser = parse_vec3)]
+    /// Camera position "x,y,z" (overrides the scene's camera; negative numbers are fine:
+    /// --camera-pos -17,-11,0).
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     pub camera_pos: Option<Vec3>,
     /// Camera target "x,y,z".
-    #[arg(long, value_parser = parse_vec3)]
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     pub camera_target: Option<Vec3>,
     /// Camera up vector "x,y,z".
-    #[arg(long, value_parser = parse_vec3)]
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     pub camera_up: Option<Vec3>,
     /// Vertical field of view in degrees.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub fov: Option<f32>,
     /// Thin-lens aperture radius (depth of field; regeneration then uses new camera rays).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub aperture: Option<f32>,
     /// Distance to the plane in focus (with --aperture).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub focus_distance: Option<f32>,
     /// Multiply every albedo by this factor (clamped below 1): darker/brighter variants.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub reflectance_scale: Option<f32>,
 }
 

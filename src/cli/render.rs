@@ -57,7 +57,7 @@ pub struct RenderArgs {
     #[arg(long)]
     pub no_png: bool,
     /// PNG exposure in stops (the PNG shows the image times 2^exposure).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub exposure: f32,
     /// Fraction of paths accepted to be cut at lm = log_rho_S(c) (§3.3), in (0, 1).
     #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
