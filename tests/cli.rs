@@ -71,7 +71,7 @@ fn aov_normal_writes_an_image() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let img = pathregen::output::Image::read_exr(&out).unwrap();
+    let img = pathregen::output::Image::read_exr(&d.join("n.aov-normal.exr")).unwrap();
     // The floor (bottom centre) faces +y, the back wall (centre) +z.
     let floor = img.get(16, 30);
     let back = img.get(16, 12);

@@ -32,7 +32,7 @@ fn vector_flags_take_negative_numbers() {
         ],
     );
     assert_ok(&o, "negative vectors");
-    let img = Image::read_exr(&d.join("n.exr")).unwrap();
+    let img = Image::read_exr(&d.join("n.aov-normal.exr")).unwrap();
     let top = img.get(8, 1);
     assert!(top[1] > 0.99, "the floor is not at the top: {top:?}");
     // A value that is not a vector is still rejected, naming the flag.

@@ -1,6 +1,7 @@
 //! Subcommands and their flags.
 
 mod bench;
+mod outputs;
 mod presets;
 mod profile;
 mod render;
@@ -10,7 +11,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use glam::Vec3;
 use pathregen::gpu::{Context, GpuOptions};
 use pathregen::scene::Scene;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// GPU path tracer with path regeneration (Novák, Havran, Dachsbacher 2010).
 ///
@@ -236,17 +237,4 @@ pub fn open_gpu(device: &Option<String>) -> Result<Context> {
     .context("cannot open a Vulkan device")?;
     eprintln!("device: {}", ctx.info());
     Ok(ctx)
-}
-
-/// `out.exr` -> `out-<tag>.exr`.
-pub fn tagged_path(path: &Path, tag: &str) -> PathBuf {
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let ext = path
-        .extension()
-        .map(|e| format!(".{}", e.to_string_lossy()))
-        .unwrap_or_default();
-    path.with_file_name(format!("{stem}-{tag}{ext}"))
 }

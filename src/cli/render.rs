@@ -1,9 +1,10 @@
 //! `pathregen render`: progressive rendering to EXR and PNG, or a primary-ray AOV.
 
-use super::{load_scene, open_gpu, tagged_path, ModeArg, SceneArgs};
+use super::outputs::Outputs;
+use super::{load_scene, open_gpu, ModeArg, SceneArgs};
 use anyhow::{bail, Result};
 use clap::{Args, ValueEnum};
-use pathregen::output::{check_writable, Image};
+use pathregen::output::Image;
 use pathregen::render::{Mode, RenderSettings, Renderer};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -18,6 +19,17 @@ pub enum Aov {
     Normal,
     /// Triangle index in scene order, as a false colour in the PNG (raw in the EXR).
     Primid,
+}
+
+impl Aov {
+    /// The name in file names (`NAME.aov-normal.exr`), as on the command line.
+    fn name(self) -> &'static str {
+        match self {
+            Aov::Depth => "depth",
+            Aov::Normal => "normal",
+            Aov::Primid => "primid",
+        }
+    }
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -47,14 +59,17 @@ pub struct RenderArgs {
     /// Image height in pixels.
     #[arg(long, default_value_t = 256, allow_hyphen_values = true)]
     pub height: u32,
-    /// Linear RGB OpenEXR output.
+    /// Output image; its extension decides the format: NAME.exr is linear OpenEXR, with
+    /// an sRGB PNG preview NAME.png beside it unless --no-png; NAME.png is an sRGB PNG
+    /// only. With --aov the AOV goes to NAME.aov-KIND.exr (and .png).
     #[arg(long, short, default_value = "pathregen.exr")]
     pub output: PathBuf,
-    /// Also write an sRGB PNG (default: the output path with .png).
-    #[arg(long)]
-    pub png: Option<PathBuf>,
-    /// Write no PNG.
-    #[arg(long)]
+    /// Put the PNG preview of an EXR output at FILE (a .png); --png alone is the default,
+    /// the output with .png.
+    #[arg(long, value_name = "FILE", num_args = 0..=1)]
+    pub png: Option<Option<PathBuf>>,
+    /// Write the EXR only, no PNG preview.
+    #[arg(long, conflicts_with = "png")]
     pub no_png: bool,
     /// PNG exposure in stops (the PNG shows the image times 2^exposure).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
@@ -71,7 +86,7 @@ pub struct RenderArgs {
     /// Regenerate paths from new camera rays instead of reusing the primary hit (§3.2).
     #[arg(long)]
     pub regen_camera: bool,
-    /// Write the image after N, 2N, 4N, ... passes as OUTPUT-<passes>spp.exr (§4).
+    /// Write the image after N, 2N, 4N, ... passes as NAME-<passes>spp.exr (and .png) (§4).
     #[arg(long)]
     pub snapshot_every: Option<u32>,
     /// Instead of rendering, write a primary-ray AOV.
@@ -120,19 +135,11 @@ pub fn run(a: RenderArgs) -> Result<i32> {
     }
     // Reject --c before loading the scene and opening the device (any ρS will do).
     pathregen::render::cut_depth(0.5, a.c).map_err(anyhow::Error::msg)?;
-    let png = if a.no_png {
-        None
-    } else {
-        Some(
-            a.png
-                .clone()
-                .unwrap_or_else(|| a.output.with_extension("png")),
-        )
-    };
-    check_writable(&a.output)?;
-    if let Some(p) = &png {
-        check_writable(p)?;
+    let mut outputs = Outputs::decide(&a.output, a.png.clone(), a.no_png)?;
+    if let Some(aov) = a.aov {
+        outputs = outputs.for_aov(aov.name());
     }
+    outputs.check_writable()?;
 
     let scene = load_scene(&a.scene)?;
     eprintln!("{}", scene.summary());
@@ -148,12 +155,7 @@ pub fn run(a: RenderArgs) -> Result<i32> {
     if let Some(aov) = a.aov {
         let hits = renderer.primary_aov(&scene.camera, a.width, a.height)?;
         let (exr_img, png_img) = aov_images(aov, &hits, a.width, a.height);
-        exr_img.write_exr(&a.output)?;
-        eprintln!("wrote {}", a.output.display());
-        if let Some(p) = &png {
-            png_img.write_png(p, 0.0)?;
-            eprintln!("wrote {}", p.display());
-        }
+        outputs.write(&exr_img, &png_img, 0.0)?;
         return Ok(0);
     }
 
@@ -224,24 +226,16 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         if let Some(n) = next_snapshot {
             if session.passes() == n {
                 let img = session.image()?;
-                let tag = format!("{}spp", n);
-                let path = tagged_path(&a.output, &tag);
-                img.write_exr(&path)?;
-                if let Some(p) = &png {
-                    img.write_png(&tagged_path(p, &tag), a.exposure)?;
-                }
+                outputs
+                    .tagged(&format!("{n}spp"))
+                    .write(&img, &img, a.exposure)?;
                 next_snapshot = Some(n.saturating_mul(2));
             }
         }
     }
     bar.finish_and_clear();
     let img = session.image()?;
-    img.write_exr(&a.output)?;
-    eprintln!("wrote {}", a.output.display());
-    if let Some(p) = &png {
-        img.write_png(p, a.exposure)?;
-        eprintln!("wrote {}", p.display());
-    }
+    outputs.write(&img, &img, a.exposure)?;
     print_summary(&session);
     if interrupted.load(Ordering::SeqCst) {
         eprintln!(
