@@ -138,6 +138,14 @@ fn write_atomically(
     })
 }
 
+/// Writes `bytes` to `path` atomically (a temporary file in the same folder, renamed),
+/// so the file is whole or absent.
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    write_atomically(path, |tmp| {
+        std::fs::write(tmp, bytes).map_err(|e| e.to_string())
+    })
+}
+
 /// Checks that `path` can be written (its folder exists and accepts a file) without
 /// touching `path` itself: run before a render starts so no work is lost at the end.
 pub fn check_writable(path: &Path) -> Result<(), OutputError> {

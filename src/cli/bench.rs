@@ -1,8 +1,8 @@
 //! `pathregen bench`: BVH build time, closest-hit throughput for primary and random rays,
 //! and NO vs PR at equal spp and at equal time (measured, never asserted).
 
-use super::presets::PRESETS;
-use super::{load_scene, open_gpu};
+use super::presets::{self, Preset};
+use super::{load_scene, open_gpu, SceneArgs};
 use anyhow::Result;
 use clap::Args;
 use glam::Vec3;
@@ -17,9 +17,10 @@ use std::time::{Duration, Instant};
 /// Flags shared by the benchmark suites (`bench`, `table1`).
 #[derive(Args, Debug, Clone)]
 pub struct SuiteArgs {
-    /// Folder holding scenes/ and reference/ (the project's ../shared).
-    #[arg(long, default_value = "../shared")]
-    pub shared: PathBuf,
+    /// Folder holding scenes/ and reference/ [default: $PATHREGEN_SHARED if set, else
+    /// ../shared beside the project, wherever it is run from].
+    #[arg(long, value_name = "DIR")]
+    pub shared: Option<PathBuf>,
     /// Vulkan device: an index or part of its name.
     #[arg(long)]
     pub device: Option<String>,
@@ -32,9 +33,23 @@ pub struct SuiteArgs {
     /// Passes per measured render.
     #[arg(long, default_value_t = 4)]
     pub spp: u32,
-    /// Only these presets (cornell-box, sibenik, sponza-dabrovic, cornell-box-mcguire).
-    #[arg(long, value_delimiter = ',')]
+    /// Only these scenes, comma-separated (cornell-box, sibenik, sponza-dabrovic,
+    /// cornell-box-mcguire); default: all. An unknown or missing scene is an error.
+    #[arg(long, value_delimiter = ',', value_name = "NAMES")]
     pub scenes: Option<Vec<String>>,
+}
+
+impl SuiteArgs {
+    /// The shared folder and the chosen presets with their scene flags; an unknown name
+    /// or a missing file is an error, before any device is opened.
+    pub fn resolve(&self) -> Result<(PathBuf, Vec<(&'static Preset, SceneArgs)>)> {
+        let shared = presets::shared_dir(&self.shared);
+        let mut out = Vec::new();
+        for p in presets::select(&self.scenes)? {
+            out.push((p, p.scene_args(&shared, &self.device)?));
+        }
+        Ok((shared, out))
+    }
 }
 
 #[derive(Args, Debug, Clone)]
@@ -62,10 +77,24 @@ impl Lcg {
 
 pub fn run(b: BenchArgs) -> Result<i32> {
     let a = &b.common;
+    let (shared, presets) = a.resolve()?;
+    if let Some(p) = &b.json {
+        pathregen::output::check_writable(p)?;
+    }
     let ctx = open_gpu(&a.device)?;
     let info = ctx.info().clone();
-    let reference =
-        Image::read_exr(&a.shared.join("reference/cornell-box/cornell-box-16k.exr")).ok();
+    let reference_path = shared.join("reference/cornell-box/cornell-box-16k.exr");
+    let reference = if presets.iter().any(|(p, _)| p.name == "cornell-box") {
+        match Image::read_exr(&reference_path) {
+            Ok(r) => Some(r),
+            Err(e) => {
+                eprintln!("notice: no equal-time comparison on cornell-box: {e}");
+                None
+            }
+        }
+    } else {
+        None
+    };
     let mut results = Vec::new();
     let mut lines = Vec::new();
     lines.push(format!(
@@ -74,15 +103,7 @@ pub fn run(b: BenchArgs) -> Result<i32> {
     ));
     lines.push("| scene | tris | BVH ms | primary Mrays/s | random Mrays/s | NO Mrays/s | PR Mrays/s | PR/NO | NO regen/close ms | PR regen/close ms | equal-time RMSE NO / PR |".into());
     lines.push("|---|---|---|---|---|---|---|---|---|---|---|".into());
-    for preset in PRESETS {
-        if let Some(only) = &a.scenes {
-            if !only.iter().any(|s| s == preset.name) {
-                continue;
-            }
-        }
-        let Some(sargs) = preset.scene_args(&a.shared, &a.device) else {
-            continue;
-        };
+    for (preset, sargs) in presets {
         let scene = load_scene(&sargs)?;
         let bvh = SceneBvh::build(&scene);
         let renderer = Renderer::with_bvh(&ctx, &scene, &bvh)?;
@@ -218,7 +239,7 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         "command": std::env::args().collect::<Vec<_>>().join(" "), "scenes": results,
     });
     if let Some(p) = &b.json {
-        std::fs::write(p, serde_json::to_string_pretty(&doc)?)?;
+        super::profile::write_json(p, &doc)?;
     }
     for l in lines {
         println!("{l}");

@@ -2,6 +2,7 @@
 //! with cameras inside them (the files have none).
 
 use super::SceneArgs;
+use anyhow::{anyhow, bail, Result};
 use glam::Vec3;
 use std::path::{Path, PathBuf};
 
@@ -40,20 +41,24 @@ pub const PRESETS: &[Preset] = &[
 ];
 
 impl Preset {
-    /// Scene flags for this preset, or `None` (with a notice) if its file is missing.
-    pub fn scene_args(&self, shared: &Path, device: &Option<String>) -> Option<SceneArgs> {
+    /// Scene flags for this preset; its file missing under `shared` is an error.
+    pub fn scene_args(&self, shared: &Path, device: &Option<String>) -> Result<SceneArgs> {
         let scene: Option<PathBuf> = match self.file {
             None => None,
             Some(rel) => {
                 let p = shared.join(rel);
                 if !p.is_file() {
-                    eprintln!("notice: skipping {}: {} is missing", self.name, p.display());
-                    return None;
+                    bail!(
+                        "scene {}: {} is missing (the shared folder is --shared DIR, else \
+                         $PATHREGEN_SHARED, else ../shared beside the project)",
+                        self.name,
+                        p.display()
+                    );
                 }
                 Some(p)
             }
         };
-        Some(SceneArgs {
+        Ok(SceneArgs {
             scene,
             device: device.clone(),
             camera_pos: self.camera.map(|c| c.0),
@@ -64,5 +69,76 @@ impl Preset {
             focus_distance: None,
             reflectance_scale: None,
         })
+    }
+}
+
+/// `user`'s scene flags with SCENE resolved: a path that is not a file but a preset's
+/// name is that preset under `shared`, its camera filling the camera flags not given.
+pub fn resolve_scene(user: &SceneArgs, shared: &Path) -> Result<SceneArgs> {
+    let Some(path) = &user.scene else {
+        return Ok(user.clone());
+    };
+    if path.exists() {
+        return Ok(user.clone());
+    }
+    let name = path.to_string_lossy();
+    let Some(preset) = find(&name) else {
+        bail!("{name}: no such file, nor a scene name ({})", names());
+    };
+    let p = preset.scene_args(shared, &user.device)?;
+    Ok(SceneArgs {
+        scene: p.scene,
+        camera_pos: user.camera_pos.or(p.camera_pos),
+        camera_target: user.camera_target.or(p.camera_target),
+        fov: user.fov.or(p.fov),
+        ..user.clone()
+    })
+}
+
+/// The names of every preset, for messages.
+pub fn names() -> String {
+    PRESETS
+        .iter()
+        .map(|p| p.name)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The preset called `name`, if any.
+pub fn find(name: &str) -> Option<&'static Preset> {
+    PRESETS.iter().find(|p| p.name == name)
+}
+
+/// The presets `only` names, in the order given (every preset when `None`); an unknown
+/// or repeated name is an error.
+pub fn select(only: &Option<Vec<String>>) -> Result<Vec<&'static Preset>> {
+    let Some(only) = only else {
+        return Ok(PRESETS.iter().collect());
+    };
+    if only.is_empty() {
+        bail!("no scene named: give one or more of {}", names());
+    }
+    let mut out: Vec<&'static Preset> = Vec::new();
+    for name in only {
+        let p = find(name)
+            .ok_or_else(|| anyhow!("unknown scene '{name}': the scenes are {}", names()))?;
+        if out.iter().any(|q| q.name == p.name) {
+            bail!("scene '{name}' is named twice");
+        }
+        out.push(p);
+    }
+    Ok(out)
+}
+
+/// The shared folder (scenes/ and reference/): `flag` if given, else
+/// `$PATHREGEN_SHARED`, else `../shared` beside the crate's manifest, so the default
+/// does not depend on the current folder.
+pub fn shared_dir(flag: &Option<PathBuf>) -> PathBuf {
+    if let Some(p) = flag {
+        return p.clone();
+    }
+    match std::env::var_os("PATHREGEN_SHARED") {
+        Some(v) if !v.is_empty() => PathBuf::from(v),
+        _ => Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared"),
     }
 }

@@ -2,12 +2,12 @@
 //! restarts per lane) and `pathregen table1` (Table 1: NO vs PR Mrays/s per scene and its
 //! darker and brighter variants).
 
-use super::presets::PRESETS;
+use super::presets;
 use super::{load_scene, open_gpu, ModeArg, SceneArgs};
-use anyhow::{Context as _, Result};
+use anyhow::Result;
 use clap::Args;
 use pathregen::gpu::Context;
-use pathregen::output::BarChart;
+use pathregen::output::{check_writable, write_file, BarChart};
 use pathregen::render::{Mode, ProfileData, RenderSettings, RenderStats, Renderer};
 use pathregen::scene::Scene;
 use serde_json::{json, Value};
@@ -41,6 +41,11 @@ pub struct ProfileArgs {
     /// Skip the unprofiled run that measures the cost of profiling.
     #[arg(long)]
     pub no_overhead: bool,
+    /// Folder of the named scenes (SCENE may be cornell-box, sibenik, sponza-dabrovic or
+    /// cornell-box-mcguire, with its benchmark camera) [default: $PATHREGEN_SHARED if
+    /// set, else ../shared beside the project].
+    #[arg(long, value_name = "DIR")]
+    pub shared: Option<PathBuf>,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -126,8 +131,7 @@ pub fn write_charts(json_path: &Path, profile: &ProfileData, mode: Mode) -> Resu
             ("active lanes", [40, 90, 200], active),
         ],
     };
-    fig1.write_png(&stem_path(json_path, "fig1.png"), 800, 400)?;
-    fig1.write_svg(&stem_path(json_path, "fig1.svg"))?;
+    write_chart(&fig1, json_path, "fig1")?;
     if mode == Mode::Pr {
         let mut hist: Vec<f64> = profile
             .restarts_histogram
@@ -143,14 +147,26 @@ pub fn write_charts(json_path: &Path, profile: &ProfileData, mode: Mode) -> Resu
             y_label: "lanes",
             series: vec![("lanes", [200, 80, 40], hist)],
         };
-        fig2.write_png(&stem_path(json_path, "fig2.png"), 800, 400)?;
-        fig2.write_svg(&stem_path(json_path, "fig2.svg"))?;
+        write_chart(&fig2, json_path, "fig2")?;
     }
     Ok(())
 }
 
+/// `STEM-NAME.png` and `STEM-NAME.svg`, one "wrote" line each.
+fn write_chart(chart: &BarChart, json_path: &Path, name: &str) -> Result<()> {
+    let png = stem_path(json_path, &format!("{name}.png"));
+    chart.write_png(&png, 800, 400)?;
+    eprintln!("wrote {}", png.display());
+    let svg = stem_path(json_path, &format!("{name}.svg"));
+    chart.write_svg(&svg)?;
+    eprintln!("wrote {}", svg.display());
+    Ok(())
+}
+
 pub fn run_profile(a: ProfileArgs) -> Result<i32> {
-    let scene = load_scene(&a.scene)?;
+    let sargs = presets::resolve_scene(&a.scene, &presets::shared_dir(&a.shared))?;
+    check_writable(&a.json)?;
+    let scene = load_scene(&sargs)?;
     let ctx = open_gpu(&a.scene.device)?;
     let renderer = Renderer::new(&ctx, &scene)?;
     let settings = RenderSettings {
@@ -204,15 +220,14 @@ pub fn run_profile(a: ProfileArgs) -> Result<i32> {
             .unwrap_or_default(),
         session.stats().mean_path_length()
     );
-    println!("wrote {} and its charts", a.json.display());
     Ok(0)
 }
 
-fn write_json(path: &Path, v: &Value) -> Result<()> {
-    let text = serde_json::to_string_pretty(v)?;
-    let tmp = path.with_extension("json.tmp");
-    std::fs::write(&tmp, text).with_context(|| format!("{}: cannot write", path.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("{}: cannot write", path.display()))?;
+/// Writes `v` as pretty JSON, whole or not at all, and says so.
+pub fn write_json(path: &Path, v: &Value) -> Result<()> {
+    let text = serde_json::to_string_pretty(v)? + "\n";
+    write_file(path, text.as_bytes())?;
+    eprintln!("wrote {}", path.display());
     Ok(())
 }
 
@@ -235,6 +250,9 @@ fn variant_factor(variant: &str, rho_s: f64) -> f32 {
 
 pub fn run_table1(t: Table1Args) -> Result<i32> {
     let a = &t.common;
+    let (_, presets) = a.resolve()?;
+    check_writable(&t.json)?;
+    check_writable(&t.markdown)?;
     let ctx = open_gpu(&a.device)?;
     let info = ctx.info().clone();
     let mut rows = Vec::new();
@@ -255,15 +273,7 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
         "| scene | variant | rho_S | la (NO) | la (PR) | lm | NO Mrays/s | PR Mrays/s | S = PR/NO | NO util. | PR util. | NO ms/spp | PR ms/spp |".into(),
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|".into(),
     ];
-    for preset in PRESETS {
-        if let Some(only) = &a.scenes {
-            if !only.iter().any(|s| s == preset.name) {
-                continue;
-            }
-        }
-        let Some(mut sargs) = preset.scene_args(&a.shared, &a.device) else {
-            continue;
-        };
+    for (preset, mut sargs) in presets {
         let base = load_scene(&sargs)?;
         let rho_base = base.mean_reflectance();
         for variant in ["darker", "scene", "brighter"] {
@@ -343,8 +353,8 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
     });
     write_json(&t.json, &doc)?;
     let text = md.join("\n") + "\n";
-    std::fs::write(&t.markdown, &text)
-        .with_context(|| format!("{}: cannot write", t.markdown.display()))?;
+    write_file(&t.markdown, text.as_bytes())?;
+    eprintln!("wrote {}", t.markdown.display());
     println!("{text}");
     Ok(0)
 }
