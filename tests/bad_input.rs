@@ -212,14 +212,22 @@ fn nan_and_inf_positions() {
 }
 
 #[test]
-fn unsupported_primitive_mode() {
+fn lines_only_are_skipped_and_leave_no_triangles() {
+    // Not an error (points and lines are skipped), but said plainly.
     let d = dir("mode");
     let p = write_gltf(
         &d,
         "lines.gltf",
         triangle_gltf(|j, _| j["meshes"][0]["primitives"][0]["mode"] = 1.into()),
     );
-    assert_rejected("LINES primitive", &p, "only TRIANGLES");
+    let o = render(&p, &d);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("skipped 1 point or line primitive")
+            && stderr.contains("lines.gltf: the scene has no triangles"),
+        "{stderr}"
+    );
 }
 
 #[test]

@@ -154,6 +154,9 @@ pub fn run(cli: Cli) -> Result<i32> {
     }
 }
 
+/// Largest albedo channel after `--reflectance-scale` (and Table 1's variants).
+pub const MAX_VARIANT_ALBEDO: f32 = 0.99;
+
 /// The error and its causes on one line, "outer: cause: root cause", leaving out a
 /// cause whose text the line already holds: library errors such as
 /// `SceneError::Io` show their source in their own message and also return it as
@@ -224,7 +227,7 @@ pub fn load_scene(args: &SceneArgs) -> Result<Scene> {
         if !(s >= 0.0 && s.is_finite()) {
             bail!("--reflectance-scale {s}: must be a finite factor >= 0");
         }
-        scene.scale_reflectance(s, 0.99);
+        scene.scale_reflectance(s, MAX_VARIANT_ALBEDO);
     }
     Ok(scene)
 }

@@ -273,16 +273,19 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
         "| scene | variant | rho_S | la (NO) | la (PR) | lm | NO Mrays/s | PR Mrays/s | S = PR/NO | NO util. | PR util. | NO ms/spp | PR ms/spp |".into(),
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|".into(),
     ];
-    for (preset, mut sargs) in presets {
+    for (preset, sargs) in presets {
         let base = load_scene(&sargs)?;
         let rho_base = base.mean_reflectance();
         for variant in ["darker", "scene", "brighter"] {
-            sargs.reflectance_scale = Some(variant_factor(variant, rho_base));
-            let scene = if variant == "scene" {
-                base.clone()
-            } else {
-                load_scene(&sargs)?
-            };
+            // The variants scale the loaded scene: loading it again would repeat its
+            // warnings.
+            let mut scene = base.clone();
+            if variant != "scene" {
+                scene.scale_reflectance(
+                    variant_factor(variant, rho_base),
+                    super::MAX_VARIANT_ALBEDO,
+                );
+            }
             let renderer = Renderer::new(&ctx, &scene)?;
             let mut per_mode = Vec::new();
             for mode in [Mode::No, Mode::Pr] {

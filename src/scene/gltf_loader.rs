@@ -1,5 +1,7 @@
 //! glTF 2.0 (.gltf and .glb) to a [`Scene`]: the default scene's node hierarchy in f64,
-//! every triangle primitive, Lambert + emission materials, the first perspective camera.
+//! every triangle primitive (lists, strips and fans; points and lines are skipped with
+//! one warning), Lambert + emission materials, the first perspective camera. Skins and
+//! morph targets are read in the rest pose, with one warning each.
 //! Every accessor is range-checked before it is read, so a broken file is an error that
 //! names the file, never a panic.
 
@@ -37,6 +39,59 @@ struct Loader<'a> {
     camera: Option<(DVec3, DVec3, DVec3, f32)>,
     default_material: Option<u32>,
     materials: Vec<Material>,
+    /// Primitives of mode POINTS or LINES* (distinct mesh primitives): skipped.
+    skipped_primitives: usize,
+    /// Distinct meshes with morph targets: rendered in their base shape.
+    morphed_meshes: usize,
+    /// Nodes with a skin: rendered in the rest pose.
+    skinned_nodes: usize,
+}
+
+/// What [`Loader::validate_mesh`] found in one mesh.
+struct MeshCheck {
+    triangles: u64,
+    skipped_primitives: usize,
+    has_morph_targets: bool,
+}
+
+/// Whether a primitive mode is drawn as triangles (lists, strips and fans).
+fn is_triangles(mode: gltf::mesh::Mode) -> bool {
+    use gltf::mesh::Mode;
+    matches!(
+        mode,
+        Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
+    )
+}
+
+/// Triangles of `mode` from an index list, counter-clockwise as the glTF spec
+/// (§3.7.2.1) defines them: strips p_i = {v_i, v_(i+1+i%2), v_(i+2-i%2)} (every other
+/// triangle swapped so all keep one winding), fans p_i = {v_(i+1), v_(i+2), v_0}.
+fn triangle_list(mode: gltf::mesh::Mode, idx: &[u32]) -> Vec<[u32; 3]> {
+    use gltf::mesh::Mode;
+    let n = idx.len();
+    match mode {
+        Mode::Triangles => idx.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
+        Mode::TriangleStrip => (0..n.saturating_sub(2))
+            .map(|i| {
+                if i % 2 == 0 {
+                    [idx[i], idx[i + 1], idx[i + 2]]
+                } else {
+                    [idx[i], idx[i + 2], idx[i + 1]]
+                }
+            })
+            .collect(),
+        Mode::TriangleFan => (0..n.saturating_sub(2))
+            .map(|i| [idx[i + 1], idx[i + 2], idx[0]])
+            .collect(),
+        _ => Vec::new(),
+    }
+}
+
+/// Adds `w` unless the same text is already there (each warning is shown once).
+fn warn_once(warnings: &mut Vec<String>, w: String) {
+    if !warnings.contains(&w) {
+        warnings.push(w);
+    }
 }
 
 /// Loads a .gltf or .glb file.
@@ -143,6 +198,9 @@ pub fn load_gltf_bytes(path: &Path, bytes: &[u8]) -> Result<Scene, SceneError> {
         camera: None,
         default_material: None,
         materials,
+        skipped_primitives: 0,
+        morphed_meshes: 0,
+        skinned_nodes: 0,
     };
     let instances = loader.flatten(&scene)?;
     // Validate every mesh once and count the triangles of all its instances before
@@ -154,9 +212,11 @@ pub fn load_gltf_bytes(path: &Path, bytes: &[u8]) -> Result<Scene, SceneError> {
             let n = match mesh_triangles.get(&mesh.index()) {
                 Some(&n) => n,
                 None => {
-                    let n = loader.validate_mesh(&mesh)?;
-                    mesh_triangles.insert(mesh.index(), n);
-                    n
+                    let check = loader.validate_mesh(&mesh)?;
+                    loader.skipped_primitives += check.skipped_primitives;
+                    loader.morphed_meshes += usize::from(check.has_morph_targets);
+                    mesh_triangles.insert(mesh.index(), check.triangles);
+                    check.triangles
                 }
             };
             total = total.saturating_add(n);
@@ -171,7 +231,36 @@ pub fn load_gltf_bytes(path: &Path, bytes: &[u8]) -> Result<Scene, SceneError> {
         loader.visit(node, world, &mut unmodelled)?;
     }
     if loader.triangles.is_empty() {
-        warnings.push("the scene has no triangles".into());
+        warnings.push(format!("{}: the scene has no triangles", path.display()));
+    }
+    if loader.skipped_primitives > 0 {
+        warnings.push(format!(
+            "{}: skipped {} point or line primitive{} (pathregen renders triangles only)",
+            path.display(),
+            loader.skipped_primitives,
+            plural(loader.skipped_primitives)
+        ));
+    }
+    if loader.skinned_nodes > 0 {
+        warnings.push(format!(
+            "{}: {} skinned mesh{} rendered in the rest pose (skins are not applied)",
+            path.display(),
+            loader.skinned_nodes,
+            if loader.skinned_nodes == 1 {
+                " is"
+            } else {
+                "es are"
+            }
+        ));
+    }
+    if loader.morphed_meshes > 0 {
+        warnings.push(format!(
+            "{}: {} mesh{} with morph targets rendered in the base shape (morph weights are \
+             not applied)",
+            path.display(),
+            loader.morphed_meshes,
+            if loader.morphed_meshes == 1 { "" } else { "es" }
+        ));
     }
 
     // Rebase far-away scenes on their centre (in f64) so f32 keeps full precision.
@@ -309,6 +398,7 @@ impl Loader<'_> {
     ) -> Result<(), SceneError> {
         if let Some(mesh) = node.mesh() {
             self.add_mesh(&mesh, world, unmodelled)?;
+            self.skinned_nodes += usize::from(node.skin().is_some());
         }
         if self.camera.is_none() {
             if let Some(cam) = node.camera() {
@@ -329,19 +419,23 @@ impl Loader<'_> {
         Ok(())
     }
 
-    /// Checks a mesh's primitives (mode, accessors in range, whole triangles) and returns
-    /// its triangle count; reads no vertex data.
-    fn validate_mesh(&self, mesh: &gltf::Mesh) -> Result<u64, SceneError> {
+    /// Checks a mesh's triangle primitives (accessors in range, whole triangles) and
+    /// counts their triangles, and the point and line primitives it skips; reads no
+    /// vertex data.
+    fn validate_mesh(&self, mesh: &gltf::Mesh) -> Result<MeshCheck, SceneError> {
         let mesh_name = mesh_name(mesh);
-        let mut triangles = 0u64;
+        let mut check = MeshCheck {
+            triangles: 0,
+            skipped_primitives: 0,
+            has_morph_targets: false,
+        };
         for prim in mesh.primitives() {
             let what = format!("{mesh_name} primitive {}", prim.index());
-            if prim.mode() != gltf::mesh::Mode::Triangles {
-                return Err(self.invalid(format!(
-                    "{what} uses mode {:?}; only TRIANGLES is supported",
-                    prim.mode()
-                )));
+            if !is_triangles(prim.mode()) {
+                check.skipped_primitives += 1;
+                continue;
             }
+            check.has_morph_targets |= prim.morph_targets().next().is_some();
             let pos_acc = prim
                 .get(&gltf::Semantic::Positions)
                 .ok_or_else(|| self.invalid(format!("{what} has no POSITION attribute")))?;
@@ -368,14 +462,19 @@ impl Loader<'_> {
                 }
                 None => pos_acc.count(),
             };
-            if !count.is_multiple_of(3) {
-                return Err(self.invalid(format!(
-                    "{what}: {count} indices is not a whole number of triangles"
-                )));
-            }
-            triangles = triangles.saturating_add(count as u64 / 3);
+            let triangles = if prim.mode() == gltf::mesh::Mode::Triangles {
+                if !count.is_multiple_of(3) {
+                    return Err(self.invalid(format!(
+                        "{what}: {count} indices is not a whole number of triangles"
+                    )));
+                }
+                count / 3
+            } else {
+                count.saturating_sub(2) // strips and fans
+            };
+            check.triangles = check.triangles.saturating_add(triangles as u64);
         }
-        Ok(triangles)
+        Ok(check)
     }
 
     fn material_index(
@@ -407,6 +506,9 @@ impl Loader<'_> {
         let normal_matrix = DMat3::from_mat4(*world).inverse().transpose();
         let flip = DMat3::from_mat4(*world).determinant() < 0.0;
         for prim in mesh.primitives() {
+            if !is_triangles(prim.mode()) {
+                continue; // counted and warned about by validate_mesh
+            }
             let what = format!("{mesh_name} primitive {}", prim.index());
             let buffers = &self.buffers;
             let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
@@ -438,8 +540,8 @@ impl Loader<'_> {
                 .iter()
                 .map(|p| world.transform_point3(DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64)))
                 .collect();
-            for tri in indices.chunks_exact(3) {
-                let mut ids = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
+            for tri in triangle_list(prim.mode(), &indices) {
+                let mut ids = tri.map(|i| i as usize);
                 if flip {
                     ids.swap(1, 2);
                 }
@@ -555,6 +657,14 @@ impl Loader<'_> {
     }
 }
 
+fn plural(n: usize) -> &'static str {
+    if n == 1 {
+        ""
+    } else {
+        "s"
+    }
+}
+
 fn mesh_name(mesh: &gltf::Mesh) -> String {
     mesh.name()
         .map(|n| format!("mesh '{n}'"))
@@ -584,10 +694,6 @@ fn convert_material(m: &gltf::Material, unmodelled: &mut BTreeSet<String>) -> Ma
     }
     if pbr.metallic_roughness_texture().is_some() {
         note("metallicRoughnessTexture");
-    }
-    let specular_off = m.specular().is_some_and(|s| s.specular_factor() == 0.0);
-    if !specular_off && pbr.metallic_factor() < 1.0 {
-        note("dielectric specular reflection (KHR_materials_specular specularFactor 0 makes a material Lambert)");
     }
     if m.normal_texture().is_some() {
         note("normalTexture");
@@ -680,7 +786,7 @@ fn check_images(
             }
         };
         if let Err(e) = result {
-            warnings.push(format!(
+            warn_once(warnings, format!(
                 "{}: image {} ({label}) cannot be decoded ({e}); textures are not modelled yet, so the \
                  material factor is used",
                 path.display(),

@@ -197,10 +197,11 @@ impl Scene {
         }
     }
 
-    /// One line of facts for the console.
+    /// One line of facts for the console (the warnings and features not modelled are
+    /// in [`Self::warnings`] and [`Self::unmodelled`], shown once by the caller).
     pub fn summary(&self) -> String {
         let emissive = self.materials.iter().filter(|m| m.is_emissive()).count();
-        let mut s = format!(
+        format!(
             "scene '{}': {} triangles, {} materials ({} emissive), {} area lights, rho_S {:.4}",
             self.name,
             self.triangles.len(),
@@ -208,12 +209,7 @@ impl Scene {
             emissive,
             self.lights.len(),
             self.mean_reflectance()
-        );
-        if !self.unmodelled.0.is_empty() {
-            let list: Vec<&str> = self.unmodelled.0.iter().map(|s| s.as_str()).collect();
-            s.push_str(&format!("; features not modelled: {}", list.join(", ")));
-        }
-        s
+        )
     }
 }
 

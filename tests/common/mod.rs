@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 pub mod cli;
+pub mod gltf;
 
 use pathregen::gpu::{Context, GpuOptions};
 use std::path::PathBuf;
