@@ -44,6 +44,9 @@ struct TriangleShading {
     uint material;
     float light_pdf_area;
     uint source_index;
+    vec3 c0;
+    vec3 c1;
+    vec3 c2;
 };
 
 struct Material {

@@ -45,6 +45,7 @@ void main() {
 
     V(probe.shading.n0); V(probe.shading.n1); V(probe.shading.n2);
     U(probe.shading.material); F(probe.shading.light_pdf_area); U(probe.shading.source_index);
+    V(probe.shading.c0); V(probe.shading.c1); V(probe.shading.c2);
 
     V(probe.material.base_color); V(probe.material.emission); F(probe.material.reflectance); U(probe.material.flags);
 

@@ -155,16 +155,20 @@ void shade_hit(inout PathState s, vec3 ray_dir, TriangleHit h) {
         end_path(s);  // the lm cut (§3.3)
         return;
     }
+    // The albedo: base colour times the vertex colour (COLOR_0), interpolated so that a
+    // uniform colour is exact (white leaves the base colour bit for bit).
+    vec3 albedo = mat.base_color * (sh.c0 + h.b1 * (sh.c1 - sh.c0) + h.b2 * (sh.c2 - sh.c0));
     if (frame.light_count > 0u) {
-        s.path_radiance += s.throughput * sample_light(s, p, ng, ns, mat.base_color);
+        s.path_radiance += s.throughput * sample_light(s, p, ng, ns, albedo);
     }
-    // Russian roulette with the hemispherical reflectance as continuation probability.
-    float q = mat.reflectance;
+    // Russian roulette with the hemispherical reflectance as continuation probability
+    // (mat.reflectance where the vertex colour is white).
+    float q = clamp(max(albedo.r, max(albedo.g, albedo.b)), 0.0, 1.0);
     if (!(random_float(s.rng) < q)) {
         end_path(s);
         return;
     }
-    s.throughput *= mat.base_color / q;  // Lambert: f cos / pdf = albedo
+    s.throughput *= albedo / q;  // Lambert: f cos / pdf = albedo
     float pdf;
     vec3 wi = sample_cosine_hemisphere(ns, random_float(s.rng), random_float(s.rng), pdf);
     if (dot(wi, ng) <= 0.0 || !(pdf > 0.0)) {

@@ -201,3 +201,98 @@ fn shared_scenes_warn_once_and_only_about_what_is_not_modelled() {
     assert_eq!(e.matches("KHR_materials_transmission").count(), 1, "{e}");
     assert_eq!(wrote(&e), ["table1.json", "table1.md"], "{e}");
 }
+
+/// A white diffuse square at z = -1 with COLOR_0 `colors` (one per corner, given by
+/// `accessor`), lit by a black emitter behind the camera (which does not see it).
+fn coloured_square(d: &Path, name: &str, accessor: impl FnOnce(&mut Gltf) -> usize) -> String {
+    let mut g = Gltf::new();
+    let light = g.material(emitter(4.0));
+    let white = g.material(json!({"pbrMetallicRoughness": {"metallicFactor": 0.0}}));
+    let square = g.vec3(&[
+        [-2.0, -2.0, -1.0],
+        [2.0, -2.0, -1.0],
+        [2.0, 2.0, -1.0],
+        [-2.0, 2.0, -1.0],
+    ]);
+    let colors = accessor(&mut g);
+    // The emitter at z = 2 faces -z, towards the square; area 64 (the square's is 16).
+    let lamp = g.vec3(&[
+        [-4.0, -4.0, 2.0],
+        [-4.0, 4.0, 2.0],
+        [4.0, 4.0, 2.0],
+        [4.0, -4.0, 2.0],
+    ]);
+    let idx = g.indices(&[0, 1, 2, 0, 2, 3]);
+    g.mesh(vec![
+        json!({"attributes": {"POSITION": square, "COLOR_0": colors}, "indices": idx, "material": white}),
+        json!({"attributes": {"POSITION": lamp}, "indices": idx, "material": light}),
+    ]);
+    with_camera(&mut g);
+    let p = g.write(d, name);
+    let o = run_in(
+        d,
+        &[
+            "render",
+            p.to_str().unwrap(),
+            "--width",
+            "8",
+            "--height",
+            "8",
+            "--spp",
+            "4",
+            "--tr",
+            "8",
+            "-o",
+            "out.exr",
+            "--no-png",
+        ],
+    );
+    assert_ok(&o, name)
+}
+
+#[test]
+fn color_0_multiplies_the_base_colour() {
+    let d = tmp("loader-color");
+    // A uniform colour (float VEC3, float VEC4 and normalized bytes): every path's
+    // radiance is proportional to the albedo, so G/R is the colour's exactly and B is 0.
+    type MakeColors = fn(&mut Gltf) -> usize;
+    let uniform: [(&str, MakeColors); 3] = [
+        ("vec3.gltf", |g| g.vec3(&[[0.5, 0.25, 0.0]; 4])),
+        ("vec4.gltf", |g| g.vec4(&[[0.5, 0.25, 0.0, 0.3]; 4])),
+        ("u8.gltf", |g| g.vec3_u8(&[[128, 64, 0]; 4])),
+    ];
+    for (name, make) in uniform {
+        let e = coloured_square(&d, name, make);
+        let img = Image::read_exr(&d.join("out.exr")).unwrap();
+        let m = img.mean();
+        assert!(m[0] > 0.01, "{name}: the square is black: {m:?}");
+        let want = 0.5; // 64/128 for the bytes
+        assert!(
+            (m[1] / m[0] - want).abs() < 1e-3 && m[2] == 0.0,
+            "{name}: mean {m:?}, G/R should be {want}"
+        );
+        // ρS counts the colour: the square's reflectance 0.5 (not 1) over 16 of 80 units.
+        let rho = if name == "u8.gltf" {
+            128.0 / 255.0
+        } else {
+            0.5
+        } * 16.0
+            / 80.0;
+        assert!(e.contains(&format!("rho_S {rho:.4}")), "{name}: {e}");
+    }
+    // Red on the left corners, green on the right: the colour is interpolated.
+    let e = coloured_square(&d, "gradient.gltf", |g| {
+        g.vec3(&[
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [1.0, 0.0, 0.0],
+        ])
+    });
+    let img = Image::read_exr(&d.join("out.exr")).unwrap();
+    let (left, right) = (img.get(0, 4), img.get(7, 4));
+    assert!(
+        left[0] > 4.0 * left[1] && right[1] > 4.0 * right[0],
+        "left {left:?} right {right:?}: {e}"
+    );
+}

@@ -69,6 +69,7 @@ fn generated_scene() -> Scene {
             let mut t = SceneTriangle {
                 positions: p,
                 normals: [Vec3::ZERO; 3],
+                colors: [Vec3::ONE; 3],
                 material: 0,
             };
             let n = t.geometric_normal();

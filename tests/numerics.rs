@@ -160,6 +160,7 @@ fn degenerate_and_needle_triangles_are_ignored() {
         let mut t = SceneTriangle {
             positions,
             normals: [Vec3::ZERO; 3],
+            colors: [Vec3::ONE; 3],
             material: 1,
         };
         t.normals = [t.geometric_normal(); 3];

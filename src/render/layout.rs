@@ -69,6 +69,11 @@ pub struct TriangleShading {
     pub light_pdf_area: f32,
     /// Index of the triangle in scene order (what `--aov primid` shows).
     pub source_index: u32,
+    /// Vertex colours (glTF COLOR_0, white without), interpolated at the hit and
+    /// multiplied into the material's base colour.
+    pub c0: [f32; 3],
+    pub c1: [f32; 3],
+    pub c2: [f32; 3],
 }
 
 /// A Lambertian material with emission (binding MATERIALS).
@@ -78,7 +83,9 @@ pub struct Material {
     pub base_color: [f32; 3],
     /// Emitted radiance (emissiveFactor x KHR_materials_emissive_strength).
     pub emission: [f32; 3],
-    /// Hemispherical reflectance used as the Russian-roulette continuation probability.
+    /// Hemispherical reflectance of the base colour: the Russian-roulette continuation
+    /// probability where the vertex colour is white (the kernel takes it per hit from
+    /// the albedo, vertex colour included).
     pub reflectance: f32,
     pub flags: u32,
 }
@@ -200,8 +207,9 @@ const _: () = {
     assert!(offset_of!(FrameParams, lanes_per_pass) == 84);
     assert!(size_of::<DispatchParams>() == 24);
     assert!(size_of::<Triangle>() == 36);
-    assert!(size_of::<TriangleShading>() == 48);
+    assert!(size_of::<TriangleShading>() == 84);
     assert!(offset_of!(TriangleShading, material) == 36);
+    assert!(offset_of!(TriangleShading, c0) == 48);
     assert!(size_of::<Material>() == 32);
     assert!(offset_of!(Material, reflectance) == 24);
     assert!(size_of::<Light>() == 16);

@@ -245,6 +245,9 @@ impl<'c> Renderer<'c> {
                     material: t.material,
                     light_pdf_area: light_pdf_area[i as usize],
                     source_index: i,
+                    c0: t.colors[0].into(),
+                    c1: t.colors[1].into(),
+                    c2: t.colors[2].into(),
                 }
             })
             .collect();

@@ -95,6 +95,7 @@ fn push_quad(out: &mut Vec<SceneTriangle>, q: [[f32; 3]; 4], material: u32) {
         let mut t = SceneTriangle {
             positions: [v[i], v[j], v[k]],
             normals: [Vec3::ZERO; 3],
+            colors: [Vec3::ONE; 3],
             material,
         };
         let n = t.geometric_normal();

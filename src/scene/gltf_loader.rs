@@ -47,6 +47,17 @@ struct Loader<'a> {
     skinned_nodes: usize,
 }
 
+/// What an accessor is read as.
+#[derive(Clone, Copy)]
+enum AccessorKind {
+    /// POSITION, NORMAL: float VEC3.
+    Vec3,
+    /// Indices: unsigned integer SCALAR.
+    Index,
+    /// COLOR_0: VEC3 or VEC4, float or normalized unsigned byte/short.
+    Color,
+}
+
 /// What [`Loader::validate_mesh`] found in one mesh.
 struct MeshCheck {
     triangles: u64,
@@ -439,14 +450,9 @@ impl Loader<'_> {
             let pos_acc = prim
                 .get(&gltf::Semantic::Positions)
                 .ok_or_else(|| self.invalid(format!("{what} has no POSITION attribute")))?;
-            self.check_accessor(
-                &pos_acc,
-                &what,
-                "POSITION",
-                gltf::accessor::Dimensions::Vec3,
-            )?;
+            self.check_accessor(&pos_acc, &what, "POSITION", AccessorKind::Vec3)?;
             if let Some(a) = prim.get(&gltf::Semantic::Normals) {
-                self.check_accessor(&a, &what, "NORMAL", gltf::accessor::Dimensions::Vec3)?;
+                self.check_accessor(&a, &what, "NORMAL", AccessorKind::Vec3)?;
                 if a.count() != pos_acc.count() {
                     return Err(self.invalid(format!(
                         "{what}: NORMAL has {} entries for {} positions",
@@ -455,9 +461,19 @@ impl Loader<'_> {
                     )));
                 }
             }
+            if let Some(a) = prim.get(&gltf::Semantic::Colors(0)) {
+                self.check_accessor(&a, &what, "COLOR_0", AccessorKind::Color)?;
+                if a.count() != pos_acc.count() {
+                    return Err(self.invalid(format!(
+                        "{what}: COLOR_0 has {} entries for {} positions",
+                        a.count(),
+                        pos_acc.count()
+                    )));
+                }
+            }
             let count = match prim.indices() {
                 Some(a) => {
-                    self.check_accessor(&a, &what, "indices", gltf::accessor::Dimensions::Scalar)?;
+                    self.check_accessor(&a, &what, "indices", AccessorKind::Index)?;
                     a.count()
                 }
                 None => pos_acc.count(),
@@ -525,6 +541,18 @@ impl Loader<'_> {
                 )));
             }
             let normals: Option<Vec<[f32; 3]>> = reader.read_normals().map(|n| n.collect());
+            // COLOR_0 multiplies the base colour; alpha is not modelled (opaque).
+            let colors: Option<Vec<Vec3>> = reader
+                .read_colors(0)
+                .map(|c| c.into_rgb_f32().map(Vec3::from).collect());
+            if let Some(v) = colors
+                .as_ref()
+                .and_then(|c| c.iter().position(|c| !c.is_finite()))
+            {
+                return Err(self.invalid(format!(
+                    "{what}: vertex {v} has a non-finite (NaN or Inf) COLOR_0"
+                )));
+            }
             let indices: Vec<u32> = match reader.read_indices() {
                 Some(i) => i.into_u32().collect(),
                 None => (0..positions.len() as u32).collect(),
@@ -566,10 +594,16 @@ impl Loader<'_> {
                         geometric
                     }
                 });
+                let c = ids.map(|i| {
+                    colors
+                        .as_ref()
+                        .map_or(Vec3::ONE, |c| c[i].clamp(Vec3::ZERO, Vec3::ONE))
+                });
                 self.world_positions.push(w);
                 self.triangles.push(SceneTriangle {
                     positions: [Vec3::ZERO; 3],
                     normals: n,
+                    colors: c,
                     material,
                 });
             }
@@ -577,37 +611,59 @@ impl Loader<'_> {
         Ok(())
     }
 
-    /// Checks that an accessor's bytes lie inside its buffer view and buffer.
+    /// Checks an accessor's type for its use, and that its bytes lie inside its buffer
+    /// view and buffer.
     fn check_accessor(
         &self,
         acc: &gltf::Accessor,
         what: &str,
         attribute: &str,
-        dims: gltf::accessor::Dimensions,
+        kind: AccessorKind,
     ) -> Result<(), SceneError> {
+        use gltf::accessor::{DataType, Dimensions};
         let name = format!("{what}: {attribute} (accessor {})", acc.index());
         if acc.sparse().is_some() {
             return Err(self.invalid(format!(
                 "{name} is sparse, which pathregen does not support"
             )));
         }
-        if acc.dimensions() != dims {
+        let (dims_ok, expected) = match kind {
+            AccessorKind::Vec3 => (acc.dimensions() == Dimensions::Vec3, "Vec3"),
+            AccessorKind::Index => (acc.dimensions() == Dimensions::Scalar, "Scalar"),
+            AccessorKind::Color => (
+                matches!(acc.dimensions(), Dimensions::Vec3 | Dimensions::Vec4),
+                "Vec3 or Vec4",
+            ),
+        };
+        if !dims_ok {
             return Err(self.invalid(format!(
-                "{name} has type {:?}, expected {dims:?}",
+                "{name} has type {:?}, expected {expected}",
                 acc.dimensions()
             )));
         }
-        let float = acc.data_type() == gltf::accessor::DataType::F32;
-        let integer = matches!(
-            acc.data_type(),
-            gltf::accessor::DataType::U8
-                | gltf::accessor::DataType::U16
-                | gltf::accessor::DataType::U32
-        );
-        if (dims == gltf::accessor::Dimensions::Vec3 && !float)
-            || (dims == gltf::accessor::Dimensions::Scalar && !integer)
-        {
-            return Err(self.invalid(format!("{name} has component type {:?}", acc.data_type())));
+        let float = acc.data_type() == DataType::F32;
+        let type_ok = match kind {
+            AccessorKind::Vec3 => float,
+            AccessorKind::Index => matches!(
+                acc.data_type(),
+                DataType::U8 | DataType::U16 | DataType::U32
+            ),
+            // glTF: float, or unsigned byte/short normalized.
+            AccessorKind::Color => {
+                float
+                    || (acc.normalized() && matches!(acc.data_type(), DataType::U8 | DataType::U16))
+            }
+        };
+        if !type_ok {
+            return Err(self.invalid(format!(
+                "{name} has component type {:?}{}",
+                acc.data_type(),
+                if acc.normalized() {
+                    " (normalized)"
+                } else {
+                    ""
+                }
+            )));
         }
         let Some(view) = acc.view() else {
             return Err(self.invalid(format!("{name} has no buffer view")));

@@ -67,15 +67,31 @@ impl Material {
 }
 
 /// A triangle in scene order: positions (counter-clockwise seen from its front),
-/// vertex normals and a material index.
+/// vertex normals, vertex colours and a material index.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SceneTriangle {
     pub positions: [Vec3; 3],
     pub normals: [Vec3; 3],
+    /// Linear RGB in [0, 1] that multiplies the material's base colour, interpolated
+    /// over the triangle (glTF COLOR_0); white where the mesh has none.
+    pub colors: [Vec3; 3],
     pub material: u32,
 }
 
 impl SceneTriangle {
+    /// The triangle's reflectance under `material`: the largest channel of the base
+    /// colour times the triangle's mean vertex colour, in [0, 1] (the mean reflectance
+    /// of §3.3 weights this by area).
+    pub fn reflectance(&self, material: &Material) -> f32 {
+        let mean_color = (self.colors[0] + self.colors[1] + self.colors[2]) / 3.0;
+        let r = (material.base_color * mean_color).max_element();
+        if r.is_finite() {
+            r.clamp(0.0, 1.0)
+        } else {
+            0.0
+        }
+    }
+
     pub fn area(&self) -> f32 {
         let [a, b, c] = self.positions;
         0.5 * (b - a).cross(c - a).length()
@@ -170,7 +186,8 @@ impl Scene {
         }
     }
 
-    /// ρS = (1/S) Σ ρ_i S_i, the area-weighted mean reflectance (§3.3).
+    /// ρS = (1/S) Σ ρ_i S_i, the area-weighted mean reflectance (§3.3), ρ_i of each
+    /// triangle with its vertex colours ([`SceneTriangle::reflectance`]).
     pub fn mean_reflectance(&self) -> f64 {
         let mut area = 0.0f64;
         let mut weighted = 0.0f64;
@@ -180,7 +197,7 @@ impl Scene {
                 continue;
             }
             area += a;
-            weighted += a * self.materials[t.material as usize].reflectance() as f64;
+            weighted += a * t.reflectance(&self.materials[t.material as usize]) as f64;
         }
         if area > 0.0 {
             weighted / area

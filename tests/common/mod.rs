@@ -102,6 +102,7 @@ pub fn furnace(rho: f32, le: f32) -> Scene {
             tris.push(SceneTriangle {
                 positions: [a, b, c],
                 normals: [n; 3],
+                colors: [Vec3::ONE; 3],
                 material: 0,
             });
         }
