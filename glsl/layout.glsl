@@ -20,6 +20,7 @@ struct FrameParams {
     uint seed;
     uint flags;
     uint lanes_per_pass;
+    uint projection;
 };
 
 struct DispatchParams {

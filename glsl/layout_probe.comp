@@ -36,7 +36,7 @@ void main() {
     V(probe.frame.camera_origin); V(probe.frame.camera_forward); V(probe.frame.camera_right); V(probe.frame.camera_up);
     F(probe.frame.lens_radius); F(probe.frame.focus_distance); F(probe.frame.scene_scale);
     U(probe.frame.width); U(probe.frame.height); U(probe.frame.max_depth); U(probe.frame.light_count);
-    U(probe.frame.seed); U(probe.frame.flags); U(probe.frame.lanes_per_pass);
+    U(probe.frame.seed); U(probe.frame.flags); U(probe.frame.lanes_per_pass); U(probe.frame.projection);
 
     U(probe.dispatch.lane_offset); U(probe.dispatch.lane_count); U(probe.dispatch.bounce_base);
     U(probe.dispatch.bounce_count); U(probe.dispatch.flags); U(probe.dispatch.pass_index);

@@ -39,3 +39,149 @@ fn vector_flags_take_negative_numbers() {
     let o = run_in(&d, &["render", "--camera-pos", "-1,-2"]);
     assert_fails(&o, "two numbers", "--camera-pos");
 }
+
+/// An emitting square [-0.5, 0.5]^2 at z = -1 facing +z, and three cameras down -z:
+/// "persp" (90 degrees, at z = 1), "top" (orthographic, xmag = ymag = 1, at z = 5) and
+/// "wide" (orthographic, xmag 2, ymag 1, at z = 5).
+fn three_cameras(d: &std::path::Path) -> std::path::PathBuf {
+    use common::gltf::*;
+    let mut g = Gltf::new();
+    let m = g.material(emitter(3.0));
+    let pos = g.vec3(&[
+        [-0.5, -0.5, -1.0],
+        [0.5, -0.5, -1.0],
+        [0.5, 0.5, -1.0],
+        [-0.5, 0.5, -1.0],
+    ]);
+    let idx = g.indices(&[0, 1, 2, 0, 2, 3]);
+    g.mesh(vec![
+        serde_json::json!({"attributes": {"POSITION": pos}, "indices": idx, "material": m}),
+    ]);
+    g.camera("persp", perspective_90(), [0.0, 0.0, 1.0], NO_ROTATION);
+    for (name, xmag) in [("top", 1.0), ("wide", 2.0)] {
+        g.camera(
+            name,
+            serde_json::json!({"type": "orthographic",
+                "orthographic": {"xmag": xmag, "ymag": 1.0, "znear": 0.01, "zfar": 100.0}}),
+            [0.0, 0.0, 5.0],
+            NO_ROTATION,
+        );
+    }
+    g.write(d, "cams.gltf")
+}
+
+fn render_8x8(d: &std::path::Path, scene: &std::path::Path, extra: &[&str]) -> String {
+    let mut args = vec![
+        "render",
+        scene.to_str().unwrap(),
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "--spp",
+        "1",
+        "--tr",
+        "4",
+        "--no-png",
+    ];
+    args.extend_from_slice(extra);
+    assert_ok(&run_in(d, &args), &format!("{extra:?}"))
+}
+
+/// Columns of row 4 that hit something in a depth AOV, and their depths.
+fn hits_of_row(img: &Image, y: u32) -> Vec<(u32, f32)> {
+    (0..img.width)
+        .map(|x| (x, img.get(x, y)[0]))
+        .filter(|(_, t)| *t > 0.0)
+        .collect()
+}
+
+#[test]
+fn orthographic_cameras_render_parallel_rays_over_xmag_ymag() {
+    let d = tmp("ortho");
+    let scene = three_cameras(&d);
+    for (key, columns) in [
+        ("top", vec![2, 3, 4, 5]),
+        ("1", vec![2, 3, 4, 5]),
+        ("wide", vec![3, 4]),
+    ] {
+        let e = render_8x8(
+            &d,
+            &scene,
+            &["--camera", key, "--aov", "depth", "-o", "o.exr"],
+        );
+        assert!(e.contains("orthographic"), "{e}");
+        let img = Image::read_exr(&d.join("o.aov-depth.exr")).unwrap();
+        let hits = hits_of_row(&img, 4);
+        assert_eq!(
+            hits.iter().map(|h| h.0).collect::<Vec<_>>(),
+            columns,
+            "--camera {key}: {hits:?}"
+        );
+        // Parallel rays from the plane z = 5: every hit is 6 away.
+        for (x, t) in &hits {
+            assert!(
+                (t - 6.0).abs() < 1e-4,
+                "--camera {key}: column {x} depth {t}"
+            );
+        }
+        // Rows: ymag = 1 for both.
+        let rows: Vec<u32> = (0..8).filter(|&y| img.get(4, y)[0] > 0.0).collect();
+        assert_eq!(rows, [2, 3, 4, 5], "--camera {key}");
+    }
+    // The perspective camera 2 away sees the square over a quarter of the image, along
+    // rays longer than the distance to the plane.
+    render_8x8(
+        &d,
+        &scene,
+        &["--camera", "persp", "--aov", "depth", "-o", "p.exr"],
+    );
+    let img = Image::read_exr(&d.join("p.aov-depth.exr")).unwrap();
+    let hits = hits_of_row(&img, 4);
+    assert_eq!(hits.iter().map(|h| h.0).collect::<Vec<_>>(), [3, 4]);
+    assert!(hits.iter().all(|h| h.1 > 2.01), "{hits:?}");
+    // The beauty render through the orthographic camera shows the emitter.
+    render_8x8(&d, &scene, &["--camera", "top", "-o", "b.exr"]);
+    let img = Image::read_exr(&d.join("b.exr")).unwrap();
+    assert!((img.get(3, 3)[0] - 3.0).abs() < 1e-4 && img.get(0, 0)[0] == 0.0);
+}
+
+#[test]
+fn unknown_cameras_are_errors_listing_the_cameras() {
+    let d = tmp("camera-unknown");
+    let scene = three_cameras(&d);
+    for key in ["nope", "3"] {
+        let o = run_in(&d, &["render", scene.to_str().unwrap(), "--camera", key]);
+        let e = assert_fails(
+            &o,
+            key,
+            &format!("--camera {key}: cams.gltf: no camera '{key}'"),
+        );
+        assert!(
+            e.contains("0 'persp' (perspective), 1 'top' (orthographic), 2 'wide' (orthographic)"),
+            "{e}"
+        );
+    }
+    let o = run_in(&d, &["render", "--camera", "x"]);
+    assert_fails(&o, "built-in", "its cameras are 0 'camera 0' (perspective)");
+    // A thin lens needs a perspective camera; --fov makes one.
+    let o = run_in(
+        &d,
+        &[
+            "render",
+            scene.to_str().unwrap(),
+            "--camera",
+            "top",
+            "--aperture",
+            "0.1",
+        ],
+    );
+    assert_fails(&o, "ortho aperture", "needs a perspective camera");
+    let e = render_8x8(
+        &d,
+        &scene,
+        &["--camera", "top", "--fov", "40", "-o", "f.exr"],
+    );
+    assert!(e.contains("becomes a perspective one"), "{e}");
+    assert!(files(&d).iter().all(|f| !f.ends_with(".tmp")));
+}

@@ -110,19 +110,20 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         // Primary rays: pixel centres; random rays: uniform origins in the bounds,
         // uniform directions.
         let (w, h) = (a.width, a.height);
-        let (f, r, u) = scene
-            .camera
-            .basis(w as f32 / h as f32)
-            .ok_or_else(|| anyhow::anyhow!("degenerate camera"))?;
+        let aspect = w as f32 / h as f32;
         let mut primary = Vec::with_capacity((w * h) as usize);
         for y in 0..h {
             for x in 0..w {
                 let sx = 2.0 * (x as f32 + 0.5) / w as f32 - 1.0;
                 let sy = 1.0 - 2.0 * (y as f32 + 0.5) / h as f32;
+                let (origin, direction) = scene
+                    .camera
+                    .ray(aspect, sx, sy)
+                    .ok_or_else(|| anyhow::anyhow!("degenerate camera"))?;
                 primary.push(Ray {
-                    origin: scene.camera.position.into(),
+                    origin: origin.into(),
                     tmin: 0.0,
-                    direction: (f + r * sx + u * sy).normalize().into(),
+                    direction: direction.into(),
                     tmax: f32::INFINITY,
                 });
             }

@@ -10,7 +10,7 @@ use anyhow::{bail, Context as _, Result};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use glam::Vec3;
 use pathregen::gpu::{Context, GpuOptions};
-use pathregen::scene::Scene;
+use pathregen::scene::{Projection, Scene};
 use std::path::PathBuf;
 
 /// GPU path tracer with path regeneration (Novák, Havran, Dachsbacher 2010).
@@ -47,6 +47,10 @@ pub struct SceneArgs {
     /// Vulkan device: an index or part of its name (see `pathregen devices`).
     #[arg(long)]
     pub device: Option<String>,
+    /// A camera of the scene by name or by index among its cameras (see `pathregen
+    /// info SCENE`); default: its first. The flags below adjust it.
+    #[arg(long, value_name = "NAME|INDEX")]
+    pub camera: Option<String>,
     /// Camera position "x,y,z" (overrides the scene's camera; negative numbers are fine:
     /// --camera-pos -17,-11,0).
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
@@ -57,7 +61,7 @@ pub struct SceneArgs {
     /// Camera up vector "x,y,z".
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     pub camera_up: Option<Vec3>,
-    /// Vertical field of view in degrees.
+    /// Vertical field of view in degrees (makes an orthographic camera perspective).
     #[arg(long, allow_hyphen_values = true)]
     pub fov: Option<f32>,
     /// Thin-lens aperture radius (depth of field; regeneration then uses new camera rays).
@@ -191,6 +195,16 @@ pub fn load_scene(args: &SceneArgs) -> Result<Scene> {
             scene.name
         );
     }
+    if let Some(key) = &args.camera {
+        let chosen = scene
+            .select_camera(key)
+            .with_context(|| format!("--camera {key}"))?;
+        eprintln!(
+            "camera: '{}' ({})",
+            chosen.name,
+            chosen.camera.projection.name()
+        );
+    }
     let offset = scene.world_offset.as_vec3();
     if let Some(p) = args.camera_pos {
         scene.camera.position = p - offset;
@@ -206,10 +220,17 @@ pub fn load_scene(args: &SceneArgs) -> Result<Scene> {
             bail!("--fov {f}: the field of view must lie between 0 and 180 degrees");
         }
         scene.camera.yfov = f.to_radians();
+        if scene.camera.projection != Projection::Perspective {
+            eprintln!("notice: --fov {f}: the orthographic camera becomes a perspective one");
+            scene.camera.projection = Projection::Perspective;
+        }
     }
     if let Some(a) = args.aperture {
         if !(a >= 0.0 && a.is_finite()) {
             bail!("--aperture {a}: must be a finite radius >= 0");
+        }
+        if a > 0.0 && scene.camera.projection != Projection::Perspective {
+            bail!("--aperture {a}: a thin lens needs a perspective camera (add --fov DEGREES)");
         }
         scene.camera.aperture_radius = a;
     }

@@ -61,6 +61,7 @@ impl Preset {
         Ok(SceneArgs {
             scene,
             device: device.clone(),
+            camera: None,
             camera_pos: self.camera.map(|c| c.0),
             camera_target: self.camera.map(|c| c.1),
             camera_up: None,

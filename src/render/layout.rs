@@ -31,6 +31,10 @@ pub struct FrameParams {
     pub flags: u32,
     /// Lanes of one pass: one per pixel.
     pub lanes_per_pass: u32,
+    /// `shared::projection::PERSPECTIVE` or `ORTHOGRAPHIC`; orthographic rays leave the
+    /// plane through `camera_origin` spanned by `camera_right`/`camera_up` (then the half
+    /// extents in scene units), parallel to `camera_forward`.
+    pub projection: u32,
 }
 
 /// Push constants of `trace_paths` and `accumulate_film`.
@@ -201,10 +205,11 @@ pub struct FilmPixel {
 pub const SENTINEL: u32 = 0xFFFF_FFFF;
 
 const _: () = {
-    assert!(size_of::<FrameParams>() == 88);
+    assert!(size_of::<FrameParams>() == 92);
     assert!(offset_of!(FrameParams, lens_radius) == 48);
     assert!(offset_of!(FrameParams, width) == 60);
     assert!(offset_of!(FrameParams, lanes_per_pass) == 84);
+    assert!(offset_of!(FrameParams, projection) == 88);
     assert!(size_of::<DispatchParams>() == 24);
     assert!(size_of::<Triangle>() == 36);
     assert!(size_of::<TriangleShading>() == 84);

@@ -9,13 +9,13 @@ use super::layout::{
     Material, PathState, Ray, Triangle, TriangleShading,
 };
 use super::shared::{
-    binding as b, dispatch_flag, frame_flag, material_flag, PROFILE_MAX_BOUNCES,
+    binding as b, dispatch_flag, frame_flag, material_flag, projection, PROFILE_MAX_BOUNCES,
     PROFILE_RESTART_BINS, WORKGROUP_SIZE,
 };
 use super::RenderError;
 use crate::gpu::{BindGroup, Buffer, Context, Kernel, Readback};
 use crate::output::Image;
-use crate::scene::{Camera, Scene, SceneBvh};
+use crate::scene::{Camera, Projection, Scene, SceneBvh};
 use std::cell::OnceCell;
 use std::time::{Duration, Instant};
 
@@ -304,13 +304,18 @@ impl<'c> Renderer<'c> {
     ) -> Result<FrameParams, RenderError> {
         let (forward, right, up) = camera
             .basis(width as f32 / height as f32)
-            .ok_or_else(|| RenderError::Settings("the camera is degenerate (target at its position, up along the view, or a field of view outside (0, 180) degrees)".into()))?;
+            .ok_or_else(|| RenderError::Settings("the camera is degenerate (target at its position, up along the view, a field of view outside (0, 180) degrees, or an orthographic extent that is not positive)".into()))?;
+        let orthographic = matches!(camera.projection, Projection::Orthographic { .. });
         Ok(FrameParams {
             camera_origin: camera.position.into(),
             camera_forward: forward.into(),
             camera_right: right.into(),
             camera_up: up.into(),
-            lens_radius: camera.aperture_radius.max(0.0),
+            lens_radius: if orthographic {
+                0.0
+            } else {
+                camera.aperture_radius.max(0.0)
+            },
             focus_distance: camera.focus_distance,
             scene_scale: self.scene_scale,
             width,
@@ -320,6 +325,11 @@ impl<'c> Renderer<'c> {
             seed,
             flags,
             lanes_per_pass: width * height,
+            projection: if orthographic {
+                projection::ORTHOGRAPHIC
+            } else {
+                projection::PERSPECTIVE
+            },
         })
     }
 

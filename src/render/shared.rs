@@ -64,6 +64,12 @@ pub mod frame_flag {
     pub const REGENERATE_FROM_CAMERA: u32 = 1;
 }
 
+/// Values of `FrameParams::projection`.
+pub mod projection {
+    pub const PERSPECTIVE: u32 = 0;
+    pub const ORTHOGRAPHIC: u32 = 1;
+}
+
 /// Names and values handed to GLSL as `#define NAME VALUE`.
 pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("WORKGROUP_SIZE", WORKGROUP_SIZE),
@@ -99,6 +105,8 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
         "FRAME_REGENERATE_FROM_CAMERA",
         frame_flag::REGENERATE_FROM_CAMERA,
     ),
+    ("PROJECTION_PERSPECTIVE", projection::PERSPECTIVE),
+    ("PROJECTION_ORTHOGRAPHIC", projection::ORTHOGRAPHIC),
 ];
 
 /// Kernels that build.rs compiles: (SPIR-V name, GLSL source under glsl/, extra defines).

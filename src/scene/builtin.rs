@@ -2,7 +2,7 @@
 //! ../shared/scenes/cornell-box (numbers from ../shared/reference/cornell-box/README.md),
 //! so `pathregen render` needs no file.
 
-use super::{Camera, Material, Scene, SceneTriangle};
+use super::{Camera, Material, Projection, Scene, SceneTriangle};
 use glam::Vec3;
 
 const LIGHT: [[f32; 3]; 4] = [
@@ -137,6 +137,7 @@ pub fn cornell_box() -> Scene {
         yfov: 0.686_048_8,
         aperture_radius: 0.0,
         focus_distance: 3.9,
+        projection: Projection::Perspective,
     };
     Scene::new("cornell-box (built-in)", triangles, materials, Some(camera))
 }

@@ -1,19 +1,50 @@
-//! The pinhole / thin-lens camera description.
+//! The camera description: pinhole / thin-lens perspective, or orthographic.
 
 use glam::Vec3;
 
-/// A perspective camera in scene coordinates.
+/// How camera rays leave the image plane.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Projection {
+    /// Rays from the position through the image plane, `Camera::yfov` vertically (and
+    /// the image's aspect horizontally); a thin lens when `aperture_radius > 0`.
+    #[default]
+    Perspective,
+    /// Parallel rays along the view direction from a plane through the position, of
+    /// half extents `xmag` (along right) and `ymag` (along up) in scene units, as glTF
+    /// defines them: the image shows exactly that rectangle, whatever its aspect.
+    Orthographic { xmag: f32, ymag: f32 },
+}
+
+impl Projection {
+    pub fn name(&self) -> &'static str {
+        match self {
+            Projection::Perspective => "perspective",
+            Projection::Orthographic { .. } => "orthographic",
+        }
+    }
+}
+
+/// A camera in scene coordinates.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
     pub position: Vec3,
     pub target: Vec3,
     pub up: Vec3,
-    /// Vertical field of view in radians (glTF yfov).
+    /// Vertical field of view in radians (glTF yfov) of a perspective camera.
     pub yfov: f32,
-    /// Thin-lens radius; 0 is a pinhole.
+    /// Thin-lens radius; 0 is a pinhole (perspective only).
     pub aperture_radius: f32,
     /// Distance to the plane in focus (used when `aperture_radius > 0`).
     pub focus_distance: f32,
+    pub projection: Projection,
+}
+
+/// A camera of the scene file, by the name `--camera` and `info` use.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneCamera {
+    /// The camera node's name, else the camera's, else "camera N".
+    pub name: String,
+    pub camera: Camera,
 }
 
 impl Default for Camera {
@@ -25,6 +56,7 @@ impl Default for Camera {
             yfov: 45f32.to_radians(),
             aperture_radius: 0.0,
             focus_distance: 1.0,
+            projection: Projection::Perspective,
         }
     }
 }
@@ -44,23 +76,73 @@ impl Camera {
             yfov,
             aperture_radius: 0.0,
             focus_distance: distance,
+            projection: Projection::Perspective,
         }
     }
 
-    /// Unit forward, and right/up scaled to the half extents of the image plane at unit
-    /// distance for an image of `aspect` = width / height. `None` if the camera is
-    /// degenerate (target at the position, up parallel to the view, fov out of range).
+    /// Unit forward, and right/up scaled to the half extents of the image plane for an
+    /// image of `aspect` = width / height: at unit distance for a perspective camera, in
+    /// scene units (xmag, ymag) for an orthographic one. `None` if the camera is
+    /// degenerate (target at the position, up parallel to the view, fov out of range,
+    /// extents not positive).
     pub fn basis(&self, aspect: f32) -> Option<(Vec3, Vec3, Vec3)> {
         let forward = (self.target - self.position).normalize_or_zero();
         let right = forward.cross(self.up).normalize_or_zero();
         if forward == Vec3::ZERO || right == Vec3::ZERO {
             return None;
         }
-        if !(self.yfov > 0.0 && self.yfov < std::f32::consts::PI) {
-            return None;
-        }
         let up = right.cross(forward);
-        let half_h = (self.yfov * 0.5).tan();
-        Some((forward, right * half_h * aspect, up * half_h))
+        match self.projection {
+            Projection::Perspective => {
+                if !(self.yfov > 0.0 && self.yfov < std::f32::consts::PI) {
+                    return None;
+                }
+                let half_h = (self.yfov * 0.5).tan();
+                Some((forward, right * half_h * aspect, up * half_h))
+            }
+            Projection::Orthographic { xmag, ymag } => {
+                let ok = |m: f32| m > 0.0 && m.is_finite();
+                (ok(xmag) && ok(ymag)).then_some((forward, right * xmag, up * ymag))
+            }
+        }
+    }
+
+    /// The pinhole ray through image-plane point (`sx`, `sy`) in [-1, 1]^2 (+y up) of an
+    /// image of `aspect`: (origin, unit direction), as glsl/camera.glsl makes them.
+    pub fn ray(&self, aspect: f32, sx: f32, sy: f32) -> Option<(Vec3, Vec3)> {
+        let (f, r, u) = self.basis(aspect)?;
+        Some(match self.projection {
+            Projection::Perspective => (self.position, (f + r * sx + u * sy).normalize()),
+            Projection::Orthographic { .. } => (self.position + r * sx + u * sy, f),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn orthographic_rays_are_parallel_and_span_xmag_ymag() {
+        let c = Camera {
+            position: Vec3::new(0.0, 0.0, 5.0),
+            target: Vec3::ZERO,
+            projection: Projection::Orthographic {
+                xmag: 2.0,
+                ymag: 1.0,
+            },
+            ..Camera::default()
+        };
+        let (o, d) = c.ray(1.0, 1.0, -1.0).unwrap();
+        assert_eq!(d, -Vec3::Z);
+        assert!((o - Vec3::new(2.0, -1.0, 5.0)).length() < 1e-6, "{o}");
+        let bad = Camera {
+            projection: Projection::Orthographic {
+                xmag: 0.0,
+                ymag: 1.0,
+            },
+            ..c
+        };
+        assert!(bad.basis(1.0).is_none());
     }
 }

@@ -5,7 +5,9 @@
 //! Every accessor is range-checked before it is read, so a broken file is an error that
 //! names the file, never a panic.
 
-use super::{Camera, Material, Scene, SceneError, SceneTriangle, Unmodelled};
+use super::{
+    Camera, Material, Projection, Scene, SceneCamera, SceneError, SceneTriangle, Unmodelled,
+};
 use glam::{DMat3, DMat4, DVec3, Vec3};
 use std::collections::{BTreeSet, HashMap, HashSet};
 use std::path::{Path, PathBuf};
@@ -36,7 +38,10 @@ struct Loader<'a> {
     buffers: Vec<gltf::buffer::Data>,
     triangles: Vec<SceneTriangle>,
     world_positions: Vec<[DVec3; 3]>,
-    camera: Option<(DVec3, DVec3, DVec3, f32)>,
+    /// Every usable camera node in node order, in world space.
+    cameras: Vec<WorldCamera>,
+    /// Camera nodes that cannot be used, with why.
+    camera_warnings: Vec<String>,
     default_material: Option<u32>,
     materials: Vec<Material>,
     /// Primitives of mode POINTS or LINES* (distinct mesh primitives): skipped.
@@ -45,6 +50,16 @@ struct Loader<'a> {
     morphed_meshes: usize,
     /// Nodes with a skin: rendered in the rest pose.
     skinned_nodes: usize,
+}
+
+/// A camera node in world space (f64, before rebasing).
+struct WorldCamera {
+    name: String,
+    position: DVec3,
+    forward: DVec3,
+    up: DVec3,
+    yfov: f32,
+    projection: Projection,
 }
 
 /// What an accessor is read as.
@@ -206,7 +221,8 @@ pub fn load_gltf_bytes(path: &Path, bytes: &[u8]) -> Result<Scene, SceneError> {
         buffers,
         triangles: Vec::new(),
         world_positions: Vec::new(),
-        camera: None,
+        cameras: Vec::new(),
+        camera_warnings: Vec::new(),
         default_material: None,
         materials,
         skipped_primitives: 0,
@@ -302,38 +318,46 @@ pub fn load_gltf_bytes(path: &Path, bytes: &[u8]) -> Result<Scene, SceneError> {
             )));
         }
     }
-    let mut camera = None;
-    if let Some((pos, forward, up, yfov)) = loader.camera {
-        let position = (pos - offset).as_vec3();
-        if position.abs().max_element() <= MAX_COORDINATE {
-            // Focus on the scene: its half diagonal plus the distance to its centre.
-            let dist = if lo.x <= hi.x {
-                (hi - lo).length().max(1e-9) * 0.5 + (pos - (lo + hi) * 0.5).length()
-            } else {
-                1.0
-            };
-            camera = Some(Camera {
+    warnings.append(&mut loader.camera_warnings);
+    let mut cameras = Vec::new();
+    for c in &loader.cameras {
+        let position = (c.position - offset).as_vec3();
+        if position.abs().max_element() > MAX_COORDINATE {
+            warnings.push(format!(
+                "{}: camera '{}' lies at {position} from the scene centre, beyond the \
+                 +-{MAX_COORDINATE:e} pathregen can trace; it is left out",
+                path.display(),
+                c.name
+            ));
+            continue;
+        }
+        // Focus on the scene: its half diagonal plus the distance to its centre.
+        let dist = if lo.x <= hi.x {
+            (hi - lo).length().max(1e-9) * 0.5 + (c.position - (lo + hi) * 0.5).length()
+        } else {
+            1.0
+        };
+        cameras.push(SceneCamera {
+            name: c.name.clone(),
+            camera: Camera {
                 position,
-                target: position + forward.as_vec3() * dist as f32,
-                up: up.as_vec3(),
-                yfov,
+                target: position + c.forward.as_vec3() * dist as f32,
+                up: c.up.as_vec3(),
+                yfov: c.yfov,
                 aperture_radius: 0.0,
                 focus_distance: dist as f32,
-            });
-        } else {
-            warnings.push(format!(
-                "{}: the camera lies at {position} from the scene centre, beyond the \
-                 +-{MAX_COORDINATE:e} pathregen can trace; framing the scene instead",
-                path.display()
-            ));
-        }
+                projection: c.projection,
+            },
+        });
     }
+    let camera = cameras.first().map(|c| c.camera);
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| path.display().to_string());
     let mut out = Scene::new(&name, loader.triangles, loader.materials, camera);
     out.world_offset = offset;
+    out.cameras = cameras;
     out.unmodelled = Unmodelled(unmodelled);
     if out.lights.is_empty() {
         warnings.push(format!(
@@ -411,20 +435,54 @@ impl Loader<'_> {
             self.add_mesh(&mesh, world, unmodelled)?;
             self.skinned_nodes += usize::from(node.skin().is_some());
         }
-        if self.camera.is_none() {
-            if let Some(cam) = node.camera() {
-                if let gltf::camera::Projection::Perspective(p) = cam.projection() {
-                    let pos = world.transform_point3(DVec3::ZERO);
-                    let forward = world.transform_vector3(-DVec3::Z).normalize_or_zero();
-                    let up = world.transform_vector3(DVec3::Y).normalize_or_zero();
-                    if forward != DVec3::ZERO
-                        && up != DVec3::ZERO
-                        && p.yfov() > 0.0
-                        && p.yfov() < std::f32::consts::PI
-                    {
-                        self.camera = Some((pos, forward, up, p.yfov()));
-                    }
+        if let Some(cam) = node.camera() {
+            let name = node
+                .name()
+                .or(cam.name())
+                .map(str::to_string)
+                .unwrap_or_else(|| format!("camera {}", self.cameras.len()));
+            let position = world.transform_point3(DVec3::ZERO);
+            let forward = world.transform_vector3(-DVec3::Z).normalize_or_zero();
+            let up = world.transform_vector3(DVec3::Y).normalize_or_zero();
+            let (projection, yfov, usable) = match cam.projection() {
+                gltf::camera::Projection::Perspective(p) => (
+                    Projection::Perspective,
+                    p.yfov(),
+                    p.yfov() > 0.0 && p.yfov() < std::f32::consts::PI,
+                ),
+                gltf::camera::Projection::Orthographic(o) => {
+                    let ok = |m: f32| m > 0.0 && m.is_finite();
+                    (
+                        Projection::Orthographic {
+                            xmag: o.xmag(),
+                            ymag: o.ymag(),
+                        },
+                        45f32.to_radians(),
+                        ok(o.xmag()) && ok(o.ymag()),
+                    )
                 }
+            };
+            if usable
+                && forward != DVec3::ZERO
+                && up != DVec3::ZERO
+                && forward.cross(up) != DVec3::ZERO
+            {
+                self.cameras.push(WorldCamera {
+                    name,
+                    position,
+                    forward,
+                    up,
+                    yfov,
+                    projection,
+                });
+            } else {
+                self.camera_warnings.push(format!(
+                    "{}: camera '{name}' (node {}) is degenerate (a field of view outside \
+                     (0, 180) degrees, an orthographic extent that is not positive, or a \
+                     collapsed transform); it is left out",
+                    self.path.display(),
+                    node.index()
+                ));
             }
         }
         Ok(())

@@ -8,7 +8,7 @@ mod gltf_loader;
 
 pub use builtin::cornell_box;
 pub use bvh::{BvhStats, SceneBvh};
-pub use camera::Camera;
+pub use camera::{Camera, Projection, SceneCamera};
 pub use gltf_loader::{load_gltf, load_gltf_bytes};
 
 use glam::{DVec3, Vec3};
@@ -28,6 +28,12 @@ pub enum SceneError {
     Parse { path: PathBuf, message: String },
     #[error("{path}: {message}")]
     Invalid { path: PathBuf, message: String },
+    #[error("{scene}: no camera '{key}' ({available})")]
+    NoSuchCamera {
+        scene: String,
+        key: String,
+        available: String,
+    },
 }
 
 /// A Lambertian material with emission, the model pathregen renders (glTF baseColorFactor,
@@ -122,9 +128,13 @@ pub struct Scene {
     pub triangles: Vec<SceneTriangle>,
     pub materials: Vec<Material>,
     pub lights: Vec<AreaLight>,
+    /// The camera that renders: the file's first, one chosen by [`Self::select_camera`],
+    /// or framing when the file has none.
     pub camera: Camera,
     /// Whether the camera came from the file (or the built-in scene) rather than framing.
     pub camera_from_scene: bool,
+    /// Every camera of the file in node order (the built-in scene's one).
+    pub cameras: Vec<SceneCamera>,
     /// World position of the local origin: positions were rebased by this (in f64) so a
     /// scene far from the world origin keeps full float precision.
     pub world_offset: DVec3,
@@ -150,12 +160,53 @@ impl Scene {
             lights,
             camera: Camera::default(),
             camera_from_scene,
+            cameras: camera
+                .iter()
+                .map(|c| SceneCamera {
+                    name: "camera 0".into(),
+                    camera: *c,
+                })
+                .collect(),
             world_offset: DVec3::ZERO,
             unmodelled: Unmodelled::default(),
             warnings: Vec::new(),
         };
         scene.camera = camera.unwrap_or_else(|| Camera::framing(scene.bounds()));
         scene
+    }
+
+    /// Renders with the camera named `key`, else the one at index `key` of
+    /// [`Self::cameras`]; an error lists the cameras there are.
+    pub fn select_camera(&mut self, key: &str) -> Result<&SceneCamera, SceneError> {
+        let found = self.cameras.iter().position(|c| c.name == key).or_else(|| {
+            key.parse::<usize>()
+                .ok()
+                .filter(|&i| i < self.cameras.len())
+        });
+        let Some(i) = found else {
+            return Err(SceneError::NoSuchCamera {
+                scene: self.name.clone(),
+                key: key.to_string(),
+                available: self.camera_list(),
+            });
+        };
+        self.camera = self.cameras[i].camera;
+        self.camera_from_scene = true;
+        Ok(&self.cameras[i])
+    }
+
+    /// "its cameras are 0 'a' (perspective), 1 'b' (orthographic)", or that it has none.
+    pub fn camera_list(&self) -> String {
+        if self.cameras.is_empty() {
+            return "the scene has no cameras".into();
+        }
+        let list: Vec<String> = self
+            .cameras
+            .iter()
+            .enumerate()
+            .map(|(i, c)| format!("{i} '{}' ({})", c.name, c.camera.projection.name()))
+            .collect();
+        format!("its cameras are {}", list.join(", "))
     }
 
     /// Axis-aligned bounds (min, max); zero for an empty scene.

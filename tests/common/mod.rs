@@ -122,6 +122,7 @@ pub fn furnace(rho: f32, le: f32) -> Scene {
         yfov: 1.2,
         aperture_radius: 0.0,
         focus_distance: 1.0,
+        projection: pathregen::scene::Projection::Perspective,
     };
     Scene::new("furnace", tris, vec![m], Some(camera))
 }
