@@ -70,20 +70,14 @@ fn three_cameras(d: &std::path::Path) -> std::path::PathBuf {
     g.write(d, "cams.gltf")
 }
 
+/// Renders `scene` with `extra`, 8x8 at 1 spp unless `extra` says otherwise.
 fn render_8x8(d: &std::path::Path, scene: &std::path::Path, extra: &[&str]) -> String {
-    let mut args = vec![
-        "render",
-        scene.to_str().unwrap(),
-        "--width",
-        "8",
-        "--height",
-        "8",
-        "--spp",
-        "1",
-        "--tr",
-        "4",
-        "--no-png",
-    ];
+    let mut args = vec!["render", scene.to_str().unwrap(), "--tr", "4", "--no-png"];
+    for (flag, value) in [("--width", "8"), ("--height", "8"), ("--spp", "1")] {
+        if !extra.contains(&flag) {
+            args.extend_from_slice(&[flag, value]);
+        }
+    }
     args.extend_from_slice(extra);
     assert_ok(&run_in(d, &args), &format!("{extra:?}"))
 }
@@ -184,4 +178,109 @@ fn unknown_cameras_are_errors_listing_the_cameras() {
     );
     assert!(e.contains("becomes a perspective one"), "{e}");
     assert!(files(&d).iter().all(|f| !f.ends_with(".tmp")));
+}
+
+/// A closed room [-3,3] x [0,2] x [-1,1] with its faces inwards, white, with an emitting
+/// ceiling; and no camera.
+fn closed_room(d: &std::path::Path) -> std::path::PathBuf {
+    use common::gltf::*;
+    let mut g = Gltf::new();
+    let white = g.material(
+        serde_json::json!({"pbrMetallicRoughness": {"baseColorFactor": [0.7, 0.7, 0.7, 1.0], "metallicFactor": 0.0}}),
+    );
+    let lamp = g.material(emitter(1.0));
+    let (lo, hi) = ([-3.0f32, 0.0, -1.0], [3.0f32, 2.0, 1.0]);
+    let c = |x: usize, y: usize, z: usize| {
+        [
+            if x == 0 { lo[0] } else { hi[0] },
+            if y == 0 { lo[1] } else { hi[1] },
+            if z == 0 { lo[2] } else { hi[2] },
+        ]
+    };
+    // Each face counter-clockwise seen from inside.
+    let faces = [
+        ([c(0, 0, 0), c(0, 0, 1), c(1, 0, 1), c(1, 0, 0)], white), // floor
+        ([c(0, 1, 0), c(1, 1, 0), c(1, 1, 1), c(0, 1, 1)], lamp),  // ceiling
+        ([c(0, 0, 0), c(1, 0, 0), c(1, 1, 0), c(0, 1, 0)], white), // z = -1
+        ([c(0, 0, 1), c(0, 1, 1), c(1, 1, 1), c(1, 0, 1)], white), // z = +1
+        ([c(0, 0, 0), c(0, 1, 0), c(0, 1, 1), c(0, 0, 1)], white), // x = -3
+        ([c(1, 0, 0), c(1, 0, 1), c(1, 1, 1), c(1, 1, 0)], white), // x = +3
+    ];
+    let idx = g.indices(&[0, 1, 2, 0, 2, 3]);
+    let mut prims = Vec::new();
+    for (quad, m) in faces {
+        let pos = g.vec3(&quad);
+        prims.push(
+            serde_json::json!({"attributes": {"POSITION": pos}, "indices": idx, "material": m}),
+        );
+    }
+    g.mesh(prims);
+    g.write(d, "room.gltf")
+}
+
+#[test]
+fn a_scene_without_camera_is_framed_from_inside_when_enclosed() {
+    let d = tmp("framing");
+    let room = closed_room(&d);
+    let e = render_8x8(&d, &room, &["--spp", "2", "-o", "room.exr"]);
+    assert!(
+        e.contains("notice: room.gltf has no camera and encloses its middle"),
+        "{e}"
+    );
+    assert!(e.contains("camera placed inside at ("), "{e}");
+    let img = Image::read_exr(&d.join("room.exr")).unwrap();
+    let m = img.mean();
+    assert!(m[0] > 0.2, "the room renders dark from inside: {m:?}");
+    // Looking along the room's length (x) from inside: the depth AOV sees walls
+    // everywhere, none farther than the room's diagonal.
+    render_8x8(&d, &room, &["--aov", "depth", "-o", "room.exr"]);
+    let depth = Image::read_exr(&d.join("room.aov-depth.exr")).unwrap();
+    assert!(
+        depth.pixels.iter().all(|p| p[0] > 0.0 && p[0] < 6.7),
+        "{:?}",
+        depth.pixels
+    );
+    // A lone emitter is not enclosed: framed from outside, and said so.
+    let scene = three_cameras(&d);
+    let mut json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&scene).unwrap()).unwrap();
+    json.as_object_mut().unwrap().remove("cameras");
+    for n in json["nodes"].as_array_mut().unwrap() {
+        n.as_object_mut().unwrap().remove("camera");
+    }
+    std::fs::write(d.join("open.gltf"), json.to_string()).unwrap();
+    let e = render_8x8(&d, &d.join("open.gltf"), &["-o", "open.exr"]);
+    assert!(
+        e.contains("open.gltf has no camera and is not enclosed")
+            && e.contains("framed from outside"),
+        "{e}"
+    );
+    let img = Image::read_exr(&d.join("open.exr")).unwrap();
+    assert!(img.mean()[0] > 0.0, "the emitter is out of view");
+}
+
+#[test]
+fn sibenik_and_sponza_show_their_interiors_without_a_camera() {
+    for rel in [
+        "scenes/sibenik/sibenik-lit.gltf",
+        "scenes/sponza-dabrovic/sponza-dabrovic-skylight.gltf",
+    ] {
+        let Some(p) = common::shared(rel) else {
+            continue;
+        };
+        let d = tmp("framing-shared");
+        let e = render_8x8(
+            &d,
+            &p,
+            &[
+                "--width", "16", "--height", "12", "--spp", "2", "-o", "x.exr",
+            ],
+        );
+        assert!(e.contains("camera placed inside"), "{rel}: {e}");
+        let m = Image::read_exr(&d.join("x.exr")).unwrap().mean();
+        assert!(
+            m.iter().all(|&c| c > 0.02),
+            "{rel}: black from inside: {m:?}"
+        );
+    }
 }

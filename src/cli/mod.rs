@@ -10,7 +10,7 @@ use anyhow::{bail, Context as _, Result};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use glam::Vec3;
 use pathregen::gpu::{Context, GpuOptions};
-use pathregen::scene::{Projection, Scene};
+use pathregen::scene::{Framing, Projection, Scene};
 use std::path::PathBuf;
 
 /// GPU path tracer with path regeneration (Novák, Havran, Dachsbacher 2010).
@@ -195,6 +195,41 @@ pub fn load_scene(args: &SceneArgs) -> Result<Scene> {
             scene.name
         );
     }
+    let world = |p: glam::Vec3| (p.as_dvec3() + scene.world_offset).as_vec3();
+    match scene.framing {
+        Some(Framing::Inside {
+            probe,
+            front_fraction,
+        }) => eprintln!(
+            "notice: {} has no camera and encloses its middle ({:.0}% of the rays from {} \
+             hit a surface's front): camera placed inside at {}, looking towards {} \
+             (--camera-pos/--camera-target move it)",
+            scene.name,
+            front_fraction * 100.0,
+            fmt_point(world(probe)),
+            fmt_point(world(scene.camera.position)),
+            fmt_point(world(scene.camera.target))
+        ),
+        Some(Framing::Outside {
+            front_fraction,
+            tested,
+        }) => eprintln!(
+            "notice: {} has no camera{}: framed from outside, at {} looking at the middle of \
+             its bounds",
+            scene.name,
+            if tested {
+                format!(
+                    " and is not enclosed (at most {:.0}% of the rays from inside it hit a \
+                     surface's front)",
+                    front_fraction * 100.0
+                )
+            } else {
+                " (too large or empty to test for an enclosure)".to_string()
+            },
+            fmt_point(world(scene.camera.position))
+        ),
+        None => {}
+    }
     if let Some(key) = &args.camera {
         let chosen = scene
             .select_camera(key)
@@ -251,6 +286,11 @@ pub fn load_scene(args: &SceneArgs) -> Result<Scene> {
         scene.scale_reflectance(s, MAX_VARIANT_ALBEDO);
     }
     Ok(scene)
+}
+
+/// "(x, y, z)" to two decimals.
+fn fmt_point(p: glam::Vec3) -> String {
+    format!("({:.2}, {:.2}, {:.2})", p.x, p.y, p.z)
 }
 
 pub fn open_gpu(device: &Option<String>) -> Result<Context> {

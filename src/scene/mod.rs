@@ -4,11 +4,13 @@
 mod builtin;
 pub mod bvh;
 mod camera;
+mod framing;
 mod gltf_loader;
 
 pub use builtin::cornell_box;
 pub use bvh::{BvhStats, SceneBvh};
 pub use camera::{Camera, Projection, SceneCamera};
+pub use framing::Framing;
 pub use gltf_loader::{load_gltf, load_gltf_bytes};
 
 use glam::{DVec3, Vec3};
@@ -135,6 +137,8 @@ pub struct Scene {
     pub camera_from_scene: bool,
     /// Every camera of the file in node order (the built-in scene's one).
     pub cameras: Vec<SceneCamera>,
+    /// How the camera was placed when the scene has none (`None`: its own camera).
+    pub framing: Option<Framing>,
     /// World position of the local origin: positions were rebased by this (in f64) so a
     /// scene far from the world origin keeps full float precision.
     pub world_offset: DVec3,
@@ -144,7 +148,8 @@ pub struct Scene {
 
 impl Scene {
     /// Builds a scene from triangles and materials: computes the area lights and frames
-    /// an automatic camera when `camera` is `None`.
+    /// an automatic camera when `camera` is `None` (from inside if the scene encloses
+    /// its middle, see [`Framing`]).
     pub fn new(
         name: &str,
         triangles: Vec<SceneTriangle>,
@@ -167,11 +172,19 @@ impl Scene {
                     camera: *c,
                 })
                 .collect(),
+            framing: None,
             world_offset: DVec3::ZERO,
             unmodelled: Unmodelled::default(),
             warnings: Vec::new(),
         };
-        scene.camera = camera.unwrap_or_else(|| Camera::framing(scene.bounds()));
+        match camera {
+            Some(c) => scene.camera = c,
+            None => {
+                let (c, f) = framing::frame(&scene.triangles, scene.bounds());
+                scene.camera = c;
+                scene.framing = Some(f);
+            }
+        }
         scene
     }
 
