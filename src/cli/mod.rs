@@ -1,6 +1,7 @@
 //! Subcommands and their flags.
 
 mod bench;
+mod info;
 mod outputs;
 mod presets;
 mod profile;
@@ -33,6 +34,9 @@ pub enum Command {
     Profile(Box<profile::ProfileArgs>),
     /// The paper's Table 1: NO vs PR Mrays/s per scene and darker/brighter variants.
     Table1(profile::Table1Args),
+    /// What a scene holds (triangles, materials, lights, cameras, bounds, the glTF
+    /// features it uses and what is not modelled); opens no device.
+    Info(info::InfoArgs),
     /// List the Vulkan devices.
     Devices,
     /// Compare an EXR with a reference EXR (same size or an integer multiple larger).
@@ -147,6 +151,7 @@ pub fn run(cli: Cli) -> Result<i32> {
             Ok(0)
         }
         Some(Command::Bench(a)) => bench::run(a),
+        Some(Command::Info(a)) => info::run(a),
         Some(Command::Profile(a)) => profile::run_profile(*a),
         Some(Command::Table1(a)) => profile::run_table1(a),
         Some(Command::Devices) => {
@@ -195,40 +200,11 @@ pub fn load_scene(args: &SceneArgs) -> Result<Scene> {
             scene.name
         );
     }
-    let world = |p: glam::Vec3| (p.as_dvec3() + scene.world_offset).as_vec3();
-    match scene.framing {
-        Some(Framing::Inside {
-            probe,
-            front_fraction,
-        }) => eprintln!(
-            "notice: {} has no camera and encloses its middle ({:.0}% of the rays from {} \
-             hit a surface's front): camera placed inside at {}, looking towards {} \
-             (--camera-pos/--camera-target move it)",
-            scene.name,
-            front_fraction * 100.0,
-            fmt_point(world(probe)),
-            fmt_point(world(scene.camera.position)),
-            fmt_point(world(scene.camera.target))
-        ),
-        Some(Framing::Outside {
-            front_fraction,
-            tested,
-        }) => eprintln!(
-            "notice: {} has no camera{}: framed from outside, at {} looking at the middle of \
-             its bounds",
-            scene.name,
-            if tested {
-                format!(
-                    " and is not enclosed (at most {:.0}% of the rays from inside it hit a \
-                     surface's front)",
-                    front_fraction * 100.0
-                )
-            } else {
-                " (too large or empty to test for an enclosure)".to_string()
-            },
-            fmt_point(world(scene.camera.position))
-        ),
-        None => {}
+    // The notice is moot when the flags place the camera anyway.
+    if args.camera_pos.is_none() || args.camera_target.is_none() {
+        if let Some(n) = framing_notice(&scene) {
+            eprintln!("notice: {n}");
+        }
     }
     if let Some(key) = &args.camera {
         let chosen = scene
@@ -288,8 +264,46 @@ pub fn load_scene(args: &SceneArgs) -> Result<Scene> {
     Ok(scene)
 }
 
+/// Where an automatic camera stands and why (`None` for the scene's own camera).
+pub fn framing_notice(scene: &Scene) -> Option<String> {
+    let world = |p: glam::Vec3| (p.as_dvec3() + scene.world_offset).as_vec3();
+    Some(match scene.framing? {
+        Framing::Inside {
+            probe,
+            front_fraction,
+        } => format!(
+            "{} has no camera and encloses its middle ({:.0}% of the rays from {} hit a \
+             surface's front): camera placed inside at {}, looking towards {} \
+             (--camera-pos/--camera-target move it)",
+            scene.name,
+            front_fraction * 100.0,
+            fmt_point(world(probe)),
+            fmt_point(world(scene.camera.position)),
+            fmt_point(world(scene.camera.target))
+        ),
+        Framing::Outside {
+            front_fraction,
+            tested,
+        } => format!(
+            "{} has no camera{}: framed from outside, at {} looking at the middle of its \
+             bounds",
+            scene.name,
+            if tested {
+                format!(
+                    " and is not enclosed (at most {:.0}% of the rays from inside it hit a \
+                     surface's front)",
+                    front_fraction * 100.0
+                )
+            } else {
+                " (too large or empty to test for an enclosure)".to_string()
+            },
+            fmt_point(world(scene.camera.position))
+        ),
+    })
+}
+
 /// "(x, y, z)" to two decimals.
-fn fmt_point(p: glam::Vec3) -> String {
+pub fn fmt_point(p: glam::Vec3) -> String {
     format!("({:.2}, {:.2}, {:.2})", p.x, p.y, p.z)
 }
 

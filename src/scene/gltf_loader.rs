@@ -206,10 +206,24 @@ pub fn load_gltf_bytes(path: &Path, bytes: &[u8]) -> Result<Scene, SceneError> {
             unmodelled.insert(ext.to_string());
         }
     }
+    if doc.animations().next().is_some() {
+        unmodelled.insert("animations (the static node transforms are rendered)".into());
+    }
     check_images(doc, base, path, &buffers, &mut warnings)?;
     let materials: Vec<Material> = doc
         .materials()
         .map(|m| convert_material(&m, &mut unmodelled))
+        .collect();
+    let features = features_used(doc);
+    let approximations: BTreeSet<String> = doc
+        .materials()
+        .any(|m| has_dielectric_specular(&m))
+        .then(|| {
+            "the dielectric specular layer of glTF materials (Fresnel reflection, about 4% \
+             at normal incidence) is approximated as Lambert"
+                .to_string()
+        })
+        .into_iter()
         .collect();
 
     let scene = doc
@@ -359,6 +373,8 @@ pub fn load_gltf_bytes(path: &Path, bytes: &[u8]) -> Result<Scene, SceneError> {
     out.world_offset = offset;
     out.cameras = cameras;
     out.unmodelled = Unmodelled(unmodelled);
+    out.features = features;
+    out.approximations = approximations;
     if out.lights.is_empty() {
         warnings.push(format!(
             "{}: the scene has no emissive triangles, so the image will be black (pathregen models emissive \
@@ -783,6 +799,93 @@ fn mesh_name(mesh: &gltf::Mesh) -> String {
     mesh.name()
         .map(|n| format!("mesh '{n}'"))
         .unwrap_or_else(|| format!("mesh {}", mesh.index()))
+}
+
+/// Whether a material keeps glTF's dielectric specular layer, which the Lambert model
+/// leaves out (KHR_materials_specular with specularFactor 0 turns it off).
+fn has_dielectric_specular(m: &gltf::Material) -> bool {
+    let specular_off = m.specular().is_some_and(|s| s.specular_factor() == 0.0);
+    !specular_off && m.pbr_metallic_roughness().metallic_factor() < 1.0
+}
+
+/// The glTF features a file uses, by name (what `pathregen info` lists).
+fn features_used(doc: &gltf::Document) -> BTreeSet<String> {
+    use gltf::mesh::Mode;
+    let mut f = BTreeSet::new();
+    let mut add = |s: &str| {
+        f.insert(s.to_string());
+    };
+    for ext in doc.extensions_used() {
+        add(&format!("extension {ext}"));
+    }
+    for mesh in doc.meshes() {
+        for prim in mesh.primitives() {
+            add(match prim.mode() {
+                Mode::Triangles => "triangle lists",
+                Mode::TriangleStrip => "triangle strips",
+                Mode::TriangleFan => "triangle fans",
+                Mode::Points => "points",
+                Mode::Lines | Mode::LineLoop | Mode::LineStrip => "lines",
+            });
+            if prim.indices().is_some() {
+                add("indexed geometry");
+            }
+            for (semantic, _) in prim.attributes() {
+                match semantic {
+                    gltf::Semantic::Normals => add("vertex normals (NORMAL)"),
+                    gltf::Semantic::Tangents => add("tangents (TANGENT)"),
+                    gltf::Semantic::Colors(0) => add("vertex colours (COLOR_0)"),
+                    gltf::Semantic::TexCoords(_) => add("texture coordinates (TEXCOORD_n)"),
+                    gltf::Semantic::Joints(_) | gltf::Semantic::Weights(_) => {
+                        add("skinning attributes (JOINTS_n, WEIGHTS_n)")
+                    }
+                    _ => {}
+                }
+            }
+            if prim.morph_targets().next().is_some() {
+                add("morph targets");
+            }
+        }
+    }
+    if doc.skins().next().is_some() {
+        add("skins");
+    }
+    if doc.animations().next().is_some() {
+        add("animations");
+    }
+    if doc.textures().next().is_some() {
+        add("textures");
+    }
+    for cam in doc.cameras() {
+        add(match cam.projection() {
+            gltf::camera::Projection::Perspective(_) => "perspective cameras",
+            gltf::camera::Projection::Orthographic(_) => "orthographic cameras",
+        });
+    }
+    for m in doc.materials() {
+        if m.double_sided() {
+            add("double-sided materials");
+        }
+        if m.emissive_factor().iter().any(|&c| c > 0.0) {
+            add("emissive materials");
+        }
+        if m.alpha_mode() != gltf::material::AlphaMode::Opaque {
+            add("alpha blending or masking");
+        }
+    }
+    let mut uses = HashMap::new();
+    for node in doc.nodes() {
+        if let Some(mesh) = node.mesh() {
+            *uses.entry(mesh.index()).or_insert(0usize) += 1;
+        }
+        if node.children().next().is_some() {
+            add("node hierarchy");
+        }
+    }
+    if uses.values().any(|&n| n > 1) {
+        add("instancing (a mesh on several nodes)");
+    }
+    f
 }
 
 fn convert_material(m: &gltf::Material, unmodelled: &mut BTreeSet<String>) -> Material {

@@ -143,6 +143,10 @@ pub struct Scene {
     /// scene far from the world origin keeps full float precision.
     pub world_offset: DVec3,
     pub unmodelled: Unmodelled,
+    /// glTF features the file uses (primitive modes, attributes, cameras, extensions).
+    pub features: BTreeSet<String>,
+    /// What is rendered approximately (modelled, but not exactly as glTF defines it).
+    pub approximations: BTreeSet<String>,
     pub warnings: Vec<String>,
 }
 
@@ -175,6 +179,8 @@ impl Scene {
             framing: None,
             world_offset: DVec3::ZERO,
             unmodelled: Unmodelled::default(),
+            features: BTreeSet::new(),
+            approximations: BTreeSet::new(),
             warnings: Vec::new(),
         };
         match camera {
