@@ -73,6 +73,41 @@ impl Image {
         })
     }
 
+    /// Reads an image by its extension: `.exr` (linear) or `.png` (sRGB, decoded to
+    /// linear).
+    pub fn read(path: &Path) -> Result<Self, OutputError> {
+        let ext = path.extension().map(|e| e.to_string_lossy().to_lowercase());
+        match ext.as_deref() {
+            Some("exr") => Self::read_exr(path),
+            Some("png") => Self::read_png(path),
+            _ => Err(OutputError::Read {
+                path: path.to_path_buf(),
+                message: "unknown extension: images are .exr (linear) or .png (sRGB)".into(),
+            }),
+        }
+    }
+
+    /// Reads a PNG (8 or 16 bits, any colour type) and decodes its sRGB values to linear.
+    pub fn read_png(path: &Path) -> Result<Self, OutputError> {
+        let fail = |message: String| OutputError::Read {
+            path: path.to_path_buf(),
+            message,
+        };
+        let img = image::ImageReader::open(path)
+            .map_err(|e| fail(e.to_string()))?
+            .with_guessed_format()
+            .map_err(|e| fail(e.to_string()))?;
+        if img.format() != Some(image::ImageFormat::Png) {
+            return Err(fail("not a PNG file".into()));
+        }
+        let rgb = img.decode().map_err(|e| fail(e.to_string()))?.to_rgb32f();
+        Ok(Image {
+            width: rgb.width(),
+            height: rgb.height(),
+            pixels: rgb.pixels().map(|p| p.0.map(decode_srgb)).collect(),
+        })
+    }
+
     /// Reads the RGB channels of an EXR file (for comparisons with references).
     pub fn read_exr(path: &Path) -> Result<Self, OutputError> {
         let image = exr::prelude::read_first_rgba_layer_from_file(
@@ -105,6 +140,15 @@ pub fn encode_srgb(c: f32) -> u8 {
         1.055 * c.powf(1.0 / 2.4) - 0.055
     };
     (s * 255.0 + 0.5).clamp(0.0, 255.0) as u8
+}
+
+/// sRGB-encoded [0, 1] to linear (the inverse of [`encode_srgb`] before quantization).
+pub fn decode_srgb(c: f32) -> f32 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
 }
 
 fn temporary_path(path: &Path) -> PathBuf {
@@ -162,15 +206,34 @@ pub fn check_writable(path: &Path) -> Result<(), OutputError> {
     Ok(())
 }
 
+/// ε of the relative MSE, (a - b)^2 / (b^2 + ε): keeps dark pixels from dominating
+/// (Rousselle, Knaus, Zwicker 2011 use 0.01).
+pub const RELATIVE_MSE_EPSILON: f64 = 0.01;
+
 /// Statistics of an image against a reference of the same or an integer-multiple size
-/// (the reference is box-downsampled, which is exact for a box pixel filter).
+/// (the reference is box-downsampled, which is exact for a box pixel filter). Per
+/// channel R, G, B; a statistic that is undefined (a black reference) is `None`.
 #[derive(Clone, Debug)]
 pub struct Comparison {
     pub mean: [f64; 3],
     pub reference_mean: [f64; 3],
-    /// (mean - reference mean) / reference mean, per channel.
-    pub relative_bias: [f64; 3],
+    /// mean - reference mean.
+    pub bias: [f64; 3],
+    /// bias / reference mean; `None` where the reference mean is 0.
+    pub relative_bias: [Option<f64>; 3],
+    /// Root mean square error per channel.
+    pub rmse_channels: [f64; 3],
+    /// Root mean square error over all channels.
     pub rmse: f64,
+    /// Mean of (a - b)^2 / (b^2 + [`RELATIVE_MSE_EPSILON`]).
+    pub relative_mse: [f64; 3],
+    /// Largest value of the reference, over all channels: the peak of the PSNR.
+    pub peak: f64,
+    /// 10 log10(peak^2 / MSE) in dB; `None` where the reference is black (peak 0),
+    /// infinite where the images agree exactly.
+    pub psnr: [Option<f64>; 3],
+    /// How much the reference was downsampled (1: same size).
+    pub downsampled: u32,
 }
 
 impl Image {
@@ -196,39 +259,99 @@ impl Image {
         out
     }
 
+    /// `reference` at this image's size (box-downsampled if an integer multiple
+    /// larger) and the factor, or `None` if the sizes do not fit.
+    pub fn aligned(&self, reference: &Image) -> Option<(Image, u32)> {
+        if reference.width == self.width && reference.height == self.height {
+            return Some((reference.clone(), 1));
+        }
+        if self.width == 0 || !reference.width.is_multiple_of(self.width) {
+            return None;
+        }
+        let f = reference.width / self.width;
+        (reference.height == self.height * f).then(|| (reference.downsample(f), f))
+    }
+
     /// Compares with `reference`, downsampling it if it is an integer multiple larger.
     pub fn compare(&self, reference: &Image) -> Option<Comparison> {
-        let reference = if reference.width != self.width {
-            if self.width == 0 || !reference.width.is_multiple_of(self.width) {
-                return None;
-            }
-            let f = reference.width / self.width;
-            if reference.height != self.height * f {
-                return None;
-            }
-            reference.downsample(f)
-        } else if reference.height == self.height {
-            reference.clone()
-        } else {
-            return None;
-        };
+        let (reference, downsampled) = self.aligned(reference)?;
+        let n = self.pixels.len().max(1) as f64;
         let mean = self.mean();
         let reference_mean = reference.mean();
-        let mut se = 0.0f64;
+        let mut se = [0.0f64; 3];
+        let mut rel = [0.0f64; 3];
+        let mut peak = 0.0f64;
         for (a, b) in self.pixels.iter().zip(&reference.pixels) {
             for c in 0..3 {
-                let d = a[c] as f64 - b[c] as f64;
-                se += d * d;
+                let (a, b) = (a[c] as f64, b[c] as f64);
+                let d = a - b;
+                se[c] += d * d;
+                rel[c] += d * d / (b * b + RELATIVE_MSE_EPSILON);
+                peak = peak.max(b);
             }
         }
-        let rmse = (se / (3 * self.pixels.len().max(1)) as f64).sqrt();
-        let relative_bias = [0, 1, 2].map(|c| (mean[c] - reference_mean[c]) / reference_mean[c]);
+        let mse = se.map(|v| v / n);
+        let bias = [0, 1, 2].map(|c| mean[c] - reference_mean[c]);
         Some(Comparison {
             mean,
             reference_mean,
-            relative_bias,
-            rmse,
+            bias,
+            relative_bias: [0, 1, 2]
+                .map(|c| (reference_mean[c] != 0.0).then(|| bias[c] / reference_mean[c])),
+            rmse_channels: mse.map(f64::sqrt),
+            rmse: (mse.iter().sum::<f64>() / 3.0).sqrt(),
+            relative_mse: rel.map(|v| v / n),
+            peak,
+            psnr: mse.map(|m| {
+                (peak > 0.0).then(|| {
+                    if m > 0.0 {
+                        10.0 * (peak * peak / m).log10()
+                    } else {
+                        f64::INFINITY
+                    }
+                })
+            }),
+            downsampled,
         })
+    }
+
+    /// A false-colour picture of the signed difference of the channel means, self minus
+    /// `reference` (aligned as by [`Self::compare`]): white where equal, red where this
+    /// image is brighter, blue where darker, at full colour from `scale` on, `scale` the
+    /// 99th percentile of |difference| (so a few outliers do not wash it out). Linear
+    /// values of the display colours, for [`Self::write_png`] at exposure 0.
+    pub fn difference_image(&self, reference: &Image) -> Option<(Image, f64)> {
+        let (reference, _) = self.aligned(reference)?;
+        let d: Vec<f64> = self
+            .pixels
+            .iter()
+            .zip(&reference.pixels)
+            .map(|(a, b)| (0..3).map(|c| a[c] as f64 - b[c] as f64).sum::<f64>() / 3.0)
+            .collect();
+        let mut mags: Vec<f64> = d
+            .iter()
+            .map(|v| v.abs())
+            .filter(|v| v.is_finite())
+            .collect();
+        mags.sort_by(f64::total_cmp);
+        let scale = mags
+            .get(((mags.len() as f64 * 0.99) as usize).min(mags.len().saturating_sub(1)))
+            .copied()
+            .filter(|&s| s > 0.0)
+            .unwrap_or(1.0);
+        let (white, red, blue) = ([1.0f32; 3], [0.85f32, 0.1, 0.1], [0.1f32, 0.25, 0.85]);
+        let mut out = Image::new(self.width, self.height);
+        for (p, v) in out.pixels.iter_mut().zip(&d) {
+            let t = if v.is_finite() {
+                (v / scale).clamp(-1.0, 1.0)
+            } else {
+                0.0
+            } as f32;
+            let to = if t >= 0.0 { red } else { blue };
+            let t = t.abs();
+            *p = [0, 1, 2].map(|c| decode_srgb(white[c] + (to[c] - white[c]) * t));
+        }
+        Some((out, scale))
     }
 }
 

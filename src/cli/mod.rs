@@ -1,6 +1,7 @@
 //! Subcommands and their flags.
 
 mod bench;
+mod compare;
 mod info;
 mod outputs;
 mod presets;
@@ -39,8 +40,10 @@ pub enum Command {
     Info(info::InfoArgs),
     /// List the Vulkan devices.
     Devices,
-    /// Compare an EXR with a reference EXR (same size or an integer multiple larger).
-    Compare { image: PathBuf, reference: PathBuf },
+    /// Compare an image with a reference (EXR or PNG, the same size or an integer
+    /// multiple larger): per-channel bias, RMSE, relative MSE, PSNR; --diff writes a
+    /// false-colour difference image.
+    Compare(compare::CompareArgs),
 }
 
 /// Flags shared by every subcommand that opens a scene on the GPU.
@@ -119,37 +122,7 @@ pub fn run(cli: Cli) -> Result<i32> {
     match cli.command {
         None => render::run(render::RenderArgs::default_render()),
         Some(Command::Render(a)) => render::run(*a),
-        Some(Command::Compare { image, reference }) => {
-            let a = pathregen::output::Image::read_exr(&image)?;
-            let b = pathregen::output::Image::read_exr(&reference)?;
-            let Some(c) = a.compare(&b) else {
-                bail!(
-                    "{}: {}x{} does not match {}x{} of {} (nor divides it)",
-                    image.display(),
-                    a.width,
-                    a.height,
-                    b.width,
-                    b.height,
-                    reference.display()
-                );
-            };
-            println!(
-                "mean           {:.5} {:.5} {:.5}",
-                c.mean[0], c.mean[1], c.mean[2]
-            );
-            println!(
-                "reference mean {:.5} {:.5} {:.5}",
-                c.reference_mean[0], c.reference_mean[1], c.reference_mean[2]
-            );
-            println!(
-                "relative bias  {:+.3}% {:+.3}% {:+.3}%",
-                c.relative_bias[0] * 100.0,
-                c.relative_bias[1] * 100.0,
-                c.relative_bias[2] * 100.0
-            );
-            println!("rmse           {:.5}", c.rmse);
-            Ok(0)
-        }
+        Some(Command::Compare(a)) => compare::run(a),
         Some(Command::Bench(a)) => bench::run(a),
         Some(Command::Info(a)) => info::run(a),
         Some(Command::Profile(a)) => profile::run_profile(*a),
