@@ -356,7 +356,8 @@ impl Image {
 }
 
 /// A bar chart: for each x, bars of each series drawn over one another (first series
-/// behind), scaled to the largest value. Written as PNG and, with axis labels, as SVG.
+/// behind), scaled to the largest value. Written as PNG or SVG, each with title, axis
+/// labels, ticks and a legend.
 pub struct BarChart<'a> {
     pub title: &'a str,
     pub x_label: &'a str,
@@ -383,9 +384,11 @@ impl BarChart<'_> {
             .max(1)
     }
 
-    /// Writes the chart as an 8-bit PNG of `width` x `height` pixels, atomically.
+    /// Writes the chart as an 8-bit PNG of `width` x `height` pixels with title, axis
+    /// labels, ticks and a legend (an 8x8 bitmap font), atomically.
     pub fn write_png(&self, path: &Path, width: u32, height: u32) -> Result<(), OutputError> {
-        let (ml, mr, mt, mb) = (40u32, 10u32, 10u32, 30u32);
+        let (ml, mr, mt, mb) = (78u32, 12u32, 34u32, 44u32);
+        let black = image::Rgb([0, 0, 0]);
         let mut img = image::RgbImage::from_pixel(width, height, image::Rgb([255, 255, 255]));
         let pw = width.saturating_sub(ml + mr).max(1);
         let ph = height.saturating_sub(mt + mb).max(1);
@@ -398,16 +401,88 @@ impl BarChart<'_> {
                 let bh = ((v / max).clamp(0.0, 1.0) * ph as f64).round() as u32;
                 for x in x0..x1.saturating_sub(u32::from(x1 - x0 > 2)) {
                     for y in (mt + ph - bh)..(mt + ph) {
-                        img.put_pixel(x, y, image::Rgb(*colour));
+                        put(&mut img, x as i64, y as i64, image::Rgb(*colour));
                     }
                 }
             }
         }
         for x in ml..ml + pw {
-            img.put_pixel(x, mt + ph, image::Rgb([0, 0, 0]));
+            put(&mut img, x as i64, (mt + ph) as i64, black);
         }
         for y in mt..=mt + ph {
-            img.put_pixel(ml, y, image::Rgb([0, 0, 0]));
+            put(&mut img, ml as i64, y as i64, black);
+        }
+        // Title: twice the size if it fits.
+        let scale = if text_width(self.title, 2) <= width {
+            2
+        } else {
+            1
+        };
+        let tx = (width as i64 - text_width(self.title, scale) as i64) / 2;
+        draw_text(&mut img, tx.max(0), 6, self.title, scale, black);
+        // y ticks at 0, 1/4, ..., max, labelled to the left of the axis.
+        for k in 0..=4u32 {
+            let y = (mt + ph) as i64 - (ph as i64 * k as i64) / 4;
+            for x in ml as i64 - 4..ml as i64 {
+                put(&mut img, x, y, black);
+            }
+            let label = short(max * k as f64 / 4.0);
+            let x = ml as i64 - 6 - text_width(&label, 1) as i64;
+            draw_text(&mut img, x, y - 4, &label, 1, black);
+        }
+        // x ticks at five bar indices, labelled below.
+        for k in 0..=4u64 {
+            let i = ((n as u64 - 1) * k + 2) / 4;
+            let x = ml as i64 + ((2 * i + 1) * pw as u64 / (2 * n as u64)) as i64;
+            for y in (mt + ph) as i64..(mt + ph) as i64 + 4 {
+                put(&mut img, x, y, black);
+            }
+            let label = i.to_string();
+            draw_text(
+                &mut img,
+                x - text_width(&label, 1) as i64 / 2,
+                (mt + ph + 7) as i64,
+                &label,
+                1,
+                black,
+            );
+        }
+        let xl = ml as i64 + (pw as i64 - text_width(self.x_label, 1) as i64) / 2;
+        draw_text(&mut img, xl, height as i64 - 14, self.x_label, 1, black);
+        let yl = mt as i64 + (ph as i64 + text_width(self.y_label, 1) as i64) / 2;
+        draw_text_up(&mut img, 6, yl, self.y_label, black);
+        // Legend in the top right corner of the plot.
+        let legend_w = self
+            .series
+            .iter()
+            .map(|s| text_width(s.0, 1))
+            .max()
+            .unwrap_or(0)
+            + 16;
+        let lx = (ml + pw) as i64 - legend_w as i64 - 6;
+        let lh = 12 * self.series.len() as i64 + 8;
+        for y in mt as i64 + 2..mt as i64 + 2 + lh {
+            for x in lx - 4..lx + legend_w as i64 + 2 {
+                let edge = y == mt as i64 + 2
+                    || y == mt as i64 + 1 + lh
+                    || x == lx - 4
+                    || x == lx + legend_w as i64 + 1;
+                put(
+                    &mut img,
+                    x,
+                    y,
+                    if edge { black } else { image::Rgb([255; 3]) },
+                );
+            }
+        }
+        for (k, (name, colour, _)) in self.series.iter().enumerate() {
+            let ly = mt as i64 + 6 + 12 * k as i64;
+            for dy in 0..8 {
+                for dx in 0..10 {
+                    put(&mut img, lx + dx, ly + dy, image::Rgb(*colour));
+                }
+            }
+            draw_text(&mut img, lx + 14, ly, name, 1, black);
         }
         write_atomically(path, |tmp| {
             img.save_with_format(tmp, image::ImageFormat::Png)
@@ -494,6 +569,62 @@ impl BarChart<'_> {
         write_atomically(path, |tmp| {
             std::fs::write(tmp, s.as_bytes()).map_err(|e| e.to_string())
         })
+    }
+}
+
+/// Sets a pixel, ignoring coordinates outside the image.
+fn put(img: &mut image::RgbImage, x: i64, y: i64, c: image::Rgb<u8>) {
+    if x >= 0 && y >= 0 && (x as u32) < img.width() && (y as u32) < img.height() {
+        img.put_pixel(x as u32, y as u32, c);
+    }
+}
+
+/// The 8x8 glyph of `ch` (font8x8's public-domain IBM-PC-style set; bit 0 of each row
+/// byte is the leftmost pixel); '?' for what is not ASCII.
+fn glyph(ch: char) -> [u8; 8] {
+    let i = if ch.is_ascii() {
+        ch as usize
+    } else {
+        '?' as usize
+    };
+    font8x8::legacy::BASIC_LEGACY[i]
+}
+
+/// Width in pixels of `text` drawn at `scale`.
+fn text_width(text: &str, scale: u32) -> u32 {
+    text.chars().count() as u32 * 8 * scale
+}
+
+/// Draws `text` left to right with its top-left corner at (x, y).
+fn draw_text(img: &mut image::RgbImage, x: i64, y: i64, text: &str, scale: u32, c: image::Rgb<u8>) {
+    let s = scale as i64;
+    for (k, ch) in text.chars().enumerate() {
+        for (row, bits) in glyph(ch).iter().enumerate() {
+            for col in 0..8 {
+                if bits & (1 << col) != 0 {
+                    for dy in 0..s {
+                        for dx in 0..s {
+                            let px = x + (k as i64 * 8 + col) * s + dx;
+                            put(img, px, y + row as i64 * s + dy, c);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Draws `text` bottom to top (turned a quarter left), starting at (x, y) at its
+/// bottom-left: a y-axis label.
+fn draw_text_up(img: &mut image::RgbImage, x: i64, y: i64, text: &str, c: image::Rgb<u8>) {
+    for (k, ch) in text.chars().enumerate() {
+        for (row, bits) in glyph(ch).iter().enumerate() {
+            for col in 0..8i64 {
+                if bits & (1 << col) != 0 {
+                    put(img, x + row as i64, y - (k as i64 * 8 + col), c);
+                }
+            }
+        }
     }
 }
 
