@@ -78,7 +78,9 @@ fn closest_hit(triangles: &[SceneTriangle], origin: Vec3, direction: Vec3) -> Op
     let mut best: Option<(f32, usize)> = None;
     for (i, t) in triangles.iter().enumerate() {
         let tmax = best.map_or(f32::INFINITY, |b| b.0);
-        if let Some(d) = intersect_triangle(&ray, &t.positions, 0.0, tmax) {
+        // Extreme coordinates can overflow the test to a non-finite distance: no hit.
+        if let Some(d) = intersect_triangle(&ray, &t.positions, 0.0, tmax).filter(|d| d.is_finite())
+        {
             best = Some((d, i));
         }
     }
@@ -186,6 +188,9 @@ pub fn frame(triangles: &[SceneTriangle], bounds: (Vec3, Vec3)) -> (Camera, Fram
         position.y += (down.0 + up.0) * EYE_HEIGHT - down.0;
     }
     let distance = ahead + behind * 0.8;
+    if !position.is_finite() || !distance.is_finite() || distance <= 0.0 {
+        return outside(best.front_fraction(), true);
+    }
     let camera = Camera {
         position,
         target: position + look * distance,
