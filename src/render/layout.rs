@@ -13,9 +13,11 @@ pub struct FrameParams {
     pub camera_origin: [f32; 3],
     /// Unit vector through the image centre.
     pub camera_forward: [f32; 3],
-    /// Half-width of the image plane at unit distance, along camera right.
+    /// Half-width of the image plane at unit distance, along camera right (orthographic:
+    /// in scene units, xmag).
     pub camera_right: [f32; 3],
-    /// Half-height of the image plane at unit distance, along camera up.
+    /// Half-height of the image plane at unit distance, along camera up (orthographic:
+    /// in scene units, ymag).
     pub camera_up: [f32; 3],
     /// Thin-lens radius; 0 is a pinhole.
     pub lens_radius: f32,
