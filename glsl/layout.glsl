@@ -20,6 +20,7 @@ struct FrameParams {
     uint seed;
     uint flags;
     uint lanes_per_pass;
+    uint projection;
 };
 
 struct DispatchParams {
@@ -47,6 +48,9 @@ struct TriangleShading {
     uint material;
     float light_pdf_area;
     uint source_index;
+    vec3 c0;
+    vec3 c1;
+    vec3 c2;
 };
 
 struct Material {

@@ -1,7 +1,7 @@
 //! Line charts on log or linear axes (the study's error-vs-time and bias-vs-c curves),
 //! written as SVG (with title, axis labels and legend) and PNG.
 
-use crate::output::{write_png_pixels, xml, OutputError};
+use crate::output::{draw_text, draw_text_up, put, text_width, write_png_image, xml, OutputError};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -208,44 +208,81 @@ impl LineChart {
         crate::output::write_text(path, &self.to_svg())
     }
 
-    /// A raster of the chart: frame, grid at the ticks and the curves (labels are in
-    /// the SVG).
+    /// A raster of the chart: title, axis labels, tick labels, grid, curves and a
+    /// legend, as in the SVG.
     pub fn write_png(&self, path: &Path) -> Result<(), OutputError> {
         let (w, h) = (W as u32, H as u32);
-        let mut px = vec![[255u8; 3]; (w * h) as usize];
+        let mut img = image::RgbImage::from_pixel(w, h, image::Rgb([255; 3]));
         let b = self.bounds();
-        let mut put = |x: i64, y: i64, c: [u8; 3]| {
-            if x >= 0 && y >= 0 && (x as u32) < w && (y as u32) < h {
-                px[(y as u32 * w + x as u32) as usize] = c;
-            }
-        };
+        let black = image::Rgb([0u8; 3]);
+        let grey = image::Rgb([220u8; 3]);
         let (x0, y0, x1, y1) = (
             LEFT as i64,
             (H - BOTTOM) as i64,
             (W - RIGHT) as i64,
             TOP as i64,
         );
+        let line = |img: &mut image::RgbImage, a: (f64, f64), c: (f64, f64), col, thick: i64| {
+            let steps = ((c.0 - a.0).abs().max((c.1 - a.1).abs()) as i64).max(1);
+            for k in 0..=steps {
+                let f = k as f64 / steps as f64;
+                let (x, y) = (a.0 + f * (c.0 - a.0), a.1 + f * (c.1 - a.1));
+                for d in 0..thick {
+                    put(img, x as i64 + d, y as i64, col);
+                    put(img, x as i64, y as i64 + d, col);
+                }
+            }
+        };
         for t in Self::ticks(b.0, b.1, self.log_x) {
             let (p, _) = self.project((unaxis(t, self.log_x), unaxis(b.2, self.log_y)), b);
-            for y in y1..=y0 {
-                put(p as i64, y, [220; 3]);
-            }
+            line(&mut img, (p, y1 as f64), (p, y0 as f64), grey, 1);
+            let label = Self::label(t, self.log_x);
+            let lx = p as i64 - text_width(&label, 1) as i64 / 2;
+            draw_text(&mut img, lx, y0 + 6, &label, 1, black);
         }
         for t in Self::ticks(b.2, b.3, self.log_y) {
             let (_, p) = self.project((unaxis(b.0, self.log_x), unaxis(t, self.log_y)), b);
-            for x in x0..=x1 {
-                put(x, p as i64, [220; 3]);
-            }
+            line(&mut img, (x0 as f64, p), (x1 as f64, p), grey, 1);
+            let label = Self::label(t, self.log_y);
+            let lx = x0 - 6 - text_width(&label, 1) as i64;
+            draw_text(&mut img, lx, p as i64 - 4, &label, 1, black);
         }
-        for x in x0..=x1 {
-            put(x, y0, [0; 3]);
-            put(x, y1, [0; 3]);
-        }
-        for y in y1..=y0 {
-            put(x0, y, [0; 3]);
-            put(x1, y, [0; 3]);
-        }
+        line(
+            &mut img,
+            (x0 as f64, y0 as f64),
+            (x1 as f64, y0 as f64),
+            black,
+            1,
+        );
+        line(
+            &mut img,
+            (x0 as f64, y1 as f64),
+            (x1 as f64, y1 as f64),
+            black,
+            1,
+        );
+        line(
+            &mut img,
+            (x0 as f64, y1 as f64),
+            (x0 as f64, y0 as f64),
+            black,
+            1,
+        );
+        line(
+            &mut img,
+            (x1 as f64, y1 as f64),
+            (x1 as f64, y0 as f64),
+            black,
+            1,
+        );
+        let tx = (LEFT + W - RIGHT) as i64 / 2 - text_width(&self.title, 1) as i64 / 2;
+        draw_text(&mut img, tx.max(2), 12, &self.title, 1, black);
+        let xl = (x0 + x1) / 2 - text_width(&self.x_label, 1) as i64 / 2;
+        draw_text(&mut img, xl, h as i64 - 22, &self.x_label, 1, black);
+        let yl = (y0 + y1) / 2 + text_width(&self.y_label, 1) as i64 / 2;
+        draw_text_up(&mut img, 8, yl, &self.y_label, black);
         for (i, series) in self.series.iter().enumerate() {
+            let col = image::Rgb(series.colour);
             let pts: Vec<(f64, f64)> = series
                 .points
                 .iter()
@@ -253,26 +290,26 @@ impl LineChart {
                 .map(|&p| self.project(p, b))
                 .collect();
             for seg in pts.windows(2) {
-                let steps =
-                    ((seg[1].0 - seg[0].0).abs().max((seg[1].1 - seg[0].1).abs()) as i64).max(1);
-                for k in 0..=steps {
-                    let f = k as f64 / steps as f64;
-                    let x = seg[0].0 + f * (seg[1].0 - seg[0].0);
-                    let y = seg[0].1 + f * (seg[1].1 - seg[0].1);
-                    for (dx, dy) in [(0, 0), (1, 0), (0, 1)] {
-                        put(x as i64 + dx, y as i64 + dy, series.colour);
-                    }
-                }
+                line(&mut img, seg[0], seg[1], col, 2);
             }
-            // Legend swatch.
-            let ly = (TOP + 10.0 + 16.0 * i as f64) as i64;
-            for x in (W - RIGHT + 10.0) as i64..(W - RIGHT + 30.0) as i64 {
-                for dy in -1..=1 {
-                    put(x, ly + dy, series.colour);
-                }
-            }
+            let ly = TOP + 10.0 + 16.0 * i as f64;
+            line(
+                &mut img,
+                (W - RIGHT + 10.0, ly),
+                (W - RIGHT + 30.0, ly),
+                col,
+                3,
+            );
+            draw_text(
+                &mut img,
+                (W - RIGHT + 35.0) as i64,
+                ly as i64 - 4,
+                &series.name,
+                1,
+                black,
+            );
         }
-        write_png_pixels(path, w, h, &px)
+        write_png_image(path, &img)
     }
 }
 

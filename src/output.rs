@@ -122,6 +122,41 @@ impl Image {
         Ok(out)
     }
 
+    /// Reads an image by its extension: `.exr` (linear) or `.png` (sRGB, decoded to
+    /// linear).
+    pub fn read(path: &Path) -> Result<Self, OutputError> {
+        let ext = path.extension().map(|e| e.to_string_lossy().to_lowercase());
+        match ext.as_deref() {
+            Some("exr") => Self::read_exr(path),
+            Some("png") => Self::read_png(path),
+            _ => Err(OutputError::Read {
+                path: path.to_path_buf(),
+                message: "unknown extension: images are .exr (linear) or .png (sRGB)".into(),
+            }),
+        }
+    }
+
+    /// Reads a PNG (8 or 16 bits, any colour type) and decodes its sRGB values to linear.
+    pub fn read_png(path: &Path) -> Result<Self, OutputError> {
+        let fail = |message: String| OutputError::Read {
+            path: path.to_path_buf(),
+            message,
+        };
+        let img = image::ImageReader::open(path)
+            .map_err(|e| fail(e.to_string()))?
+            .with_guessed_format()
+            .map_err(|e| fail(e.to_string()))?;
+        if img.format() != Some(image::ImageFormat::Png) {
+            return Err(fail("not a PNG file".into()));
+        }
+        let rgb = img.decode().map_err(|e| fail(e.to_string()))?.to_rgb32f();
+        Ok(Image {
+            width: rgb.width(),
+            height: rgb.height(),
+            pixels: rgb.pixels().map(|p| p.0.map(decode_srgb)).collect(),
+        })
+    }
+
     /// Reads the RGB channels of an EXR file (for comparisons with references).
     pub fn read_exr(path: &Path) -> Result<Self, OutputError> {
         let image = exr::prelude::read_first_rgba_layer_from_file(
@@ -156,6 +191,15 @@ pub fn encode_srgb(c: f32) -> u8 {
     (s * 255.0 + 0.5).clamp(0.0, 255.0) as u8
 }
 
+/// sRGB-encoded [0, 1] to linear (the inverse of [`encode_srgb`] before quantization).
+pub fn decode_srgb(c: f32) -> f32 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
 fn temporary_path(path: &Path) -> PathBuf {
     let name = path
         .file_name()
@@ -187,23 +231,21 @@ pub(crate) fn write_atomically(
     })
 }
 
-/// Writes a text file, atomically.
-pub fn write_text(path: &Path, text: &str) -> Result<(), OutputError> {
+/// Writes `bytes` to `path` atomically (a temporary file in the same folder, renamed),
+/// so the file is whole or absent.
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     write_atomically(path, |tmp| {
-        std::fs::write(tmp, text.as_bytes()).map_err(|e| e.to_string())
+        std::fs::write(tmp, bytes).map_err(|e| e.to_string())
     })
 }
 
-/// Writes 8-bit RGB pixels (row-major) as a PNG, atomically.
-pub fn write_png_pixels(
-    path: &Path,
-    width: u32,
-    height: u32,
-    pixels: &[[u8; 3]],
-) -> Result<(), OutputError> {
-    let img = image::RgbImage::from_fn(width, height, |x, y| {
-        image::Rgb(pixels[(y * width + x) as usize])
-    });
+/// Writes a text file, atomically.
+pub fn write_text(path: &Path, text: &str) -> Result<(), OutputError> {
+    write_file(path, text.as_bytes())
+}
+
+/// Writes an 8-bit RGB image as a PNG, atomically.
+pub fn write_png_image(path: &Path, img: &image::RgbImage) -> Result<(), OutputError> {
     write_atomically(path, |tmp| {
         img.save_with_format(tmp, image::ImageFormat::Png)
             .map_err(|e| e.to_string())
@@ -226,15 +268,34 @@ pub fn check_writable(path: &Path) -> Result<(), OutputError> {
     Ok(())
 }
 
+/// ε of the relative MSE, (a - b)^2 / (b^2 + ε): keeps dark pixels from dominating
+/// (Rousselle, Knaus, Zwicker 2011 use 0.01).
+pub const RELATIVE_MSE_EPSILON: f64 = 0.01;
+
 /// Statistics of an image against a reference of the same or an integer-multiple size
-/// (the reference is box-downsampled, which is exact for a box pixel filter).
+/// (the reference is box-downsampled, which is exact for a box pixel filter). Per
+/// channel R, G, B; a statistic that is undefined (a black reference) is `None`.
 #[derive(Clone, Debug)]
 pub struct Comparison {
     pub mean: [f64; 3],
     pub reference_mean: [f64; 3],
-    /// (mean - reference mean) / reference mean, per channel.
-    pub relative_bias: [f64; 3],
+    /// mean - reference mean.
+    pub bias: [f64; 3],
+    /// bias / reference mean; `None` where the reference mean is 0.
+    pub relative_bias: [Option<f64>; 3],
+    /// Root mean square error per channel.
+    pub rmse_channels: [f64; 3],
+    /// Root mean square error over all channels.
     pub rmse: f64,
+    /// Mean of (a - b)^2 / (b^2 + [`RELATIVE_MSE_EPSILON`]).
+    pub relative_mse: [f64; 3],
+    /// Largest value of the reference, over all channels: the peak of the PSNR.
+    pub peak: f64,
+    /// 10 log10(peak^2 / MSE) in dB; `None` where the reference is black (peak 0),
+    /// infinite where the images agree exactly.
+    pub psnr: [Option<f64>; 3],
+    /// How much the reference was downsampled (1: same size).
+    pub downsampled: u32,
 }
 
 impl Image {
@@ -260,44 +321,105 @@ impl Image {
         out
     }
 
+    /// `reference` at this image's size (box-downsampled if an integer multiple
+    /// larger) and the factor, or `None` if the sizes do not fit.
+    pub fn aligned(&self, reference: &Image) -> Option<(Image, u32)> {
+        if reference.width == self.width && reference.height == self.height {
+            return Some((reference.clone(), 1));
+        }
+        if self.width == 0 || !reference.width.is_multiple_of(self.width) {
+            return None;
+        }
+        let f = reference.width / self.width;
+        (reference.height == self.height * f).then(|| (reference.downsample(f), f))
+    }
+
     /// Compares with `reference`, downsampling it if it is an integer multiple larger.
     pub fn compare(&self, reference: &Image) -> Option<Comparison> {
-        let reference = if reference.width != self.width {
-            if self.width == 0 || !reference.width.is_multiple_of(self.width) {
-                return None;
-            }
-            let f = reference.width / self.width;
-            if reference.height != self.height * f {
-                return None;
-            }
-            reference.downsample(f)
-        } else if reference.height == self.height {
-            reference.clone()
-        } else {
-            return None;
-        };
+        let (reference, downsampled) = self.aligned(reference)?;
+        let n = self.pixels.len().max(1) as f64;
         let mean = self.mean();
         let reference_mean = reference.mean();
-        let mut se = 0.0f64;
+        let mut se = [0.0f64; 3];
+        let mut rel = [0.0f64; 3];
+        let mut peak = 0.0f64;
         for (a, b) in self.pixels.iter().zip(&reference.pixels) {
             for c in 0..3 {
-                let d = a[c] as f64 - b[c] as f64;
-                se += d * d;
+                let (a, b) = (a[c] as f64, b[c] as f64);
+                let d = a - b;
+                se[c] += d * d;
+                rel[c] += d * d / (b * b + RELATIVE_MSE_EPSILON);
+                peak = peak.max(b);
             }
         }
-        let rmse = (se / (3 * self.pixels.len().max(1)) as f64).sqrt();
-        let relative_bias = [0, 1, 2].map(|c| (mean[c] - reference_mean[c]) / reference_mean[c]);
+        let mse = se.map(|v| v / n);
+        let bias = [0, 1, 2].map(|c| mean[c] - reference_mean[c]);
         Some(Comparison {
             mean,
             reference_mean,
-            relative_bias,
-            rmse,
+            bias,
+            relative_bias: [0, 1, 2]
+                .map(|c| (reference_mean[c] != 0.0).then(|| bias[c] / reference_mean[c])),
+            rmse_channels: mse.map(f64::sqrt),
+            rmse: (mse.iter().sum::<f64>() / 3.0).sqrt(),
+            relative_mse: rel.map(|v| v / n),
+            peak,
+            psnr: mse.map(|m| {
+                (peak > 0.0).then(|| {
+                    if m > 0.0 {
+                        10.0 * (peak * peak / m).log10()
+                    } else {
+                        f64::INFINITY
+                    }
+                })
+            }),
+            downsampled,
         })
+    }
+
+    /// A false-colour picture of the signed difference of the channel means, self minus
+    /// `reference` (aligned as by [`Self::compare`]): white where equal, red where this
+    /// image is brighter, blue where darker, at full colour from `scale` on, `scale` the
+    /// 99th percentile of |difference| (so a few outliers do not wash it out). Linear
+    /// values of the display colours, for [`Self::write_png`] at exposure 0.
+    pub fn difference_image(&self, reference: &Image) -> Option<(Image, f64)> {
+        let (reference, _) = self.aligned(reference)?;
+        let d: Vec<f64> = self
+            .pixels
+            .iter()
+            .zip(&reference.pixels)
+            .map(|(a, b)| (0..3).map(|c| a[c] as f64 - b[c] as f64).sum::<f64>() / 3.0)
+            .collect();
+        let mut mags: Vec<f64> = d
+            .iter()
+            .map(|v| v.abs())
+            .filter(|v| v.is_finite())
+            .collect();
+        mags.sort_by(f64::total_cmp);
+        let scale = mags
+            .get(((mags.len() as f64 * 0.99) as usize).min(mags.len().saturating_sub(1)))
+            .copied()
+            .filter(|&s| s > 0.0)
+            .unwrap_or(1.0);
+        let (white, red, blue) = ([1.0f32; 3], [0.85f32, 0.1, 0.1], [0.1f32, 0.25, 0.85]);
+        let mut out = Image::new(self.width, self.height);
+        for (p, v) in out.pixels.iter_mut().zip(&d) {
+            let t = if v.is_finite() {
+                (v / scale).clamp(-1.0, 1.0)
+            } else {
+                0.0
+            } as f32;
+            let to = if t >= 0.0 { red } else { blue };
+            let t = t.abs();
+            *p = [0, 1, 2].map(|c| decode_srgb(white[c] + (to[c] - white[c]) * t));
+        }
+        Some((out, scale))
     }
 }
 
 /// A bar chart: for each x, bars of each series drawn over one another (first series
-/// behind), scaled to the largest value. Written as PNG and, with axis labels, as SVG.
+/// behind), scaled to the largest value. Written as PNG or SVG, each with title, axis
+/// labels, ticks and a legend.
 pub struct BarChart<'a> {
     pub title: &'a str,
     pub x_label: &'a str,
@@ -324,9 +446,11 @@ impl BarChart<'_> {
             .max(1)
     }
 
-    /// Writes the chart as an 8-bit PNG of `width` x `height` pixels, atomically.
+    /// Writes the chart as an 8-bit PNG of `width` x `height` pixels with title, axis
+    /// labels, ticks and a legend (an 8x8 bitmap font), atomically.
     pub fn write_png(&self, path: &Path, width: u32, height: u32) -> Result<(), OutputError> {
-        let (ml, mr, mt, mb) = (40u32, 10u32, 10u32, 30u32);
+        let (ml, mr, mt, mb) = (78u32, 12u32, 34u32, 44u32);
+        let black = image::Rgb([0, 0, 0]);
         let mut img = image::RgbImage::from_pixel(width, height, image::Rgb([255, 255, 255]));
         let pw = width.saturating_sub(ml + mr).max(1);
         let ph = height.saturating_sub(mt + mb).max(1);
@@ -339,16 +463,88 @@ impl BarChart<'_> {
                 let bh = ((v / max).clamp(0.0, 1.0) * ph as f64).round() as u32;
                 for x in x0..x1.saturating_sub(u32::from(x1 - x0 > 2)) {
                     for y in (mt + ph - bh)..(mt + ph) {
-                        img.put_pixel(x, y, image::Rgb(*colour));
+                        put(&mut img, x as i64, y as i64, image::Rgb(*colour));
                     }
                 }
             }
         }
         for x in ml..ml + pw {
-            img.put_pixel(x, mt + ph, image::Rgb([0, 0, 0]));
+            put(&mut img, x as i64, (mt + ph) as i64, black);
         }
         for y in mt..=mt + ph {
-            img.put_pixel(ml, y, image::Rgb([0, 0, 0]));
+            put(&mut img, ml as i64, y as i64, black);
+        }
+        // Title: twice the size if it fits.
+        let scale = if text_width(self.title, 2) <= width {
+            2
+        } else {
+            1
+        };
+        let tx = (width as i64 - text_width(self.title, scale) as i64) / 2;
+        draw_text(&mut img, tx.max(0), 6, self.title, scale, black);
+        // y ticks at 0, 1/4, ..., max, labelled to the left of the axis.
+        for k in 0..=4u32 {
+            let y = (mt + ph) as i64 - (ph as i64 * k as i64) / 4;
+            for x in ml as i64 - 4..ml as i64 {
+                put(&mut img, x, y, black);
+            }
+            let label = short(max * k as f64 / 4.0);
+            let x = ml as i64 - 6 - text_width(&label, 1) as i64;
+            draw_text(&mut img, x, y - 4, &label, 1, black);
+        }
+        // x ticks at five bar indices, labelled below.
+        for k in 0..=4u64 {
+            let i = ((n as u64 - 1) * k + 2) / 4;
+            let x = ml as i64 + ((2 * i + 1) * pw as u64 / (2 * n as u64)) as i64;
+            for y in (mt + ph) as i64..(mt + ph) as i64 + 4 {
+                put(&mut img, x, y, black);
+            }
+            let label = i.to_string();
+            draw_text(
+                &mut img,
+                x - text_width(&label, 1) as i64 / 2,
+                (mt + ph + 7) as i64,
+                &label,
+                1,
+                black,
+            );
+        }
+        let xl = ml as i64 + (pw as i64 - text_width(self.x_label, 1) as i64) / 2;
+        draw_text(&mut img, xl, height as i64 - 14, self.x_label, 1, black);
+        let yl = mt as i64 + (ph as i64 + text_width(self.y_label, 1) as i64) / 2;
+        draw_text_up(&mut img, 6, yl, self.y_label, black);
+        // Legend in the top right corner of the plot.
+        let legend_w = self
+            .series
+            .iter()
+            .map(|s| text_width(s.0, 1))
+            .max()
+            .unwrap_or(0)
+            + 16;
+        let lx = (ml + pw) as i64 - legend_w as i64 - 6;
+        let lh = 12 * self.series.len() as i64 + 8;
+        for y in mt as i64 + 2..mt as i64 + 2 + lh {
+            for x in lx - 4..lx + legend_w as i64 + 2 {
+                let edge = y == mt as i64 + 2
+                    || y == mt as i64 + 1 + lh
+                    || x == lx - 4
+                    || x == lx + legend_w as i64 + 1;
+                put(
+                    &mut img,
+                    x,
+                    y,
+                    if edge { black } else { image::Rgb([255; 3]) },
+                );
+            }
+        }
+        for (k, (name, colour, _)) in self.series.iter().enumerate() {
+            let ly = mt as i64 + 6 + 12 * k as i64;
+            for dy in 0..8 {
+                for dx in 0..10 {
+                    put(&mut img, lx + dx, ly + dy, image::Rgb(*colour));
+                }
+            }
+            draw_text(&mut img, lx + 14, ly, name, 1, black);
         }
         write_atomically(path, |tmp| {
             img.save_with_format(tmp, image::ImageFormat::Png)
@@ -435,6 +631,75 @@ impl BarChart<'_> {
         write_atomically(path, |tmp| {
             std::fs::write(tmp, s.as_bytes()).map_err(|e| e.to_string())
         })
+    }
+}
+
+/// Sets a pixel, ignoring coordinates outside the image.
+pub(crate) fn put(img: &mut image::RgbImage, x: i64, y: i64, c: image::Rgb<u8>) {
+    if x >= 0 && y >= 0 && (x as u32) < img.width() && (y as u32) < img.height() {
+        img.put_pixel(x as u32, y as u32, c);
+    }
+}
+
+/// The 8x8 glyph of `ch` (font8x8's public-domain IBM-PC-style set; bit 0 of each row
+/// byte is the leftmost pixel); '?' for what is not ASCII.
+fn glyph(ch: char) -> [u8; 8] {
+    let i = if ch.is_ascii() {
+        ch as usize
+    } else {
+        '?' as usize
+    };
+    font8x8::legacy::BASIC_LEGACY[i]
+}
+
+/// Width in pixels of `text` drawn at `scale`.
+pub(crate) fn text_width(text: &str, scale: u32) -> u32 {
+    text.chars().count() as u32 * 8 * scale
+}
+
+/// Draws `text` left to right with its top-left corner at (x, y).
+pub(crate) fn draw_text(
+    img: &mut image::RgbImage,
+    x: i64,
+    y: i64,
+    text: &str,
+    scale: u32,
+    c: image::Rgb<u8>,
+) {
+    let s = scale as i64;
+    for (k, ch) in text.chars().enumerate() {
+        for (row, bits) in glyph(ch).iter().enumerate() {
+            for col in 0..8 {
+                if bits & (1 << col) != 0 {
+                    for dy in 0..s {
+                        for dx in 0..s {
+                            let px = x + (k as i64 * 8 + col) * s + dx;
+                            put(img, px, y + row as i64 * s + dy, c);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Draws `text` bottom to top (turned a quarter left), starting at (x, y) at its
+/// bottom-left: a y-axis label.
+pub(crate) fn draw_text_up(
+    img: &mut image::RgbImage,
+    x: i64,
+    y: i64,
+    text: &str,
+    c: image::Rgb<u8>,
+) {
+    for (k, ch) in text.chars().enumerate() {
+        for (row, bits) in glyph(ch).iter().enumerate() {
+            for col in 0..8i64 {
+                if bits & (1 << col) != 0 {
+                    put(img, x + row as i64, y - (k as i64 * 8 + col), c);
+                }
+            }
+        }
     }
 }
 

@@ -1,6 +1,9 @@
 //! Subcommands and their flags.
 
 mod bench;
+mod compare;
+mod info;
+mod outputs;
 mod presets;
 mod profile;
 mod render;
@@ -10,8 +13,8 @@ use anyhow::{bail, Context as _, Result};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use glam::Vec3;
 use pathregen::gpu::{Context, GpuOptions};
-use pathregen::scene::Scene;
-use std::path::{Path, PathBuf};
+use pathregen::scene::{Framing, Projection, Scene};
+use std::path::PathBuf;
 
 /// GPU path tracer with path regeneration (Novák, Havran, Dachsbacher 2010).
 ///
@@ -39,10 +42,15 @@ pub enum Command {
     /// Merge parts rendered with `render --sample-range` into one frame: they must share
     /// scene, settings and resolution and tile one sample range; written atomically.
     Merge(MergeArgs),
+    /// What a scene holds (triangles, materials, lights, cameras, bounds, the glTF
+    /// features it uses and what is not modelled); opens no device.
+    Info(info::InfoArgs),
     /// List the Vulkan devices.
     Devices,
-    /// Compare an EXR with a reference EXR (same size or an integer multiple larger).
-    Compare { image: PathBuf, reference: PathBuf },
+    /// Compare an image with a reference (EXR or PNG, the same size or an integer
+    /// multiple larger): per-channel bias, RMSE, relative MSE, PSNR; --diff writes a
+    /// false-colour difference image.
+    Compare(compare::CompareArgs),
 }
 
 #[derive(Args, Debug)]
@@ -98,26 +106,31 @@ pub struct SceneArgs {
     /// Vulkan device: an index or part of its name (see `pathregen devices`).
     #[arg(long)]
     pub device: Option<String>,
-    /// Camera position "x,y,z" (overrides the scene's camera).
-    #[arg(long, value_parser = parse_vec3)]
+    /// A camera of the scene by name or by index among its cameras (see `pathregen
+    /// info SCENE`); default: its first. The flags below adjust it.
+    #[arg(long, value_name = "NAME|INDEX")]
+    pub camera: Option<String>,
+    /// Camera position "x,y,z" (overrides the scene's camera; negative numbers are fine:
+    /// --camera-pos -17,-11,0).
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     pub camera_pos: Option<Vec3>,
     /// Camera target "x,y,z".
-    #[arg(long, value_parser = parse_vec3)]
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     pub camera_target: Option<Vec3>,
     /// Camera up vector "x,y,z".
-    #[arg(long, value_parser = parse_vec3)]
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     pub camera_up: Option<Vec3>,
-    /// Vertical field of view in degrees.
-    #[arg(long)]
+    /// Vertical field of view in degrees (makes an orthographic camera perspective).
+    #[arg(long, allow_hyphen_values = true)]
     pub fov: Option<f32>,
     /// Thin-lens aperture radius (depth of field; regeneration then uses new camera rays).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub aperture: Option<f32>,
     /// Distance to the plane in focus (with --aperture).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub focus_distance: Option<f32>,
     /// Multiply every albedo by this factor (clamped below 1): darker/brighter variants.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub reflectance_scale: Option<f32>,
 }
 
@@ -161,40 +174,11 @@ pub fn run(cli: Cli) -> Result<i32> {
     match cli.command {
         None => render::run(render::RenderArgs::default_render()),
         Some(Command::Render(a)) => render::run(*a),
-        Some(Command::Compare { image, reference }) => {
-            let a = pathregen::output::Image::read_exr(&image)?;
-            let b = pathregen::output::Image::read_exr(&reference)?;
-            let Some(c) = a.compare(&b) else {
-                bail!(
-                    "{}: {}x{} does not match {}x{} of {} (nor divides it)",
-                    image.display(),
-                    a.width,
-                    a.height,
-                    b.width,
-                    b.height,
-                    reference.display()
-                );
-            };
-            println!(
-                "mean           {:.5} {:.5} {:.5}",
-                c.mean[0], c.mean[1], c.mean[2]
-            );
-            println!(
-                "reference mean {:.5} {:.5} {:.5}",
-                c.reference_mean[0], c.reference_mean[1], c.reference_mean[2]
-            );
-            println!(
-                "relative bias  {:+.3}% {:+.3}% {:+.3}%",
-                c.relative_bias[0] * 100.0,
-                c.relative_bias[1] * 100.0,
-                c.relative_bias[2] * 100.0
-            );
-            println!("rmse           {:.5}", c.rmse);
-            Ok(0)
-        }
+        Some(Command::Compare(a)) => compare::run(a),
         Some(Command::Bench(a)) => bench::run(a),
         Some(Command::Study(a)) => study::run(*a),
         Some(Command::Merge(a)) => merge(a),
+        Some(Command::Info(a)) => info::run(a),
         Some(Command::Profile(a)) => profile::run_profile(*a),
         Some(Command::Table1(a)) => profile::run_table1(a),
         Some(Command::Devices) => {
@@ -204,6 +188,28 @@ pub fn run(cli: Cli) -> Result<i32> {
             Ok(0)
         }
     }
+}
+
+/// Largest albedo channel after `--reflectance-scale` (and Table 1's variants).
+pub const MAX_VARIANT_ALBEDO: f32 = 0.99;
+
+/// The error and its causes on one line, "outer: cause: root cause", leaving out a
+/// cause whose text the line already holds: library errors such as
+/// `SceneError::Io` show their source in their own message and also return it as
+/// `source()`, which anyhow's `{:#}` would print twice.
+pub fn error_report(e: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if line.contains(&text) {
+            continue;
+        }
+        if !line.is_empty() {
+            line.push_str(": ");
+        }
+        line.push_str(&text);
+    }
+    line
 }
 
 /// Loads the scene (or the built-in one) and applies the camera and reflectance flags.
@@ -221,6 +227,22 @@ pub fn load_scene(args: &SceneArgs) -> Result<Scene> {
             scene.name
         );
     }
+    // The notice is moot when the flags place the camera anyway.
+    if args.camera_pos.is_none() || args.camera_target.is_none() {
+        if let Some(n) = framing_notice(&scene) {
+            eprintln!("notice: {n}");
+        }
+    }
+    if let Some(key) = &args.camera {
+        let chosen = scene
+            .select_camera(key)
+            .with_context(|| format!("--camera {key}"))?;
+        eprintln!(
+            "camera: '{}' ({})",
+            chosen.name,
+            chosen.camera.projection.name()
+        );
+    }
     let offset = scene.world_offset.as_vec3();
     if let Some(p) = args.camera_pos {
         scene.camera.position = p - offset;
@@ -236,10 +258,17 @@ pub fn load_scene(args: &SceneArgs) -> Result<Scene> {
             bail!("--fov {f}: the field of view must lie between 0 and 180 degrees");
         }
         scene.camera.yfov = f.to_radians();
+        if scene.camera.projection != Projection::Perspective {
+            eprintln!("notice: --fov {f}: the orthographic camera becomes a perspective one");
+            scene.camera.projection = Projection::Perspective;
+        }
     }
     if let Some(a) = args.aperture {
         if !(a >= 0.0 && a.is_finite()) {
             bail!("--aperture {a}: must be a finite radius >= 0");
+        }
+        if a > 0.0 && scene.camera.projection != Projection::Perspective {
+            bail!("--aperture {a}: a thin lens needs a perspective camera (add --fov DEGREES)");
         }
         scene.camera.aperture_radius = a;
     }
@@ -257,9 +286,52 @@ pub fn load_scene(args: &SceneArgs) -> Result<Scene> {
         if !(s >= 0.0 && s.is_finite()) {
             bail!("--reflectance-scale {s}: must be a finite factor >= 0");
         }
-        scene.scale_reflectance(s, 0.99);
+        scene.scale_reflectance(s, MAX_VARIANT_ALBEDO);
     }
     Ok(scene)
+}
+
+/// Where an automatic camera stands and why (`None` for the scene's own camera).
+pub fn framing_notice(scene: &Scene) -> Option<String> {
+    let world = |p: glam::Vec3| (p.as_dvec3() + scene.world_offset).as_vec3();
+    Some(match scene.framing? {
+        Framing::Inside {
+            probe,
+            front_fraction,
+        } => format!(
+            "{} has no camera and encloses its middle ({:.0}% of the rays from {} hit a \
+             surface's front): camera placed inside at {}, looking towards {} \
+             (--camera-pos/--camera-target move it)",
+            scene.name,
+            front_fraction * 100.0,
+            fmt_point(world(probe)),
+            fmt_point(world(scene.camera.position)),
+            fmt_point(world(scene.camera.target))
+        ),
+        Framing::Outside {
+            front_fraction,
+            tested,
+        } => format!(
+            "{} has no camera{}: framed from outside, at {} looking at the middle of its \
+             bounds",
+            scene.name,
+            if tested {
+                format!(
+                    " and is not enclosed (at most {:.0}% of the rays from inside it hit a \
+                     surface's front)",
+                    front_fraction * 100.0
+                )
+            } else {
+                " (too large or empty to test for an enclosure)".to_string()
+            },
+            fmt_point(world(scene.camera.position))
+        ),
+    })
+}
+
+/// "(x, y, z)" to two decimals.
+pub fn fmt_point(p: glam::Vec3) -> String {
+    format!("({:.2}, {:.2}, {:.2})", p.x, p.y, p.z)
 }
 
 pub fn open_gpu(device: &Option<String>) -> Result<Context> {
@@ -270,17 +342,4 @@ pub fn open_gpu(device: &Option<String>) -> Result<Context> {
     .context("cannot open a Vulkan device")?;
     eprintln!("device: {}", ctx.info());
     Ok(ctx)
-}
-
-/// `out.exr` -> `out-<tag>.exr`.
-pub fn tagged_path(path: &Path, tag: &str) -> PathBuf {
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let ext = path
-        .extension()
-        .map(|e| format!(".{}", e.to_string_lossy()))
-        .unwrap_or_default();
-    path.with_file_name(format!("{stem}-{tag}{ext}"))
 }

@@ -1,10 +1,11 @@
 //! `pathregen render`: progressive rendering to EXR and PNG, or a primary-ray AOV.
 
-use super::{load_scene, open_gpu, tagged_path, ModeArg, SceneArgs};
+use super::outputs::Outputs;
+use super::{load_scene, open_gpu, ModeArg, SceneArgs};
 use anyhow::{bail, Result};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
-use pathregen::output::{check_writable, Image};
+use pathregen::output::Image;
 use pathregen::render::{Mode, PassOutcome, RenderSettings, Renderer, Session};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -21,9 +22,22 @@ pub enum Aov {
     Primid,
 }
 
+impl Aov {
+    /// The name in file names (`NAME.aov-normal.exr`), as on the command line.
+    fn name(self) -> &'static str {
+        match self {
+            Aov::Depth => "depth",
+            Aov::Normal => "normal",
+            Aov::Primid => "primid",
+        }
+    }
+}
+
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum NormalizeArg {
+    /// Every completed path is a sample of its pixel (the paper's).
     Pixel,
+    /// Each lane contributes the mean of its paths with weight one.
     Lane,
 }
 
@@ -65,17 +79,20 @@ pub struct RenderArgs {
     /// Image height in pixels.
     #[arg(long, default_value_t = 256, allow_hyphen_values = true)]
     pub height: u32,
-    /// Linear RGB OpenEXR output.
+    /// Output image; its extension decides the format: NAME.exr is linear OpenEXR, with
+    /// an sRGB PNG preview NAME.png beside it unless --no-png; NAME.png is an sRGB PNG
+    /// only. With --aov the AOV goes to NAME.aov-KIND.exr (and .png).
     #[arg(long, short, default_value = "pathregen.exr")]
     pub output: PathBuf,
-    /// Also write an sRGB PNG (default: the output path with .png).
-    #[arg(long)]
-    pub png: Option<PathBuf>,
-    /// Write no PNG.
-    #[arg(long)]
+    /// Put the PNG preview of an EXR output at FILE (a .png); --png alone is the default,
+    /// the output with .png.
+    #[arg(long, value_name = "FILE", num_args = 0..=1)]
+    pub png: Option<Option<PathBuf>>,
+    /// Write the EXR only, no PNG preview.
+    #[arg(long, conflicts_with = "png")]
     pub no_png: bool,
     /// PNG exposure in stops (the PNG shows the image times 2^exposure).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub exposure: f32,
     /// Fraction of paths accepted to be cut at lm = log_rho_S(c) (§3.3), in (0, 1).
     #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
@@ -158,19 +175,17 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         bail!("--snapshot-every 0: must be at least 1");
     }
     // Reject --c before loading the scene and opening the device (any ρS will do).
-    pathregen::render::cut_depth(0.5, a.c).map_err(|e| anyhow::anyhow!("--c {}: {e}", a.c))?;
-    let png = if a.no_png {
-        None
-    } else {
-        Some(
-            a.png
-                .clone()
-                .unwrap_or_else(|| a.output.with_extension("png")),
-        )
-    };
-    check_writable(&a.output)?;
-    if let Some(p) = &png {
-        check_writable(p)?;
+    pathregen::render::cut_depth(0.5, a.c).map_err(anyhow::Error::msg)?;
+    let mut outputs = Outputs::decide(&a.output, a.png.clone(), a.no_png)?;
+    if let Some(aov) = a.aov {
+        outputs = outputs.for_aov(aov.name());
+    }
+    outputs.check_writable()?;
+    if a.sample_range.is_some() && outputs.exr.as_deref() != Some(a.output.as_path()) {
+        bail!(
+            "--sample-range writes a part, an EXR: -o {} must end in .exr",
+            a.output.display()
+        );
     }
 
     let scene = load_scene(&a.scene)?;
@@ -192,7 +207,7 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         first_sample: a.sample_range.map_or(0, |r| r.0),
     };
     if let Some(devices) = &a.devices {
-        return run_on_devices(&a, devices, &scene, &settings, png.as_deref());
+        return run_on_devices(&a, devices, &scene, &settings, &outputs);
     }
     let ctx = open_gpu(&a.scene.device)?;
     let renderer = Renderer::new(&ctx, &scene)?;
@@ -206,12 +221,7 @@ pub fn run(a: RenderArgs) -> Result<i32> {
     if let Some(aov) = a.aov {
         let hits = renderer.primary_aov(&scene.camera, a.width, a.height)?;
         let (exr_img, png_img) = aov_images(aov, &hits, a.width, a.height);
-        exr_img.write_exr(&a.output)?;
-        eprintln!("wrote {}", a.output.display());
-        if let Some(p) = &png {
-            png_img.write_png(p, 0.0)?;
-            eprintln!("wrote {}", p.display());
-        }
+        outputs.write(&exr_img, &png_img, 0.0)?;
         return Ok(0);
     }
 
@@ -281,7 +291,10 @@ pub fn run(a: RenderArgs) -> Result<i32> {
             interrupted.load(Ordering::SeqCst)
                 || (has_image && deadline.is_some_and(|d| Instant::now() >= d))
         };
-        let max = target_spp.map_or(u32::MAX, |n| n - spp);
+        // Passes end exactly at the spp target and at each snapshot.
+        let max = target_spp
+            .map_or(u32::MAX, |n| n - spp)
+            .min(next_snapshot.map_or(u32::MAX, |n| n.saturating_sub(spp).max(1)));
         if session.run_pass_cancellable(max, &cancel)? == PassOutcome::Cancelled {
             break;
         }
@@ -290,14 +303,10 @@ pub fn run(a: RenderArgs) -> Result<i32> {
             if session.samples_per_pixel() >= n {
                 let img = session.image()?;
                 let tag = format!("{}spp", session.samples_per_pixel());
-                let path = tagged_path(&a.output, &tag);
-                img.write_exr_with_metadata(&path, &metadata(&session, &identity))?;
-                eprintln!("wrote {}", path.display());
-                if let Some(p) = &png {
-                    let p = tagged_path(p, &tag);
-                    img.write_png(&p, a.exposure)?;
-                    eprintln!("wrote {}", p.display());
-                }
+                let meta = metadata(&session, &identity);
+                outputs
+                    .tagged(&tag)
+                    .write_with(&img, &img, a.exposure, &meta)?;
                 next_snapshot = Some(session.samples_per_pixel().saturating_mul(2));
             }
         }
@@ -336,12 +345,7 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         });
     }
     let img = session.image()?;
-    img.write_exr_with_metadata(&a.output, &metadata(&session, &identity))?;
-    eprintln!("wrote {}", a.output.display());
-    if let Some(p) = &png {
-        img.write_png(p, a.exposure)?;
-        eprintln!("wrote {}", p.display());
-    }
+    outputs.write_with(&img, &img, a.exposure, &metadata(&session, &identity))?;
     print_summary(&session, &settings);
     if interrupted.load(Ordering::SeqCst) {
         eprintln!(
@@ -359,7 +363,7 @@ fn run_on_devices(
     devices: &str,
     scene: &pathregen::scene::Scene,
     settings: &RenderSettings,
-    png: Option<&std::path::Path>,
+    outputs: &Outputs,
 ) -> Result<i32> {
     let selectors: Vec<String> = if devices == "all" {
         (0..pathregen::gpu::Context::list_devices()?.len())
@@ -448,12 +452,7 @@ fn run_on_devices(
             *p = s.map(|v| (v / n) as f32);
         }
     }
-    img.write_exr_with_metadata(&a.output, &identity)?;
-    eprintln!("wrote {}", a.output.display());
-    if let Some(p) = png {
-        img.write_png(p, a.exposure)?;
-        eprintln!("wrote {}", p.display());
-    }
+    outputs.write_with(&img, &img, a.exposure, &identity)?;
     Ok(0)
 }
 

@@ -13,9 +13,11 @@ pub struct FrameParams {
     pub camera_origin: [f32; 3],
     /// Unit vector through the image centre.
     pub camera_forward: [f32; 3],
-    /// Half-width of the image plane at unit distance, along camera right.
+    /// Half-width of the image plane at unit distance, along camera right (orthographic:
+    /// in scene units, xmag).
     pub camera_right: [f32; 3],
-    /// Half-height of the image plane at unit distance, along camera up.
+    /// Half-height of the image plane at unit distance, along camera up (orthographic:
+    /// in scene units, ymag).
     pub camera_up: [f32; 3],
     /// Thin-lens radius; 0 is a pinhole.
     pub lens_radius: f32,
@@ -31,6 +33,10 @@ pub struct FrameParams {
     pub flags: u32,
     /// Lanes of one pass: one per pixel.
     pub lanes_per_pass: u32,
+    /// `shared::projection::PERSPECTIVE` or `ORTHOGRAPHIC`; orthographic rays leave the
+    /// plane through `camera_origin` spanned by `camera_right`/`camera_up` (then the half
+    /// extents in scene units), parallel to `camera_forward`.
+    pub projection: u32,
 }
 
 /// Push constants of `trace_paths`, `accumulate_film` and the ray kernels.
@@ -76,6 +82,11 @@ pub struct TriangleShading {
     pub light_pdf_area: f32,
     /// Index of the triangle in scene order (what `--aov primid` shows).
     pub source_index: u32,
+    /// Vertex colours (glTF COLOR_0, white without), interpolated at the hit and
+    /// multiplied into the material's base colour.
+    pub c0: [f32; 3],
+    pub c1: [f32; 3],
+    pub c2: [f32; 3],
 }
 
 /// A Lambertian material with emission (binding MATERIALS).
@@ -85,7 +96,9 @@ pub struct Material {
     pub base_color: [f32; 3],
     /// Emitted radiance (emissiveFactor x KHR_materials_emissive_strength).
     pub emission: [f32; 3],
-    /// Hemispherical reflectance used as the Russian-roulette continuation probability.
+    /// Hemispherical reflectance of the base colour: the Russian-roulette continuation
+    /// probability where the vertex colour is white (the kernel takes it per hit from
+    /// the albedo, vertex colour included).
     pub reflectance: f32,
     pub flags: u32,
 }
@@ -204,14 +217,16 @@ pub struct FilmPixel {
 pub const SENTINEL: u32 = 0xFFFF_FFFF;
 
 const _: () = {
-    assert!(size_of::<FrameParams>() == 88);
+    assert!(size_of::<FrameParams>() == 92);
     assert!(offset_of!(FrameParams, lens_radius) == 48);
     assert!(offset_of!(FrameParams, width) == 60);
     assert!(offset_of!(FrameParams, lanes_per_pass) == 84);
+    assert!(offset_of!(FrameParams, projection) == 88);
     assert!(size_of::<DispatchParams>() == 36);
     assert!(size_of::<Triangle>() == 36);
-    assert!(size_of::<TriangleShading>() == 48);
+    assert!(size_of::<TriangleShading>() == 84);
     assert!(offset_of!(TriangleShading, material) == 36);
+    assert!(offset_of!(TriangleShading, c0) == 48);
     assert!(size_of::<Material>() == 32);
     assert!(offset_of!(Material, reflectance) == 24);
     assert!(size_of::<Light>() == 16);

@@ -67,6 +67,12 @@ pub mod frame_flag {
     pub const REUSE_PRIMARY_HIT: u32 = 1;
 }
 
+/// Values of `FrameParams::projection`.
+pub mod projection {
+    pub const PERSPECTIVE: u32 = 0;
+    pub const ORTHOGRAPHIC: u32 = 1;
+}
+
 /// Names and values handed to GLSL as `#define NAME VALUE`.
 pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("WORKGROUP_SIZE", WORKGROUP_SIZE),
@@ -97,6 +103,8 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("PATH_PRIMARY_PENDING", path_flag::PRIMARY_PENDING),
     ("MATERIAL_DOUBLE_SIDED", material_flag::DOUBLE_SIDED),
     ("FRAME_REUSE_PRIMARY_HIT", frame_flag::REUSE_PRIMARY_HIT),
+    ("PROJECTION_PERSPECTIVE", projection::PERSPECTIVE),
+    ("PROJECTION_ORTHOGRAPHIC", projection::ORTHOGRAPHIC),
 ];
 
 /// Kernels that build.rs compiles: (SPIR-V name, GLSL source under glsl/, extra defines).

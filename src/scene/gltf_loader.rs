@@ -1,9 +1,13 @@
 //! glTF 2.0 (.gltf and .glb) to a [`Scene`]: the default scene's node hierarchy in f64,
-//! every triangle primitive, Lambert + emission materials, the first perspective camera.
+//! every triangle primitive (lists, strips and fans; points and lines are skipped with
+//! one warning), Lambert + emission materials, the first perspective camera. Skins and
+//! morph targets are read in the rest pose, with one warning each.
 //! Every accessor is range-checked before it is read, so a broken file is an error that
 //! names the file, never a panic.
 
-use super::{Camera, Material, Scene, SceneError, SceneTriangle, Unmodelled};
+use super::{
+    Camera, Material, Projection, Scene, SceneCamera, SceneError, SceneTriangle, Unmodelled,
+};
 use glam::{DMat3, DMat4, DVec3, Vec3};
 use std::collections::{BTreeSet, HashMap, HashSet};
 use std::path::{Path, PathBuf};
@@ -34,9 +38,86 @@ struct Loader<'a> {
     buffers: Vec<gltf::buffer::Data>,
     triangles: Vec<SceneTriangle>,
     world_positions: Vec<[DVec3; 3]>,
-    camera: Option<(DVec3, DVec3, DVec3, f32)>,
+    /// Every usable camera node in node order, in world space.
+    cameras: Vec<WorldCamera>,
+    /// Camera nodes that cannot be used, with why.
+    camera_warnings: Vec<String>,
     default_material: Option<u32>,
     materials: Vec<Material>,
+    /// Primitives of mode POINTS or LINES* (distinct mesh primitives): skipped.
+    skipped_primitives: usize,
+    /// Distinct meshes with morph targets: rendered in their base shape.
+    morphed_meshes: usize,
+    /// Nodes with a skin: rendered in the rest pose.
+    skinned_nodes: usize,
+}
+
+/// A camera node in world space (f64, before rebasing).
+struct WorldCamera {
+    name: String,
+    position: DVec3,
+    forward: DVec3,
+    up: DVec3,
+    yfov: f32,
+    projection: Projection,
+}
+
+/// What an accessor is read as.
+#[derive(Clone, Copy)]
+enum AccessorKind {
+    /// POSITION, NORMAL: float VEC3.
+    Vec3,
+    /// Indices: unsigned integer SCALAR.
+    Index,
+    /// COLOR_0: VEC3 or VEC4, float or normalized unsigned byte/short.
+    Color,
+}
+
+/// What [`Loader::validate_mesh`] found in one mesh.
+struct MeshCheck {
+    triangles: u64,
+    skipped_primitives: usize,
+    has_morph_targets: bool,
+}
+
+/// Whether a primitive mode is drawn as triangles (lists, strips and fans).
+fn is_triangles(mode: gltf::mesh::Mode) -> bool {
+    use gltf::mesh::Mode;
+    matches!(
+        mode,
+        Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
+    )
+}
+
+/// Triangles of `mode` from an index list, counter-clockwise as the glTF spec
+/// (§3.7.2.1) defines them: strips p_i = {v_i, v_(i+1+i%2), v_(i+2-i%2)} (every other
+/// triangle swapped so all keep one winding), fans p_i = {v_(i+1), v_(i+2), v_0}.
+fn triangle_list(mode: gltf::mesh::Mode, idx: &[u32]) -> Vec<[u32; 3]> {
+    use gltf::mesh::Mode;
+    let n = idx.len();
+    match mode {
+        Mode::Triangles => idx.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
+        Mode::TriangleStrip => (0..n.saturating_sub(2))
+            .map(|i| {
+                if i % 2 == 0 {
+                    [idx[i], idx[i + 1], idx[i + 2]]
+                } else {
+                    [idx[i], idx[i + 2], idx[i + 1]]
+                }
+            })
+            .collect(),
+        Mode::TriangleFan => (0..n.saturating_sub(2))
+            .map(|i| [idx[i + 1], idx[i + 2], idx[0]])
+            .collect(),
+        _ => Vec::new(),
+    }
+}
+
+/// Adds `w` unless the same text is already there (each warning is shown once).
+fn warn_once(warnings: &mut Vec<String>, w: String) {
+    if !warnings.contains(&w) {
+        warnings.push(w);
+    }
 }
 
 /// Loads a .gltf or .glb file.
@@ -125,10 +206,24 @@ pub fn load_gltf_bytes(path: &Path, bytes: &[u8]) -> Result<Scene, SceneError> {
             unmodelled.insert(ext.to_string());
         }
     }
+    if doc.animations().next().is_some() {
+        unmodelled.insert("animations (the static node transforms are rendered)".into());
+    }
     check_images(doc, base, path, &buffers, &mut warnings)?;
     let materials: Vec<Material> = doc
         .materials()
         .map(|m| convert_material(&m, &mut unmodelled))
+        .collect();
+    let features = features_used(doc);
+    let approximations: BTreeSet<String> = doc
+        .materials()
+        .any(|m| has_dielectric_specular(&m))
+        .then(|| {
+            "the dielectric specular layer of glTF materials (Fresnel reflection, about 4% \
+             at normal incidence) is approximated as Lambert"
+                .to_string()
+        })
+        .into_iter()
         .collect();
 
     let scene = doc
@@ -140,9 +235,13 @@ pub fn load_gltf_bytes(path: &Path, bytes: &[u8]) -> Result<Scene, SceneError> {
         buffers,
         triangles: Vec::new(),
         world_positions: Vec::new(),
-        camera: None,
+        cameras: Vec::new(),
+        camera_warnings: Vec::new(),
         default_material: None,
         materials,
+        skipped_primitives: 0,
+        morphed_meshes: 0,
+        skinned_nodes: 0,
     };
     let instances = loader.flatten(&scene)?;
     // Validate every mesh once and count the triangles of all its instances before
@@ -154,9 +253,11 @@ pub fn load_gltf_bytes(path: &Path, bytes: &[u8]) -> Result<Scene, SceneError> {
             let n = match mesh_triangles.get(&mesh.index()) {
                 Some(&n) => n,
                 None => {
-                    let n = loader.validate_mesh(&mesh)?;
-                    mesh_triangles.insert(mesh.index(), n);
-                    n
+                    let check = loader.validate_mesh(&mesh)?;
+                    loader.skipped_primitives += check.skipped_primitives;
+                    loader.morphed_meshes += usize::from(check.has_morph_targets);
+                    mesh_triangles.insert(mesh.index(), check.triangles);
+                    check.triangles
                 }
             };
             total = total.saturating_add(n);
@@ -171,7 +272,36 @@ pub fn load_gltf_bytes(path: &Path, bytes: &[u8]) -> Result<Scene, SceneError> {
         loader.visit(node, world, &mut unmodelled)?;
     }
     if loader.triangles.is_empty() {
-        warnings.push("the scene has no triangles".into());
+        warnings.push(format!("{}: the scene has no triangles", path.display()));
+    }
+    if loader.skipped_primitives > 0 {
+        warnings.push(format!(
+            "{}: skipped {} point or line primitive{} (pathregen renders triangles only)",
+            path.display(),
+            loader.skipped_primitives,
+            plural(loader.skipped_primitives)
+        ));
+    }
+    if loader.skinned_nodes > 0 {
+        warnings.push(format!(
+            "{}: {} skinned mesh{} rendered in the rest pose (skins are not applied)",
+            path.display(),
+            loader.skinned_nodes,
+            if loader.skinned_nodes == 1 {
+                " is"
+            } else {
+                "es are"
+            }
+        ));
+    }
+    if loader.morphed_meshes > 0 {
+        warnings.push(format!(
+            "{}: {} mesh{} with morph targets rendered in the base shape (morph weights are \
+             not applied)",
+            path.display(),
+            loader.morphed_meshes,
+            if loader.morphed_meshes == 1 { "" } else { "es" }
+        ));
     }
 
     // Rebase far-away scenes on their centre (in f64) so f32 keeps full precision.
@@ -202,39 +332,49 @@ pub fn load_gltf_bytes(path: &Path, bytes: &[u8]) -> Result<Scene, SceneError> {
             )));
         }
     }
-    let mut camera = None;
-    if let Some((pos, forward, up, yfov)) = loader.camera {
-        let position = (pos - offset).as_vec3();
-        if position.abs().max_element() <= MAX_COORDINATE {
-            // Focus on the scene: its half diagonal plus the distance to its centre.
-            let dist = if lo.x <= hi.x {
-                (hi - lo).length().max(1e-9) * 0.5 + (pos - (lo + hi) * 0.5).length()
-            } else {
-                1.0
-            };
-            camera = Some(Camera {
+    warnings.append(&mut loader.camera_warnings);
+    let mut cameras = Vec::new();
+    for c in &loader.cameras {
+        let position = (c.position - offset).as_vec3();
+        if position.abs().max_element() > MAX_COORDINATE {
+            warnings.push(format!(
+                "{}: camera '{}' lies at {position} from the scene centre, beyond the \
+                 +-{MAX_COORDINATE:e} pathregen can trace; it is left out",
+                path.display(),
+                c.name
+            ));
+            continue;
+        }
+        // Focus on the scene: its half diagonal plus the distance to its centre.
+        let dist = if lo.x <= hi.x {
+            (hi - lo).length().max(1e-9) * 0.5 + (c.position - (lo + hi) * 0.5).length()
+        } else {
+            1.0
+        };
+        cameras.push(SceneCamera {
+            name: c.name.clone(),
+            camera: Camera {
                 position,
-                target: position + forward.as_vec3() * dist as f32,
-                up: up.as_vec3(),
-                yfov,
+                target: position + c.forward.as_vec3() * dist as f32,
+                up: c.up.as_vec3(),
+                yfov: c.yfov,
                 aperture_radius: 0.0,
                 focus_distance: dist as f32,
-            });
-        } else {
-            warnings.push(format!(
-                "{}: the camera lies at {position} from the scene centre, beyond the \
-                 +-{MAX_COORDINATE:e} pathregen can trace; framing the scene instead",
-                path.display()
-            ));
-        }
+                projection: c.projection,
+            },
+        });
     }
+    let camera = cameras.first().map(|c| c.camera);
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| path.display().to_string());
     let mut out = Scene::new(&name, loader.triangles, loader.materials, camera);
     out.world_offset = offset;
+    out.cameras = cameras;
     out.unmodelled = Unmodelled(unmodelled);
+    out.features = features;
+    out.approximations = approximations;
     if out.lights.is_empty() {
         warnings.push(format!(
             "{}: the scene has no emissive triangles, so the image will be black (pathregen models emissive \
@@ -309,50 +449,84 @@ impl Loader<'_> {
     ) -> Result<(), SceneError> {
         if let Some(mesh) = node.mesh() {
             self.add_mesh(&mesh, world, unmodelled)?;
+            self.skinned_nodes += usize::from(node.skin().is_some());
         }
-        if self.camera.is_none() {
-            if let Some(cam) = node.camera() {
-                if let gltf::camera::Projection::Perspective(p) = cam.projection() {
-                    let pos = world.transform_point3(DVec3::ZERO);
-                    let forward = world.transform_vector3(-DVec3::Z).normalize_or_zero();
-                    let up = world.transform_vector3(DVec3::Y).normalize_or_zero();
-                    if forward != DVec3::ZERO
-                        && up != DVec3::ZERO
-                        && p.yfov() > 0.0
-                        && p.yfov() < std::f32::consts::PI
-                    {
-                        self.camera = Some((pos, forward, up, p.yfov()));
-                    }
+        if let Some(cam) = node.camera() {
+            let name = node
+                .name()
+                .or(cam.name())
+                .map(str::to_string)
+                .unwrap_or_else(|| format!("camera {}", self.cameras.len()));
+            let position = world.transform_point3(DVec3::ZERO);
+            let forward = world.transform_vector3(-DVec3::Z).normalize_or_zero();
+            let up = world.transform_vector3(DVec3::Y).normalize_or_zero();
+            let (projection, yfov, usable) = match cam.projection() {
+                gltf::camera::Projection::Perspective(p) => (
+                    Projection::Perspective,
+                    p.yfov(),
+                    p.yfov() > 0.0 && p.yfov() < std::f32::consts::PI,
+                ),
+                gltf::camera::Projection::Orthographic(o) => {
+                    let ok = |m: f32| m > 0.0 && m.is_finite();
+                    (
+                        Projection::Orthographic {
+                            xmag: o.xmag(),
+                            ymag: o.ymag(),
+                        },
+                        45f32.to_radians(),
+                        ok(o.xmag()) && ok(o.ymag()),
+                    )
                 }
+            };
+            if usable
+                && forward != DVec3::ZERO
+                && up != DVec3::ZERO
+                && forward.cross(up) != DVec3::ZERO
+            {
+                self.cameras.push(WorldCamera {
+                    name,
+                    position,
+                    forward,
+                    up,
+                    yfov,
+                    projection,
+                });
+            } else {
+                self.camera_warnings.push(format!(
+                    "{}: camera '{name}' (node {}) is degenerate (a field of view outside \
+                     (0, 180) degrees, an orthographic extent that is not positive, or a \
+                     collapsed transform); it is left out",
+                    self.path.display(),
+                    node.index()
+                ));
             }
         }
         Ok(())
     }
 
-    /// Checks a mesh's primitives (mode, accessors in range, whole triangles) and returns
-    /// its triangle count; reads no vertex data.
-    fn validate_mesh(&self, mesh: &gltf::Mesh) -> Result<u64, SceneError> {
+    /// Checks a mesh's triangle primitives (accessors in range, whole triangles) and
+    /// counts their triangles, and the point and line primitives it skips; reads no
+    /// vertex data.
+    fn validate_mesh(&self, mesh: &gltf::Mesh) -> Result<MeshCheck, SceneError> {
         let mesh_name = mesh_name(mesh);
-        let mut triangles = 0u64;
+        let mut check = MeshCheck {
+            triangles: 0,
+            skipped_primitives: 0,
+            has_morph_targets: false,
+        };
         for prim in mesh.primitives() {
             let what = format!("{mesh_name} primitive {}", prim.index());
-            if prim.mode() != gltf::mesh::Mode::Triangles {
-                return Err(self.invalid(format!(
-                    "{what} uses mode {:?}; only TRIANGLES is supported",
-                    prim.mode()
-                )));
+            if !is_triangles(prim.mode()) {
+                check.skipped_primitives += 1;
+                continue;
             }
+            check.has_morph_targets |= prim.morph_targets().next().is_some();
             let pos_acc = prim
                 .get(&gltf::Semantic::Positions)
                 .ok_or_else(|| self.invalid(format!("{what} has no POSITION attribute")))?;
-            self.check_accessor(
-                &pos_acc,
-                &what,
-                "POSITION",
-                gltf::accessor::Dimensions::Vec3,
-            )?;
+            self.check_accessor(&pos_acc, &what, "POSITION", AccessorKind::Vec3)?;
             if let Some(a) = prim.get(&gltf::Semantic::Normals) {
-                self.check_accessor(&a, &what, "NORMAL", gltf::accessor::Dimensions::Vec3)?;
+                self.check_accessor(&a, &what, "NORMAL", AccessorKind::Vec3)?;
                 if a.count() != pos_acc.count() {
                     return Err(self.invalid(format!(
                         "{what}: NORMAL has {} entries for {} positions",
@@ -361,21 +535,36 @@ impl Loader<'_> {
                     )));
                 }
             }
+            if let Some(a) = prim.get(&gltf::Semantic::Colors(0)) {
+                self.check_accessor(&a, &what, "COLOR_0", AccessorKind::Color)?;
+                if a.count() != pos_acc.count() {
+                    return Err(self.invalid(format!(
+                        "{what}: COLOR_0 has {} entries for {} positions",
+                        a.count(),
+                        pos_acc.count()
+                    )));
+                }
+            }
             let count = match prim.indices() {
                 Some(a) => {
-                    self.check_accessor(&a, &what, "indices", gltf::accessor::Dimensions::Scalar)?;
+                    self.check_accessor(&a, &what, "indices", AccessorKind::Index)?;
                     a.count()
                 }
                 None => pos_acc.count(),
             };
-            if !count.is_multiple_of(3) {
-                return Err(self.invalid(format!(
-                    "{what}: {count} indices is not a whole number of triangles"
-                )));
-            }
-            triangles = triangles.saturating_add(count as u64 / 3);
+            let triangles = if prim.mode() == gltf::mesh::Mode::Triangles {
+                if !count.is_multiple_of(3) {
+                    return Err(self.invalid(format!(
+                        "{what}: {count} indices is not a whole number of triangles"
+                    )));
+                }
+                count / 3
+            } else {
+                count.saturating_sub(2) // strips and fans
+            };
+            check.triangles = check.triangles.saturating_add(triangles as u64);
         }
-        Ok(triangles)
+        Ok(check)
     }
 
     fn material_index(
@@ -407,6 +596,9 @@ impl Loader<'_> {
         let normal_matrix = DMat3::from_mat4(*world).inverse().transpose();
         let flip = DMat3::from_mat4(*world).determinant() < 0.0;
         for prim in mesh.primitives() {
+            if !is_triangles(prim.mode()) {
+                continue; // counted and warned about by validate_mesh
+            }
             let what = format!("{mesh_name} primitive {}", prim.index());
             let buffers = &self.buffers;
             let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
@@ -423,6 +615,18 @@ impl Loader<'_> {
                 )));
             }
             let normals: Option<Vec<[f32; 3]>> = reader.read_normals().map(|n| n.collect());
+            // COLOR_0 multiplies the base colour; alpha is not modelled (opaque).
+            let colors: Option<Vec<Vec3>> = reader
+                .read_colors(0)
+                .map(|c| c.into_rgb_f32().map(Vec3::from).collect());
+            if let Some(v) = colors
+                .as_ref()
+                .and_then(|c| c.iter().position(|c| !c.is_finite()))
+            {
+                return Err(self.invalid(format!(
+                    "{what}: vertex {v} has a non-finite (NaN or Inf) COLOR_0"
+                )));
+            }
             let indices: Vec<u32> = match reader.read_indices() {
                 Some(i) => i.into_u32().collect(),
                 None => (0..positions.len() as u32).collect(),
@@ -438,8 +642,8 @@ impl Loader<'_> {
                 .iter()
                 .map(|p| world.transform_point3(DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64)))
                 .collect();
-            for tri in indices.chunks_exact(3) {
-                let mut ids = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
+            for tri in triangle_list(prim.mode(), &indices) {
+                let mut ids = tri.map(|i| i as usize);
                 if flip {
                     ids.swap(1, 2);
                 }
@@ -464,10 +668,16 @@ impl Loader<'_> {
                         geometric
                     }
                 });
+                let c = ids.map(|i| {
+                    colors
+                        .as_ref()
+                        .map_or(Vec3::ONE, |c| c[i].clamp(Vec3::ZERO, Vec3::ONE))
+                });
                 self.world_positions.push(w);
                 self.triangles.push(SceneTriangle {
                     positions: [Vec3::ZERO; 3],
                     normals: n,
+                    colors: c,
                     material,
                 });
             }
@@ -475,37 +685,59 @@ impl Loader<'_> {
         Ok(())
     }
 
-    /// Checks that an accessor's bytes lie inside its buffer view and buffer.
+    /// Checks an accessor's type for its use, and that its bytes lie inside its buffer
+    /// view and buffer.
     fn check_accessor(
         &self,
         acc: &gltf::Accessor,
         what: &str,
         attribute: &str,
-        dims: gltf::accessor::Dimensions,
+        kind: AccessorKind,
     ) -> Result<(), SceneError> {
+        use gltf::accessor::{DataType, Dimensions};
         let name = format!("{what}: {attribute} (accessor {})", acc.index());
         if acc.sparse().is_some() {
             return Err(self.invalid(format!(
                 "{name} is sparse, which pathregen does not support"
             )));
         }
-        if acc.dimensions() != dims {
+        let (dims_ok, expected) = match kind {
+            AccessorKind::Vec3 => (acc.dimensions() == Dimensions::Vec3, "Vec3"),
+            AccessorKind::Index => (acc.dimensions() == Dimensions::Scalar, "Scalar"),
+            AccessorKind::Color => (
+                matches!(acc.dimensions(), Dimensions::Vec3 | Dimensions::Vec4),
+                "Vec3 or Vec4",
+            ),
+        };
+        if !dims_ok {
             return Err(self.invalid(format!(
-                "{name} has type {:?}, expected {dims:?}",
+                "{name} has type {:?}, expected {expected}",
                 acc.dimensions()
             )));
         }
-        let float = acc.data_type() == gltf::accessor::DataType::F32;
-        let integer = matches!(
-            acc.data_type(),
-            gltf::accessor::DataType::U8
-                | gltf::accessor::DataType::U16
-                | gltf::accessor::DataType::U32
-        );
-        if (dims == gltf::accessor::Dimensions::Vec3 && !float)
-            || (dims == gltf::accessor::Dimensions::Scalar && !integer)
-        {
-            return Err(self.invalid(format!("{name} has component type {:?}", acc.data_type())));
+        let float = acc.data_type() == DataType::F32;
+        let type_ok = match kind {
+            AccessorKind::Vec3 => float,
+            AccessorKind::Index => matches!(
+                acc.data_type(),
+                DataType::U8 | DataType::U16 | DataType::U32
+            ),
+            // glTF: float, or unsigned byte/short normalized.
+            AccessorKind::Color => {
+                float
+                    || (acc.normalized() && matches!(acc.data_type(), DataType::U8 | DataType::U16))
+            }
+        };
+        if !type_ok {
+            return Err(self.invalid(format!(
+                "{name} has component type {:?}{}",
+                acc.data_type(),
+                if acc.normalized() {
+                    " (normalized)"
+                } else {
+                    ""
+                }
+            )));
         }
         let Some(view) = acc.view() else {
             return Err(self.invalid(format!("{name} has no buffer view")));
@@ -555,10 +787,105 @@ impl Loader<'_> {
     }
 }
 
+fn plural(n: usize) -> &'static str {
+    if n == 1 {
+        ""
+    } else {
+        "s"
+    }
+}
+
 fn mesh_name(mesh: &gltf::Mesh) -> String {
     mesh.name()
         .map(|n| format!("mesh '{n}'"))
         .unwrap_or_else(|| format!("mesh {}", mesh.index()))
+}
+
+/// Whether a material keeps glTF's dielectric specular layer, which the Lambert model
+/// leaves out (KHR_materials_specular with specularFactor 0 turns it off).
+fn has_dielectric_specular(m: &gltf::Material) -> bool {
+    let specular_off = m.specular().is_some_and(|s| s.specular_factor() == 0.0);
+    !specular_off && m.pbr_metallic_roughness().metallic_factor() < 1.0
+}
+
+/// The glTF features a file uses, by name (what `pathregen info` lists).
+fn features_used(doc: &gltf::Document) -> BTreeSet<String> {
+    use gltf::mesh::Mode;
+    let mut f = BTreeSet::new();
+    let mut add = |s: &str| {
+        f.insert(s.to_string());
+    };
+    for ext in doc.extensions_used() {
+        add(&format!("extension {ext}"));
+    }
+    for mesh in doc.meshes() {
+        for prim in mesh.primitives() {
+            add(match prim.mode() {
+                Mode::Triangles => "triangle lists",
+                Mode::TriangleStrip => "triangle strips",
+                Mode::TriangleFan => "triangle fans",
+                Mode::Points => "points",
+                Mode::Lines | Mode::LineLoop | Mode::LineStrip => "lines",
+            });
+            if prim.indices().is_some() {
+                add("indexed geometry");
+            }
+            for (semantic, _) in prim.attributes() {
+                match semantic {
+                    gltf::Semantic::Normals => add("vertex normals (NORMAL)"),
+                    gltf::Semantic::Tangents => add("tangents (TANGENT)"),
+                    gltf::Semantic::Colors(0) => add("vertex colours (COLOR_0)"),
+                    gltf::Semantic::TexCoords(_) => add("texture coordinates (TEXCOORD_n)"),
+                    gltf::Semantic::Joints(_) | gltf::Semantic::Weights(_) => {
+                        add("skinning attributes (JOINTS_n, WEIGHTS_n)")
+                    }
+                    _ => {}
+                }
+            }
+            if prim.morph_targets().next().is_some() {
+                add("morph targets");
+            }
+        }
+    }
+    if doc.skins().next().is_some() {
+        add("skins");
+    }
+    if doc.animations().next().is_some() {
+        add("animations");
+    }
+    if doc.textures().next().is_some() {
+        add("textures");
+    }
+    for cam in doc.cameras() {
+        add(match cam.projection() {
+            gltf::camera::Projection::Perspective(_) => "perspective cameras",
+            gltf::camera::Projection::Orthographic(_) => "orthographic cameras",
+        });
+    }
+    for m in doc.materials() {
+        if m.double_sided() {
+            add("double-sided materials");
+        }
+        if m.emissive_factor().iter().any(|&c| c > 0.0) {
+            add("emissive materials");
+        }
+        if m.alpha_mode() != gltf::material::AlphaMode::Opaque {
+            add("alpha blending or masking");
+        }
+    }
+    let mut uses = HashMap::new();
+    for node in doc.nodes() {
+        if let Some(mesh) = node.mesh() {
+            *uses.entry(mesh.index()).or_insert(0usize) += 1;
+        }
+        if node.children().next().is_some() {
+            add("node hierarchy");
+        }
+    }
+    if uses.values().any(|&n| n > 1) {
+        add("instancing (a mesh on several nodes)");
+    }
+    f
 }
 
 fn convert_material(m: &gltf::Material, unmodelled: &mut BTreeSet<String>) -> Material {
@@ -584,10 +911,6 @@ fn convert_material(m: &gltf::Material, unmodelled: &mut BTreeSet<String>) -> Ma
     }
     if pbr.metallic_roughness_texture().is_some() {
         note("metallicRoughnessTexture");
-    }
-    let specular_off = m.specular().is_some_and(|s| s.specular_factor() == 0.0);
-    if !specular_off && pbr.metallic_factor() < 1.0 {
-        note("dielectric specular reflection (KHR_materials_specular specularFactor 0 makes a material Lambert)");
     }
     if m.normal_texture().is_some() {
         note("normalTexture");
@@ -680,7 +1003,7 @@ fn check_images(
             }
         };
         if let Err(e) = result {
-            warnings.push(format!(
+            warn_once(warnings, format!(
                 "{}: image {} ({label}) cannot be decoded ({e}); textures are not modelled yet, so the \
                  material factor is used",
                 path.display(),

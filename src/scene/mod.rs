@@ -4,11 +4,13 @@
 mod builtin;
 pub mod bvh;
 mod camera;
+mod framing;
 mod gltf_loader;
 
 pub use builtin::cornell_box;
 pub use bvh::{BvhStats, SceneBvh};
-pub use camera::Camera;
+pub use camera::{Camera, Projection, SceneCamera};
+pub use framing::Framing;
 pub use gltf_loader::{load_gltf, load_gltf_bytes};
 
 use glam::{DVec3, Vec3};
@@ -28,6 +30,12 @@ pub enum SceneError {
     Parse { path: PathBuf, message: String },
     #[error("{path}: {message}")]
     Invalid { path: PathBuf, message: String },
+    #[error("{scene}: no camera '{key}' ({available})")]
+    NoSuchCamera {
+        scene: String,
+        key: String,
+        available: String,
+    },
 }
 
 /// A Lambertian material with emission, the model pathregen renders (glTF baseColorFactor,
@@ -67,15 +75,31 @@ impl Material {
 }
 
 /// A triangle in scene order: positions (counter-clockwise seen from its front),
-/// vertex normals and a material index.
+/// vertex normals, vertex colours and a material index.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SceneTriangle {
     pub positions: [Vec3; 3],
     pub normals: [Vec3; 3],
+    /// Linear RGB in [0, 1] that multiplies the material's base colour, interpolated
+    /// over the triangle (glTF COLOR_0); white where the mesh has none.
+    pub colors: [Vec3; 3],
     pub material: u32,
 }
 
 impl SceneTriangle {
+    /// The triangle's reflectance under `material`: the largest channel of the base
+    /// colour times the triangle's mean vertex colour, in [0, 1] (the mean reflectance
+    /// of §3.3 weights this by area).
+    pub fn reflectance(&self, material: &Material) -> f32 {
+        let mean_color = (self.colors[0] + self.colors[1] + self.colors[2]) / 3.0;
+        let r = (material.base_color * mean_color).max_element();
+        if r.is_finite() {
+            r.clamp(0.0, 1.0)
+        } else {
+            0.0
+        }
+    }
+
     pub fn area(&self) -> f32 {
         let [a, b, c] = self.positions;
         0.5 * (b - a).cross(c - a).length()
@@ -106,19 +130,30 @@ pub struct Scene {
     pub triangles: Vec<SceneTriangle>,
     pub materials: Vec<Material>,
     pub lights: Vec<AreaLight>,
+    /// The camera that renders: the file's first, one chosen by [`Self::select_camera`],
+    /// or framing when the file has none.
     pub camera: Camera,
     /// Whether the camera came from the file (or the built-in scene) rather than framing.
     pub camera_from_scene: bool,
+    /// Every camera of the file in node order (the built-in scene's one).
+    pub cameras: Vec<SceneCamera>,
+    /// How the camera was placed when the scene has none (`None`: its own camera).
+    pub framing: Option<Framing>,
     /// World position of the local origin: positions were rebased by this (in f64) so a
     /// scene far from the world origin keeps full float precision.
     pub world_offset: DVec3,
     pub unmodelled: Unmodelled,
+    /// glTF features the file uses (primitive modes, attributes, cameras, extensions).
+    pub features: BTreeSet<String>,
+    /// What is rendered approximately (modelled, but not exactly as glTF defines it).
+    pub approximations: BTreeSet<String>,
     pub warnings: Vec<String>,
 }
 
 impl Scene {
     /// Builds a scene from triangles and materials: computes the area lights and frames
-    /// an automatic camera when `camera` is `None`.
+    /// an automatic camera when `camera` is `None` (from inside if the scene encloses
+    /// its middle, see [`Framing`]).
     pub fn new(
         name: &str,
         triangles: Vec<SceneTriangle>,
@@ -134,12 +169,63 @@ impl Scene {
             lights,
             camera: Camera::default(),
             camera_from_scene,
+            cameras: camera
+                .iter()
+                .map(|c| SceneCamera {
+                    name: "camera 0".into(),
+                    camera: *c,
+                })
+                .collect(),
+            framing: None,
             world_offset: DVec3::ZERO,
             unmodelled: Unmodelled::default(),
+            features: BTreeSet::new(),
+            approximations: BTreeSet::new(),
             warnings: Vec::new(),
         };
-        scene.camera = camera.unwrap_or_else(|| Camera::framing(scene.bounds()));
+        match camera {
+            Some(c) => scene.camera = c,
+            None => {
+                let (c, f) = framing::frame(&scene.triangles, scene.bounds());
+                scene.camera = c;
+                scene.framing = Some(f);
+            }
+        }
         scene
+    }
+
+    /// Renders with the camera named `key`, else the one at index `key` of
+    /// [`Self::cameras`]; an error lists the cameras there are.
+    pub fn select_camera(&mut self, key: &str) -> Result<&SceneCamera, SceneError> {
+        let found = self.cameras.iter().position(|c| c.name == key).or_else(|| {
+            key.parse::<usize>()
+                .ok()
+                .filter(|&i| i < self.cameras.len())
+        });
+        let Some(i) = found else {
+            return Err(SceneError::NoSuchCamera {
+                scene: self.name.clone(),
+                key: key.to_string(),
+                available: self.camera_list(),
+            });
+        };
+        self.camera = self.cameras[i].camera;
+        self.camera_from_scene = true;
+        Ok(&self.cameras[i])
+    }
+
+    /// "its cameras are 0 'a' (perspective), 1 'b' (orthographic)", or that it has none.
+    pub fn camera_list(&self) -> String {
+        if self.cameras.is_empty() {
+            return "the scene has no cameras".into();
+        }
+        let list: Vec<String> = self
+            .cameras
+            .iter()
+            .enumerate()
+            .map(|(i, c)| format!("{i} '{}' ({})", c.name, c.camera.projection.name()))
+            .collect();
+        format!("its cameras are {}", list.join(", "))
     }
 
     /// Axis-aligned bounds (min, max); zero for an empty scene.
@@ -170,7 +256,8 @@ impl Scene {
         }
     }
 
-    /// ρS = (1/S) Σ ρ_i S_i, the area-weighted mean reflectance (§3.3).
+    /// ρS = (1/S) Σ ρ_i S_i, the area-weighted mean reflectance (§3.3), ρ_i of each
+    /// triangle with its vertex colours ([`SceneTriangle::reflectance`]).
     pub fn mean_reflectance(&self) -> f64 {
         let mut area = 0.0f64;
         let mut weighted = 0.0f64;
@@ -180,7 +267,7 @@ impl Scene {
                 continue;
             }
             area += a;
-            weighted += a * self.materials[t.material as usize].reflectance() as f64;
+            weighted += a * t.reflectance(&self.materials[t.material as usize]) as f64;
         }
         if area > 0.0 {
             weighted / area
@@ -197,10 +284,11 @@ impl Scene {
         }
     }
 
-    /// One line of facts for the console.
+    /// One line of facts for the console (the warnings and features not modelled are
+    /// in [`Self::warnings`] and [`Self::unmodelled`], shown once by the caller).
     pub fn summary(&self) -> String {
         let emissive = self.materials.iter().filter(|m| m.is_emissive()).count();
-        let mut s = format!(
+        format!(
             "scene '{}': {} triangles, {} materials ({} emissive), {} area lights, rho_S {:.4}",
             self.name,
             self.triangles.len(),
@@ -208,12 +296,7 @@ impl Scene {
             emissive,
             self.lights.len(),
             self.mean_reflectance()
-        );
-        if !self.unmodelled.0.is_empty() {
-            let list: Vec<&str> = self.unmodelled.0.iter().map(|s| s.as_str()).collect();
-            s.push_str(&format!("; features not modelled: {}", list.join(", ")));
-        }
-        s
+        )
     }
 }
 

@@ -1,6 +1,9 @@
 //! Shared test support: a validated GPU context, ../shared lookup, statistics.
 #![allow(dead_code)]
 
+pub mod cli;
+pub mod gltf;
+
 use pathregen::gpu::{Context, GpuOptions};
 use std::path::PathBuf;
 
@@ -138,6 +141,7 @@ pub fn furnace(rho: f32, le: f32) -> Scene {
             tris.push(SceneTriangle {
                 positions: [a, b, c],
                 normals: [n; 3],
+                colors: [Vec3::ONE; 3],
                 material: 0,
             });
         }
@@ -157,6 +161,7 @@ pub fn furnace(rho: f32, le: f32) -> Scene {
         yfov: 1.2,
         aperture_radius: 0.0,
         focus_distance: 1.0,
+        projection: pathregen::scene::Projection::Perspective,
     };
     Scene::new("furnace", tris, vec![m], Some(camera))
 }
