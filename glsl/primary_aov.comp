@@ -1,8 +1,9 @@
 // One camera ray through each pixel centre: hit distance, triangle id and shading
-// normal (the depth, primid and normal AOVs).
+// normal, facing the camera's side of double-sided surfaces (the depth, primid and
+// normal AOVs).
 #version 460
-#include "bvh.glsl"
 #include "camera.glsl"
+#include "surface.glsl"
 
 layout(local_size_x = WORKGROUP_SIZE) in;
 layout(push_constant) uniform Push { DispatchParams dispatch; };
@@ -22,13 +23,9 @@ void main() {
     out_hit.triangle = 0xffffffffu;
     out_hit.normal = vec3(0.0);
     if (h.triangle != 0xffffffffu) {
-        TriangleShading sh = triangle_shading[h.triangle];
-        out_hit.triangle = sh.source_index;
-        float b0 = 1.0 - h.b1 - h.b2;
-        vec3 n = sh.n0 * b0 + sh.n1 * h.b1 + sh.n2 * h.b2;
-        Triangle tri = triangles[h.triangle];
-        vec3 ng = normalize(cross(tri.v1 - tri.v0, tri.v2 - tri.v0));
-        out_hit.normal = length(n) > 0.0 ? normalize(n) : ng;
+        Surface s = surface_at(h, direction);
+        out_hit.triangle = s.source_index;
+        out_hit.normal = s.shading_normal;
     }
     hits[pixel] = out_hit;
 }

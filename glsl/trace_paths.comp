@@ -22,9 +22,11 @@
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #extension GL_KHR_shader_subgroup_vote : require
 
-#include "bvh.glsl"
-#include "sampling.glsl"
+#include "bsdf.glsl"
 #include "camera.glsl"
+#include "lights.glsl"
+#include "sampling.glsl"
+#include "surface.glsl"
 
 layout(local_size_x = WORKGROUP_SIZE) in;
 layout(constant_id = 0) const bool ALLOW_REGENERATION = false;
@@ -101,117 +103,78 @@ void end_path(inout PathState s) {
     }
 }
 
-// Next-event estimation: one emissive triangle chosen by power, a uniform point on it.
-vec3 sample_light(inout PathState s, vec3 p, vec3 ng, vec3 ns, vec3 albedo) {
-    float u = random_float(s.rng);
-    vec2 ub = vec2(random_float(s.rng), random_float(s.rng));
-    // First light whose cumulative probability exceeds u.
-    uint lo = 0u;
-    uint hi = frame.light_count - 1u;
-    while (lo < hi) {
-        uint mid = (lo + hi) / 2u;
-        if (lights[mid].cdf > u) {
-            hi = mid;
-        } else {
-            lo = mid + 1u;
-        }
-    }
-    Light light = lights[lo];
-    Triangle lt = triangles[light.triangle];
-    TriangleShading lsh = triangle_shading[light.triangle];
-    Material lm = materials[lsh.material];
-    vec2 b = sample_triangle(ub.x, ub.y);
-    vec3 y = lt.v0 * (1.0 - b.x - b.y) + lt.v1 * b.x + lt.v2 * b.y;
-    vec3 ly = cross(lt.v1 - lt.v0, lt.v2 - lt.v0);
-    float ly_len = length(ly);
-    if (ly_len == 0.0) {
-        return vec3(0.0);
-    }
-    vec3 n_light = ly / ly_len;
-    vec3 origin = offset_ray_origin(p, ng);
-    vec3 d = y - origin;
+// Next-event estimation (§3): a point on an emitter chosen by power, MIS-weighted
+// against BSDF sampling with the power heuristic.
+vec3 next_event(inout PathState s, Surface surf, vec3 wo) {
+    float u_pick = random_float(s.rng);
+    vec2 u;
+    u.x = random_float(s.rng);
+    u.y = random_float(s.rng);
+    vec3 origin = offset_ray_origin(surf.position, surf.geometric_normal);
+    LightSample ls = sample_light_point(origin, u_pick, u);
+    vec3 d = ls.position - origin;
     float dist2 = dot(d, d);
-    if (!(dist2 > 0.0)) {
+    if (!(ls.pdf_area > 0.0) || !(dist2 > 0.0) || all(equal(ls.radiance, vec3(0.0)))) {
         return vec3(0.0);
     }
     float dist = sqrt(dist2);
     vec3 wi = d / dist;
-    float cos_x = dot(ns, wi);
-    float cos_y = -dot(n_light, wi);
-    if ((lm.flags & MATERIAL_DOUBLE_SIDED) != 0u) {
-        cos_y = abs(cos_y);
-    }
-    if (cos_x <= 0.0 || cos_y <= 0.0 || dot(ng, wi) <= 0.0) {
+    vec3 f_cos = bsdf_eval_cos(surf, wo, wi);
+    float light_pdf = light_pdf_solid_angle(ls.pdf_area, dist2, abs(dot(ls.normal, wi)));
+    if (all(equal(f_cos, vec3(0.0))) || !(light_pdf > 0.0)) {
         return vec3(0.0);
     }
-    // Area pdf -> solid angle: p_w = p_A dist^2 / cos_y.
-    float light_pdf = light.pick_probability / light.area * dist2 / cos_y;
-    float bsdf_pdf = cos_x * INV_PI;
     shadow_rays += 1u;
     if (trace_any(origin, wi, dist * (1.0 - 1e-4))) {
         return vec3(0.0);
     }
-    float w = power_heuristic(light_pdf, bsdf_pdf);
-    return lm.emission * albedo * (INV_PI * cos_x * w / light_pdf);
+    float w = power_heuristic(light_pdf, bsdf_pdf(surf, wo, wi));
+    return ls.radiance * f_cos * (w / light_pdf);
 }
 
 // Shades the vertex at the end of the ray just traced (or the cached primary hit):
 // emission, the lm cut, NEE, Russian roulette, BSDF sampling.
 void shade_hit(inout PathState s, vec3 ray_dir, TriangleHit h) {
-    Triangle tri = triangles[h.triangle];
-    TriangleShading sh = triangle_shading[h.triangle];
-    Material mat = materials[sh.material];
-    float b0 = 1.0 - h.b1 - h.b2;
-    vec3 p = tri.v0 * b0 + tri.v1 * h.b1 + tri.v2 * h.b2;
-    vec3 ng = normalize(cross(tri.v1 - tri.v0, tri.v2 - tri.v0));
-    vec3 ns = sh.n0 * b0 + sh.n1 * h.b1 + sh.n2 * h.b2;
-    float ns_len = length(ns);
-    ns = ns_len > 0.0 ? ns / ns_len : ng;
+    Surface surf = surface_at(h, ray_dir);
+    if (surf.back_of_one_sided) {
+        end_path(s);  // the back of a one-sided surface is black
+        return;
+    }
     vec3 wo = -ray_dir;
-    if (dot(ng, wo) <= 0.0) {
-        if ((mat.flags & MATERIAL_DOUBLE_SIDED) == 0u) {
-            end_path(s);  // the back of a one-sided surface is black
-            return;
-        }
-        ng = -ng;
-    }
-    if (dot(ns, ng) < 0.0) {
-        ns = -ns;
-    }
-    if (any(greaterThan(mat.emission, vec3(0.0)))) {
+    vec3 emission = materials[surf.material].emission;
+    if (any(greaterThan(emission, vec3(0.0)))) {
         float w = 1.0;
-        if (s.bsdf_pdf > 0.0 && sh.light_pdf_area > 0.0) {
-            float cos_l = dot(ng, wo);
-            float light_pdf = sh.light_pdf_area * h.t * h.t / cos_l;
-            w = power_heuristic(s.bsdf_pdf, light_pdf);
+        if (s.bsdf_pdf > 0.0 && surf.light_pdf_area > 0.0) {
+            float cos_l = dot(surf.geometric_normal, wo);
+            w = power_heuristic(s.bsdf_pdf, light_pdf_solid_angle(surf.light_pdf_area, h.t * h.t, cos_l));
         }
-        s.path_radiance += s.throughput * mat.emission * w;
+        s.path_radiance += s.throughput * emission * w;
     }
     if (s.depth >= frame.max_depth) {
         end_path(s);  // the lm cut (§3.3)
         return;
     }
-    // The albedo: base colour times the vertex colour (COLOR_0), interpolated so that a
-    // uniform colour is exact (white leaves the base colour bit for bit).
-    vec3 albedo = mat.base_color * (sh.c0 + h.b1 * (sh.c1 - sh.c0) + h.b2 * (sh.c2 - sh.c0));
     if (frame.light_count > 0u) {
-        s.path_radiance += s.throughput * sample_light(s, p, ng, ns, albedo);
+        s.path_radiance += s.throughput * next_event(s, surf, wo);
     }
-    // Russian roulette with the hemispherical reflectance as continuation probability
-    // (mat.reflectance where the vertex colour is white).
-    float q = clamp(max(albedo.r, max(albedo.g, albedo.b)), 0.0, 1.0);
+    // Russian roulette with the hemispherical reflectance as continuation probability.
+    float q = bsdf_albedo_max(surf);
     if (!(random_float(s.rng) < q)) {
         end_path(s);
         return;
     }
-    s.throughput *= albedo / q;  // Lambert: f cos / pdf = albedo
+    vec2 u;
+    u.x = random_float(s.rng);
+    u.y = random_float(s.rng);
+    vec3 wi;
     float pdf;
-    vec3 wi = sample_cosine_hemisphere(ns, random_float(s.rng), random_float(s.rng), pdf);
-    if (dot(wi, ng) <= 0.0 || !(pdf > 0.0)) {
-        end_path(s);  // below the geometric surface: a shading-normal artefact
+    vec3 weight = bsdf_sample(surf, wo, u, wi, pdf);
+    if (!(pdf > 0.0)) {
+        end_path(s);
         return;
     }
-    s.ray_origin = offset_ray_origin(p, ng);
+    s.throughput *= weight / q;
+    s.ray_origin = offset_ray_origin(surf.position, surf.geometric_normal);
     s.ray_direction = wi;
     s.bsdf_pdf = pdf;
 }
@@ -219,11 +182,7 @@ void shade_hit(inout PathState s, vec3 ray_dir, TriangleHit h) {
 // A lane whose every path would be the same (a black back face, or lm of one: nothing
 // but the primary hit's emission) has no work left after its first path.
 bool primary_is_dead_end(uint triangle_index, vec3 ray_dir) {
-    Triangle tri = triangles[triangle_index];
-    Material mat = materials[triangle_shading[triangle_index].material];
-    vec3 ng = cross(tri.v1 - tri.v0, tri.v2 - tri.v0);
-    bool back = dot(ng, ray_dir) >= 0.0 && (mat.flags & MATERIAL_DOUBLE_SIDED) == 0u;
-    return back || frame.max_depth <= 1u;
+    return hits_back_of_one_sided(triangle_index, ray_dir) || frame.max_depth <= 1u;
 }
 
 // §3.1: give a lane whose path just ended new work at once: the next job of the pool,

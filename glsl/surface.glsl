@@ -1,0 +1,73 @@
+// A ray's hit turned into the surface point every kernel shades or reports: position,
+// geometric and shading normals, material and albedo. The one place a hit record is
+// decoded (vk_mini_path_tracer's getObjectHitInfo).
+#ifndef SURFACE_GLSL
+#define SURFACE_GLSL
+
+#include "bvh.glsl"
+
+struct Surface {
+    vec3 position;
+    // Unit geometric normal, on the side the ray came from when the material is
+    // double-sided (else as wound).
+    vec3 geometric_normal;
+    // Unit interpolated normal, flipped into the geometric normal's hemisphere.
+    vec3 shading_normal;
+    uint material;
+    // Base colour times the vertex colour (COLOR_0).
+    vec3 albedo;
+    // The ray arrived at the back of a one-sided surface, which is black.
+    bool back_of_one_sided;
+    // Area pdf of picking this point for next-event estimation (0 if it does not emit).
+    float light_pdf_area;
+    // Index of the triangle in scene order.
+    uint source_index;
+};
+
+// The geometric normal as wound (not normalized).
+vec3 triangle_normal(uint triangle_index) {
+    Triangle tri = triangles[triangle_index];
+    return cross(tri.v1 - tri.v0, tri.v2 - tri.v0);
+}
+
+// Whether a ray along `ray_dir` sees the black back of a one-sided triangle.
+bool hits_back_of_one_sided(uint triangle_index, vec3 ray_dir) {
+    Material mat = materials[triangle_shading[triangle_index].material];
+    return dot(triangle_normal(triangle_index), ray_dir) >= 0.0
+        && (mat.flags & MATERIAL_DOUBLE_SIDED) == 0u;
+}
+
+Surface surface_at(TriangleHit h, vec3 ray_dir) {
+    Triangle tri = triangles[h.triangle];
+    TriangleShading sh = triangle_shading[h.triangle];
+    Material mat = materials[sh.material];
+    Surface s;
+    float b0 = 1.0 - h.b1 - h.b2;
+    s.position = tri.v0 * b0 + tri.v1 * h.b1 + tri.v2 * h.b2;
+    vec3 ng = normalize(cross(tri.v1 - tri.v0, tri.v2 - tri.v0));
+    vec3 ns = sh.n0 * b0 + sh.n1 * h.b1 + sh.n2 * h.b2;
+    float ns_len = length(ns);
+    ns = ns_len > 0.0 ? ns / ns_len : ng;
+    s.back_of_one_sided = false;
+    if (dot(ng, ray_dir) >= 0.0) {
+        if ((mat.flags & MATERIAL_DOUBLE_SIDED) == 0u) {
+            s.back_of_one_sided = true;
+        } else {
+            ng = -ng;
+        }
+    }
+    if (dot(ns, ng) < 0.0) {
+        ns = -ns;
+    }
+    s.geometric_normal = ng;
+    s.shading_normal = ns;
+    s.material = sh.material;
+    // Interpolated so that a uniform colour is exact (white leaves the base colour bit
+    // for bit).
+    s.albedo = mat.base_color * (sh.c0 + h.b1 * (sh.c1 - sh.c0) + h.b2 * (sh.c2 - sh.c0));
+    s.light_pdf_area = sh.light_pdf_area;
+    s.source_index = sh.source_index;
+    return s;
+}
+
+#endif
