@@ -292,6 +292,13 @@ impl LineChart {
             for seg in pts.windows(2) {
                 line(&mut img, seg[0], seg[1], col, 2);
             }
+            for &(x, y) in &pts {
+                for dy in -2..=2 {
+                    for dx in -2..=2 {
+                        put(&mut img, x as i64 + dx, y as i64 + dy, col);
+                    }
+                }
+            }
             let ly = TOP + 10.0 + 16.0 * i as f64;
             line(
                 &mut img,

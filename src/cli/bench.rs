@@ -212,16 +212,16 @@ pub fn run(b: BenchArgs) -> Result<i32> {
             no.mrays_per_s(),
             pr.mrays_per_s(),
             pr.mrays_per_s() / no.mrays_per_s().max(1e-12),
-            no.ms("regeneration"),
-            no.ms("closing"),
-            pr.ms("regeneration"),
-            pr.ms("closing"),
+            no.ms(pathregen::render::Scope::Regeneration),
+            no.ms(pathregen::render::Scope::Closing),
+            pr.ms(pathregen::render::Scope::Regeneration),
+            pr.ms(pathregen::render::Scope::Closing),
             rmse_cell
         ));
         let mode_json = |st: &pathregen::render::RenderStats| {
             json!({
                 "mrays_per_s": st.mrays_per_s(), "rays": {"camera": st.camera_rays, "extension": st.extension_rays, "shadow": st.shadow_rays},
-                "gpu_ms": st.gpu_ms.iter().map(|(n, v)| json!({"name": n, "ms": v})).collect::<Vec<_>>(),
+                "gpu_ms": st.gpu_ms().iter().map(|(n, v)| json!({"name": n, "ms": v})).collect::<Vec<_>>(),
                 "paths_completed": st.paths_completed, "mean_path_length": st.mean_path_length(),
                 "dispatches": st.dispatches, "max_dispatch_ms": st.max_dispatch_ms, "spp": st.passes,
             })

@@ -100,7 +100,7 @@ pub fn profile_json(
         "spp": spp, "rho_s": rho_s, "lm": lm, "tr": settings.tr, "c": settings.c,
         "bounces": bounces,
         "utilization": if total > 0 { active as f64 / total as f64 } else { 0.0 },
-        "dispatches": stats.gpu_ms.iter().map(|(n, ms)| json!({"name": n, "gpu_ms": ms})).collect::<Vec<_>>(),
+        "dispatches": stats.gpu_ms().iter().map(|(n, ms)| json!({"name": n, "gpu_ms": ms})).collect::<Vec<_>>(),
         "rays": {"camera": stats.camera_rays, "extension": stats.extension_rays, "shadow": stats.shadow_rays},
         "mrays_per_s": stats.mrays_per_s(), "paths_completed": stats.paths_completed,
         "mean_path_length": stats.mean_path_length(), "restarts": stats.restarts,

@@ -548,7 +548,7 @@ fn print_summary(session: &Session, settings: &RenderSettings) {
         s.shadow_rays,
         s.rays()
     );
-    for (name, ms) in &s.gpu_ms {
+    for (name, ms) in s.gpu_ms() {
         println!("gpu ms {name:<12} {ms:.2}");
     }
     println!(

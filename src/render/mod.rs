@@ -1,18 +1,27 @@
-//! Light transport: the NO and PR integrators (kernels in glsl/), lm, progressive
-//! accumulation. Drives the GPU through [`crate::gpu`] only.
+//! Light transport, driving the GPU through [`crate::gpu`] only:
+//! - `renderer`: the scene on the GPU (named buffers, pipelines built on first use,
+//!   ray kernels and AOVs);
+//! - `path_tracer`: the NO and PR integrators (passes, batches, the sample pool);
+//! - `settings`, `stats`: what to render and what a render counted;
+//! - `multi`: one frame over several devices; `cut`: lm (§3.3);
+//! - `layout` + `glsl/layout.glsl`, `shared`: the host-GPU structs and numbers.
 
 pub mod cut;
 pub mod kernels;
 pub mod layout;
 pub mod multi;
+mod path_tracer;
 mod renderer;
+mod settings;
 /// Numbers shared with GLSL (binding slots, workgroup size); build.rs reads this file.
 pub mod shared;
+mod stats;
 
 pub use cut::{cut_depth, CutDepth};
-pub use renderer::{
-    Mode, Normalization, PassOutcome, ProfileData, RenderSettings, RenderStats, Renderer, Session,
-};
+pub use path_tracer::{PassOutcome, Session};
+pub use renderer::Renderer;
+pub use settings::{Mode, Normalization, RenderSettings};
+pub use stats::{ProfileData, RenderStats, Scope};
 
 use crate::gpu::GpuError;
 

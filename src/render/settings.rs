@@ -1,0 +1,75 @@
+//! What to render: the integrator, image size, lm's c, Tr, seed and sample range.
+
+/// Which integrator.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// The baseline: one path per lane per pass, cut at lm.
+    No,
+    /// Path regeneration: Tr bounces with restarts, then Tc = lm bounces without.
+    Pr,
+}
+
+impl Mode {
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::No => "no",
+            Mode::Pr => "pr",
+        }
+    }
+}
+
+/// What to render.
+#[derive(Clone, Debug)]
+pub struct RenderSettings {
+    pub mode: Mode,
+    pub width: u32,
+    pub height: u32,
+    /// Fraction of paths accepted to be cut at lm (§3.3).
+    pub c: f64,
+    /// Bounces of the regeneration phase (PR).
+    pub tr: u32,
+    pub seed: u32,
+    /// PR restarts reuse the lane's primary hit (§3.2, the paper's per-lane variant)
+    /// instead of taking the next pixel sample from the pool. Biased: see
+    /// docs/estimator.md. Ignored with a thin lens, whose paths need new camera rays.
+    pub reuse_primary: bool,
+    /// Count per-bounce subgroup occupancy with the profiling kernels.
+    pub profile: bool,
+    /// Lane-bounces per dispatch (lanes x bounces); `None` picks by device type so a
+    /// dispatch stays well under a watchdog (tens of ms on a GPU, < 2 s on lavapipe).
+    pub dispatch_budget: Option<u64>,
+    /// How primary-hit reuse normalizes a pixel (docs/estimator.md).
+    pub normalization: Normalization,
+    /// Index of every pixel's first sample: a render of samples `first_sample ..
+    /// first_sample + spp` (each sample's random stream depends on its index only).
+    pub first_sample: u32,
+}
+
+/// How completed paths become a pixel value under primary-hit reuse (the pool's
+/// samples are always one path each).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Normalization {
+    /// Every completed path is a sample of its pixel: radiance sum / path count over all
+    /// passes (the paper's).
+    Pixel,
+    /// Each lane contributes the mean of its paths with weight one.
+    Lane,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        Self {
+            mode: Mode::Pr,
+            width: 512,
+            height: 512,
+            c: 0.01,
+            tr: 100,
+            seed: 0,
+            reuse_primary: false,
+            profile: false,
+            dispatch_budget: None,
+            normalization: Normalization::Pixel,
+            first_sample: 0,
+        }
+    }
+}

@@ -1,0 +1,97 @@
+//! What a render counted: rays by kind, paths, GPU time per kind of dispatch, and the
+//! profiling counters of Figures 1 and 2.
+
+use std::time::Duration;
+
+/// The kinds of timed dispatch of the integrators.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scope {
+    /// The regeneration phase (§3.1).
+    Regeneration,
+    /// The closing phase (§3.3), and NO.
+    Closing,
+    /// Sample results added to the film.
+    Accumulate,
+}
+
+impl Scope {
+    pub const ALL: [Scope; 3] = [Scope::Regeneration, Scope::Closing, Scope::Accumulate];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Scope::Regeneration => "regeneration",
+            Scope::Closing => "closing",
+            Scope::Accumulate => "accumulate",
+        }
+    }
+}
+
+/// Totals over a render.
+#[derive(Clone, Debug, Default)]
+pub struct RenderStats {
+    pub passes: u32,
+    /// Samples per pixel rendered (every pixel has the same number after each pass).
+    pub samples_per_pixel: u32,
+    pub camera_rays: u64,
+    pub extension_rays: u64,
+    pub shadow_rays: u64,
+    pub paths_completed: u64,
+    pub path_segments: u64,
+    pub restarts: u64,
+    pub nonfinite_paths: u64,
+    /// GPU milliseconds per kind of dispatch, indexed by [`Scope`].
+    pub scope_ms: [f64; Scope::ALL.len()],
+    pub dispatches: u64,
+    pub max_dispatch_ms: f64,
+    pub wall: Duration,
+}
+
+impl RenderStats {
+    pub fn rays(&self) -> u64 {
+        self.camera_rays + self.extension_rays + self.shadow_rays
+    }
+    /// GPU milliseconds of one kind of dispatch.
+    pub fn ms(&self, scope: Scope) -> f64 {
+        self.scope_ms[scope as usize]
+    }
+    /// (name, GPU milliseconds) of every kind of dispatch that ran.
+    pub fn gpu_ms(&self) -> Vec<(&'static str, f64)> {
+        Scope::ALL
+            .iter()
+            .filter(|&&s| self.ms(s) > 0.0)
+            .map(|&s| (s.name(), self.ms(s)))
+            .collect()
+    }
+    /// GPU time of the path-tracing dispatches (regeneration + closing).
+    pub fn trace_ms(&self) -> f64 {
+        self.ms(Scope::Regeneration) + self.ms(Scope::Closing)
+    }
+    /// Rays of every kind per second of path-tracing GPU time, in millions.
+    pub fn mrays_per_s(&self) -> f64 {
+        let ms = self.trace_ms();
+        if ms > 0.0 {
+            self.rays() as f64 / (ms * 1e3)
+        } else {
+            0.0
+        }
+    }
+    /// Mean segments per completed path (la).
+    pub fn mean_path_length(&self) -> f64 {
+        if self.paths_completed > 0 {
+            self.path_segments as f64 / self.paths_completed as f64
+        } else {
+            0.0
+        }
+    }
+    pub(super) fn add_ms(&mut self, scope: Scope, ms: f64) {
+        self.scope_ms[scope as usize] += ms;
+    }
+}
+
+/// Per-bounce subgroup counters and the restart histogram (profiling kernels).
+#[derive(Clone, Debug, Default)]
+pub struct ProfileData {
+    /// (active lanes, total lanes, active subgroups) per global bounce index.
+    pub bounces: Vec<[u64; 3]>,
+    pub restarts_histogram: Vec<u64>,
+}
