@@ -58,7 +58,7 @@ fn study_writes_its_curves_and_charts() {
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let settings = v["settings"].as_array().unwrap();
     assert_eq!(settings.len(), 3);
-    assert_eq!(v["baseline"], "no c=0.01");
+    assert_eq!(v["baseline"], "no c=0.001");
     for s in settings {
         let curve = s["curve"].as_array().unwrap();
         assert!(!curve.is_empty(), "{}", s["name"]);

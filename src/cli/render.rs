@@ -95,7 +95,7 @@ pub struct RenderArgs {
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub exposure: f32,
     /// Fraction of paths accepted to be cut at lm = log_rho_S(c) (§3.3), in (0, 1).
-    #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = pathregen::render::DEFAULT_C, allow_hyphen_values = true)]
     pub c: f64,
     /// Bounces of the PR regeneration phase (§3.1): each pass draws about Tr / la
     /// samples per lane from the pool.

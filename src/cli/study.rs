@@ -27,7 +27,7 @@ pub struct StudyArgs {
     pub reference_rmse: f64,
     /// A setting MODE[:c=X][:tr=N], MODE one of no, pr, pr-reuse; repeat the flag.
     /// Default: every mode at c 0.1, 0.01, 1e-3, 1e-4 (Tr 100), and the PR modes at
-    /// Tr 10, 30, 300 (c 0.01).
+    /// Tr 10, 30, 300 (the default c). The baseline is NO at the default c.
     #[arg(long = "setting")]
     pub settings: Vec<String>,
     /// First time budget in seconds; budgets double up to --max-time.
@@ -87,7 +87,7 @@ impl Setting {
         let mut s = Setting {
             mode,
             reuse_primary,
-            c: 0.01,
+            c: pathregen::render::DEFAULT_C,
             tr: 100,
         };
         for p in parts {
@@ -127,7 +127,7 @@ impl Setting {
                 v.push(Setting {
                     mode: Mode::Pr,
                     reuse_primary,
-                    c: 0.01,
+                    c: pathregen::render::DEFAULT_C,
                     tr,
                 });
             }
@@ -256,11 +256,10 @@ pub fn run(a: StudyArgs) -> Result<i32> {
         results.push((setting.clone(), lm, points));
     }
 
-    // The target: the error the baseline (NO at c 0.01, else the first setting)
-    // reaches with the largest budget.
+    // The baseline: NO at the default c, else the first setting.
     let baseline = results
         .iter()
-        .position(|(s, _, _)| s.mode == Mode::No && s.c == 0.01)
+        .position(|(s, _, _)| s.mode == Mode::No && s.c == pathregen::render::DEFAULT_C)
         .unwrap_or(0);
     let curve = |pts: &[Point]| -> Vec<(f64, f64)> {
         pts.iter().map(|p| (p.seconds, p.metrics.rmse)).collect()

@@ -20,7 +20,7 @@ mod stats;
 pub use cut::{cut_depth, CutDepth};
 pub use path_tracer::{PassOutcome, Session};
 pub use renderer::Renderer;
-pub use settings::{Mode, Normalization, RenderSettings};
+pub use settings::{Mode, Normalization, RenderSettings, DEFAULT_C};
 pub use stats::{ProfileData, RenderStats, Scope};
 
 use crate::gpu::GpuError;

@@ -1,5 +1,11 @@
 //! What to render: the integrator, image size, lm's c, Tr, seed and sample range.
 
+/// The default fraction of paths cut at lm. Chosen by `pathregen study` on four scenes
+/// (docs/results/lavapipe/study): c = 0.01 biased an indirectly lit room by -1.0% and a
+/// bright one by -0.45%; 1e-3 kept every scene within 0.25% for some 15% more time
+/// (lm grows as ln c). The paper's Table 1 uses 0.01 (`table1`, `bench`, `profile`).
+pub const DEFAULT_C: f64 = 1e-3;
+
 /// Which integrator.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Mode {
@@ -62,7 +68,7 @@ impl Default for RenderSettings {
             mode: Mode::Pr,
             width: 512,
             height: 512,
-            c: 0.01,
+            c: DEFAULT_C,
             tr: 100,
             seed: 0,
             reuse_primary: false,
