@@ -3,23 +3,8 @@
 
 mod common;
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pathregen"))
-        .env("PATHREGEN_VALIDATION", "1")
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pathregen-est-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use common::cli::{run, tmp};
+use std::process::Command;
 
 /// `study` on a small case: every setting gets a curve of growing times, the JSON
 /// holds the metrics, and the three charts are written as PNG and SVG.

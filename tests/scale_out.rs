@@ -2,23 +2,11 @@
 //! merged equal the single render of the whole range (same seed) to float rounding, and
 //! parts that do not belong together are refused, naming the file.
 
+mod common;
+
+use common::cli::{run as pathregen, tmp};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-fn pathregen(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pathregen"))
-        .env("PATHREGEN_VALIDATION", "1")
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pathregen-parts-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 const SIZE: [&str; 4] = ["--width", "24", "--height", "16"];
 

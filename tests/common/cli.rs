@@ -18,6 +18,11 @@ pub fn tmp(name: &str) -> PathBuf {
     d
 }
 
+/// Runs the binary with `args`.
+pub fn run(args: &[&str]) -> Output {
+    bin().args(args).output().unwrap()
+}
+
 /// Runs the binary in `dir` with `args`.
 pub fn run_in(dir: &Path, args: &[&str]) -> Output {
     bin().current_dir(dir).args(args).output().unwrap()
