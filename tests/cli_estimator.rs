@@ -191,14 +191,31 @@ fn interrupt(pid: u32) {
 fn ctrl_c_stops_at_a_dispatch_boundary_and_writes() {
     let dir = tmp("ctrlc");
     let out = dir.join("long.exr");
+    // Snapshots after 1, 2, 4, ... spp tell when a first pass is done.
     let child = Command::new(env!("CARGO_BIN_EXE_pathregen"))
-        .args(["render", "--spp", "1000000", "--no-png", "-o"])
+        .args([
+            "render",
+            "--spp",
+            "1000000",
+            "--snapshot-every",
+            "1",
+            "--no-png",
+            "-o",
+        ])
         .arg(&out)
         .stderr(std::process::Stdio::piped())
         .stdout(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_secs(6));
+    let first = dir.join("long-1spp.exr");
+    let waited = std::time::Instant::now();
+    while !first.exists() {
+        assert!(
+            waited.elapsed().as_secs() < 120,
+            "no first pass within 2 minutes"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
     let t = std::time::Instant::now();
     interrupt(child.id());
     let result = child.wait_with_output().unwrap();
@@ -206,7 +223,7 @@ fn ctrl_c_stops_at_a_dispatch_boundary_and_writes() {
     let stderr = String::from_utf8_lossy(&result.stderr);
     println!("Ctrl-C to exit: {:.3} s", latency.as_secs_f64());
     assert_eq!(result.status.code(), Some(130), "{stderr}");
-    assert!(stderr.contains("writing the image"), "{stderr}");
+    assert!(stderr.contains("writing the image of the"), "{stderr}");
     let img = pathregen::output::Image::read_exr(&out).expect("the image so far, whole");
     assert!(img.all_finite() && img.mean()[0] > 0.0);
     assert!(latency.as_secs_f64() < 5.0, "Ctrl-C waited {latency:?}");
