@@ -254,7 +254,66 @@ fn missing_external_image() {
                 serde_json::json!({"index": 0});
         }),
     );
-    assert_rejected("missing external image", &p, "missing.png");
+    // Textures are not modelled yet: a missing image is a warning, its factor stands in.
+    let o = render(&p, &d);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("missing.png") && stderr.contains("warning"),
+        "{stderr}"
+    );
+}
+
+/// Buffer and image URIs must stay inside the scene's folder: absolute paths, `..`
+/// leading out and links pointing out are refused, naming the file; with
+/// --allow-external-files they are read.
+#[test]
+fn files_outside_the_scene_folder_are_refused() {
+    let outside = dir("outside");
+    let d = dir("contained");
+    let scene_dir = d.join("scene");
+    std::fs::create_dir_all(&scene_dir).unwrap();
+    let (json, bin) = triangle_gltf(|_, _| {});
+    std::fs::write(outside.join("tri.bin"), &bin).unwrap();
+    let abs = outside.join("tri.bin").display().to_string();
+    #[cfg(unix)]
+    std::os::unix::fs::symlink(outside.join("tri.bin"), scene_dir.join("link.bin")).unwrap();
+    let up = format!(
+        "../../{}/tri.bin",
+        outside.file_name().unwrap().to_string_lossy()
+    );
+    for (name, uri) in [
+        ("absolute.gltf", abs.as_str()),
+        ("dotdot.gltf", up.as_str()),
+        ("link.gltf", "link.bin"),
+    ] {
+        let mut j = json.clone();
+        j["buffers"][0] = serde_json::json!({"uri": uri, "byteLength": bin.len()});
+        let p = scene_dir.join(name);
+        std::fs::write(&p, serde_json::to_vec(&j).unwrap()).unwrap();
+        assert_rejected(name, &p, "outside the scene's folder");
+        let o = Command::new(env!("CARGO_BIN_EXE_pathregen"))
+            .args([
+                "render",
+                "--allow-external-files",
+                "--width",
+                "8",
+                "--height",
+                "8",
+            ])
+            .args(["--spp", "1", "--tr", "4", "-o"])
+            .arg(scene_dir.join("ok.exr"))
+            .arg(&p)
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{name} with --allow-external-files: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let _ = std::fs::remove_file(scene_dir.join("ok.exr"));
+        let _ = std::fs::remove_file(scene_dir.join("ok.png"));
+    }
 }
 
 #[test]

@@ -11,11 +11,19 @@ use std::path::PathBuf;
 pub struct InfoArgs {
     /// A .gltf or .glb file; omitted: the built-in Cornell box.
     pub scene: Option<PathBuf>,
+    /// Let the scene's URIs name files outside its folder.
+    #[arg(long)]
+    pub allow_external_files: bool,
 }
 
 pub fn run(a: InfoArgs) -> Result<i32> {
     let scene = match &a.scene {
-        Some(p) => pathregen::scene::load_gltf(p)?,
+        Some(p) => pathregen::scene::load_gltf_with(
+            p,
+            &pathregen::scene::LoadOptions {
+                allow_external_files: a.allow_external_files,
+            },
+        )?,
         None => pathregen::scene::cornell_box(),
     };
     print!("{}", report(&scene));

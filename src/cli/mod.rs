@@ -132,6 +132,10 @@ pub struct SceneArgs {
     /// Multiply every albedo by this factor (clamped below 1): darker/brighter variants.
     #[arg(long, allow_hyphen_values = true)]
     pub reflectance_scale: Option<f32>,
+    /// Let the scene's buffer and image URIs name files outside its folder (absolute
+    /// paths, `..`); refused by default.
+    #[arg(long)]
+    pub allow_external_files: bool,
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -215,7 +219,12 @@ pub fn error_report(e: &anyhow::Error) -> String {
 /// Loads the scene (or the built-in one) and applies the camera and reflectance flags.
 pub fn load_scene(args: &SceneArgs) -> Result<Scene> {
     let mut scene = match &args.scene {
-        Some(path) => pathregen::scene::load_gltf(path)?,
+        Some(path) => pathregen::scene::load_gltf_with(
+            path,
+            &pathregen::scene::LoadOptions {
+                allow_external_files: args.allow_external_files,
+            },
+        )?,
         None => pathregen::scene::cornell_box(),
     };
     for w in &scene.warnings {

@@ -69,6 +69,7 @@ impl Preset {
             aperture: None,
             focus_distance: None,
             reflectance_scale: None,
+            allow_external_files: false,
         })
     }
 }

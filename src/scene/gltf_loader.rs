@@ -120,17 +120,79 @@ fn warn_once(warnings: &mut Vec<String>, w: String) {
     }
 }
 
-/// Loads a .gltf or .glb file.
+/// How a glTF file may reach other files.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct LoadOptions {
+    /// Let buffer and image URIs name files outside the scene's folder (absolute paths,
+    /// `..`, or links leading out). Off by default: a scene from elsewhere must not read
+    /// arbitrary files.
+    pub allow_external_files: bool,
+}
+
+/// Loads a .gltf or .glb file; its URIs must stay inside its folder.
 pub fn load_gltf(path: &Path) -> Result<Scene, SceneError> {
+    load_gltf_with(path, &LoadOptions::default())
+}
+
+/// [`load_gltf`] with options.
+pub fn load_gltf_with(path: &Path, options: &LoadOptions) -> Result<Scene, SceneError> {
     let bytes = std::fs::read(path).map_err(|source| SceneError::Io {
         path: path.to_path_buf(),
         source,
     })?;
-    load_gltf_bytes(path, &bytes)
+    load_gltf_bytes_with(path, &bytes, options)
 }
 
 /// Loads glTF/GLB from memory; `path` names the file in errors and anchors relative URIs.
 pub fn load_gltf_bytes(path: &Path, bytes: &[u8]) -> Result<Scene, SceneError> {
+    load_gltf_bytes_with(path, bytes, &LoadOptions::default())
+}
+
+/// The file a relative URI names inside `base`, or why it may not be read: outside the
+/// folder (absolute, `..` leading out, or a link whose target is outside) unless allowed.
+fn resolve_uri(base: &Path, uri: &str, options: &LoadOptions) -> Result<PathBuf, String> {
+    let rel = Path::new(uri);
+    let file = base.join(rel);
+    if options.allow_external_files {
+        return Ok(file);
+    }
+    let refuse = || {
+        format!(
+            "'{uri}' lies outside the scene's folder {}; external files are refused unless allowed",
+            base.display()
+        )
+    };
+    if rel.is_absolute() || rel.has_root() || uri.contains(':') {
+        return Err(refuse());
+    }
+    // Lexically: `..` may not climb above the folder.
+    let mut depth = 0i32;
+    for c in rel.components() {
+        match c {
+            std::path::Component::ParentDir => depth -= 1,
+            std::path::Component::Normal(_) => depth += 1,
+            std::path::Component::CurDir => {}
+            _ => return Err(refuse()),
+        }
+        if depth < 0 {
+            return Err(refuse());
+        }
+    }
+    // Through links: the file's real path must stay under the folder's.
+    if let (Ok(real), Ok(real_base)) = (file.canonicalize(), base.canonicalize()) {
+        if !real.starts_with(&real_base) {
+            return Err(refuse());
+        }
+    }
+    Ok(file)
+}
+
+/// [`load_gltf_bytes`] with options.
+pub fn load_gltf_bytes_with(
+    path: &Path,
+    bytes: &[u8],
+    options: &LoadOptions,
+) -> Result<Scene, SceneError> {
     let invalid = |message: String| SceneError::Invalid {
         path: path.to_path_buf(),
         message,
@@ -166,12 +228,14 @@ pub fn load_gltf_bytes(path: &Path, bytes: &[u8]) -> Result<Scene, SceneError> {
     for buffer in doc.buffers() {
         if let gltf::buffer::Source::Uri(uri) = buffer.source() {
             if !uri.starts_with("data:") {
-                let file = base.join(percent_decode(uri).ok_or_else(|| {
+                let decoded = percent_decode(uri).ok_or_else(|| {
                     invalid(format!(
                         "buffer {} has a URI that is not percent-encoded UTF-8",
                         buffer.index()
                     ))
-                })?);
+                })?;
+                let file = resolve_uri(base, &decoded, options)
+                    .map_err(|e| invalid(format!("buffer {}: {e}", buffer.index())))?;
                 if !file.is_file() {
                     return Err(invalid(format!(
                         "buffer {} refers to {}, which does not exist",
@@ -209,7 +273,7 @@ pub fn load_gltf_bytes(path: &Path, bytes: &[u8]) -> Result<Scene, SceneError> {
     if doc.animations().next().is_some() {
         unmodelled.insert("animations (the static node transforms are rendered)".into());
     }
-    check_images(doc, base, path, &buffers, &mut warnings)?;
+    check_images(doc, base, path, &buffers, options, &mut warnings)?;
     let materials: Vec<Material> = doc
         .materials()
         .map(|m| convert_material(&m, &mut unmodelled))
@@ -944,13 +1008,14 @@ fn convert_material(m: &gltf::Material, unmodelled: &mut BTreeSet<String>) -> Ma
     }
 }
 
-/// Textures are not modelled yet, but a missing image file is a broken scene (error),
-/// and one that cannot be decoded (e.g. KTX2) is a warning: its factor is used.
+/// Textures are not modelled yet: an image that is missing or cannot be decoded (e.g.
+/// KTX2) is a warning and its factor is used; one outside the scene's folder is refused.
 fn check_images(
     doc: &gltf::Document,
     base: &Path,
     path: &Path,
     buffers: &[gltf::buffer::Data],
+    options: &LoadOptions,
     warnings: &mut Vec<String>,
 ) -> Result<(), SceneError> {
     for image in doc.images() {
@@ -968,17 +1033,12 @@ fn check_images(
                         ),
                     });
                 };
-                let file: PathBuf = base.join(decoded);
-                if !file.is_file() {
-                    return Err(SceneError::Invalid {
+                let file =
+                    resolve_uri(base, &decoded, options).map_err(|e| SceneError::Invalid {
                         path: path.to_path_buf(),
-                        message: format!(
-                            "image {} refers to {}, which does not exist",
-                            image.index(),
-                            file.display()
-                        ),
-                    });
-                }
+                        message: format!("image {}: {e}", image.index()),
+                    })?;
+                // A missing image is no reason to refuse the scene: its factor stands in.
                 let r = image::ImageReader::open(&file)
                     .map_err(|e| e.to_string())
                     .and_then(|r| r.with_guessed_format().map_err(|e| e.to_string()))
@@ -1003,12 +1063,15 @@ fn check_images(
             }
         };
         if let Err(e) = result {
-            warn_once(warnings, format!(
-                "{}: image {} ({label}) cannot be decoded ({e}); textures are not modelled yet, so the \
-                 material factor is used",
+            warn_once(
+                warnings,
+                format!(
+                "{}: image {} ({label}) cannot be read or decoded ({e}); textures are not modelled \
+                 yet, so the material factor is used",
                 path.display(),
                 image.index()
-            ));
+            ),
+            );
         }
     }
     Ok(())

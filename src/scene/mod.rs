@@ -11,7 +11,9 @@ pub use builtin::cornell_box;
 pub use bvh::{BvhStats, SceneBvh};
 pub use camera::{Camera, Projection, SceneCamera};
 pub use framing::Framing;
-pub use gltf_loader::{load_gltf, load_gltf_bytes};
+pub use gltf_loader::{
+    load_gltf, load_gltf_bytes, load_gltf_bytes_with, load_gltf_with, LoadOptions,
+};
 
 use glam::{DVec3, Vec3};
 use std::collections::BTreeSet;
