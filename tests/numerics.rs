@@ -369,3 +369,24 @@ fn f64_film_does_not_drift_over_a_million_samples() {
     }
     common::assert_clean(&ctx);
 }
+
+/// Timestamps never silently stop: a submission with more timed scopes than the query
+/// pool holds fails with an error instead of reporting some of them.
+#[test]
+fn timed_scopes_past_the_query_pool_fail_loudly() {
+    let ctx = common::gpu();
+    let buf = ctx.create_buffer("scratch", 256).unwrap();
+    let timed = |n: usize| {
+        ctx.submit(|rec| {
+            for _ in 0..n {
+                rec.timed("fill", |rec| rec.fill(&buf, 0));
+            }
+            Ok(())
+        })
+    };
+    let t = timed(100).expect("100 scopes fit");
+    assert_eq!(t.scopes.len(), 100);
+    let e = timed(200).expect_err("200 scopes do not fit");
+    assert!(e.to_string().contains("timed scopes"), "{e}");
+    common::assert_clean(&ctx);
+}

@@ -28,6 +28,9 @@ pub struct Recorder<'a> {
     cb: vk::CommandBuffer,
     scopes: Vec<(String, u32)>,
     next_query: u32,
+    /// A scope found the timestamp pool full: the submission fails rather than report
+    /// partial timings.
+    timestamps_overflowed: bool,
     last_dispatch: String,
 }
 
@@ -106,7 +109,11 @@ impl Recorder<'_> {
     /// Runs `f` between two timestamps; its GPU time is reported under `name`.
     pub fn timed<R>(&mut self, name: &str, f: impl FnOnce(&mut Self) -> R) -> R {
         let q = self.next_query;
-        let can_time = q + 2 <= MAX_TIMESTAMPS && self.ctx.timestamp_valid_bits > 0;
+        let supported = self.ctx.timestamp_valid_bits > 0;
+        let can_time = q + 2 <= MAX_TIMESTAMPS && supported;
+        if supported && !can_time {
+            self.timestamps_overflowed = true;
+        }
         if can_time {
             self.write_timestamp(q);
         }
@@ -186,12 +193,19 @@ impl Context {
             cb: self.command_buffer,
             scopes: Vec::new(),
             next_query: 0,
+            timestamps_overflowed: false,
             last_dispatch: String::from("(none)"),
         };
         let recorded = record(&mut rec);
         // SAFETY: ends the recording begun above, even when `record` failed.
         unsafe { d.end_command_buffer(self.command_buffer) }.call("vkEndCommandBuffer")?;
         recorded?;
+        if rec.timestamps_overflowed {
+            return Err(GpuError::TimestampsExhausted {
+                scopes: rec.scopes.len() + 1,
+                max: MAX_TIMESTAMPS / 2,
+            });
+        }
         let last = rec.last_dispatch.clone();
         let lost = |result: vk::Result, call: &'static str| {
             if result == vk::Result::ERROR_DEVICE_LOST {

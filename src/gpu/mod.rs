@@ -42,6 +42,11 @@ pub enum GpuError {
          was '{last_dispatch}'"
     )]
     DeviceLost { last_dispatch: String },
+    #[error(
+        "a submission recorded more than {max} timed scopes ({scopes} at least); its timings \
+         would be partial, so it was not run"
+    )]
+    TimestampsExhausted { scopes: usize, max: u32 },
     #[error("out of GPU memory allocating '{name}' ({bytes} bytes)")]
     OutOfMemory { name: String, bytes: u64 },
     #[error("kernel '{kernel}' was bound without buffers for bindings {missing:?}")]
