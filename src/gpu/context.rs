@@ -1,7 +1,10 @@
 //! Instance, physical-device choice, logical device and the validation messenger.
+//! Headless by default; [`Context::with_display`] adds the surface and swapchain
+//! extensions a window needs (see `present.rs`).
 
 use super::{GpuError, GpuResult, VkCall};
 use ash::vk;
+use raw_window_handle::RawDisplayHandle;
 use std::ffi::{c_void, CStr, CString};
 use std::sync::{Arc, Mutex};
 
@@ -50,7 +53,7 @@ pub(crate) type MessageLog = Mutex<Vec<String>>;
 /// Owner of the Vulkan instance and device; every resource holds an `Arc` of it, so
 /// the device outlives them.
 pub(crate) struct Shared {
-    _entry: ash::Entry,
+    pub entry: ash::Entry,
     pub instance: ash::Instance,
     debug_instance: Option<ash::ext::debug_utils::Instance>,
     messenger: vk::DebugUtilsMessengerEXT,
@@ -111,6 +114,10 @@ pub struct Context {
     pub(crate) fence: vk::Fence,
     pub(crate) query_pool: vk::QueryPool,
     pub(crate) timestamp_valid_bits: u32,
+    pub(crate) physical: vk::PhysicalDevice,
+    pub(crate) queue_family: u32,
+    /// Opened with the surface and swapchain extensions (for `Presenter`).
+    pub(crate) presentable: bool,
     info: DeviceInfo,
 }
 
@@ -147,6 +154,17 @@ impl Context {
     /// Opens the Vulkan device chosen by `options`, checking every feature pathregen
     /// needs before creating it.
     pub fn new(options: &GpuOptions) -> GpuResult<Self> {
+        Self::open(options, None)
+    }
+
+    /// Like [`Self::new`], and able to present to windows of `display`: enables
+    /// VK_KHR_surface and the platform's surface extension on the instance and
+    /// VK_KHR_swapchain on the device.
+    pub fn with_display(options: &GpuOptions, display: RawDisplayHandle) -> GpuResult<Self> {
+        Self::open(options, Some(display))
+    }
+
+    fn open(options: &GpuOptions, display: Option<RawDisplayHandle>) -> GpuResult<Self> {
         let validation = options
             .validation
             .unwrap_or_else(|| std::env::var("PATHREGEN_VALIDATION").is_ok_and(|v| v == "1"));
@@ -177,6 +195,11 @@ impl Context {
             }
             layers.push(VALIDATION_LAYER.as_ptr());
             extensions.push(ash::ext::debug_utils::NAME.as_ptr());
+        }
+        if let Some(display) = display {
+            let surface = ash_window::enumerate_required_extensions(display)
+                .call("vkEnumerateInstanceExtensionProperties (surface extensions)")?;
+            extensions.extend_from_slice(surface);
         }
         let messages: Box<MessageLog> = Box::new(Mutex::new(Vec::new()));
         let mut messenger_info = vk::DebugUtilsMessengerCreateInfoEXT::default()
@@ -247,12 +270,18 @@ impl Context {
         let queue_info = [vk::DeviceQueueCreateInfo::default()
             .queue_family_index(family)
             .queue_priorities(&priorities)];
+        let mut device_extensions = Vec::new();
+        if display.is_some() {
+            check_swapchain_extension(&instance, physical, &info)?;
+            device_extensions.push(ash::khr::swapchain::NAME.as_ptr());
+        }
         let features = vk::PhysicalDeviceFeatures::default().shader_float64(true);
         let mut features12 = vk::PhysicalDeviceVulkan12Features::default()
             .scalar_block_layout(true)
             .host_query_reset(true);
         let device_info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
+            .enabled_extension_names(&device_extensions)
             .enabled_features(&features)
             .push_next(&mut features12);
         // SAFETY: features were checked above; create info lives across the call.
@@ -276,7 +305,7 @@ impl Context {
         let debug_device =
             validation.then(|| ash::ext::debug_utils::Device::new(&instance, &device));
         let shared = Arc::new(Shared {
-            _entry: entry,
+            entry,
             instance,
             debug_instance,
             messenger,
@@ -330,6 +359,9 @@ impl Context {
             fence,
             query_pool,
             timestamp_valid_bits,
+            physical,
+            queue_family: family,
+            presentable: display.is_some(),
             info,
         })
     }
@@ -545,6 +577,27 @@ fn query_capabilities(instance: &ash::Instance, physical: vk::PhysicalDevice) ->
             host_query_reset: f12.host_query_reset == vk::TRUE,
             compute_timestamps: props.limits.timestamp_compute_and_graphics == vk::TRUE,
         }
+    }
+}
+
+fn check_swapchain_extension(
+    instance: &ash::Instance,
+    physical: vk::PhysicalDevice,
+    info: &DeviceInfo,
+) -> GpuResult<()> {
+    // SAFETY: physical belongs to instance.
+    let available = unsafe { instance.enumerate_device_extension_properties(physical) }
+        .call("vkEnumerateDeviceExtensionProperties")?;
+    if available
+        .iter()
+        .any(|e| e.extension_name_as_c_str() == Ok(ash::khr::swapchain::NAME))
+    {
+        Ok(())
+    } else {
+        Err(GpuError::MissingFeature {
+            device: info.name.clone(),
+            feature: "VK_KHR_swapchain (presenting to a window)".into(),
+        })
     }
 }
 

@@ -1,13 +1,15 @@
 //! The Vulkan layer: instance, device, buffers, compute kernels, descriptor sets,
-//! submissions and timestamp queries, on raw ash. Nothing here knows light transport;
-//! `render` describes its dispatches through these types and never touches ash.
+//! submissions, timestamp queries and presenting to a window, on raw ash. Nothing here
+//! knows light transport; `render` describes its dispatches through these types and never touches ash.
 
 mod commands;
 mod context;
+mod present;
 mod resources;
 
 pub use commands::{Recorder, Timings};
 pub use context::{Context, DeviceInfo, GpuOptions};
+pub use present::{PresentOutcome, Presenter, WindowHandles};
 pub use resources::{BindGroup, Buffer, Kernel, Readback};
 
 use ash::vk;
@@ -46,6 +48,8 @@ pub enum GpuError {
     OutOfMemory { name: String, bytes: u64 },
     #[error("kernel '{kernel}' was bound without buffers for bindings {missing:?}")]
     UnboundBindings { kernel: String, missing: Vec<u32> },
+    #[error("cannot reach the window: {0}")]
+    Window(String),
     #[error("invalid SPIR-V for kernel '{0}'")]
     InvalidSpirv(String),
 }

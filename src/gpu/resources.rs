@@ -56,23 +56,7 @@ impl Context {
     }
 
     pub(crate) fn create_staging(&self, name: &str, size: u64) -> GpuResult<Staging> {
-        let buffer = self.allocate(
-            name,
-            size.max(4),
-            vk::BufferUsageFlags::TRANSFER_SRC | vk::BufferUsageFlags::TRANSFER_DST,
-            vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT,
-        )?;
-        // SAFETY: memory is host-visible, not mapped yet, and freed only with `buffer`.
-        let mapped = unsafe {
-            self.shared.device.map_memory(
-                buffer.memory,
-                0,
-                vk::WHOLE_SIZE,
-                vk::MemoryMapFlags::empty(),
-            )
-        }
-        .call("vkMapMemory")? as *mut u8;
-        Ok(Staging { buffer, mapped })
+        Staging::create(&self.shared, name, size)
     }
 
     fn allocate(
@@ -82,70 +66,104 @@ impl Context {
         usage: vk::BufferUsageFlags,
         wanted: vk::MemoryPropertyFlags,
     ) -> GpuResult<Buffer> {
-        let d = &self.shared.device;
-        let info = vk::BufferCreateInfo::default()
-            .size(size)
-            .usage(usage)
-            .sharing_mode(vk::SharingMode::EXCLUSIVE);
-        let oom = |_| GpuError::OutOfMemory {
-            name: name.to_string(),
-            bytes: size,
+        allocate(&self.shared, name, size, usage, wanted)
+    }
+}
+
+impl Staging {
+    /// A mapped host-visible buffer of `size` bytes (at least 4).
+    pub(crate) fn create(shared: &Arc<Shared>, name: &str, size: u64) -> GpuResult<Staging> {
+        let buffer = allocate(
+            shared,
+            name,
+            size.max(4),
+            vk::BufferUsageFlags::TRANSFER_SRC | vk::BufferUsageFlags::TRANSFER_DST,
+            vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT,
+        )?;
+        // SAFETY: memory is host-visible, not mapped yet, and freed only with `buffer`.
+        let mapped = unsafe {
+            shared.device.map_memory(
+                buffer.memory,
+                0,
+                vk::WHOLE_SIZE,
+                vk::MemoryMapFlags::empty(),
+            )
+        }
+        .call("vkMapMemory")? as *mut u8;
+        Ok(Staging { buffer, mapped })
+    }
+}
+
+fn allocate(
+    shared: &Arc<Shared>,
+    name: &str,
+    size: u64,
+    usage: vk::BufferUsageFlags,
+    wanted: vk::MemoryPropertyFlags,
+) -> GpuResult<Buffer> {
+    let d = &shared.device;
+    let info = vk::BufferCreateInfo::default()
+        .size(size)
+        .usage(usage)
+        .sharing_mode(vk::SharingMode::EXCLUSIVE);
+    let oom = |_| GpuError::OutOfMemory {
+        name: name.to_string(),
+        bytes: size,
+    };
+    // SAFETY: device alive; on any error below the buffer is destroyed again.
+    unsafe {
+        let raw = d.create_buffer(&info, None).map_err(oom)?;
+        let req = d.get_buffer_memory_requirements(raw);
+        let Some(ty) = shared
+            .memory_type(req.memory_type_bits, wanted)
+            .or_else(|| {
+                if wanted.contains(vk::MemoryPropertyFlags::HOST_VISIBLE) {
+                    None
+                } else {
+                    shared.memory_type(req.memory_type_bits, vk::MemoryPropertyFlags::empty())
+                }
+            })
+        else {
+            d.destroy_buffer(raw, None);
+            return Err(GpuError::OutOfMemory {
+                name: format!("{name} (no suitable memory type)"),
+                bytes: size,
+            });
         };
-        // SAFETY: device alive; on any error below the buffer is destroyed again.
-        unsafe {
-            let raw = d.create_buffer(&info, None).map_err(oom)?;
-            let req = d.get_buffer_memory_requirements(raw);
-            let Some(ty) = self
-                .shared
-                .memory_type(req.memory_type_bits, wanted)
-                .or_else(|| {
-                    if wanted.contains(vk::MemoryPropertyFlags::HOST_VISIBLE) {
-                        None
-                    } else {
-                        self.shared
-                            .memory_type(req.memory_type_bits, vk::MemoryPropertyFlags::empty())
-                    }
-                })
-            else {
+        let alloc = vk::MemoryAllocateInfo::default()
+            .allocation_size(req.size)
+            .memory_type_index(ty);
+        let memory = match d.allocate_memory(&alloc, None) {
+            Ok(m) => m,
+            Err(_) => {
                 d.destroy_buffer(raw, None);
                 return Err(GpuError::OutOfMemory {
-                    name: format!("{name} (no suitable memory type)"),
+                    name: name.to_string(),
                     bytes: size,
                 });
-            };
-            let alloc = vk::MemoryAllocateInfo::default()
-                .allocation_size(req.size)
-                .memory_type_index(ty);
-            let memory = match d.allocate_memory(&alloc, None) {
-                Ok(m) => m,
-                Err(_) => {
-                    d.destroy_buffer(raw, None);
-                    return Err(GpuError::OutOfMemory {
-                        name: name.to_string(),
-                        bytes: size,
-                    });
-                }
-            };
-            if let Err(e) = d.bind_buffer_memory(raw, memory, 0) {
-                d.destroy_buffer(raw, None);
-                d.free_memory(memory, None);
-                return Err(GpuError::Vulkan {
-                    call: "vkBindBufferMemory",
-                    result: e,
-                });
             }
-            self.shared.set_name(raw, name);
-            self.shared.set_name(memory, name);
-            Ok(Buffer {
-                shared: self.shared.clone(),
-                raw,
-                memory,
-                size,
-                name: name.to_string(),
-            })
+        };
+        if let Err(e) = d.bind_buffer_memory(raw, memory, 0) {
+            d.destroy_buffer(raw, None);
+            d.free_memory(memory, None);
+            return Err(GpuError::Vulkan {
+                call: "vkBindBufferMemory",
+                result: e,
+            });
         }
+        shared.set_name(raw, name);
+        shared.set_name(memory, name);
+        Ok(Buffer {
+            shared: shared.clone(),
+            raw,
+            memory,
+            size,
+            name: name.to_string(),
+        })
     }
+}
 
+impl Context {
     /// A storage buffer initialised with `data`.
     pub fn create_buffer_with<T: bytemuck::Pod>(
         &self,
