@@ -62,6 +62,35 @@ impl Default for Camera {
 }
 
 impl Camera {
+    /// Turns the view direction by `yaw` radians about `up` and `pitch` radians about
+    /// the camera's right axis (positive: left and up), keeping the position and the
+    /// distance to the target; pitch stops short of `up` so the frame stays defined.
+    pub fn look(&mut self, yaw: f32, pitch: f32) {
+        let up = self.up.normalize_or(Vec3::Y);
+        let offset = self.target - self.position;
+        let distance = offset.length().max(1e-6);
+        let forward = offset / distance;
+        let elevation = forward.dot(up).clamp(-1.0, 1.0).asin();
+        let limit = 89f32.to_radians();
+        let pitch = (elevation + pitch).clamp(-limit, limit) - elevation;
+        let right = forward.cross(up).normalize_or(Vec3::X);
+        let turned = glam::Quat::from_axis_angle(up, yaw)
+            * glam::Quat::from_axis_angle(right, pitch)
+            * forward;
+        self.target = self.position + turned.normalize() * distance;
+    }
+
+    /// Moves position and target together by `right`, `up` and `forward` (world
+    /// units along the camera's frame; `up` along the camera's up vector).
+    pub fn fly(&mut self, right: f32, up: f32, forward: f32) {
+        let up_axis = self.up.normalize_or(Vec3::Y);
+        let f = (self.target - self.position).normalize_or(Vec3::NEG_Z);
+        let r = f.cross(up_axis).normalize_or(Vec3::X);
+        let step = r * right + up_axis * up + f * forward;
+        self.position += step;
+        self.target += step;
+    }
+
     /// A camera on +z of the bounds' centre, far enough for the bounding sphere to fit
     /// a 45 degree vertical field of view.
     pub fn framing((lo, hi): (Vec3, Vec3)) -> Self {
@@ -121,6 +150,23 @@ impl Camera {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn look_turns_in_place_and_fly_moves_the_frame() {
+        let mut c = Camera::framing((Vec3::splat(-1.0), Vec3::splat(1.0)));
+        let (p, d) = (c.position, (c.target - c.position).length());
+        c.look(0.3, -0.2);
+        assert!((c.position - p).length() < 1e-6);
+        assert!(((c.target - c.position).length() - d).abs() < 1e-4);
+        // Pitch is clamped short of the up vector.
+        c.look(0.0, 10.0);
+        let f = (c.target - c.position).normalize();
+        assert!(f.dot(c.up.normalize()) < 89.5f32.to_radians().sin());
+        let before = c;
+        c.fly(1.0, 2.0, 3.0);
+        assert!(((c.position - before.position).length() - 14f32.sqrt()).abs() < 1e-4);
+        assert!(((c.target - c.position) - (before.target - before.position)).length() < 1e-5);
+    }
 
     #[test]
     fn orthographic_rays_are_parallel_and_span_xmag_ymag() {
