@@ -88,6 +88,18 @@ impl Image {
         })
     }
 
+    /// The image times 2^exposure as 8-bit sRGB RGBA bytes (alpha 255), top row first:
+    /// what a window shows, the same encoding as [`Self::write_png`].
+    pub fn to_srgb_rgba8(&self, exposure: f32) -> Vec<u8> {
+        let scale = 2f32.powf(exposure);
+        let mut out = Vec::with_capacity(self.pixels.len() * 4);
+        for p in &self.pixels {
+            let [r, g, b] = p.map(|c| encode_srgb(c * scale));
+            out.extend_from_slice(&[r, g, b, 255]);
+        }
+        out
+    }
+
     /// Writes an 8-bit sRGB PNG of the image times 2^exposure (clamped), atomically.
     pub fn write_png(&self, path: &Path, exposure: f32) -> Result<(), OutputError> {
         let scale = 2f32.powf(exposure);

@@ -8,6 +8,7 @@ mod presets;
 mod profile;
 mod render;
 mod study;
+mod view;
 
 use anyhow::{bail, Context as _, Result};
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -45,6 +46,10 @@ pub enum Command {
     /// What a scene holds (triangles, materials, lights, cameras, bounds, the glTF
     /// features it uses and what is not modelled); opens no device.
     Info(info::InfoArgs),
+    /// The progressive render in a window with a fly camera (drag to look, WASD/QE to
+    /// move, M integrator, +/- c, F filter, P save, Esc quit); --frames N --screenshot
+    /// FILE --exit renders N frames with a fixed camera and saves the last.
+    View(Box<view::ViewArgs>),
     /// List the Vulkan devices.
     Devices,
     /// Compare an image with a reference (EXR or PNG, the same size or an integer
@@ -181,6 +186,7 @@ pub fn run(cli: Cli) -> Result<i32> {
         Some(Command::Info(a)) => info::run(a),
         Some(Command::Profile(a)) => profile::run_profile(*a),
         Some(Command::Table1(a)) => profile::run_table1(a),
+        Some(Command::View(a)) => view::run(*a),
         Some(Command::Devices) => {
             for d in Context::list_devices()? {
                 println!("{d}");
