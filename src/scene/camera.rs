@@ -162,6 +162,8 @@ mod tests {
         c.look(0.0, 10.0);
         let f = (c.target - c.position).normalize();
         assert!(f.dot(c.up.normalize()) < 89.5f32.to_radians().sin());
+        // A level camera (forward perpendicular to up): the frame is orthonormal.
+        let mut c = Camera::framing((Vec3::splat(-1.0), Vec3::splat(1.0)));
         let before = c;
         c.fly(1.0, 2.0, 3.0);
         assert!(((c.position - before.position).length() - 14f32.sqrt()).abs() < 1e-4);
