@@ -11,7 +11,10 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 sudo=""
 if [ "$(id -u)" != 0 ]; then sudo=sudo; fi
 
-packages=(mesa-vulkan-drivers vulkan-validationlayers libvulkan1 libshaderc-dev glslang-dev spirv-tools)
+# `view`: winit's X11 backend loads libX11/libxcb, Xcursor, Xi, Xrandr and
+# xkbcommon-x11 at run time; tests/view.rs runs it under Xvfb.
+packages=(mesa-vulkan-drivers vulkan-validationlayers libvulkan1 libshaderc-dev glslang-dev spirv-tools
+          xvfb libx11-6 libx11-xcb1 libxcursor1 libxi6 libxrandr2 libxkbcommon-x11-0)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -37,4 +40,4 @@ rm -f "$tmp"
   echo "END"
 } | ar -M
 mv "$tmp" "$out/libshaderc_combined.a"
-echo "install-deps: Vulkan (lavapipe), validation layers and $out/libshaderc_combined.a ready"
+echo "install-deps: Vulkan (lavapipe), validation layers, Xvfb (for tests/view.rs) and $out/libshaderc_combined.a ready"

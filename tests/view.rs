@@ -1,0 +1,229 @@
+//! `pathregen view` under Xvfb on lavapipe: the scripted mode's screenshot is the
+//! offline render of the same camera, size, samples and seed, and a machine without a
+//! display gets a clear message and exit 1.
+
+mod common;
+
+use common::cli::{assert_fails, assert_ok, bin, tmp};
+use pathregen::output::Image;
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::Duration;
+
+/// An Xvfb server on a free display, killed on drop.
+struct Xvfb {
+    child: Child,
+    display: String,
+}
+
+impl Drop for Xvfb {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn display_taken(n: u32) -> bool {
+    Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
+        || Path::new(&format!("/tmp/.X{n}-lock")).exists()
+}
+
+/// Starts Xvfb on a display it picks itself (`-displayfd 1`: it writes the number it
+/// got to its stdout), so parallel tests and other users' servers never collide. When
+/// Xvfb is missing or does not come up the test is skipped with a notice, unless
+/// PATHREGEN_REQUIRE_SHARED=1 (CI, which installs xvfb via scripts/install-deps.sh):
+/// then it fails saying so.
+fn xvfb() -> Option<Xvfb> {
+    let why = match start_xvfb() {
+        Ok(x) => return Some(x),
+        Err(why) => why,
+    };
+    if std::env::var("PATHREGEN_REQUIRE_SHARED").is_ok_and(|v| v == "1") {
+        panic!("cannot start Xvfb (PATHREGEN_REQUIRE_SHARED=1): {why}");
+    }
+    eprintln!("notice: skipping, cannot start Xvfb: {why}");
+    None
+}
+
+fn start_xvfb() -> Result<Xvfb, String> {
+    let mut child = Command::new("Xvfb")
+        .args([
+            "-displayfd",
+            "1",
+            "-screen",
+            "0",
+            "320x240x24",
+            "-nolisten",
+            "tcp",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .map_err(|e| format!("cannot run Xvfb ({e}); install it: apt-get install xvfb"))?;
+    let stdout = child.stdout.take().ok_or("no stdout")?;
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let mut line = String::new();
+        let _ = std::io::BufRead::read_line(&mut std::io::BufReader::new(stdout), &mut line);
+        let _ = tx.send(line);
+    });
+    let line = rx.recv_timeout(Duration::from_secs(30));
+    let number = line.as_deref().map(str::trim).unwrap_or("");
+    if number.is_empty() || number.parse::<u32>().is_err() {
+        let _ = child.kill();
+        let status = child.wait().map(|s| s.to_string()).unwrap_or_default();
+        return Err(format!(
+            "Xvfb -displayfd gave no display number within 30 s ({status})"
+        ));
+    }
+    Ok(Xvfb {
+        child,
+        display: format!(":{number}"),
+    })
+}
+
+fn view(x: &Xvfb, dir: &Path, args: &[&str]) -> std::process::Output {
+    bin()
+        .current_dir(dir)
+        .env("DISPLAY", &x.display)
+        .env_remove("WAYLAND_DISPLAY")
+        .arg("view")
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn the_scripted_screenshot_is_the_offline_render_pixel_for_pixel() {
+    let Some(x) = xvfb() else { return };
+    let dir = tmp("view-screenshot");
+    // (view flags, render flags): N frames of k spp against one render of N*k spp.
+    let cases: [(&[&str], &[&str]); 2] = [
+        (&["--frames", "4"], &["--spp", "4"]),
+        (
+            &[
+                "--frames",
+                "3",
+                "--spp-per-frame",
+                "2",
+                "--mode",
+                "no",
+                "--seed",
+                "7",
+            ],
+            &["--spp", "6", "--mode", "no", "--seed", "7"],
+        ),
+    ];
+    for (i, (view_flags, render_flags)) in cases.iter().enumerate() {
+        let shot = format!("shot{i}.exr");
+        let reference = format!("ref{i}.exr");
+        let mut args = view_flags.to_vec();
+        args.extend([
+            "--screenshot",
+            &shot,
+            "--exit",
+            "--width",
+            "64",
+            "--height",
+            "64",
+        ]);
+        let out = view(&x, &dir, &args);
+        let err = assert_ok(&out, &format!("view {args:?}"));
+        assert!(err.contains(&format!("wrote {shot}")), "{err}");
+        let mut args = render_flags.to_vec();
+        args.extend([
+            "--width", "64", "--height", "64", "--no-png", "-o", &reference,
+        ]);
+        let out = common::cli::run_in(&dir, &[&["render"], &args[..]].concat());
+        assert_ok(&out, &format!("render {args:?}"));
+
+        let a = Image::read(&dir.join(&shot)).unwrap();
+        let b = Image::read(&dir.join(&reference)).unwrap();
+        assert_eq!(
+            (a.width, a.height),
+            (64, 64),
+            "the screenshot has the window's size"
+        );
+        assert!(
+            a.mean().iter().all(|&m| m > 0.01),
+            "a lit image: {:?}",
+            a.mean()
+        );
+        // Samples are seeded by pixel, sample index and seed alone and the film sums
+        // in f64, so passes of any size give the same mean: the strongest true
+        // statement is equality, pixel for pixel.
+        let differing = a
+            .pixels
+            .iter()
+            .zip(&b.pixels)
+            .filter(|(p, q)| p != q)
+            .count();
+        assert_eq!(
+            differing,
+            0,
+            "case {i}: {differing} of 4096 pixels differ from the render (means {:?} vs {:?})",
+            a.mean(),
+            b.mean()
+        );
+    }
+}
+
+#[test]
+fn a_png_screenshot_is_the_srgb_encoding_of_the_displayed_image() {
+    let Some(x) = xvfb() else { return };
+    let dir = tmp("view-png");
+    let args = [
+        "--frames",
+        "2",
+        "--screenshot",
+        "shot.png",
+        "--exit",
+        "--width",
+        "48",
+        "--height",
+        "32",
+    ];
+    assert_ok(&view(&x, &dir, &args), "view png");
+    let out = common::cli::run_in(
+        &dir,
+        &[
+            "render", "--spp", "2", "--width", "48", "--height", "32", "-o", "ref.exr",
+        ],
+    );
+    assert_ok(&out, "render");
+    let shot = std::fs::read(dir.join("shot.png")).unwrap();
+    let reference = std::fs::read(dir.join("ref.png")).unwrap();
+    let decode = |bytes: &[u8]| image::load_from_memory(bytes).unwrap().to_rgb8();
+    assert_eq!(decode(&shot), decode(&reference), "PNG pixels differ");
+}
+
+#[test]
+fn without_a_display_view_exits_1_with_a_clear_message() {
+    let dir = tmp("view-no-display");
+    let out = bin()
+        .current_dir(&dir)
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .args(["view", "--frames", "1", "--exit"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = assert_fails(&out, "view without DISPLAY", "no display:");
+    assert!(
+        err.contains("use `pathregen render`, or run under Xvfb"),
+        "{err}"
+    );
+
+    // A DISPLAY that names no server: winit cannot connect, same message.
+    let n = (400..600).find(|&n| !display_taken(n)).unwrap();
+    let out = bin()
+        .current_dir(&dir)
+        .env("DISPLAY", format!(":{n}"))
+        .env_remove("WAYLAND_DISPLAY")
+        .args(["view", "--frames", "1", "--exit"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1), "{}", common::cli::stderr(&out));
+    let err = assert_fails(&out, "view with a dead DISPLAY", "no display:");
+    assert!(err.contains("run under Xvfb"), "{err}");
+}
