@@ -66,6 +66,18 @@ pub struct ViewArgs {
     /// Display exposure in stops (the PNGs P and --screenshot write too).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub exposure: f32,
+    /// Test hook, "AFTER:WxH": after AFTER scripted frames ask the window for WxH
+    /// (0x0: act as a minimize, restored 0.2 s later); the script then starts over.
+    #[arg(long, hide = true, value_parser = parse_debug_resize, requires = "frames")]
+    pub debug_resize: Option<(u32, u32, u32)>,
+}
+
+fn parse_debug_resize(s: &str) -> Result<(u32, u32, u32), String> {
+    let bad = || format!("'{s}' is not AFTER:WxH");
+    let (after, size) = s.split_once(':').ok_or_else(bad)?;
+    let (w, h) = size.split_once('x').ok_or_else(bad)?;
+    let n = |t: &str| t.trim().parse::<u32>().map_err(|_| bad());
+    Ok((n(after)?, n(w)?, n(h)?))
 }
 
 /// A post-process applied to the displayed image (F toggles it): the bilateral filter
@@ -150,6 +162,11 @@ pub fn run_with_filter(a: ViewArgs, filter: Option<Filter>) -> Result<i32> {
         }),
         filter,
         filter_on: false,
+        debug_resize: a
+            .debug_resize
+            .map(|(after, w, h)| (after, PhysicalSize::new(w, h))),
+        restore_at: None,
+        awaiting: None,
         window: None,
         presenter: None,
         session: None,
@@ -212,6 +229,12 @@ struct Viewer<'r, 'c> {
     script: Option<Script>,
     filter: Option<Filter>,
     filter_on: bool,
+    /// `--debug-resize`: after that many scripted frames, this size.
+    debug_resize: Option<(u32, PhysicalSize<u32>)>,
+    /// A simulated minimize ends then.
+    restore_at: Option<Instant>,
+    /// A requested size, waited for until the deadline.
+    awaiting: Option<(PhysicalSize<u32>, Instant)>,
     window: Option<Arc<Window>>,
     presenter: Option<Presenter>,
     /// None while minimized or before the window exists.
@@ -315,6 +338,33 @@ impl Viewer<'_, '_> {
     /// One turn of the loop: steer, render a pass, present when due.
     fn turn(&mut self, event_loop: &ActiveEventLoop) -> Result<()> {
         let now = Instant::now();
+        if let Some(t) = self.restore_at {
+            if now < t {
+                event_loop.set_control_flow(ControlFlow::WaitUntil(t));
+                return Ok(());
+            }
+            self.restore_at = None;
+            if let Some(w) = &self.window {
+                let size = w.inner_size();
+                self.resize(size)?;
+            }
+        }
+        if let Some((size, deadline)) = self.awaiting {
+            let extent = self.presenter.as_ref().map(|p| p.extent());
+            if extent == Some((size.width, size.height)) {
+                self.awaiting = None;
+            } else if now > deadline {
+                bail!(
+                    "--debug-resize: the window did not become {}x{} within 5 s",
+                    size.width,
+                    size.height
+                );
+            } else {
+                let later = now + Duration::from_millis(10);
+                event_loop.set_control_flow(ControlFlow::WaitUntil(later));
+                return Ok(());
+            }
+        }
         let dt = (now - self.last_turn).as_secs_f32();
         self.last_turn = now;
         if self.steer(dt) {
@@ -358,16 +408,44 @@ impl Viewer<'_, '_> {
             return Ok(());
         }
         self.update_title();
-        let done = self.script.as_mut().and_then(|s| {
+        let presented = self.script.as_mut().map(|s| {
             s.presented += 1;
-            (s.presented == s.frames).then(|| (s.screenshot.clone(), s.exit))
+            s.presented
         });
+        if let (Some(n), Some((after, _))) = (presented, self.debug_resize) {
+            if n == after {
+                self.debug_resize_now()?;
+                return Ok(());
+            }
+        }
+        let done = self
+            .script
+            .as_ref()
+            .and_then(|s| (s.presented == s.frames).then(|| (s.screenshot.clone(), s.exit)));
         if let Some((screenshot, exit)) = done {
             if let (Some(path), Some(shown)) = (screenshot, &self.shown) {
                 save(&shown.image, &path, self.exposure)?;
             }
             if exit {
                 event_loop.exit();
+            }
+        }
+        Ok(())
+    }
+
+    /// The `--debug-resize` step: a zero size goes the way winit reports a minimize.
+    fn debug_resize_now(&mut self) -> Result<()> {
+        let Some((_, size)) = self.debug_resize.take() else {
+            return Ok(());
+        };
+        if size.width == 0 || size.height == 0 {
+            self.resize(size)?;
+            self.restore_at = Some(Instant::now() + Duration::from_millis(200));
+        } else if let Some(w) = &self.window {
+            match w.request_inner_size(size) {
+                Some(now) => self.resize(now)?,
+                // Applied later: the Resized event restarts the script.
+                None => self.awaiting = Some((size, Instant::now() + Duration::from_secs(5))),
             }
         }
         Ok(())
