@@ -227,3 +227,56 @@ fn without_a_display_view_exits_1_with_a_clear_message() {
     let err = assert_fails(&out, "view with a dead DISPLAY", "no display:");
     assert!(err.contains("run under Xvfb"), "{err}");
 }
+
+/// Pixels of `a` that differ from the offline render `render --spp spp` at a's size.
+fn differing_from_render(dir: &Path, shot: &str, spp: u32) -> (Image, usize) {
+    let a = Image::read(&dir.join(shot)).unwrap();
+    let reference = format!("{shot}-ref.exr");
+    let (w, h, spp) = (a.width.to_string(), a.height.to_string(), spp.to_string());
+    let args = [
+        "render", "--spp", &spp, "--width", &w, "--height", &h, "--no-png", "-o", &reference,
+    ];
+    assert_ok(&common::cli::run_in(dir, &args), "render");
+    let b = Image::read(&dir.join(&reference)).unwrap();
+    let n = a
+        .pixels
+        .iter()
+        .zip(&b.pixels)
+        .filter(|(p, q)| p != q)
+        .count();
+    (a, n)
+}
+
+#[test]
+fn resizing_and_minimizing_restart_accumulation_at_the_new_size() {
+    let Some(x) = xvfb() else { return };
+    let dir = tmp("view-resize");
+    // After 2 frames the window becomes 40x24: the swapchain is rebuilt and the
+    // script's 3 frames start over at that size. A 0x0 size (as winit reports a
+    // minimize) drops swapchain and session until the size comes back.
+    for (shot, resize, size) in [
+        ("resized.exr", "2:40x24", (40, 24)),
+        ("minimized.exr", "1:0x0", (64, 64)),
+    ] {
+        let args = [
+            "--frames",
+            "3",
+            "--screenshot",
+            shot,
+            "--exit",
+            "--width",
+            "64",
+            "--height",
+            "64",
+            "--debug-resize",
+            resize,
+        ];
+        assert_ok(&view(&x, &dir, &args), &format!("view {args:?}"));
+        let (a, differing) = differing_from_render(&dir, shot, 3);
+        assert_eq!((a.width, a.height), size, "{shot}");
+        assert_eq!(
+            differing, 0,
+            "{shot}: pixels differ from the render at its size"
+        );
+    }
+}
