@@ -531,17 +531,24 @@ impl Viewer<'_, '_> {
                 self.settings.reuse_primary = reuse;
                 self.restart()?;
             }
-            (Some(KeyCode::NumpadAdd), _) | (_, "+") | (_, "=") => self.scale_c(10.0)?,
-            (Some(KeyCode::NumpadSubtract), _) | (_, "-") => self.scale_c(0.1)?,
+            (Some(KeyCode::NumpadAdd), _) | (_, "+") | (_, "=") => self.scale_c(true)?,
+            (Some(KeyCode::NumpadSubtract), _) | (_, "-") => self.scale_c(false)?,
             (Some(KeyCode::KeyP), _) => self.save_numbered()?,
             _ => {}
         }
         Ok(())
     }
 
-    /// c times `factor`, kept inside (0, 1): a step that would leave it is refused.
-    fn scale_c(&mut self, factor: f64) -> Result<()> {
-        let c = self.settings.c * factor;
+    /// c times 10 (`up`) or over 10, kept inside (0, 1): a step that would leave it is
+    /// refused. Rounded to 12 significant digits so that decades stay 0.001, not
+    /// 0.0010000000000000002.
+    fn scale_c(&mut self, up: bool) -> Result<()> {
+        let c = if up {
+            self.settings.c * 10.0
+        } else {
+            self.settings.c / 10.0
+        };
+        let c: f64 = format!("{c:.11e}").parse().unwrap_or(c);
         if !(c > 1e-12 && c < 1.0) || self.renderer.cut_depth(c).is_err() {
             eprintln!("c stays {} ({c} is outside (0, 1))", self.settings.c);
             return Ok(());
