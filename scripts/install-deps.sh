@@ -12,9 +12,9 @@ sudo=""
 if [ "$(id -u)" != 0 ]; then sudo=sudo; fi
 
 # `view`: winit's X11 backend loads libX11/libxcb, Xcursor, Xi, Xrandr and
-# xkbcommon-x11 at run time; tests/view.rs runs it under Xvfb.
+# xkbcommon-x11 at run time; tests/view.rs runs it under Xvfb and types keys with xdotool.
 packages=(mesa-vulkan-drivers vulkan-validationlayers libvulkan1 libshaderc-dev glslang-dev spirv-tools
-          xvfb libx11-6 libx11-xcb1 libxcursor1 libxi6 libxrandr2 libxkbcommon-x11-0)
+          xvfb xdotool libx11-6 libx11-xcb1 libxcursor1 libxi6 libxrandr2 libxkbcommon-x11-0)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -38,11 +38,16 @@ fn xvfb() -> Option<Xvfb> {
         Ok(x) => return Some(x),
         Err(why) => why,
     };
-    if std::env::var("PATHREGEN_REQUIRE_SHARED").is_ok_and(|v| v == "1") {
-        panic!("cannot start Xvfb (PATHREGEN_REQUIRE_SHARED=1): {why}");
-    }
-    eprintln!("notice: skipping, cannot start Xvfb: {why}");
+    unavailable(&format!("cannot start Xvfb: {why}"));
     None
+}
+
+/// Skips the test with a notice, or fails it under PATHREGEN_REQUIRE_SHARED=1.
+fn unavailable(why: &str) {
+    if std::env::var("PATHREGEN_REQUIRE_SHARED").is_ok_and(|v| v == "1") {
+        panic!("{why} (PATHREGEN_REQUIRE_SHARED=1; scripts/install-deps.sh installs it)");
+    }
+    eprintln!("notice: skipping, {why}");
 }
 
 fn start_xvfb() -> Result<Xvfb, String> {
@@ -75,6 +80,19 @@ fn start_xvfb() -> Result<Xvfb, String> {
         return Err(format!(
             "Xvfb -displayfd gave no display number within 30 s ({status})"
         ));
+    }
+    // The number can come before the server listens: wait until its socket accepts.
+    let socket = format!("/tmp/.X11-unix/X{number}");
+    let deadline = std::time::Instant::now() + Duration::from_secs(20);
+    while std::os::unix::net::UnixStream::connect(&socket).is_err() {
+        if std::time::Instant::now() > deadline {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Err(format!(
+                "Xvfb :{number} does not accept connections on {socket}"
+            ));
+        }
+        std::thread::sleep(Duration::from_millis(20));
     }
     Ok(Xvfb {
         child,
@@ -279,4 +297,110 @@ fn resizing_and_minimizing_restart_accumulation_at_the_new_size() {
             "{shot}: pixels differ from the render at its size"
         );
     }
+}
+
+/// Runs xdotool against display `x`; its stdout, trimmed.
+fn xdotool(x: &Xvfb, args: &[&str]) -> Option<String> {
+    let out = Command::new("xdotool")
+        .env("DISPLAY", &x.display)
+        .args(args)
+        .stderr(Stdio::null())
+        .output()
+        .ok()?;
+    out.status
+        .success()
+        .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
+}
+
+/// Polls `f` every 50 ms for up to 20 s.
+fn within<T>(what: &str, mut f: impl FnMut() -> Option<T>) -> T {
+    let deadline = std::time::Instant::now() + Duration::from_secs(20);
+    loop {
+        if let Some(v) = f() {
+            return v;
+        }
+        assert!(
+            std::time::Instant::now() < deadline,
+            "timed out waiting for {what}"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+#[test]
+fn keys_cycle_the_integrator_scale_c_save_and_quit() {
+    let Some(x) = xvfb() else { return };
+    if Command::new("xdotool").arg("version").output().is_err() {
+        return unavailable("xdotool is missing: apt-get install xdotool");
+    }
+    let dir = tmp("view-keys");
+    let log = std::fs::File::create(dir.join("stderr.txt")).unwrap();
+    let child = bin()
+        .current_dir(&dir)
+        .env("DISPLAY", &x.display)
+        .env_remove("WAYLAND_DISPLAY")
+        .args(["view", "--width", "64", "--height", "48"])
+        .stderr(log)
+        .spawn()
+        .unwrap();
+    // Killed on drop, should an assertion fail first.
+    struct Viewer(Child);
+    impl Drop for Viewer {
+        fn drop(&mut self) {
+            let _ = self.0.kill();
+            let _ = self.0.wait();
+        }
+    }
+    let mut child = Viewer(child);
+    let stderr = || std::fs::read_to_string(dir.join("stderr.txt")).unwrap_or_default();
+    let window = within("the window", || {
+        if let Ok(Some(status)) = child.0.try_wait() {
+            panic!("the viewer exited ({status}): {}", stderr());
+        }
+        let ids = xdotool(&x, &["search", "--name", "pathregen view"])?;
+        ids.lines().next().map(str::to_string)
+    });
+    xdotool(&x, &["windowfocus", &window]);
+    let title = |needle: &str| {
+        within(&format!("a title with '{needle}'"), || {
+            xdotool(&x, &["getwindowname", &window]).filter(|t| t.contains(needle))
+        })
+    };
+    let t = title(" spp | ");
+    assert!(
+        t.contains("| PR c 0.01 |") && t.contains("filter: unavailable"),
+        "{t}"
+    );
+    assert!(t.contains("Mrays/s") && t.contains(" ms"), "{t}");
+    // Keys go through XTEST to the focused window, as a user's would.
+    xdotool(&x, &["key", "m"]);
+    title("| PR reuse-primary c 0.01 |");
+    xdotool(&x, &["key", "m"]);
+    title("| NO c 0.01 |");
+    xdotool(&x, &["key", "m"]);
+    title("| PR c 0.01 |");
+    xdotool(&x, &["key", "plus"]);
+    title("| PR c 0.1 |");
+    xdotool(&x, &["key", "minus", "minus"]);
+    title("| PR c 0.001 |");
+    xdotool(&x, &["key", "w", "p"]);
+    within("view-0000.png", || {
+        dir.join("view-0000.png").exists().then_some(())
+    });
+    xdotool(&x, &["key", "Escape"]);
+    let status = within("the viewer to quit on Escape", || {
+        child.0.try_wait().ok().flatten()
+    });
+    let err = stderr();
+    assert!(status.success(), "{err}");
+    assert!(
+        !err.contains("[ERROR") && !err.contains("[WARNING"),
+        "{err}"
+    );
+    assert!(
+        err.contains("wrote view-0000.exr") && err.contains("wrote view-0000.png"),
+        "{err}"
+    );
+    let saved = Image::read(&dir.join("view-0000.exr")).unwrap();
+    assert_eq!((saved.width, saved.height), (64, 48));
 }
