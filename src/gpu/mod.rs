@@ -50,6 +50,8 @@ pub enum GpuError {
     UnboundBindings { kernel: String, missing: Vec<u32> },
     #[error("cannot reach the window: {0}")]
     Window(String),
+    #[error("a {width}x{height} frame needs {width}*{height}*4 RGBA bytes, got {got}")]
+    FrameSize { width: u32, height: u32, got: u64 },
     #[error("invalid SPIR-V for kernel '{0}'")]
     InvalidSpirv(String),
 }

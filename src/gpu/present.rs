@@ -262,7 +262,13 @@ impl Presenter {
             return Ok(PresentOutcome::NeedsResize);
         }
         let bytes = width as u64 * height as u64 * 4;
-        assert_eq!(rgba.len() as u64, bytes, "frame size");
+        if rgba.len() as u64 != bytes {
+            return Err(GpuError::FrameSize {
+                width,
+                height,
+                got: rgba.len() as u64,
+            });
+        }
         // SAFETY: the swapchain and semaphore are alive; the semaphore is unsignalled
         // (its last wait finished: every submission is waited on).
         let acquired = unsafe {
