@@ -117,6 +117,12 @@ pub fn run_with_filter(a: ViewArgs, filter: Option<Filter>) -> Result<i32> {
     if !set("DISPLAY") && !set("WAYLAND_DISPLAY") {
         bail!(no_display("neither DISPLAY nor WAYLAND_DISPLAY is set"));
     }
+    if !set("DISPLAY") {
+        bail!(no_display(
+            "WAYLAND_DISPLAY is set, but this build talks X11 only and DISPLAY is not set \
+             (start XWayland)"
+        ));
+    }
     let event_loop = EventLoop::new()
         .map_err(|e| anyhow::anyhow!(no_display(&format!("cannot connect to it ({e})"))))?;
     let display = event_loop
@@ -170,9 +176,8 @@ pub fn run_with_filter(a: ViewArgs, filter: Option<Filter>) -> Result<i32> {
         window: None,
         presenter: None,
         session: None,
-        interval: FIRST_INTERVAL,
-        next_present: Instant::now(),
-        fresh: true,
+        schedule: Schedule::new(Instant::now()),
+        occluded: false,
         shown: None,
         held: HashSet::new(),
         drag: None,
@@ -202,6 +207,32 @@ fn no_display(why: &str) -> String {
         "no display: {why}; use `pathregen render`, or run under Xvfb \
          (xvfb-run -a pathregen view ...)"
     )
+}
+
+/// Presents of a session: its first pass at once, then at growing intervals
+/// (0.1, 0.2, 0.4 ... s, at most [`MAX_INTERVAL`]) measured from each present.
+#[derive(Clone, Copy, Debug)]
+struct Schedule {
+    next: Instant,
+    interval: Duration,
+}
+
+impl Schedule {
+    fn new(now: Instant) -> Self {
+        Self {
+            next: now,
+            interval: FIRST_INTERVAL,
+        }
+    }
+
+    fn due(&self, now: Instant) -> bool {
+        now >= self.next
+    }
+
+    fn presented(&mut self, now: Instant) {
+        self.next = now + self.interval;
+        self.interval = (self.interval * 2).min(MAX_INTERVAL);
+    }
 }
 
 struct Script {
@@ -239,10 +270,10 @@ struct Viewer<'r, 'c> {
     presenter: Option<Presenter>,
     /// None while minimized or before the window exists.
     session: Option<Session<'r, 'c>>,
-    interval: Duration,
-    next_present: Instant,
-    /// No frame of this session shown yet: show its first pass at once.
-    fresh: bool,
+    /// When the resting camera's next frame is due.
+    schedule: Schedule,
+    /// Hidden behind other windows (where the platform says so): render nothing.
+    occluded: bool,
     shown: Option<Shown>,
     held: HashSet<KeyCode>,
     /// Cursor position at the last drag event, while the left button is down.
@@ -282,8 +313,7 @@ impl Viewer<'_, '_> {
         self.settings.width = w;
         self.settings.height = h;
         self.session = Some(self.renderer.session(&self.settings, &self.camera)?);
-        self.interval = FIRST_INTERVAL;
-        self.fresh = true;
+        self.schedule = Schedule::new(Instant::now());
         if let Some(s) = &mut self.script {
             s.presented = 0;
         }
@@ -370,17 +400,20 @@ impl Viewer<'_, '_> {
         if self.steer(dt) {
             self.restart()?;
         }
-        let Some(session) = &mut self.session else {
-            // Minimized: nothing to render until the window has a size again.
-            event_loop.set_control_flow(ControlFlow::Wait);
-            return Ok(());
+        let session = match &mut self.session {
+            Some(s) if !self.occluded => s,
+            // Minimized or hidden: nothing to render until the window shows again.
+            _ => {
+                event_loop.set_control_flow(ControlFlow::Wait);
+                return Ok(());
+            }
         };
         event_loop.set_control_flow(ControlFlow::Poll);
         let started = Instant::now();
         let target = session.samples_per_pixel() + self.spp_per_frame;
         session.run_until(target)?;
         self.pass_ms = started.elapsed().as_secs_f64() * 1e3;
-        let due = self.fresh || self.scripted() || Instant::now() >= self.next_present;
+        let due = self.scripted() || self.schedule.due(Instant::now());
         if due {
             self.present_new(event_loop)?;
         } else if self.last_title.elapsed() > Duration::from_millis(250) {
@@ -401,9 +434,7 @@ impl Viewer<'_, '_> {
         }
         let rgba = image.to_srgb_rgba8(self.exposure);
         self.shown = Some(Shown { image, rgba });
-        self.fresh = false;
-        self.next_present = Instant::now() + self.interval;
-        self.interval = (self.interval * 2).min(MAX_INTERVAL);
+        self.schedule.presented(Instant::now());
         if !self.show()? {
             return Ok(());
         }
@@ -642,6 +673,10 @@ impl ApplicationHandler for Viewer<'_, '_> {
                 }
             }
             WindowEvent::RedrawRequested => self.show().map(|_| ()),
+            WindowEvent::Occluded(hidden) => {
+                self.occluded = hidden;
+                Ok(())
+            }
             WindowEvent::Focused(false) => {
                 self.held.clear();
                 self.drag = None;
@@ -711,5 +746,31 @@ impl ApplicationHandler for Viewer<'_, '_> {
         self.session = None;
         self.presenter = None;
         self.window = None;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_resting_camera_is_shown_at_doubling_intervals_up_to_the_cap() {
+        let t0 = Instant::now();
+        let mut s = Schedule::new(t0);
+        assert!(s.due(t0), "a new session's first pass is shown at once");
+        let mut now = t0;
+        let mut gaps = Vec::new();
+        for _ in 0..10 {
+            s.presented(now);
+            let gap = s.next - now;
+            assert!(!s.due(now + gap - Duration::from_millis(1)));
+            assert!(s.due(now + gap));
+            gaps.push(gap.as_secs_f64());
+            now += gap;
+        }
+        let want = [0.1, 0.2, 0.4, 0.8, 1.6, 3.2, 6.4, 10.0, 10.0, 10.0];
+        for (g, w) in gaps.iter().zip(want) {
+            assert!((g - w).abs() < 1e-9, "{gaps:?}");
+        }
     }
 }
