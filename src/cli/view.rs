@@ -353,7 +353,8 @@ impl Viewer<'_, '_> {
             axis(KeyCode::KeyW, KeyCode::KeyS),
         );
         if (r, u, f) != (0.0, 0.0, 0.0) {
-            let fast = if self.held.contains(&KeyCode::ShiftLeft) {
+            let shift = [KeyCode::ShiftLeft, KeyCode::ShiftRight];
+            let fast = if shift.iter().any(|k| self.held.contains(k)) {
                 4.0
             } else {
                 1.0
