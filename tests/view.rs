@@ -377,21 +377,21 @@ fn keys_cycle_the_integrator_scale_c_save_and_quit() {
     };
     let t = title(" spp | ");
     assert!(
-        t.contains("| PR c 0.01 |") && t.contains("filter: unavailable"),
+        t.contains("| PR c 0.001 |") && t.contains("filter: unavailable"),
         "{t}"
     );
     assert!(t.contains("Mrays/s") && t.contains(" ms"), "{t}");
     // Keys go through XTEST to the focused window, as a user's would.
     xdotool(&x, &["key", "m"]);
-    title("| PR reuse-primary c 0.01 |");
+    title("| PR reuse-primary c 0.001 |");
     xdotool(&x, &["key", "m"]);
-    title("| NO c 0.01 |");
+    title("| NO c 0.001 |");
     xdotool(&x, &["key", "m"]);
-    title("| PR c 0.01 |");
-    xdotool(&x, &["key", "plus"]);
-    title("| PR c 0.1 |");
-    xdotool(&x, &["key", "minus", "minus"]);
     title("| PR c 0.001 |");
+    xdotool(&x, &["key", "plus"]);
+    title("| PR c 0.01 |");
+    xdotool(&x, &["key", "minus", "minus"]);
+    title("| PR c 0.0001 |");
     xdotool(&x, &["key", "w", "p"]);
     within("view-0000.png", || {
         dir.join("view-0000.png").exists().then_some(())

@@ -37,7 +37,7 @@ pub struct ViewArgs {
     #[arg(long)]
     pub reuse_primary: bool,
     /// Fraction of paths accepted to be cut at lm (+/- multiply/divide it by 10).
-    #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = pathregen::render::DEFAULT_C, allow_hyphen_values = true)]
     pub c: f64,
     /// Bounces of the regeneration phase (PR).
     #[arg(long, default_value_t = 100, allow_hyphen_values = true)]
