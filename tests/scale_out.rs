@@ -98,7 +98,7 @@ fn mixed_settings_are_refused() {
     let a = part(&d, "a.exr", "0..2", &[]);
     for (name, flags, needle) in [
         ("seed.exr", &["--seed", "9"][..], "pathregen:seed"),
-        ("c.exr", &["--c", "0.001"][..], "pathregen:c"),
+        ("c.exr", &["--c", "0.01"][..], "pathregen:c"),
         ("mode.exr", &["--mode", "no"][..], "pathregen:mode"),
     ] {
         let b = part(&d, name, "2..4", flags);

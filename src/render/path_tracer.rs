@@ -25,7 +25,13 @@ const CPU_BUDGET: u64 = 1 << 18;
 /// as many as the device keeps resident do (persistent threads, Aila and Laine 2009).
 const GPU_LANES_NO: u64 = 1 << 20;
 const GPU_LANES_PR: u64 = 1 << 18;
-const CPU_LANES: u64 = 1 << 15;
+const CPU_LANES_NO: u64 = 1 << 15;
+/// lavapipe runs a dispatch's workgroups a few at a time, each through all its bounces:
+/// with 4096 PR lanes (64 bounces a dispatch) the first workgroups drained the pool and
+/// the rest idled from bounce 1 (31% idle), though the wall time was alike (Cornell
+/// 256x256: 3.85 against 3.33 Mrays/s). 32768 lanes keep dispatches at 8 bounces, so
+/// every lane draws from the pool.
+const CPU_LANES_PR: u64 = 1 << 15;
 /// Sample results of one batch (16 bytes each): a PR batch holds about Tr / la samples
 /// per lane, so its regeneration phase lasts about Tr bounces.
 const GPU_SLOTS: u64 = 1 << 23;
@@ -117,7 +123,8 @@ impl<'r, 'c> Session<'r, 'c> {
             settings.mode == Mode::Pr && settings.reuse_primary && camera.aperture_radius <= 0.0;
         let max_lanes = (info.max_workgroup_count_x as u64 * WORKGROUP_SIZE as u64).min(1 << 22);
         let lane_cap = match (info.is_cpu, settings.mode == Mode::Pr && !reuse) {
-            (true, _) => CPU_LANES,
+            (true, true) => CPU_LANES_PR,
+            (true, false) => CPU_LANES_NO,
             (false, true) => GPU_LANES_PR,
             (false, false) => GPU_LANES_NO,
         }
