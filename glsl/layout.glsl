@@ -125,4 +125,24 @@ struct FilmPixel {
     double paths;
 };
 
+struct FilterGuide {
+    vec3 normal;
+    float depth;
+    vec3 albedo;
+    uint guide_class;
+};
+
+struct FilterDispatchParams {
+    uint width;
+    uint height;
+    uint radius;
+    uint tiles_x;
+    uint tile_offset;
+    float k_spatial;
+    float k_normal;
+    float k_depth;
+    float k_albedo;
+    float k_color;
+};
+
 #endif

@@ -21,6 +21,8 @@ layout(scalar, set = 0, binding = BINDING_PROBE_IN) readonly buffer ProbeIn {
     BounceCounters bounce;
     Ray ray;
     Hit hit;
+    FilterGuide guide;
+    FilterDispatchParams filter_dispatch;
 } probe;
 layout(scalar, set = 0, binding = BINDING_PROBE_OUT) writeonly buffer ProbeOut { uint words[]; };
 
@@ -69,4 +71,10 @@ void main() {
     V(probe.ray.origin); F(probe.ray.tmin); V(probe.ray.direction); F(probe.ray.tmax);
 
     F(probe.hit.t); U(probe.hit.triangle); V(probe.hit.normal);
+
+    V(probe.guide.normal); F(probe.guide.depth); V(probe.guide.albedo); U(probe.guide.guide_class);
+
+    U(probe.filter_dispatch.width); U(probe.filter_dispatch.height); U(probe.filter_dispatch.radius); U(probe.filter_dispatch.tiles_x);
+    U(probe.filter_dispatch.tile_offset); F(probe.filter_dispatch.k_spatial); F(probe.filter_dispatch.k_normal);
+    F(probe.filter_dispatch.k_depth); F(probe.filter_dispatch.k_albedo); F(probe.filter_dispatch.k_color);
 }

@@ -28,6 +28,8 @@ fn every_field_of_every_struct_round_trips_through_the_gpu() {
         size_of::<BounceCounters>(),
         size_of::<Ray>(),
         size_of::<Hit>(),
+        size_of::<FilterGuide>(),
+        size_of::<FilterDispatchParams>(),
     ];
     let words: usize = sizes.iter().sum::<usize>() / 4;
     // Sentinel i is the bit pattern of the float 1 + i: distinct, and a normal number,
@@ -69,6 +71,8 @@ fn every_field_of_every_struct_round_trips_through_the_gpu() {
         "BounceCounters",
         "Ray",
         "Hit",
+        "FilterGuide",
+        "FilterDispatchParams",
     ];
     for (name, size) in names.iter().zip(sizes) {
         for w in offset..offset + size / 4 {

@@ -1,6 +1,6 @@
 //! SPIR-V of every kernel, compiled by build.rs, and the pipelines built from it.
 
-use super::layout::DispatchParams;
+use super::layout::{DispatchParams, FilterDispatchParams};
 use super::shared::binding as b;
 use crate::gpu::{Context, GpuResult, Kernel};
 
@@ -16,6 +16,7 @@ pub const ACCUMULATE_FILM: &[u8] = spirv!("accumulate_film");
 pub const TRACE_RAYS: &[u8] = spirv!("trace_rays");
 pub const PRIMARY_AOV: &[u8] = spirv!("primary_aov");
 pub const LAYOUT_PROBE: &[u8] = spirv!("layout_probe");
+pub const BILATERAL_FILTER: &[u8] = spirv!("bilateral_filter");
 
 const PUSH: u32 = std::mem::size_of::<DispatchParams>() as u32;
 const SCENE: [u32; 6] = [
@@ -79,6 +80,30 @@ pub fn primary_aov(ctx: &Context) -> GpuResult<Kernel> {
     let mut bindings = SCENE.to_vec();
     bindings.push(b::HITS);
     Kernel::new(ctx, "primary_aov", PRIMARY_AOV, &bindings, PUSH, &[])
+}
+
+/// The joint bilateral filter; `demodulate` and `color_weight` are specialization
+/// constants (`shared::filter_spec`), so a term that is off costs nothing.
+pub fn bilateral_filter(ctx: &Context, demodulate: bool, color_weight: bool) -> GpuResult<Kernel> {
+    let name = match (demodulate, color_weight) {
+        (false, false) => "bilateral_filter",
+        (true, false) => "bilateral_filter (demodulated)",
+        (false, true) => "bilateral_filter (colour weight)",
+        (true, true) => "bilateral_filter (demodulated, colour weight)",
+    };
+    // Entry i is constant_id i: DEMODULATE = 0, COLOR_WEIGHT = 1.
+    const _: () = assert!(
+        super::shared::filter_spec::DEMODULATE == 0
+            && super::shared::filter_spec::COLOR_WEIGHT == 1
+    );
+    Kernel::new(
+        ctx,
+        name,
+        BILATERAL_FILTER,
+        &[b::FILTER_INPUT, b::FILTER_GUIDES, b::FILTER_OUTPUT],
+        std::mem::size_of::<FilterDispatchParams>() as u32,
+        &[demodulate as u32, color_weight as u32],
+    )
 }
 
 pub fn layout_probe(ctx: &Context) -> GpuResult<Kernel> {

@@ -200,6 +200,47 @@ pub struct FilmPixel {
     pub paths: f64,
 }
 
+/// What the joint bilateral filter knows of one pixel: its pixel-centre primary hit
+/// (binding FILTER_GUIDES). Misses hold normal 0, depth 1 and albedo 1, so every range
+/// term is 0 between two of them.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct FilterGuide {
+    /// Unit shading normal.
+    pub normal: [f32; 3],
+    /// Hit distance along the camera ray.
+    pub depth: f32,
+    /// The material's base colour.
+    pub albedo: [f32; 3],
+    /// `shared::guide_class`: miss, surface or emitter (+ material).
+    pub guide_class: u32,
+}
+
+/// Push constants of `bilateral_filter`. Each range term enters the weight as
+/// `exp(-k * d^2)` with `k = 1 / (2 sigma^2)` (0: the term is off).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct FilterDispatchParams {
+    pub width: u32,
+    pub height: u32,
+    /// Half-width of the square window in pixels.
+    pub radius: u32,
+    /// Tiles of FILTER_TILE² pixels per image row.
+    pub tiles_x: u32,
+    /// First tile of this dispatch (the workgroup count is limited per dispatch).
+    pub tile_offset: u32,
+    /// Squared distance in pixels.
+    pub k_spatial: f32,
+    /// Squared length of the difference of unit normals.
+    pub k_normal: f32,
+    /// Squared depth difference relative to the centre pixel's depth.
+    pub k_depth: f32,
+    /// Squared length of the albedo difference.
+    pub k_albedo: f32,
+    /// Squared length of the (demodulated) colour difference.
+    pub k_color: f32,
+}
+
 /// Sentinel for "never written" in output buffers (wgpu's test-suite convention).
 pub const SENTINEL: u32 = 0xFFFF_FFFF;
 
@@ -225,4 +266,8 @@ const _: () = {
     assert!(size_of::<Ray>() == 32);
     assert!(size_of::<Hit>() == 20);
     assert!(size_of::<FilmPixel>() == 32);
+    assert!(size_of::<FilterGuide>() == 32);
+    assert!(offset_of!(FilterGuide, albedo) == 16);
+    assert!(size_of::<FilterDispatchParams>() == 40);
+    assert!(offset_of!(FilterDispatchParams, k_spatial) == 20);
 };

@@ -2,13 +2,17 @@
 //! accumulation. Drives the GPU through [`crate::gpu`] only.
 
 pub mod cut;
+pub mod filter;
 pub mod kernels;
 pub mod layout;
+pub mod preview;
 mod renderer;
 /// Numbers shared with GLSL (binding slots, workgroup size); build.rs reads this file.
 pub mod shared;
 
 pub use cut::{cut_depth, CutDepth};
+pub use filter::{Filter, FilterSettings, Filtered, Guides};
+pub use preview::PreviewSchedule;
 pub use renderer::{
     Mode, Normalization, PassOutcome, ProfileData, RenderSettings, RenderStats, Renderer, Session,
 };
@@ -23,4 +27,6 @@ pub enum RenderError {
     Settings(String),
     #[error("{0}")]
     TooLarge(String),
+    #[error(transparent)]
+    Filter(#[from] filter::InvalidFilterSetting),
 }

@@ -471,7 +471,7 @@ fn check_fits(ctx: &Context, what: &str, bytes: u64) -> Result<(), RenderError> 
     Ok(())
 }
 
-fn check_image_size(
+pub(super) fn check_image_size(
     ctx: &Context,
     width: u32,
     height: u32,

@@ -12,6 +12,10 @@ pub const WORKGROUP_SIZE: u32 = 64;
 /// are counted in the last.
 pub const PROFILE_MAX_BOUNCES: u32 = 1024;
 
+/// Side in pixels of the square tile one workgroup of `bilateral_filter` covers
+/// (FILTER_TILE² = WORKGROUP_SIZE invocations, one per pixel).
+pub const FILTER_TILE: u32 = 8;
+
 /// Bins of the restart histogram (§5, Figure 2); the last bin holds "this many or more".
 pub const PROFILE_RESTART_BINS: u32 = 256;
 
@@ -33,6 +37,10 @@ pub mod binding {
     pub const PROBE_IN: u32 = 13;
     pub const PROBE_OUT: u32 = 14;
     pub const SAMPLE_POOL: u32 = 15;
+    /// The joint bilateral filter: noisy radiance in, per-pixel guides, filtered out.
+    pub const FILTER_INPUT: u32 = 16;
+    pub const FILTER_GUIDES: u32 = 17;
+    pub const FILTER_OUTPUT: u32 = 18;
 }
 
 /// Bits of `DispatchParams::flags`.
@@ -67,11 +75,45 @@ pub mod frame_flag {
     pub const REUSE_PRIMARY_HIT: u32 = 1;
 }
 
+/// `FilterGuide::class`: the filter mixes only pixels of one class.
+pub mod guide_class {
+    /// The pixel-centre ray left the scene.
+    pub const MISS: u32 = 0;
+    /// A surface that does not emit.
+    pub const SURFACE: u32 = 1;
+    /// An emitter: `EMITTER + material index`, so a light never bleeds into the
+    /// surfaces around it (whose guides it may share: the Cornell box's light and
+    /// ceiling face the same way, at nearly the same depth, with the same albedo).
+    pub const EMITTER: u32 = 2;
+    /// Flag bit: the pixel's footprint may straddle an edge (its 2x2 sub-pixel hits
+    /// disagree with its centre, or a neighbour is of another class). Its colour mixes
+    /// both sides while its guide names one, so it is never a neighbour of a whole
+    /// pixel (a light's anti-aliased outline would bleed into the ceiling around it);
+    /// it mixes only with pixels split the same way (bits SPLIT_SHIFT.. hold which
+    /// sub-pixel hits disagree), e.g. along the same straight outline.
+    pub const MIXED: u32 = 0x8000_0000;
+    pub const SPLIT_SHIFT: u32 = 27;
+    /// The bits above the class itself.
+    pub const FLAGS: u32 = MIXED | 0xF << SPLIT_SHIFT;
+}
+
+/// Specialization constant ids of `bilateral_filter` (`Kernel::new` maps entry i of
+/// its list to constant_id i), so a term that is off is compiled away.
+pub mod filter_spec {
+    /// Filter irradiance (radiance / albedo), then multiply the albedo back.
+    pub const DEMODULATE: u32 = 0;
+    /// Weigh neighbours by their (demodulated) colour difference too.
+    pub const COLOR_WEIGHT: u32 = 1;
+}
+
+const _: () = assert!(FILTER_TILE * FILTER_TILE == WORKGROUP_SIZE);
+
 /// Names and values handed to GLSL as `#define NAME VALUE`.
 pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("WORKGROUP_SIZE", WORKGROUP_SIZE),
     ("PROFILE_MAX_BOUNCES", PROFILE_MAX_BOUNCES),
     ("PROFILE_RESTART_BINS", PROFILE_RESTART_BINS),
+    ("FILTER_TILE", FILTER_TILE),
     ("BINDING_FRAME", binding::FRAME),
     ("BINDING_BVH_NODES", binding::BVH_NODES),
     ("BINDING_TRIANGLES", binding::TRIANGLES),
@@ -88,6 +130,9 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("BINDING_HITS", binding::HITS),
     ("BINDING_PROBE_IN", binding::PROBE_IN),
     ("BINDING_PROBE_OUT", binding::PROBE_OUT),
+    ("BINDING_FILTER_INPUT", binding::FILTER_INPUT),
+    ("BINDING_FILTER_GUIDES", binding::FILTER_GUIDES),
+    ("BINDING_FILTER_OUTPUT", binding::FILTER_OUTPUT),
     ("DISPATCH_START_PATHS", dispatch_flag::START_PATHS),
     ("DISPATCH_FINISH_BATCH", dispatch_flag::FINISH_BATCH),
     ("DISPATCH_LANE_MEAN", dispatch_flag::LANE_MEAN),
@@ -97,6 +142,8 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("PATH_PRIMARY_PENDING", path_flag::PRIMARY_PENDING),
     ("MATERIAL_DOUBLE_SIDED", material_flag::DOUBLE_SIDED),
     ("FRAME_REUSE_PRIMARY_HIT", frame_flag::REUSE_PRIMARY_HIT),
+    ("FILTER_SPEC_DEMODULATE", filter_spec::DEMODULATE),
+    ("FILTER_SPEC_COLOR_WEIGHT", filter_spec::COLOR_WEIGHT),
 ];
 
 /// Kernels that build.rs compiles: (SPIR-V name, GLSL source under glsl/, extra defines).
@@ -108,5 +155,6 @@ pub const KERNEL_SOURCES: &[(&str, &str, &[&str])] = &[
     ("accumulate_film", "accumulate_film.comp", &[]),
     ("trace_rays", "trace_rays.comp", &[]),
     ("primary_aov", "primary_aov.comp", &[]),
+    ("bilateral_filter", "bilateral_filter.comp", &[]),
     ("layout_probe", "layout_probe.comp", &[]),
 ];
