@@ -1,6 +1,8 @@
-//! The joint bilateral filter (src/render/filter.rs, glsl/bilateral_filter.comp): a flat
-//! image comes back unchanged, a hard edge does not bleed, a noisy Cornell box gets
-//! closer to the reference; and passes of any size give the same image.
+//! The joint bilateral filter (src/render/filter.rs, glsl/bilateral_filter.comp) and the
+//! preview frames of `render --preview-dir`: a flat image comes back unchanged, a hard
+//! edge does not bleed, a noisy Cornell box gets closer to the reference, previews do
+//! not change the final image by a bit, and the CLI writes NAME.filtered.* beside the
+//! raw image it would have written anyway.
 
 mod common;
 
@@ -8,6 +10,8 @@ use pathregen::output::Image;
 use pathregen::render::layout::FilterGuide;
 use pathregen::render::shared::guide_class;
 use pathregen::render::{Filter, FilterSettings, Guides, Mode, RenderSettings, Renderer};
+use std::path::{Path, PathBuf};
+use std::process::Command;
 
 fn guide(normal: [f32; 3], depth: f32, albedo: f32, class: u32) -> FilterGuide {
     FilterGuide {
@@ -283,4 +287,176 @@ fn passes_of_any_size_give_the_same_image_bit_for_bit() {
         );
     }
     common::assert_clean(&ctx);
+}
+
+// The command line.
+
+fn bin() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_pathregen"));
+    c.env("PATHREGEN_VALIDATION", "1");
+    c
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("pathregen-filter-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn render(args: &[&str], out: &Path) -> String {
+    let o = bin()
+        .arg("render")
+        .args(args)
+        .arg("-o")
+        .arg(out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(o.status.success(), "{args:?}: {stderr}");
+    assert!(
+        !stderr.contains("[ERROR") && !stderr.contains("[WARNING"),
+        "validation: {stderr}"
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned() + &stderr
+}
+
+const SMALL: [&str; 6] = ["--width", "32", "--height", "24", "--spp", "3"];
+
+#[test]
+fn render_filter_writes_the_filtered_image_beside_the_raw_one() {
+    let d = tmp("files");
+    render(&SMALL, &d.join("plain.exr"));
+    let mut args = SMALL.to_vec();
+    args.push("--filter");
+    render(&args, &d.join("box.exr"));
+    let raw = Image::read_exr(&d.join("box.exr")).unwrap();
+    let plain = Image::read_exr(&d.join("plain.exr")).unwrap();
+    assert_eq!(raw, plain, "--filter changed the raw image");
+    let filtered = Image::read_exr(&d.join("box.filtered.exr")).unwrap();
+    assert_eq!((filtered.width, filtered.height), (32, 24));
+    assert!(filtered.all_finite());
+    assert_ne!(filtered, raw, "the filtered image is the raw one");
+    assert!(d.join("box.png").is_file() && d.join("box.filtered.png").is_file());
+    let meta = Image::read_exr_metadata(&d.join("box.filtered.exr")).unwrap();
+    assert!(
+        meta.iter()
+            .any(|(k, v)| k == "pathregen:filter" && v.contains("radius")),
+        "{meta:?}"
+    );
+    // With --no-png no PNG of either kind, and nothing else left behind.
+    let e = tmp("files-nopng");
+    args.push("--no-png");
+    render(&args, &e.join("x.exr"));
+    let mut left: Vec<String> = std::fs::read_dir(&e)
+        .unwrap()
+        .map(|f| f.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    left.sort();
+    assert_eq!(left, ["x.exr", "x.filtered.exr"]);
+}
+
+#[test]
+fn bad_filter_flags_are_rejected_naming_the_flag() {
+    for (args, needle) in [
+        (
+            vec!["--filter", "--filter-radius", "40"],
+            "--filter-radius 40",
+        ),
+        (vec!["--filter", "--filter-radius", "-1"], "--filter-radius"),
+        (
+            vec!["--filter", "--filter-sigma-normal", "0"],
+            "--filter-sigma-normal 0",
+        ),
+        (
+            vec!["--filter-sigma-depth", "-1"],
+            "--filter-sigma-depth -1",
+        ),
+        (
+            vec!["--filter-sigma-color", "nan"],
+            "--filter-sigma-color NaN",
+        ),
+        (vec!["--filter-demodulate", "maybe"], "--filter-demodulate"),
+    ] {
+        let o = bin().arg("render").args(&args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{args:?} succeeded");
+        assert!(
+            stderr.contains(needle),
+            "{args:?}: stderr lacks '{needle}': {stderr}"
+        );
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    }
+}
+
+/// (index, seconds, spp) from `NNNN-T.TTs-Sspp.png`.
+fn parse_frame(name: &str) -> Option<(u32, f64, u32)> {
+    let stem = name.strip_suffix(".png")?;
+    let mut parts = stem.split('-');
+    let index = parts.next()?.parse().ok()?;
+    let secs = parts.next()?.strip_suffix('s')?.parse().ok()?;
+    let spp = parts.next()?.strip_suffix("spp")?.parse().ok()?;
+    parts.next().is_none().then_some((index, secs, spp))
+}
+
+#[test]
+fn preview_frames_come_at_growing_intervals_and_leave_the_image_unchanged() {
+    let d = tmp("preview");
+    let size = [
+        "--width", "64", "--height", "64", "--spp", "160", "--no-png",
+    ];
+    render(&size, &d.join("plain.exr"));
+    let frames_dir = d.join("frames");
+    let mut args = size.to_vec();
+    args.extend(["--preview-dir", frames_dir.to_str().unwrap()]);
+    let log = render(&args, &d.join("previewed.exr"));
+    let a = Image::read_exr(&d.join("plain.exr")).unwrap();
+    let b = Image::read_exr(&d.join("previewed.exr")).unwrap();
+    assert!(
+        a.pixels
+            .iter()
+            .zip(&b.pixels)
+            .all(|(x, y)| x.map(f32::to_bits) == y.map(f32::to_bits)),
+        "previews changed the final image"
+    );
+    let names: Vec<String> = std::fs::read_dir(&frames_dir)
+        .unwrap()
+        .map(|f| f.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    let mut frames: Vec<(u32, f64, u32)> = names
+        .iter()
+        .filter(|n| !n.ends_with(".filtered.png"))
+        .map(|n| parse_frame(n).unwrap_or_else(|| panic!("odd frame name {n}")))
+        .collect();
+    frames.sort_by_key(|f| f.0);
+    println!("{log}\nframes: {frames:?}");
+    assert!(
+        frames.len() >= 3,
+        "only {} frames: {frames:?}",
+        frames.len()
+    );
+    for (i, &(index, t, spp)) in frames.iter().enumerate() {
+        assert_eq!(index, i as u32 + 1, "frames are numbered 1, 2, ...");
+        // Frame i is never before 0.1 * 2^(i-1) s: the intervals at least double.
+        assert!(
+            t >= 0.1 * 2f64.powi(i as i32) - 0.005,
+            "frame {index} at {t} s: {frames:?}"
+        );
+        assert!((1..=160).contains(&spp));
+        let raw = format!("{index:04}-{t:.2}s-{spp}spp");
+        assert!(
+            names.contains(&format!("{raw}.filtered.png")),
+            "no filtered {raw}"
+        );
+        if i > 0 {
+            let (_, t0, spp0) = frames[i - 1];
+            assert!(t > t0 && spp > spp0, "{frames:?}");
+        }
+    }
+    let (first, last) = (frames[0].1, frames[frames.len() - 1].1);
+    let ratio = (last / first).powf(1.0 / (frames.len() - 1) as f64);
+    assert!(
+        ratio > 1.4,
+        "frame times grow by {ratio:.2} a frame: {frames:?}"
+    );
 }

@@ -1,6 +1,7 @@
 //! Subcommands and their flags.
 
 mod bench;
+mod filter;
 mod presets;
 mod profile;
 mod render;

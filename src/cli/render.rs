@@ -1,5 +1,6 @@
 //! `pathregen render`: progressive rendering to EXR and PNG, or a primary-ray AOV.
 
+use super::filter::{Extras, FilterArgs, PreviewArgs};
 use super::{load_scene, open_gpu, tagged_path, ModeArg, SceneArgs};
 use anyhow::{bail, Result};
 use clap::{Args, ValueEnum};
@@ -95,6 +96,10 @@ pub struct RenderArgs {
     /// Lane-bounces per dispatch (default by device: 2^24 GPU, 2^18 CPU).
     #[arg(long)]
     pub dispatch_budget: Option<u64>,
+    #[command(flatten)]
+    pub filter: FilterArgs,
+    #[command(flatten)]
+    pub preview: PreviewArgs,
 }
 
 impl RenderArgs {
@@ -154,6 +159,7 @@ pub fn run(a: RenderArgs) -> Result<i32> {
     if let Some(p) = &png {
         check_writable(p)?;
     }
+    Extras::check(&a.filter, &a.preview, &a.output, png.as_deref())?;
 
     let scene = load_scene(&a.scene)?;
     eprintln!("{}", scene.summary());
@@ -194,6 +200,9 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         },
         first_sample: 0,
     };
+    let mut extras = Extras::new(
+        &a.filter, &a.preview, &ctx, &renderer, &scene, a.width, a.height, a.exposure,
+    )?;
     let mut session = renderer.session(&settings, &scene.camera)?;
     let cut = session.cut.clone();
     let variant = match settings.mode {
@@ -258,10 +267,13 @@ pub fn run(a: RenderArgs) -> Result<i32> {
             interrupted.load(Ordering::SeqCst)
                 || (has_image && deadline.is_some_and(|d| Instant::now() >= d))
         };
-        let max = target_spp.map_or(u32::MAX, |n| n - spp);
+        let max = extras.max_samples(started, target_spp.map_or(u32::MAX, |n| n - spp));
+        let pass_started = Instant::now();
         if session.run_pass_cancellable(max, &cancel)? == PassOutcome::Cancelled {
             break;
         }
+        let added = session.samples_per_pixel().saturating_sub(spp);
+        extras.after_pass(&session, started, pass_started.elapsed(), added)?;
         update_progress(&bar, &session, target_spp, a.time, a.passes, started);
         if let Some(n) = next_snapshot {
             if session.samples_per_pixel() >= n {
@@ -299,7 +311,10 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         img.write_png(p, a.exposure)?;
         eprintln!("wrote {}", p.display());
     }
+    let meta = metadata(&session, &settings);
+    extras.write_filtered(&img, &a.output, png.as_deref(), a.exposure, &meta)?;
     print_summary(&session, &settings);
+    extras.print_summary(session.stats().wall);
     if interrupted.load(Ordering::SeqCst) {
         eprintln!(
             "interrupted after {} samples per pixel; the image so far was written",
