@@ -42,7 +42,12 @@ void main() {
     FilterGuide gp = guides[p];
     vec3 cp = demodulate(radiance_in[p], gp.albedo);
     float inv_depth = 1.0 / max(gp.depth, 1e-30);
-    int r = int(params.radius);
+    // A pixel split by an edge mixes only with pixels split alike, within a narrower
+    // window: along a slanted outline its coverage (and colour) ramps from pixel to
+    // pixel, which a small symmetric window averages with little bias.
+    bool mixed = (gp.guide_class & GUIDE_MIXED) != 0u;
+    int r = int(mixed ? min(params.radius, params.mixed_radius) : params.radius);
+    float k_spatial = mixed ? params.k_spatial_mixed : params.k_spatial;
     int x0 = max(int(x) - r, 0), x1 = min(int(x) + r, int(params.width) - 1);
     int y0 = max(int(y) - r, 0), y1 = min(int(y) + r, int(params.height) - 1);
     vec3 sum = vec3(0.0);
@@ -60,7 +65,7 @@ void main() {
             vec3 dn = gp.normal - gq.normal;
             vec3 da = gp.albedo - gq.albedo;
             float dz = (gp.depth - gq.depth) * inv_depth;
-            float e = params.k_spatial * (dx * dx + dy * dy) + params.k_normal * dot(dn, dn)
+            float e = k_spatial * (dx * dx + dy * dy) + params.k_normal * dot(dn, dn)
                 + params.k_depth * dz * dz + params.k_albedo * dot(da, da);
             if (COLOR_WEIGHT) {
                 vec3 dc = cp - cq;

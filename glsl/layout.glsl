@@ -143,6 +143,8 @@ struct FilterDispatchParams {
     float k_depth;
     float k_albedo;
     float k_color;
+    uint mixed_radius;
+    float k_spatial_mixed;
 };
 
 #endif

@@ -77,4 +77,5 @@ void main() {
     U(probe.filter_dispatch.width); U(probe.filter_dispatch.height); U(probe.filter_dispatch.radius); U(probe.filter_dispatch.tiles_x);
     U(probe.filter_dispatch.tile_offset); F(probe.filter_dispatch.k_spatial); F(probe.filter_dispatch.k_normal);
     F(probe.filter_dispatch.k_depth); F(probe.filter_dispatch.k_albedo); F(probe.filter_dispatch.k_color);
+    U(probe.filter_dispatch.mixed_radius); F(probe.filter_dispatch.k_spatial_mixed);
 }

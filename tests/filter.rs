@@ -174,6 +174,68 @@ fn a_hard_edge_does_not_bleed() {
 }
 
 #[test]
+fn demodulation_keeps_albedo_detail_the_albedo_term_does_not_guard() {
+    // A flat plane in even light (irradiance 1), its albedo a 3-pixel checkerboard:
+    // the radiance is the albedo. With the albedo term off, demodulation filters the
+    // constant irradiance and gives the checkerboard back; filtering radiance blurs it.
+    let ctx = common::gpu();
+    let mut filter = Filter::new(&ctx);
+    let (w, h) = (30, 18);
+    let mut img = Image::new(w, h);
+    let mut texels = Vec::new();
+    for y in 0..h {
+        for x in 0..w {
+            let albedo = if (x / 3 + y / 3) % 2 == 0 { 0.8 } else { 0.2 };
+            img.pixels[(y * w + x) as usize] = [albedo; 3];
+            texels.push(guide([0.0, 1.0, 0.0], 2.0, albedo, guide_class::SURFACE));
+        }
+    }
+    let guides = Guides::from_texels(w, h, texels).unwrap();
+    let off = FilterSettings {
+        sigma_albedo: f32::INFINITY,
+        ..FilterSettings::default()
+    };
+    let demodulated = filter
+        .apply(
+            &img,
+            &guides,
+            &FilterSettings {
+                demodulate: true,
+                ..off.clone()
+            },
+        )
+        .unwrap();
+    let radiance = filter
+        .apply(
+            &img,
+            &guides,
+            &FilterSettings {
+                demodulate: false,
+                ..off
+            },
+        )
+        .unwrap();
+    let max_error = |out: &Image| {
+        out.pixels
+            .iter()
+            .zip(&img.pixels)
+            .map(|(a, b)| (a[0] - b[0]).abs() / b[0])
+            .fold(0f32, f32::max)
+    };
+    assert!(
+        max_error(&demodulated.image) < 1e-5,
+        "{}",
+        max_error(&demodulated.image)
+    );
+    assert!(
+        max_error(&radiance.image) > 0.3,
+        "{}",
+        max_error(&radiance.image)
+    );
+    common::assert_clean(&ctx);
+}
+
+#[test]
 fn pixels_split_by_an_edge_are_no_neighbours_of_whole_ones() {
     // A column of pixels straddling a light's outline (MIXED, very bright) between two
     // whole regions of the same guides: nothing of it may reach the whole pixels.

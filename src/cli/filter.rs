@@ -42,6 +42,10 @@ pub struct FilterArgs {
     /// Filter irradiance (radiance / albedo) and multiply the albedo back.
     #[arg(long, value_name = "BOOL", default_value_t = FilterSettings::default().demodulate, action = ArgAction::Set)]
     pub filter_demodulate: bool,
+    /// Window half-width for pixels split by an edge (mixed only with pixels split
+    /// alike; 0: left unfiltered).
+    #[arg(long, default_value_t = FilterSettings::default().mixed_radius, allow_hyphen_values = true)]
+    pub filter_mixed_radius: u32,
 }
 
 /// Progressive preview frames.
@@ -66,10 +70,12 @@ impl FilterArgs {
             sigma_albedo: self.filter_sigma_albedo,
             sigma_color: self.filter_sigma_color,
             demodulate: self.filter_demodulate,
+            mixed_radius: self.filter_mixed_radius,
         };
         if let Err(InvalidFilterSetting { param, message }) = s.validate() {
             let (flag, value) = match param {
                 FilterParam::Radius => ("--filter-radius", s.radius.to_string()),
+                FilterParam::MixedRadius => ("--filter-mixed-radius", s.mixed_radius.to_string()),
                 FilterParam::SigmaSpatial => {
                     ("--filter-sigma-spatial", s.sigma_spatial.to_string())
                 }

@@ -55,19 +55,25 @@ pub struct FilterSettings {
     pub sigma_color: Option<f32>,
     /// Filter irradiance (radiance / albedo) and multiply the albedo back.
     pub demodulate: bool,
+    /// Window half-width for a pixel split by an edge, which mixes only with pixels
+    /// split alike; its spatial sigma is half this (0: such pixels stay as they are).
+    pub mixed_radius: u32,
 }
 
 impl Default for FilterSettings {
-    /// Starting values, to be chosen by measurement (`pathregen filter-study`).
+    /// Chosen by `pathregen filter-study --sweep` on four scenes at 1 to 64 spp
+    /// (docs/results/lavapipe/filter.md): each setting varied alone around these, the
+    /// geometric mean of filtered / raw RMSE is lowest here or within 1 % of it.
     fn default() -> Self {
         Self {
             radius: 6,
             sigma_spatial: 3.0,
             sigma_normal: 0.1,
-            sigma_depth: 0.05,
-            sigma_albedo: 0.05,
+            sigma_depth: 0.02,
+            sigma_albedo: 0.02,
             sigma_color: None,
             demodulate: true,
+            mixed_radius: 2,
         }
     }
 }
@@ -76,6 +82,7 @@ impl Default for FilterSettings {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FilterParam {
     Radius,
+    MixedRadius,
     SigmaSpatial,
     SigmaNormal,
     SigmaDepth,
@@ -87,6 +94,7 @@ impl FilterParam {
     pub fn name(self) -> &'static str {
         match self {
             FilterParam::Radius => "radius",
+            FilterParam::MixedRadius => "mixed_radius",
             FilterParam::SigmaSpatial => "sigma_spatial",
             FilterParam::SigmaNormal => "sigma_normal",
             FilterParam::SigmaDepth => "sigma_depth",
@@ -106,11 +114,16 @@ pub struct InvalidFilterSetting {
 
 impl FilterSettings {
     pub fn validate(&self) -> Result<(), InvalidFilterSetting> {
-        if self.radius > MAX_RADIUS {
-            return Err(InvalidFilterSetting {
-                param: FilterParam::Radius,
-                message: format!("{} is more than {MAX_RADIUS} pixels", self.radius),
-            });
+        for (param, r) in [
+            (FilterParam::Radius, self.radius),
+            (FilterParam::MixedRadius, self.mixed_radius),
+        ] {
+            if r > MAX_RADIUS {
+                return Err(InvalidFilterSetting {
+                    param,
+                    message: format!("{r} is more than {MAX_RADIUS} pixels"),
+                });
+            }
         }
         let sigmas = [
             (FilterParam::SigmaSpatial, Some(self.sigma_spatial)),
@@ -137,7 +150,7 @@ impl FilterSettings {
     /// One line for logs and EXR headers.
     pub fn describe(&self) -> String {
         format!(
-            "joint bilateral: radius {} sigma_spatial {} sigma_normal {} sigma_depth {} sigma_albedo {} sigma_color {} demodulate {}",
+            "joint bilateral: radius {} sigma_spatial {} sigma_normal {} sigma_depth {} sigma_albedo {} sigma_color {} demodulate {} mixed_radius {}",
             self.radius,
             self.sigma_spatial,
             self.sigma_normal,
@@ -145,7 +158,8 @@ impl FilterSettings {
             self.sigma_albedo,
             self.sigma_color
                 .map_or_else(|| "off".to_string(), |s| s.to_string()),
-            self.demodulate
+            self.demodulate,
+            self.mixed_radius
         )
     }
 
@@ -163,6 +177,13 @@ impl FilterSettings {
             k_depth: k(self.sigma_depth),
             k_albedo: k(self.sigma_albedo),
             k_color: self.sigma_color.map_or(0.0, k),
+            mixed_radius: self.mixed_radius,
+            // Only the centre is in a window of radius 0: any k will do, but not inf.
+            k_spatial_mixed: if self.mixed_radius == 0 {
+                0.0
+            } else {
+                k(self.mixed_radius as f32 / 2.0)
+            },
         }
     }
 }

@@ -239,6 +239,10 @@ pub struct FilterDispatchParams {
     pub k_albedo: f32,
     /// Squared length of the (demodulated) colour difference.
     pub k_color: f32,
+    /// Window half-width and squared-distance coefficient for pixels split by an edge
+    /// (`guide_class::MIXED`).
+    pub mixed_radius: u32,
+    pub k_spatial_mixed: f32,
 }
 
 /// Sentinel for "never written" in output buffers (wgpu's test-suite convention).
@@ -268,6 +272,6 @@ const _: () = {
     assert!(size_of::<FilmPixel>() == 32);
     assert!(size_of::<FilterGuide>() == 32);
     assert!(offset_of!(FilterGuide, albedo) == 16);
-    assert!(size_of::<FilterDispatchParams>() == 40);
+    assert!(size_of::<FilterDispatchParams>() == 48);
     assert!(offset_of!(FilterDispatchParams, k_spatial) == 20);
 };

@@ -90,7 +90,7 @@ pub mod guide_class {
     /// both sides while its guide names one, so it is never a neighbour of a whole
     /// pixel (a light's anti-aliased outline would bleed into the ceiling around it);
     /// it mixes only with pixels split the same way (bits SPLIT_SHIFT.. hold which
-    /// sub-pixel hits disagree), e.g. along the same straight outline.
+    /// sub-pixel hits disagree) in a narrower window (`FilterSettings::mixed_radius`).
     pub const MIXED: u32 = 0x8000_0000;
     pub const SPLIT_SHIFT: u32 = 27;
     /// The bits above the class itself.
@@ -142,6 +142,7 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("PATH_PRIMARY_PENDING", path_flag::PRIMARY_PENDING),
     ("MATERIAL_DOUBLE_SIDED", material_flag::DOUBLE_SIDED),
     ("FRAME_REUSE_PRIMARY_HIT", frame_flag::REUSE_PRIMARY_HIT),
+    ("GUIDE_MIXED", guide_class::MIXED),
     ("FILTER_SPEC_DEMODULATE", filter_spec::DEMODULATE),
     ("FILTER_SPEC_COLOR_WEIGHT", filter_spec::COLOR_WEIGHT),
 ];
