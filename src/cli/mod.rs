@@ -2,6 +2,7 @@
 
 mod bench;
 mod filter;
+mod filter_study;
 mod presets;
 mod profile;
 mod render;
@@ -37,6 +38,9 @@ pub enum Command {
     /// The speed/accuracy trade as curves: error vs time per setting (mode, c, Tr)
     /// against a reference, and the time each setting needs to reach NO's error.
     Study(Box<study::StudyArgs>),
+    /// The joint bilateral filter against a reference: RMSE raw vs filtered at each
+    /// spp (all pixels, guide edges, the rest), a sweep of its settings, its GPU time.
+    FilterStudy(Box<filter_study::FilterStudyArgs>),
     /// List the Vulkan devices.
     Devices,
     /// Compare an EXR with a reference EXR (same size or an integer multiple larger).
@@ -147,6 +151,7 @@ pub fn run(cli: Cli) -> Result<i32> {
         }
         Some(Command::Bench(a)) => bench::run(a),
         Some(Command::Study(a)) => study::run(*a),
+        Some(Command::FilterStudy(a)) => filter_study::run(*a),
         Some(Command::Profile(a)) => profile::run_profile(*a),
         Some(Command::Table1(a)) => profile::run_table1(a),
         Some(Command::Devices) => {
