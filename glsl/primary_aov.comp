@@ -1,5 +1,6 @@
 // One camera ray through each pixel centre: hit distance, triangle id and shading
-// normal (the depth, primid and normal AOVs).
+// normal (the depth, primid and normal AOVs). Pixel lane_offset + i goes to slot
+// pixel - pixel_offset, so a band of rows fits a buffer of its own size.
 #version 460
 #include "bvh.glsl"
 #include "camera.glsl"
@@ -30,5 +31,5 @@ void main() {
         vec3 ng = normalize(cross(tri.v1 - tri.v0, tri.v2 - tri.v0));
         out_hit.normal = length(n) > 0.0 ? normalize(n) : ng;
     }
-    hits[pixel] = out_hit;
+    hits[pixel - dispatch.pixel_offset] = out_hit;
 }

@@ -309,6 +309,30 @@ fn the_filter_brings_a_noisy_cornell_box_closer_to_the_reference() {
 }
 
 #[test]
+fn the_primary_aov_in_bands_of_rows_is_the_whole_one() {
+    // The guides trace large images (and their 2x2 sub-pixel grid) in bands of rows.
+    let ctx = common::gpu();
+    let scene = pathregen::scene::cornell_box();
+    let renderer = Renderer::new(&ctx, &scene).unwrap();
+    let (w, h) = (37, 29);
+    let whole = renderer.primary_aov(&scene.camera, w, h).unwrap();
+    let mut banded = Vec::new();
+    for start in (0..h).step_by(5) {
+        let rows = start..(start + 5).min(h);
+        banded.extend(
+            renderer
+                .primary_aov_rows(&scene.camera, w, h, rows)
+                .unwrap(),
+        );
+    }
+    assert_eq!(whole, banded);
+    assert!(renderer
+        .primary_aov_rows(&scene.camera, w, h, 20..30)
+        .is_err());
+    common::assert_clean(&ctx);
+}
+
+#[test]
 fn passes_of_any_size_give_the_same_image_bit_for_bit() {
     // What previews rely on: a frame is taken between passes, and the passes are sized
     // to reach the next frame, but the film holds the same samples summed in the same

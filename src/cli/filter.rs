@@ -177,14 +177,14 @@ impl<'c> Extras<'c> {
         })
     }
 
-    /// Samples per pixel for the next pass (at most `max`): with previews, just enough
-    /// to reach the next frame's time.
-    pub fn max_samples(&self, started: Instant, max: u32) -> u32 {
+    /// Samples per pixel for the next pass (at most `max`) after `done`: with previews,
+    /// about enough to reach the next frame's time (`PreviewSchedule`).
+    pub fn max_samples(&self, started: Instant, done: u32, max: u32) -> u32 {
         match &self.previews {
-            Some(p) => max.min(
-                p.schedule
-                    .samples_for_next_pass(started.elapsed().as_secs_f64()),
-            ),
+            Some(p) => {
+                let t = started.elapsed().as_secs_f64();
+                max.min(p.schedule.samples_for_next_pass(t, done))
+            }
             None => max,
         }
     }

@@ -267,7 +267,7 @@ pub fn run(a: RenderArgs) -> Result<i32> {
             interrupted.load(Ordering::SeqCst)
                 || (has_image && deadline.is_some_and(|d| Instant::now() >= d))
         };
-        let max = extras.max_samples(started, target_spp.map_or(u32::MAX, |n| n - spp));
+        let max = extras.max_samples(started, spp, target_spp.map_or(u32::MAX, |n| n - spp));
         let pass_started = Instant::now();
         if session.run_pass_cancellable(max, &cancel)? == PassOutcome::Cancelled {
             break;

@@ -210,10 +210,10 @@ impl Guides {
         width: u32,
         height: u32,
     ) -> Result<Self, RenderError> {
-        let hits = renderer.primary_aov(camera, width, height)?;
+        let hits = primary_hits(renderer, camera, width, height)?;
         let mut guides = Self::from_primary_hits(scene, &hits, width, height)?;
         let (w2, h2) = (width.saturating_mul(2), height.saturating_mul(2));
-        let sub = renderer.primary_aov(camera, w2, h2)?;
+        let sub = primary_hits(renderer, camera, w2, h2)?;
         guides.mark_mixed(scene, &sub)?;
         Ok(guides)
     }
@@ -329,6 +329,30 @@ impl Guides {
         }
         out
     }
+}
+
+/// `Renderer::primary_aov` in bands of rows of at most 32 MiB of hits each, so a
+/// large image (or the 2x2 sub-pixel grid of one) fits the device's buffers.
+fn primary_hits(
+    renderer: &Renderer,
+    camera: &Camera,
+    width: u32,
+    height: u32,
+) -> Result<Vec<Hit>, RenderError> {
+    const BAND_BYTES: u64 = 32 << 20;
+    if width == 0 || height == 0 {
+        return renderer.primary_aov(camera, width, height); // names the bad size
+    }
+    let row_bytes = width as u64 * std::mem::size_of::<Hit>() as u64;
+    let band = (BAND_BYTES / row_bytes.max(1)).clamp(1, height as u64) as u32;
+    let mut hits = Vec::with_capacity(width as usize * height as usize);
+    let mut row = 0;
+    while row < height {
+        let end = (row + band).min(height);
+        hits.extend(renderer.primary_aov_rows(camera, width, height, row..end)?);
+        row = end;
+    }
+    Ok(hits)
 }
 
 /// Whether two guides lie on two sides of an edge (the thresholds of `Guides::edges`);

@@ -91,11 +91,15 @@ impl PreviewSchedule {
         }
     }
 
-    /// Samples per pixel for the pass starting at render time `t`, so that it ends
-    /// when the next frame is due: 1 before any pass was timed, then the time to the
-    /// next frame over the time a sample took, rounded up.
-    pub fn samples_for_next_pass(&self, t: f64) -> u32 {
-        match self.seconds_per_sample {
+    /// Samples per pixel for the pass starting at render time `t` after `done`
+    /// samples: 1 before any pass was timed, then the time to the next frame over the
+    /// time a sample took, rounded up, but never fewer than `done`. A pass has a fixed
+    /// cost (its closing phase, submissions) that small passes pay again and again:
+    /// on lavapipe a 1-spp pass of 256x256 takes about twice the time per sample of a
+    /// 14-spp one. At least doubling the samples each pass bounds what this costs to
+    /// a few passes; frames then come at least as far apart as the passes.
+    pub fn samples_for_next_pass(&self, t: f64, done: u32) -> u32 {
+        let to_next = match self.seconds_per_sample {
             None => 1,
             Some(s) if s > 0.0 => {
                 let n = ((self.next - t) / s).ceil();
@@ -106,7 +110,8 @@ impl PreviewSchedule {
                 }
             }
             Some(_) => u32::MAX,
-        }
+        };
+        to_next.max(done).max(1)
     }
 }
 
@@ -136,14 +141,16 @@ mod tests {
     #[test]
     fn passes_are_sized_to_reach_the_next_frame() {
         let mut s = PreviewSchedule::doubling();
-        assert_eq!(s.samples_for_next_pass(0.0), 1);
+        assert_eq!(s.samples_for_next_pass(0.0, 0), 1);
         s.pass_done(0.02, 1);
-        // 0.1 s to go at 0.02 s a sample: 5 samples.
-        assert_eq!(s.samples_for_next_pass(0.0), 5);
-        // Already past due: one sample, the least a pass can add.
-        assert_eq!(s.samples_for_next_pass(0.5), 1);
+        // 0.08 s to go at 0.02 s a sample: 4 samples.
+        assert_eq!(s.samples_for_next_pass(0.02, 1), 4);
+        // Already past due: one sample, the least a pass can add...
+        assert_eq!(s.samples_for_next_pass(0.5, 1), 1);
+        // ... but never fewer than the samples so far.
+        assert_eq!(s.samples_for_next_pass(0.5, 6), 6);
         s.pass_done(0.0, 3);
-        assert_eq!(s.samples_for_next_pass(0.0), u32::MAX);
+        assert_eq!(s.samples_for_next_pass(0.0, 3), u32::MAX);
     }
 
     #[test]

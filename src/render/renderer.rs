@@ -400,18 +400,39 @@ impl<'c> Renderer<'c> {
         height: u32,
     ) -> Result<Vec<Hit>, RenderError> {
         check_image_size(self.ctx, width, height, std::mem::size_of::<Hit>() as u64)?;
+        self.primary_aov_rows(camera, width, height, 0..height)
+    }
+
+    /// [`Self::primary_aov`] of the rows `rows` of a `width` x `height` image only, for
+    /// images whose hits do not fit one buffer.
+    pub fn primary_aov_rows(
+        &self,
+        camera: &Camera,
+        width: u32,
+        height: u32,
+        rows: std::ops::Range<u32>,
+    ) -> Result<Vec<Hit>, RenderError> {
+        if rows.start >= rows.end || rows.end > height {
+            return Err(RenderError::Settings(format!(
+                "rows {}..{} of a {width}x{height} image",
+                rows.start, rows.end
+            )));
+        }
+        let band = rows.end - rows.start;
+        check_image_size(self.ctx, width, band, std::mem::size_of::<Hit>() as u64)?;
         let ctx = self.ctx;
         let kernel = cached(&self.kernels.primary_aov, || kernels::primary_aov(ctx))?;
         let frame = ctx.create_buffer_with(
             "frame",
             &[self.frame_params(camera, width, height, 1, 0, 0)?],
         )?;
-        let n = width as usize * height as usize;
+        let first = rows.start as usize * width as usize;
+        let n = band as usize * width as usize;
         let hits = ctx.create_buffer("aov hits", (n * std::mem::size_of::<Hit>()) as u64)?;
         let mut bindings = self.scene_bindings(&frame);
         bindings.push((b::HITS, &hits));
         let group = ctx.bind_group(kernel, &bindings)?;
-        dispatch_lanes(ctx, kernel, &group, n)?;
+        dispatch_lanes_from(ctx, kernel, &group, first, n)?;
         Ok(ctx.download::<Hit>(&hits)?)
     }
 }
@@ -424,6 +445,18 @@ fn dispatch_lanes(
     group: &BindGroup,
     n: usize,
 ) -> Result<f64, RenderError> {
+    dispatch_lanes_from(ctx, kernel, group, 0, n)
+}
+
+/// Like [`dispatch_lanes`] over items `first .. first + n`, whose outputs start at
+/// index 0 of their buffer (`pixel_offset = first`).
+fn dispatch_lanes_from(
+    ctx: &Context,
+    kernel: &Kernel,
+    group: &BindGroup,
+    first: usize,
+    n: usize,
+) -> Result<f64, RenderError> {
     let max_lanes =
         (ctx.info().max_workgroup_count_x as u64 * WORKGROUP_SIZE as u64).min(1 << 22) as usize;
     let mut ms = 0.0;
@@ -431,8 +464,9 @@ fn dispatch_lanes(
     while offset < n {
         let count = (n - offset).min(max_lanes);
         let push = DispatchParams {
-            lane_offset: offset as u32,
+            lane_offset: (first + offset) as u32,
             lane_count: count as u32,
+            pixel_offset: first as u32,
             ..Default::default()
         };
         let t = ctx.submit(|rec| {
