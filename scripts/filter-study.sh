@@ -56,8 +56,8 @@ for run in 1 2; do
         flags=(); [ $p = frames ] && flags=(--preview-dir "frames-$run")
         "$B" render --spp 64 --no-png -o "spp-$p-$run.exr" "${flags[@]}" > "spp-$p-$run.txt" 2>&1
         echo "spp 64, previews $p, run $run: $(grep -E 'wall time' "spp-$p-$run.txt") $(grep previews: "spp-$p-$run.txt")" >> previews.txt
-        "$B" render --time 10 --no-png -o "time-$p-$run.exr" "${flags[@]/frames-$run/frames-t$run}" > "time-$p-$run.txt" 2>&1
-        echo "time 10 s, previews $p, run $run: $(grep 'samples per pixel' "time-$p-$run.txt") $(grep previews: "time-$p-$run.txt")" >> previews.txt
+        "$B" render --time 30 --no-png -o "time-$p-$run.exr" "${flags[@]/frames-$run/frames-t$run}" > "time-$p-$run.txt" 2>&1
+        echo "time 30 s, previews $p, run $run: $(grep 'samples per pixel' "time-$p-$run.txt") $(grep previews: "time-$p-$run.txt")" >> previews.txt
     done
 done
 rm -f spp-*.exr time-*.exr
