@@ -63,7 +63,9 @@ pub struct FilterSettings {
 impl Default for FilterSettings {
     /// Chosen by `pathregen filter-study --sweep` on four scenes at 1 to 64 spp
     /// (docs/results/lavapipe/filter.md): each setting varied alone around these, the
-    /// geometric mean of filtered / raw RMSE is lowest here or within 1 % of it.
+    /// geometric mean of filtered / raw RMSE is within 1 % of its lowest, except the
+    /// mixed radius (3 or 4 gain 2.5 % at low spp but bring the ceiling lamp at 64 spp
+    /// to 0.89 and 0.99 of the raw error).
     fn default() -> Self {
         Self {
             radius: 6,
