@@ -300,7 +300,7 @@ fn the_filter_brings_a_noisy_cornell_box_closer_to_the_reference() {
         "4 spp: raw RMSE {raw_rmse:.5}, filtered {filtered_rmse:.5} ({:.2} ms on the GPU)",
         filtered.gpu_ms
     );
-    // Measured 0.098 -> 0.051 (docs/results/lavapipe/filter.md).
+    // Measured 0.098 -> 0.060 (docs/results/lavapipe/filter.md).
     assert!(
         filtered_rmse < 0.75 * raw_rmse,
         "filtered RMSE {filtered_rmse} is not well below the raw {raw_rmse}"

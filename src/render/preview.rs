@@ -6,10 +6,11 @@
 //! Frames are taken between passes only, where every pixel has the same number of
 //! whole samples, so a preview never shows (or leaves behind) a partial pass. To land
 //! near the scheduled times the schedule also sizes the passes: it estimates the
-//! seconds a sample per pixel takes from the passes so far and asks for just enough
-//! samples to reach the next frame's time. Pass sizes do not change the image: each
-//! sample depends only on (pixel, sample index, seed), and the film sums samples in
-//! index order whatever the batches.
+//! seconds a sample per pixel takes from the last pass and asks for about enough
+//! samples to reach the next frame's time, but never fewer than the render has so far
+//! (small passes pay a pass's fixed cost again and again). Pass sizes do not change
+//! the image: each sample depends only on (pixel, sample index, seed), and the film
+//! sums samples in index order whatever the batches.
 
 use super::RenderError;
 
