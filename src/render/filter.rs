@@ -258,6 +258,8 @@ impl Guides {
                 }
             }
         }
+        // New contents: a filter holding the old ones uploads these.
+        self.id = NEXT_GUIDES_ID.fetch_add(1, Ordering::Relaxed);
         Ok(())
     }
 
@@ -435,6 +437,36 @@ struct FilterBuffers {
     guides_id: u64,
 }
 
+impl FilterBuffers {
+    fn new(ctx: &Context, kernel: &Kernel, pixels: u64) -> Result<Self, RenderError> {
+        let bytes = pixels * std::mem::size_of::<[f32; 3]>() as u64;
+        let input = ctx.create_buffer("filter input", bytes)?;
+        let output = ctx.create_buffer("filter output", bytes)?;
+        let guides = ctx.create_buffer(
+            "filter guides",
+            pixels * std::mem::size_of::<FilterGuide>() as u64,
+        )?;
+        // The four specializations have identically defined set layouts, so one
+        // descriptor set serves them all (Vulkan's layout compatibility).
+        let group = ctx.bind_group(
+            kernel,
+            &[
+                (b::FILTER_INPUT, &input),
+                (b::FILTER_GUIDES, &guides),
+                (b::FILTER_OUTPUT, &output),
+            ],
+        )?;
+        Ok(Self {
+            pixels,
+            group,
+            input,
+            guides,
+            output,
+            guides_id: 0,
+        })
+    }
+}
+
 impl<'c> Filter<'c> {
     /// A filter on `ctx`. Builds nothing: the first [`Self::apply`] compiles the pipeline.
     pub fn new(ctx: &'c Context) -> Self {
@@ -473,36 +505,12 @@ impl<'c> Filter<'c> {
             }
         };
         let pixels = w as u64 * h as u64;
-        if self.buffers.as_ref().is_none_or(|b| b.pixels != pixels) {
-            self.buffers = None; // free the old ones first
-            let bytes = pixels * std::mem::size_of::<[f32; 3]>() as u64;
-            let input = ctx.create_buffer("filter input", bytes)?;
-            let output = ctx.create_buffer("filter output", bytes)?;
-            let guide_buffer = ctx.create_buffer(
-                "filter guides",
-                pixels * std::mem::size_of::<FilterGuide>() as u64,
-            )?;
-            // The four specializations have identically defined set layouts, so one
-            // descriptor set serves them all (Vulkan's layout compatibility).
-            let group = ctx.bind_group(
-                kernel,
-                &[
-                    (b::FILTER_INPUT, &input),
-                    (b::FILTER_GUIDES, &guide_buffer),
-                    (b::FILTER_OUTPUT, &output),
-                ],
-            )?;
-            self.buffers = Some(FilterBuffers {
-                pixels,
-                group,
-                input,
-                guides: guide_buffer,
-                output,
-                guides_id: 0,
-            });
-        }
-        let Some(bufs) = self.buffers.as_mut() else {
-            unreachable!("the buffers were just made");
+        let bufs = match &mut self.buffers {
+            Some(b) if b.pixels == pixels => b,
+            slot => {
+                *slot = None; // free the old ones first
+                slot.insert(FilterBuffers::new(ctx, kernel, pixels)?)
+            }
         };
         if bufs.guides_id != guides.id {
             ctx.upload(&bufs.guides, 0, bytemuck::cast_slice(&guides.texels))?;
@@ -513,7 +521,7 @@ impl<'c> Filter<'c> {
         let tiles = tiles_x as u64 * h.div_ceil(FILTER_TILE) as u64;
         let max_groups = ctx.info().max_workgroup_count_x.max(1) as u64;
         let base = settings.push(w, h, tiles_x);
-        let (group, bufs_ref) = (&bufs.group, &*bufs);
+        let group = &bufs.group;
         let timings = ctx.submit(|rec| {
             rec.timed("bilateral_filter", |rec| {
                 let mut offset = 0u64;
@@ -529,7 +537,7 @@ impl<'c> Filter<'c> {
             });
             Ok(())
         })?;
-        let pixels_out: Vec<[f32; 3]> = ctx.download(&bufs_ref.output)?;
+        let pixels_out: Vec<[f32; 3]> = ctx.download(&bufs.output)?;
         Ok(Filtered {
             image: Image {
                 width: w,
