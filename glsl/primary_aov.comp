@@ -1,6 +1,7 @@
 // One camera ray through each pixel centre: hit distance, triangle id and shading
 // normal, facing the camera's side of double-sided surfaces (the depth, primid and
-// normal AOVs).
+// normal AOVs). Pixel lane_offset + i goes to slot pixel - pixel_offset, so a band of
+// rows fits a buffer of its own size.
 #version 460
 #include "camera.glsl"
 #include "surface.glsl"
@@ -27,5 +28,5 @@ void main() {
         out_hit.triangle = s.source_index;
         out_hit.normal = s.shading_normal;
     }
-    hits[pixel] = out_hit;
+    hits[pixel - dispatch.pixel_offset] = out_hit;
 }

@@ -2,6 +2,8 @@
 
 mod bench;
 mod compare;
+mod filter;
+mod filter_study;
 mod info;
 mod outputs;
 mod presets;
@@ -50,6 +52,9 @@ pub enum Command {
     /// move, M integrator, +/- c, F filter, P save, Esc quit); --frames N --screenshot
     /// FILE --exit renders N frames with a fixed camera and saves the last.
     View(Box<view::ViewArgs>),
+    /// The joint bilateral filter against a reference: RMSE raw vs filtered at each
+    /// spp (all pixels, guide edges, the rest), a sweep of its settings, its GPU time.
+    FilterStudy(Box<filter_study::FilterStudyArgs>),
     /// List the Vulkan devices.
     Devices,
     /// Compare an image with a reference (EXR or PNG, the same size or an integer
@@ -188,6 +193,7 @@ pub fn run(cli: Cli) -> Result<i32> {
         Some(Command::Study(a)) => study::run(*a),
         Some(Command::Merge(a)) => merge(a),
         Some(Command::Info(a)) => info::run(a),
+        Some(Command::FilterStudy(a)) => filter_study::run(*a),
         Some(Command::Profile(a)) => profile::run_profile(*a),
         Some(Command::Table1(a)) => profile::run_table1(a),
         Some(Command::View(a)) => view::run(*a),

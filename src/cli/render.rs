@@ -1,5 +1,6 @@
 //! `pathregen render`: progressive rendering to EXR and PNG, or a primary-ray AOV.
 
+use super::filter::{Extras, FilterArgs, PreviewArgs};
 use super::outputs::Outputs;
 use super::{load_scene, open_gpu, ModeArg, SceneArgs};
 use anyhow::{bail, Result};
@@ -125,6 +126,10 @@ pub struct RenderArgs {
     /// Lane-bounces per dispatch (default by device: 2^24 GPU, 2^18 CPU).
     #[arg(long)]
     pub dispatch_budget: Option<u64>,
+    #[command(flatten)]
+    pub filter: FilterArgs,
+    #[command(flatten)]
+    pub preview: PreviewArgs,
 }
 
 impl RenderArgs {
@@ -187,6 +192,12 @@ pub fn run(a: RenderArgs) -> Result<i32> {
             a.output.display()
         );
     }
+    Extras::check(
+        &a.filter,
+        &a.preview,
+        outputs.exr.as_deref(),
+        outputs.png.as_deref(),
+    )?;
 
     let scene = load_scene(&a.scene)?;
     eprintln!("{}", scene.summary());
@@ -225,6 +236,9 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         return Ok(0);
     }
 
+    let mut extras = Extras::new(
+        &a.filter, &a.preview, &ctx, &renderer, &scene, a.width, a.height, a.exposure,
+    )?;
     let mut session = renderer.session(&settings, &scene.camera)?;
     let identity = identity(&scene, &settings);
     let cut = session.cut.clone();
@@ -291,13 +305,17 @@ pub fn run(a: RenderArgs) -> Result<i32> {
             interrupted.load(Ordering::SeqCst)
                 || (has_image && deadline.is_some_and(|d| Instant::now() >= d))
         };
-        // Passes end exactly at the spp target and at each snapshot.
+        // Passes end exactly at the spp target, at each snapshot and at each preview.
         let max = target_spp
             .map_or(u32::MAX, |n| n - spp)
             .min(next_snapshot.map_or(u32::MAX, |n| n.saturating_sub(spp).max(1)));
+        let max = extras.max_samples(started, spp, max);
+        let pass_started = Instant::now();
         if session.run_pass_cancellable(max, &cancel)? == PassOutcome::Cancelled {
             break;
         }
+        let added = session.samples_per_pixel().saturating_sub(spp);
+        extras.after_pass(&session, started, pass_started.elapsed(), added)?;
         update_progress(&bar, &session, target_spp, a.time, a.passes, started);
         if let Some(n) = next_snapshot {
             if session.samples_per_pixel() >= n {
@@ -345,8 +363,17 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         });
     }
     let img = session.image()?;
-    outputs.write_with(&img, &img, a.exposure, &metadata(&session, &identity))?;
+    let meta = metadata(&session, &identity);
+    outputs.write_with(&img, &img, a.exposure, &meta)?;
+    extras.write_filtered(
+        &img,
+        outputs.exr.as_deref(),
+        outputs.png.as_deref(),
+        a.exposure,
+        &meta,
+    )?;
     print_summary(&session, &settings);
+    extras.print_summary(session.stats().wall);
     if interrupted.load(Ordering::SeqCst) {
         eprintln!(
             "interrupted after {} samples per pixel; the image so far was written",

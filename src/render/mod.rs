@@ -7,10 +7,12 @@
 //! - `layout` + `glsl/layout.glsl`, `shared`: the host-GPU structs and numbers.
 
 pub mod cut;
+pub mod filter;
 pub mod kernels;
 pub mod layout;
 pub mod multi;
 mod path_tracer;
+pub mod preview;
 mod renderer;
 mod settings;
 /// Numbers shared with GLSL (binding slots, workgroup size); build.rs reads this file.
@@ -18,7 +20,9 @@ pub mod shared;
 mod stats;
 
 pub use cut::{cut_depth, CutDepth};
+pub use filter::{Filter, FilterSettings, Filtered, Guides};
 pub use path_tracer::{PassOutcome, Session};
+pub use preview::PreviewSchedule;
 pub use renderer::Renderer;
 pub use settings::{Mode, Normalization, RenderSettings, DEFAULT_C};
 pub use stats::{ProfileData, RenderStats, Scope};
@@ -33,4 +37,6 @@ pub enum RenderError {
     Settings(String),
     #[error("{0}")]
     TooLarge(String),
+    #[error(transparent)]
+    Filter(#[from] filter::InvalidFilterSetting),
 }
