@@ -28,9 +28,8 @@ for sc in cornell sibenik sponza; do
   row "$sc new PR pool 128 spp" $B $A --width 512 --height 512 --spp 128
 done
 $B table1 --shared $S --json table1.json --markdown table1.md > /dev/null 2> table1.err
-$B table1 --shared $S --reuse-primary --json table1-reuse.json --markdown table1-reuse.md > /dev/null 2> table1r.err
-$B study --reference $S/reference/cornell-box/cornell-box-16k.exr --reference-rmse 0.0014 --min-time 0.02 --max-time 1.3 --json study-cornell-box.json > study-cornell-box.md 2> study-cornell-box.err
+$B study --reference $S/reference/cornell-box/cornell-box-16k.exr --reference-rmse 0.0014 --min-time 0.02 --max-time 0.64 --json study-cornell-box.json > study-cornell-box.md 2> study-cornell-box.err
 for s in cove bright-room ceiling-lamp; do [ -f $ST/reference/$s-b.exr ] || continue
-  $B study $ST/$s.gltf --reference $ST/reference/$s-a.exr --reference $ST/reference/$s-b.exr --min-time 0.02 --max-time 1.3 --json study-$s.json > study-$s.md 2> study-$s.err; done
+  $B study $ST/$s.gltf --reference $ST/reference/$s-a.exr --reference $ST/reference/$s-b.exr --min-time 0.02 --max-time 0.64 --json study-$s.json > study-$s.md 2> study-$s.err; done
 tar czf $OUT/estimator.tgz -C /tmp est
-grep -E "wall|longest|samples" default.txt; cat paths.md; grep "^|" table1.md table1-reuse.md | cut -c1-200; for f in study-*.md; do echo $f; head -8 $f; done
+grep -E "wall|longest|samples" default.txt; cat paths.md; grep "^|" table1.md | cut -c1-200; for f in study-*.md; do echo $f; head -8 $f; done
