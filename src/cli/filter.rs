@@ -95,15 +95,7 @@ impl FilterArgs {
 
 /// `out.exr` -> `out.filtered.exr`.
 pub fn filtered_path(path: &Path) -> PathBuf {
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let ext = path
-        .extension()
-        .map(|e| format!(".{}", e.to_string_lossy()))
-        .unwrap_or_default();
-    path.with_file_name(format!("{stem}.filtered{ext}"))
+    super::outputs::with_stem_suffix(path, ".filtered")
 }
 
 /// What `render` writes besides the raw image: the filtered image and preview frames.

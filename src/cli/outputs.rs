@@ -150,7 +150,7 @@ impl Outputs {
 }
 
 /// `dir/out.exr` + `-16spp` -> `dir/out-16spp.exr`.
-fn with_stem_suffix(path: &Path, suffix: &str) -> PathBuf {
+pub(super) fn with_stem_suffix(path: &Path, suffix: &str) -> PathBuf {
     let stem = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
