@@ -377,7 +377,7 @@ fn keys_cycle_the_integrator_scale_c_save_and_quit() {
     };
     let t = title(" spp | ");
     assert!(
-        t.contains("| PR c 0.001 |") && t.contains("filter: unavailable"),
+        t.contains("| PR c 0.001 |") && t.contains("filter: off"),
         "{t}"
     );
     assert!(t.contains("Mrays/s") && t.contains(" ms"), "{t}");
@@ -392,6 +392,11 @@ fn keys_cycle_the_integrator_scale_c_save_and_quit() {
     title("| PR c 0.01 |");
     xdotool(&x, &["key", "minus", "minus"]);
     title("| PR c 0.0001 |");
+    // F filters the displayed image (the guides traced for this camera) and back.
+    xdotool(&x, &["key", "f"]);
+    title("filter: on");
+    xdotool(&x, &["key", "f"]);
+    title("filter: off");
     xdotool(&x, &["key", "w", "p"]);
     within("view-0000.png", || {
         dir.join("view-0000.png").exists().then_some(())

@@ -80,19 +80,41 @@ fn parse_debug_resize(s: &str) -> Result<(u32, u32, u32), String> {
     Ok((n(after)?, n(w)?, n(h)?))
 }
 
-/// A post-process applied to the displayed image (F toggles it): the bilateral filter
-/// once it exists.
-pub type Filter = Box<dyn FnMut(&Image) -> Result<Image>>;
+/// F's post-process: the joint bilateral filter (`pathregen::render::Filter`) with its
+/// default settings, its guides traced again whenever the camera or the size changes.
+struct ViewFilter<'c> {
+    filter: pathregen::render::Filter<'c>,
+    settings: pathregen::render::FilterSettings,
+    guides: Option<(Camera, u32, u32, pathregen::render::Guides)>,
+}
+
+impl ViewFilter<'_> {
+    fn apply(
+        &mut self,
+        renderer: &Renderer,
+        scene: &pathregen::scene::Scene,
+        camera: &Camera,
+        image: &Image,
+    ) -> Result<Image> {
+        let (w, h) = (image.width, image.height);
+        let stale =
+            !matches!(&self.guides, Some((c, gw, gh, _)) if c == camera && *gw == w && *gh == h);
+        if stale {
+            let g = pathregen::render::Guides::trace(renderer, scene, camera, w, h)?;
+            self.guides = Some((*camera, w, h, g));
+        }
+        let Some((_, _, _, guides)) = &self.guides else {
+            return Ok(image.clone());
+        };
+        Ok(self.filter.apply(image, guides, &self.settings)?.image)
+    }
+}
 
 /// Longest wait between presents of a resting camera.
 const MAX_INTERVAL: Duration = Duration::from_secs(10);
 const FIRST_INTERVAL: Duration = Duration::from_millis(100);
 
 pub fn run(a: ViewArgs) -> Result<i32> {
-    run_with_filter(a, None)
-}
-
-pub fn run_with_filter(a: ViewArgs, filter: Option<Filter>) -> Result<i32> {
     if a.width == 0 || a.height == 0 {
         bail!(
             "--width/--height {}x{}: both must be at least 1",
@@ -166,7 +188,12 @@ pub fn run_with_filter(a: ViewArgs, filter: Option<Filter>) -> Result<i32> {
             screenshot: a.screenshot.clone(),
             exit: a.exit,
         }),
-        filter,
+        scene: &scene,
+        filter: Some(ViewFilter {
+            filter: pathregen::render::Filter::new(&ctx),
+            settings: Default::default(),
+            guides: None,
+        }),
         filter_on: false,
         debug_resize: a
             .debug_resize
@@ -258,7 +285,8 @@ struct Viewer<'r, 'c> {
     spp_per_frame: u32,
     exposure: f32,
     script: Option<Script>,
-    filter: Option<Filter>,
+    scene: &'r pathregen::scene::Scene,
+    filter: Option<ViewFilter<'c>>,
     filter_on: bool,
     /// `--debug-resize`: after that many scripted frames, this size.
     debug_resize: Option<(u32, PhysicalSize<u32>)>,
@@ -430,7 +458,9 @@ impl Viewer<'_, '_> {
         let mut image = session.image()?;
         if self.filter_on {
             if let Some(f) = &mut self.filter {
-                image = f(&image).context("the filter failed")?;
+                image = f
+                    .apply(self.renderer, self.scene, &self.camera, &image)
+                    .context("the filter failed")?;
             }
         }
         let rgba = image.to_srgb_rgba8(self.exposure);
@@ -598,7 +628,9 @@ impl Viewer<'_, '_> {
         let mut image = session.image()?;
         if self.filter_on {
             if let Some(f) = &mut self.filter {
-                image = f(&image).context("the filter failed")?;
+                image = f
+                    .apply(self.renderer, self.scene, &self.camera, &image)
+                    .context("the filter failed")?;
             }
         }
         let n = (0..10000)
