@@ -2,7 +2,7 @@
 
 /// The default fraction of paths cut at lm. Chosen by `pathregen study` on four scenes
 /// (docs/results/lavapipe/study): c = 0.01 biased an indirectly lit room by -1.0% and a
-/// bright one by -0.45%; 1e-3 kept every scene within 0.25% for some 15% more time
+/// bright one by -0.45%; 1e-3 kept every scene within 0.25% for 3-15% more time
 /// (lm grows as ln c). The paper's Table 1 uses 0.01 (`table1`, `bench`, `profile`).
 pub const DEFAULT_C: f64 = 1e-3;
 
