@@ -451,18 +451,25 @@ impl Viewer<'_, '_> {
         Ok(())
     }
 
-    fn present_new(&mut self, event_loop: &ActiveEventLoop) -> Result<()> {
+    /// The session's image as shown: filtered while F is on; `None` before a session.
+    fn displayed_image(&mut self) -> Result<Option<Image>> {
         let Some(session) = &self.session else {
+            return Ok(None);
+        };
+        let image = session.image()?;
+        match &mut self.filter {
+            Some(f) if self.filter_on => Ok(Some(
+                f.apply(self.renderer, self.scene, &self.camera, &image)
+                    .context("the filter failed")?,
+            )),
+            _ => Ok(Some(image)),
+        }
+    }
+
+    fn present_new(&mut self, event_loop: &ActiveEventLoop) -> Result<()> {
+        let Some(image) = self.displayed_image()? else {
             return Ok(());
         };
-        let mut image = session.image()?;
-        if self.filter_on {
-            if let Some(f) = &mut self.filter {
-                image = f
-                    .apply(self.renderer, self.scene, &self.camera, &image)
-                    .context("the filter failed")?;
-            }
-        }
         let rgba = image.to_srgb_rgba8(self.exposure);
         self.shown = Some(Shown { image, rgba });
         self.schedule.presented(Instant::now());
@@ -622,17 +629,9 @@ impl Viewer<'_, '_> {
 
     /// P: the current image as view-NNNN.exr and .png in the current folder.
     fn save_numbered(&mut self) -> Result<()> {
-        let Some(session) = &self.session else {
+        let Some(image) = self.displayed_image()? else {
             return Ok(());
         };
-        let mut image = session.image()?;
-        if self.filter_on {
-            if let Some(f) = &mut self.filter {
-                image = f
-                    .apply(self.renderer, self.scene, &self.camera, &image)
-                    .context("the filter failed")?;
-            }
-        }
         let n = (0..10000)
             .find(|n| {
                 !Path::new(&format!("view-{n:04}.exr")).exists()
