@@ -247,34 +247,16 @@ impl LineChart {
             let lx = x0 - 6 - text_width(&label, 1) as i64;
             draw_text(&mut img, lx, p as i64 - 4, &label, 1, black);
         }
-        line(
-            &mut img,
-            (x0 as f64, y0 as f64),
-            (x1 as f64, y0 as f64),
-            black,
-            1,
-        );
-        line(
-            &mut img,
-            (x0 as f64, y1 as f64),
-            (x1 as f64, y1 as f64),
-            black,
-            1,
-        );
-        line(
-            &mut img,
-            (x0 as f64, y1 as f64),
-            (x0 as f64, y0 as f64),
-            black,
-            1,
-        );
-        line(
-            &mut img,
-            (x1 as f64, y1 as f64),
-            (x1 as f64, y0 as f64),
-            black,
-            1,
-        );
+        // The frame.
+        let (l, r, top, bot) = (x0 as f64, x1 as f64, y1 as f64, y0 as f64);
+        for (a, c) in [
+            ((l, bot), (r, bot)),
+            ((l, top), (r, top)),
+            ((l, top), (l, bot)),
+            ((r, top), (r, bot)),
+        ] {
+            line(&mut img, a, c, black, 1);
+        }
         let tx = (LEFT + W - RIGHT) as i64 / 2 - text_width(&self.title, 1) as i64 / 2;
         draw_text(&mut img, tx.max(2), 12, &self.title, 1, black);
         let xl = (x0 + x1) / 2 - text_width(&self.x_label, 1) as i64 / 2;

@@ -18,13 +18,8 @@ use std::path::PathBuf;
 pub struct FilterStudyArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
-    /// Reference EXR; give it twice (two independent halves) to have its own noise
-    /// removed from every error.
-    #[arg(long, required = true, num_args = 1)]
-    pub reference: Vec<PathBuf>,
-    /// The reference's own RMSE, when a single reference is given.
-    #[arg(long, default_value_t = 0.0)]
-    pub reference_rmse: f64,
+    #[command(flatten)]
+    pub reference: super::study::ReferenceArgs,
     /// Samples per pixel at which to measure (one progressive render).
     #[arg(long, value_delimiter = ',', default_value = "1,4,16,64")]
     pub spp: Vec<u32>,
@@ -215,12 +210,7 @@ pub fn run(a: FilterStudyArgs) -> Result<i32> {
         .filter(|s| !s.is_empty())
         .map(|s| parse_size(s))
         .collect::<Result<_>>()?;
-    let reference = match a.reference.as_slice() {
-        [one] => Reference::single(Image::read_exr(one)?, a.reference_rmse * a.reference_rmse),
-        [x, y] => Reference::from_halves(&Image::read_exr(x)?, &Image::read_exr(y)?)
-            .with_context(|| format!("{} and {} differ in size", x.display(), y.display()))?,
-        _ => bail!("--reference: give one file, or two independent halves"),
-    };
+    let reference = a.reference.load()?;
     let (width, height) = (reference.image.width, reference.image.height);
     if let Some(d) = &a.images {
         std::fs::create_dir_all(d).with_context(|| format!("--images {}", d.display()))?;
@@ -385,7 +375,7 @@ pub fn run(a: FilterStudyArgs) -> Result<i32> {
             "driver": ctx.info().driver,
             "width": width, "height": height, "seed": a.seed,
             "edge_pixel_share": edge_share,
-            "reference": a.reference.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+            "reference": a.reference.names(),
             "base": base.describe(),
             "spp": rows.iter().map(|(spp, raw, filtered)| json!({
                 "spp": spp,

@@ -18,13 +18,8 @@ use std::time::{Duration, Instant};
 pub struct StudyArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
-    /// Reference EXR; give it twice (two independent halves) to have its own noise
-    /// estimated and removed from every error.
-    #[arg(long, required = true, num_args = 1)]
-    pub reference: Vec<PathBuf>,
-    /// The reference's own RMSE, when a single reference is given (e.g. from its README).
-    #[arg(long, default_value_t = 0.0)]
-    pub reference_rmse: f64,
+    #[command(flatten)]
+    pub reference: ReferenceArgs,
     /// A setting MODE[:c=X][:tr=N], MODE one of no, pr, pr-reuse; repeat the flag.
     /// Default: every mode at c 0.1, 0.01, 1e-3, 1e-4 (Tr 100), and the PR modes at
     /// Tr 10, 30, 300 (the default c). The baseline is NO at the default c.
@@ -49,6 +44,39 @@ pub struct StudyArgs {
     /// Seed of the renders.
     #[arg(long, default_value_t = 0)]
     pub seed: u32,
+}
+
+/// The reference an error is measured against (study, filter-study).
+#[derive(Args, Debug, Clone)]
+pub struct ReferenceArgs {
+    /// Reference EXR; give it twice (two independent halves) to have its own noise
+    /// estimated and removed from every error.
+    #[arg(long = "reference", value_name = "EXR", required = true, num_args = 1)]
+    pub files: Vec<PathBuf>,
+    /// The reference's own RMSE, when a single reference is given (e.g. from its README).
+    #[arg(long, default_value_t = 0.0)]
+    pub reference_rmse: f64,
+}
+
+impl ReferenceArgs {
+    /// Reads the reference: one image with its known RMSE, or the mean of two halves
+    /// with their per-pixel variance.
+    pub fn load(&self) -> Result<Reference> {
+        match self.files.as_slice() {
+            [one] => Ok(Reference::single(
+                Image::read_exr(one)?,
+                self.reference_rmse * self.reference_rmse,
+            )),
+            [x, y] => Reference::from_halves(&Image::read_exr(x)?, &Image::read_exr(y)?)
+                .with_context(|| format!("{} and {} differ in size", x.display(), y.display())),
+            _ => bail!("--reference: give one file, or two independent halves"),
+        }
+    }
+
+    /// The files, for a report.
+    pub fn names(&self) -> Vec<String> {
+        self.files.iter().map(|p| p.display().to_string()).collect()
+    }
 }
 
 /// One setting of the study.
@@ -156,15 +184,7 @@ pub fn run(a: StudyArgs) -> Result<i32> {
             .map(|s| Setting::parse(s))
             .collect::<Result<_>>()?
     };
-    let reference = match a.reference.as_slice() {
-        [one] => Reference::single(read_image(one)?, a.reference_rmse * a.reference_rmse),
-        [x, y] => {
-            let (ix, iy) = (read_image(x)?, read_image(y)?);
-            Reference::from_halves(&ix, &iy)
-                .with_context(|| format!("{} and {} differ in size", x.display(), y.display()))?
-        }
-        _ => bail!("--reference: give one file, or two independent halves"),
-    };
+    let reference = a.reference.load()?;
     let width = a.width.unwrap_or(reference.image.width);
     let height = a.height.unwrap_or(reference.image.height);
     let reference = reference.at_size(width, height).with_context(|| {
@@ -296,7 +316,7 @@ pub fn run(a: StudyArgs) -> Result<i32> {
         "driver": ctx.info().driver,
         "width": width, "height": height, "seed": a.seed,
         "reference": {
-            "files": a.reference.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+            "files": a.reference.names(),
             "noise_rmse": noise,
             "noise_removed": reference.variance.is_some() || reference.known_mse > 0.0,
         },
@@ -325,10 +345,6 @@ pub fn run(a: StudyArgs) -> Result<i32> {
         );
     }
     Ok(0)
-}
-
-fn read_image(path: &Path) -> Result<Image> {
-    Ok(Image::read_exr(path)?)
 }
 
 fn mean3(v: [f64; 3]) -> f64 {
