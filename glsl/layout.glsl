@@ -55,9 +55,23 @@ struct TriangleShading {
 
 struct Material {
     vec3 base_color;
+    float alpha;
     vec3 emission;
-    float reflectance;
+    float metallic;
+    vec3 specular_color;
+    float roughness;
+    float ior;
+    float specular;
+    float transmission;
+    float alpha_cutoff;
+    float normal_scale;
     uint flags;
+    int base_color_texture;
+    int metallic_roughness_texture;
+    int normal_texture;
+    int emissive_texture;
+    float reflectance;
+    uint _pad;
 };
 
 struct Light {

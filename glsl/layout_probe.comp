@@ -50,7 +50,12 @@ void main() {
     U(probe.shading.material); F(probe.shading.light_pdf_area); U(probe.shading.source_index);
     V(probe.shading.c0); V(probe.shading.c1); V(probe.shading.c2);
 
-    V(probe.material.base_color); V(probe.material.emission); F(probe.material.reflectance); U(probe.material.flags);
+    V(probe.material.base_color); F(probe.material.alpha); V(probe.material.emission); F(probe.material.metallic);
+    V(probe.material.specular_color); F(probe.material.roughness); F(probe.material.ior); F(probe.material.specular);
+    F(probe.material.transmission); F(probe.material.alpha_cutoff); F(probe.material.normal_scale); U(probe.material.flags);
+    U(uint(probe.material.base_color_texture)); U(uint(probe.material.metallic_roughness_texture));
+    U(uint(probe.material.normal_texture)); U(uint(probe.material.emissive_texture));
+    F(probe.material.reflectance); U(probe.material._pad);
 
     U(probe.light.triangle); F(probe.light.cdf); F(probe.light.pick_probability); F(probe.light.area);
 

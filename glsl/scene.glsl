@@ -4,6 +4,18 @@
 
 #include "layout.glsl"
 
+// The scene's shading features (src/render/shared.rs scene_feature): the host specializes
+// every scene kernel to what the scene uses, so `if (HAS_X)` code of an unused feature
+// is compiled away. Left at its default, every feature is on.
+layout(constant_id = SPEC_SCENE_FEATURES) const uint SCENE_FEATURES = 0xffffffffu;
+const bool HAS_TEXTURES = (SCENE_FEATURES & FEATURE_TEXTURES) != 0u;
+const bool HAS_NORMAL_MAPS = (SCENE_FEATURES & FEATURE_NORMAL_MAPS) != 0u;
+const bool HAS_SPECULAR = (SCENE_FEATURES & FEATURE_SPECULAR) != 0u;
+const bool HAS_ALPHA = (SCENE_FEATURES & FEATURE_ALPHA) != 0u;
+const bool HAS_PUNCTUAL_LIGHTS = (SCENE_FEATURES & FEATURE_PUNCTUAL_LIGHTS) != 0u;
+const bool HAS_TRANSMISSION = (SCENE_FEATURES & FEATURE_TRANSMISSION) != 0u;
+const bool HAS_ENVIRONMENT = (SCENE_FEATURES & FEATURE_ENVIRONMENT) != 0u;
+
 layout(scalar, set = 0, binding = BINDING_FRAME) readonly buffer FrameBuffer { FrameParams frame; };
 // CwBvhNode (obvhs, 80 bytes) read as five uvec4.
 layout(scalar, set = 0, binding = BINDING_BVH_NODES) readonly buffer BvhNodes { uvec4 bvh_nodes[]; };

@@ -188,7 +188,7 @@ fn shared_scenes_warn_once_and_only_about_what_is_not_modelled() {
     assert!(e.contains("KHR_materials_transmission"), "{e}");
     // The summary line does not repeat them.
     let summary = e.lines().find(|l| l.starts_with("scene '")).unwrap();
-    assert!(!summary.contains("transmission"), "{summary}");
+    assert!(!summary.contains("KHR_materials_transmission"), "{summary}");
     // table1 loads each scene once for its three variants: each warning comes once.
     let o = run_in(
         &d,

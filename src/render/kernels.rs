@@ -29,7 +29,16 @@ const SCENE: [u32; 6] = [
 ];
 
 /// `regenerate_paths` (§3.1, 3.2) or `close_paths` (§3.3, and the NO baseline).
-pub fn trace_paths(ctx: &Context, regenerate: bool, profile: bool) -> GpuResult<Kernel> {
+/// Scene kernels take SCENE_FEATURES (`features`, `scene_feature` bits) as
+/// constant_id SPEC_SCENE_FEATURES = 1.
+const _: () = assert!(super::shared::SPEC_SCENE_FEATURES == 1);
+
+pub fn trace_paths(
+    ctx: &Context,
+    regenerate: bool,
+    profile: bool,
+    features: u32,
+) -> GpuResult<Kernel> {
     let mut bindings = SCENE.to_vec();
     bindings.extend([
         b::PATH_STATES,
@@ -51,7 +60,14 @@ pub fn trace_paths(ctx: &Context, regenerate: bool, profile: bool) -> GpuResult<
     } else {
         TRACE_PATHS
     };
-    Kernel::new(ctx, name, spirv, &bindings, PUSH, &[regenerate as u32])
+    Kernel::new(
+        ctx,
+        name,
+        spirv,
+        &bindings,
+        PUSH,
+        &[regenerate as u32, features],
+    )
 }
 
 pub fn accumulate_film(ctx: &Context) -> GpuResult<Kernel> {
@@ -65,7 +81,7 @@ pub fn accumulate_film(ctx: &Context) -> GpuResult<Kernel> {
     )
 }
 
-pub fn trace_rays(ctx: &Context, any_hit: bool) -> GpuResult<Kernel> {
+pub fn trace_rays(ctx: &Context, any_hit: bool, features: u32) -> GpuResult<Kernel> {
     let mut bindings = SCENE.to_vec();
     bindings.extend([b::RAYS, b::HITS]);
     let name = if any_hit {
@@ -73,13 +89,27 @@ pub fn trace_rays(ctx: &Context, any_hit: bool) -> GpuResult<Kernel> {
     } else {
         "trace_rays (closest hit)"
     };
-    Kernel::new(ctx, name, TRACE_RAYS, &bindings, PUSH, &[any_hit as u32])
+    Kernel::new(
+        ctx,
+        name,
+        TRACE_RAYS,
+        &bindings,
+        PUSH,
+        &[any_hit as u32, features],
+    )
 }
 
-pub fn primary_aov(ctx: &Context) -> GpuResult<Kernel> {
+pub fn primary_aov(ctx: &Context, features: u32) -> GpuResult<Kernel> {
     let mut bindings = SCENE.to_vec();
     bindings.push(b::HITS);
-    Kernel::new(ctx, "primary_aov", PRIMARY_AOV, &bindings, PUSH, &[])
+    Kernel::new(
+        ctx,
+        "primary_aov",
+        PRIMARY_AOV,
+        &bindings,
+        PUSH,
+        &[0, features],
+    )
 }
 
 /// The joint bilateral filter; `demodulate` and `color_weight` are specialization

@@ -89,18 +89,34 @@ pub struct TriangleShading {
     pub c2: [f32; 3],
 }
 
-/// A Lambertian material with emission (binding MATERIALS).
+/// The glTF metallic-roughness material (binding MATERIALS); see
+/// [`crate::scene::Material`] for the meaning of each factor. Texture slots index
+/// TEXTURE_REFS, or are -1 (the factor alone).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
 pub struct Material {
     pub base_color: [f32; 3],
+    pub alpha: f32,
     /// Emitted radiance (emissiveFactor x KHR_materials_emissive_strength).
     pub emission: [f32; 3],
-    /// Hemispherical reflectance of the base colour: the Russian-roulette continuation
-    /// probability where the vertex colour is white (the kernel takes it per hit from
-    /// the albedo, vertex colour included).
-    pub reflectance: f32,
+    pub metallic: f32,
+    pub specular_color: [f32; 3],
+    /// Perceptual roughness.
+    pub roughness: f32,
+    pub ior: f32,
+    pub specular: f32,
+    pub transmission: f32,
+    pub alpha_cutoff: f32,
+    pub normal_scale: f32,
+    /// `shared::material_flag` bits.
     pub flags: u32,
+    pub base_color_texture: i32,
+    pub metallic_roughness_texture: i32,
+    pub normal_texture: i32,
+    pub emissive_texture: i32,
+    /// Hemispherical reflectance of the base colour (the Lambert albedo's largest channel).
+    pub reflectance: f32,
+    pub _pad: u32,
 }
 
 /// One emissive triangle for next-event estimation, chosen by power (binding LIGHTS).
@@ -272,8 +288,10 @@ const _: () = {
     assert!(size_of::<TriangleShading>() == 84);
     assert!(offset_of!(TriangleShading, material) == 36);
     assert!(offset_of!(TriangleShading, c0) == 48);
-    assert!(size_of::<Material>() == 32);
-    assert!(offset_of!(Material, reflectance) == 24);
+    assert!(size_of::<Material>() == 96);
+    assert!(offset_of!(Material, ior) == 48);
+    assert!(offset_of!(Material, flags) == 68);
+    assert!(offset_of!(Material, reflectance) == 88);
     assert!(size_of::<Light>() == 16);
     assert!(size_of::<PathState>() == 132);
     assert!(offset_of!(PathState, primary_t) == 84);

@@ -191,14 +191,15 @@ impl<'r, 'c> Session<'r, 'c> {
         } else {
             (&cache.regenerate_paths, &cache.close_paths)
         };
+        let features = super::renderer::feature_bits(renderer.features);
         let regenerate = match settings.mode {
             Mode::Pr => Some(cached(regenerate_cell, || {
-                kernels::trace_paths(ctx, true, settings.profile)
+                kernels::trace_paths(ctx, true, settings.profile, features)
             })?),
             Mode::No => None,
         };
         let close = cached(close_cell, || {
-            kernels::trace_paths(ctx, false, settings.profile)
+            kernels::trace_paths(ctx, false, settings.profile, features)
         })?;
         let accumulate = cached(&cache.accumulate_film, || kernels::accumulate_film(ctx))?;
         let mut bindings = renderer.scene_bindings(&frame);

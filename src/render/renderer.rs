@@ -7,11 +7,11 @@ use super::kernels;
 use super::layout::{
     DispatchParams, FrameParams, Hit, Light, Material, Ray, Triangle, TriangleShading,
 };
-use super::shared::{binding as b, material_flag, projection, WORKGROUP_SIZE};
+use super::shared::{binding as b, material_flag, projection, scene_feature, WORKGROUP_SIZE};
 use super::{RenderError, RenderSettings, RenderStats, Session};
 use crate::gpu::{BindGroup, Buffer, Context, Kernel};
 use crate::output::Image;
-use crate::scene::{Camera, Projection, Scene, SceneBvh};
+use crate::scene::{AlphaMode, Camera, Projection, Scene, SceneBvh, ShadingFeatures};
 use std::cell::OnceCell;
 
 /// The scene on the GPU, ready for any number of render sessions.
@@ -22,6 +22,8 @@ pub struct Renderer<'c> {
     pub rho_s: f64,
     light_count: u32,
     scene_scale: f32,
+    /// The features the kernels are specialized to (the scene's, or more).
+    pub features: ShadingFeatures,
     /// Pipelines, built on first use and shared by every session (lavapipe compiles
     /// them on creation, which must not land in a measured pass).
     pub(super) kernels: KernelCache,
@@ -68,6 +70,23 @@ impl<'c> Renderer<'c> {
     }
 
     pub fn with_bvh(ctx: &'c Context, scene: &Scene, bvh: &SceneBvh) -> Result<Self, RenderError> {
+        Self::with_features(ctx, scene, bvh, ShadingFeatures::of(scene))
+    }
+
+    /// With kernels specialized to `features`, which must include the scene's own
+    /// ([`ShadingFeatures::ALL`] measures what specialization saves).
+    pub fn with_features(
+        ctx: &'c Context,
+        scene: &Scene,
+        bvh: &SceneBvh,
+        features: ShadingFeatures,
+    ) -> Result<Self, RenderError> {
+        let needed = ShadingFeatures::of(scene);
+        if feature_bits(needed) & !feature_bits(features) != 0 {
+            return Err(RenderError::Settings(format!(
+                "kernels specialized to '{features}' cannot render a scene that needs '{needed}'"
+            )));
+        }
         let total_power: f64 = scene.lights.iter().map(|l| l.power as f64).sum();
         let mut slot_of = vec![0u32; scene.triangles.len()];
         for (slot, &tri) in bvh.order.iter().enumerate() {
@@ -120,15 +139,42 @@ impl<'c> Renderer<'c> {
         let materials: Vec<Material> = scene
             .materials
             .iter()
-            .map(|m| Material {
-                base_color: m.base_color.into(),
-                emission: m.emission.into(),
-                reflectance: m.reflectance(),
-                flags: if m.double_sided {
-                    material_flag::DOUBLE_SIDED
-                } else {
-                    0
-                },
+            .map(|m| {
+                let mut flags = 0;
+                if m.double_sided {
+                    flags |= material_flag::DOUBLE_SIDED;
+                }
+                let alpha_cutoff = match m.alpha_mode {
+                    AlphaMode::Opaque => 0.0,
+                    AlphaMode::Mask { cutoff } => {
+                        flags |= material_flag::ALPHA_MASK;
+                        cutoff
+                    }
+                    AlphaMode::Blend => {
+                        flags |= material_flag::ALPHA_BLEND;
+                        0.0
+                    }
+                };
+                Material {
+                    base_color: m.base_color.into(),
+                    alpha: m.alpha,
+                    emission: m.emission.into(),
+                    metallic: m.metallic,
+                    specular_color: m.specular_color.into(),
+                    roughness: m.roughness,
+                    ior: m.ior,
+                    specular: m.specular,
+                    transmission: m.transmission,
+                    alpha_cutoff,
+                    normal_scale: m.normal_scale,
+                    flags,
+                    base_color_texture: -1,
+                    metallic_roughness_texture: -1,
+                    normal_texture: -1,
+                    emissive_texture: -1,
+                    reflectance: m.reflectance(),
+                    _pad: 0,
+                }
             })
             .collect();
         let node_bytes: &[u8] = bytemuck::cast_slice(bvh.nodes());
@@ -150,6 +196,7 @@ impl<'c> Renderer<'c> {
             rho_s: scene.mean_reflectance(),
             light_count: lights.len() as u32,
             scene_scale: scene.extent(),
+            features,
             kernels: KernelCache::default(),
         })
     }
@@ -241,7 +288,9 @@ impl<'c> Renderer<'c> {
         } else {
             &self.kernels.trace_closest
         };
-        let kernel = cached(cell, || kernels::trace_rays(ctx, any_hit))?;
+        let kernel = cached(cell, || {
+            kernels::trace_rays(ctx, any_hit, feature_bits(self.features))
+        })?;
         let frame = ctx.create_buffer_with(
             "frame",
             &[FrameParams {
@@ -289,7 +338,9 @@ impl<'c> Renderer<'c> {
         let band = rows.end - rows.start;
         check_image_size(self.ctx, width, band, std::mem::size_of::<Hit>() as u64)?;
         let ctx = self.ctx;
-        let kernel = cached(&self.kernels.primary_aov, || kernels::primary_aov(ctx))?;
+        let kernel = cached(&self.kernels.primary_aov, || {
+            kernels::primary_aov(ctx, feature_bits(self.features))
+        })?;
         let frame = ctx.create_buffer_with(
             "frame",
             &[self.frame_params(camera, width, height, 1, 0, 0)?],
@@ -352,6 +403,23 @@ fn dispatch_lanes_from(
         offset += count;
     }
     Ok(ms)
+}
+
+/// `scene_feature` bits of `f`: the SCENE_FEATURES specialization constant.
+pub(super) fn feature_bits(f: ShadingFeatures) -> u32 {
+    use scene_feature as s;
+    [
+        (f.textures, s::TEXTURES),
+        (f.normal_maps, s::NORMAL_MAPS),
+        (f.specular, s::SPECULAR),
+        (f.alpha, s::ALPHA),
+        (f.punctual_lights, s::PUNCTUAL_LIGHTS),
+        (f.transmission, s::TRANSMISSION),
+        (f.environment, s::ENVIRONMENT),
+    ]
+    .iter()
+    .filter(|(on, _)| *on)
+    .fold(0, |bits, (_, bit)| bits | bit)
 }
 
 pub(super) fn groups(lanes: u64) -> u32 {

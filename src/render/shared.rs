@@ -41,6 +41,21 @@ pub mod binding {
     pub const FILTER_INPUT: u32 = 16;
     pub const FILTER_GUIDES: u32 = 17;
     pub const FILTER_OUTPUT: u32 = 18;
+    // Reserved for the materials and lights issue (#10) and BDPT (#11):
+    /// Texture references: image index, sampler, TEXCOORD set and transform.
+    pub const TEXTURE_REFS: u32 = 19;
+    /// The scene's textures: an array of combined image samplers.
+    pub const TEXTURES: u32 = 20;
+    /// KHR_lights_punctual lights.
+    pub const PUNCTUAL_LIGHTS: u32 = 21;
+    /// The environment: its map (a combined image sampler) and its sampling tables.
+    pub const ENVIRONMENT_MAP: u32 = 22;
+    pub const ENVIRONMENT_TABLES: u32 = 23;
+    /// BDPT: the pool of light subpath vertices, and the film that t = 1 splats into.
+    pub const LIGHT_VERTICES: u32 = 24;
+    pub const SPLAT_FILM: u32 = 25;
+    /// Per-triangle texture coordinates and tangents.
+    pub const TRIANGLE_UVS: u32 = 26;
 }
 
 /// Bits of `DispatchParams::flags`.
@@ -66,7 +81,27 @@ pub mod path_flag {
 /// Bits of `Material::flags`.
 pub mod material_flag {
     pub const DOUBLE_SIDED: u32 = 1;
+    /// alphaMode MASK: cut out below alpha_cutoff.
+    pub const ALPHA_MASK: u32 = 2;
+    /// alphaMode BLEND: stochastic transparency.
+    pub const ALPHA_BLEND: u32 = 4;
 }
+
+/// Bits of the SCENE_FEATURES specialization constant (`scene::ShadingFeatures`): code
+/// for a feature the scene does not use is compiled away.
+pub mod scene_feature {
+    pub const TEXTURES: u32 = 1;
+    pub const NORMAL_MAPS: u32 = 2;
+    pub const SPECULAR: u32 = 4;
+    pub const ALPHA: u32 = 8;
+    pub const PUNCTUAL_LIGHTS: u32 = 16;
+    pub const TRANSMISSION: u32 = 32;
+    pub const ENVIRONMENT: u32 = 64;
+}
+
+/// Specialization constant id of SCENE_FEATURES in every kernel that reads the scene
+/// (`Kernel::new` maps entry i of its list to constant_id i).
+pub const SPEC_SCENE_FEATURES: u32 = 1;
 
 /// Bits of `FrameParams::flags`.
 pub mod frame_flag {
@@ -139,6 +174,14 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("BINDING_FILTER_INPUT", binding::FILTER_INPUT),
     ("BINDING_FILTER_GUIDES", binding::FILTER_GUIDES),
     ("BINDING_FILTER_OUTPUT", binding::FILTER_OUTPUT),
+    ("BINDING_TEXTURE_REFS", binding::TEXTURE_REFS),
+    ("BINDING_TEXTURES", binding::TEXTURES),
+    ("BINDING_PUNCTUAL_LIGHTS", binding::PUNCTUAL_LIGHTS),
+    ("BINDING_ENVIRONMENT_MAP", binding::ENVIRONMENT_MAP),
+    ("BINDING_ENVIRONMENT_TABLES", binding::ENVIRONMENT_TABLES),
+    ("BINDING_LIGHT_VERTICES", binding::LIGHT_VERTICES),
+    ("BINDING_SPLAT_FILM", binding::SPLAT_FILM),
+    ("BINDING_TRIANGLE_UVS", binding::TRIANGLE_UVS),
     ("DISPATCH_START_PATHS", dispatch_flag::START_PATHS),
     ("DISPATCH_FINISH_BATCH", dispatch_flag::FINISH_BATCH),
     ("DISPATCH_LANE_MEAN", dispatch_flag::LANE_MEAN),
@@ -147,6 +190,16 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("PATH_HAS_PRIMARY", path_flag::HAS_PRIMARY),
     ("PATH_PRIMARY_PENDING", path_flag::PRIMARY_PENDING),
     ("MATERIAL_DOUBLE_SIDED", material_flag::DOUBLE_SIDED),
+    ("MATERIAL_ALPHA_MASK", material_flag::ALPHA_MASK),
+    ("MATERIAL_ALPHA_BLEND", material_flag::ALPHA_BLEND),
+    ("FEATURE_TEXTURES", scene_feature::TEXTURES),
+    ("FEATURE_NORMAL_MAPS", scene_feature::NORMAL_MAPS),
+    ("FEATURE_SPECULAR", scene_feature::SPECULAR),
+    ("FEATURE_ALPHA", scene_feature::ALPHA),
+    ("FEATURE_PUNCTUAL_LIGHTS", scene_feature::PUNCTUAL_LIGHTS),
+    ("FEATURE_TRANSMISSION", scene_feature::TRANSMISSION),
+    ("FEATURE_ENVIRONMENT", scene_feature::ENVIRONMENT),
+    ("SPEC_SCENE_FEATURES", SPEC_SCENE_FEATURES),
     ("FRAME_REUSE_PRIMARY_HIT", frame_flag::REUSE_PRIMARY_HIT),
     ("PROJECTION_PERSPECTIVE", projection::PERSPECTIVE),
     ("PROJECTION_ORTHOGRAPHIC", projection::ORTHOGRAPHIC),

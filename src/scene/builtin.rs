@@ -112,7 +112,7 @@ pub fn cornell_box() -> Scene {
             name: "light".into(),
             base_color: white,
             emission: Vec3::new(1.0, 0.760_716_8, 0.367_301_36) * 18.387,
-            double_sided: false,
+            ..Material::diffuse("light", white)
         },
         Material::diffuse("white", white),
         Material::diffuse("green", Vec3::new(0.105421, 0.37798, 0.076425)),

@@ -6,7 +6,8 @@
 //! names the file, never a panic.
 
 use super::{
-    Camera, Material, Projection, Scene, SceneCamera, SceneError, SceneTriangle, Unmodelled,
+    AlphaMode, Camera, Material, Projection, Scene, SceneCamera, SceneError, SceneTriangle,
+    Unmodelled,
 };
 use glam::{DMat3, DMat4, DVec3, Vec3};
 use std::collections::{BTreeSet, HashMap, HashSet};
@@ -1000,11 +1001,46 @@ fn convert_material(m: &gltf::Material, unmodelled: &mut BTreeSet<String>) -> Ma
     if m.pbr_specular_glossiness().is_some() {
         note("KHR_materials_pbrSpecularGlossiness");
     }
+    let unit = |x: f32, default: f32| {
+        if x.is_finite() {
+            x.clamp(0.0, 1.0)
+        } else {
+            default
+        }
+    };
+    let (specular, specular_color) = match m.specular() {
+        Some(s) => (
+            unit(s.specular_factor(), 1.0),
+            sanitize(Vec3::from(s.specular_color_factor())),
+        ),
+        None => (1.0, Vec3::ONE),
+    };
+    let ior = m
+        .ior()
+        .filter(|i| i.is_finite() && *i >= 1.0)
+        .unwrap_or(1.5);
     Material {
         name: m.name().unwrap_or("(unnamed)").to_string(),
         base_color: sanitize(Vec3::new(r, g, b)).min(Vec3::ONE),
+        alpha: unit(pbr.base_color_factor()[3], 1.0),
+        alpha_mode: match m.alpha_mode() {
+            gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
+            gltf::material::AlphaMode::Mask => AlphaMode::Mask {
+                cutoff: m.alpha_cutoff().unwrap_or(0.5),
+            },
+            gltf::material::AlphaMode::Blend => AlphaMode::Blend,
+        },
+        metallic: unit(pbr.metallic_factor(), 1.0),
+        roughness: unit(pbr.roughness_factor(), 1.0),
+        ior,
+        specular,
+        specular_color,
+        transmission: m
+            .transmission()
+            .map_or(0.0, |t| unit(t.transmission_factor(), 0.0)),
         emission: sanitize(Vec3::from(e) * strength),
         double_sided: m.double_sided(),
+        ..Material::default()
     }
 }
 

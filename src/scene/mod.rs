@@ -4,12 +4,18 @@
 mod builtin;
 pub mod bvh;
 mod camera;
+mod emitters;
+mod features;
 mod framing;
 mod gltf_loader;
 
 pub use builtin::cornell_box;
 pub use bvh::{BvhStats, SceneBvh};
 pub use camera::{Camera, Projection, SceneCamera};
+pub use emitters::{
+    Environment, EnvironmentMap, PunctualKind, PunctualLight, Sampler, Texture, Wrap,
+};
+pub use features::ShadingFeatures;
 pub use framing::Framing;
 pub use gltf_loader::{
     load_gltf, load_gltf_bytes, load_gltf_bytes_with, load_gltf_with, LoadOptions,
@@ -40,23 +46,109 @@ pub enum SceneError {
     },
 }
 
-/// A Lambertian material with emission, the model pathregen renders (glTF baseColorFactor,
-/// emissiveFactor x KHR_materials_emissive_strength).
+/// How a material's alpha (base colour alpha times its texture's) is used (glTF alphaMode).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum AlphaMode {
+    #[default]
+    Opaque,
+    /// Cut out where alpha < cutoff (tested during traversal).
+    Mask { cutoff: f32 },
+    /// Stochastic transparency: a ray passes with probability 1 - alpha.
+    Blend,
+}
+
+/// KHR_texture_transform: uv' = translate(offset) rotate(rotation) scale(scale) uv.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TextureTransform {
+    pub offset: [f32; 2],
+    pub rotation: f32,
+    pub scale: [f32; 2],
+}
+
+impl Default for TextureTransform {
+    fn default() -> Self {
+        Self {
+            offset: [0.0, 0.0],
+            rotation: 0.0,
+            scale: [1.0, 1.0],
+        }
+    }
+}
+
+/// A material's use of a texture: which of [`Scene::textures`], which TEXCOORD_n, and
+/// its transform.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TextureRef {
+    pub texture: u32,
+    pub texcoord: u32,
+    pub transform: TextureTransform,
+}
+
+/// The glTF 2.0 metallic-roughness material (spec Appendix B) with the extensions
+/// pathregen renders: KHR_materials_emissive_strength, _specular, _ior, _transmission.
+/// Factors are linear; textures multiply them. With metallic 0 and specular 0 it is
+/// exactly Lambert (base colour / pi).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Material {
     pub name: String,
+    /// baseColorFactor RGB (linear), clamped to [0, 1].
     pub base_color: Vec3,
+    /// baseColorFactor alpha.
+    pub alpha: f32,
+    pub alpha_mode: AlphaMode,
+    pub metallic: f32,
+    /// Perceptual roughness (alpha_GGX = roughness²).
+    pub roughness: f32,
+    /// Index of refraction of the dielectric (KHR_materials_ior; 1.5 without).
+    pub ior: f32,
+    /// KHR_materials_specular: specularFactor and specularColorFactor (1 and white
+    /// without). 0 turns the dielectric's specular layer off.
+    pub specular: f32,
+    pub specular_color: Vec3,
+    /// KHR_materials_transmission: transmissionFactor (0 without).
+    pub transmission: f32,
+    /// Emitted radiance: emissiveFactor x KHR_materials_emissive_strength.
     pub emission: Vec3,
     pub double_sided: bool,
+    pub base_color_texture: Option<TextureRef>,
+    /// Roughness in G, metalness in B (glTF).
+    pub metallic_roughness_texture: Option<TextureRef>,
+    pub normal_texture: Option<TextureRef>,
+    pub normal_scale: f32,
+    pub emissive_texture: Option<TextureRef>,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Self {
+            name: String::new(),
+            base_color: Vec3::ONE,
+            alpha: 1.0,
+            alpha_mode: AlphaMode::Opaque,
+            metallic: 0.0,
+            roughness: 1.0,
+            ior: 1.5,
+            specular: 0.0,
+            specular_color: Vec3::ONE,
+            transmission: 0.0,
+            emission: Vec3::ZERO,
+            double_sided: false,
+            base_color_texture: None,
+            metallic_roughness_texture: None,
+            normal_texture: None,
+            normal_scale: 1.0,
+            emissive_texture: None,
+        }
+    }
 }
 
 impl Material {
+    /// A Lambertian material (metallic 0, no specular layer).
     pub fn diffuse(name: &str, base_color: Vec3) -> Self {
         Self {
             name: name.to_string(),
             base_color,
-            emission: Vec3::ZERO,
-            double_sided: false,
+            ..Self::default()
         }
     }
 
@@ -132,6 +224,12 @@ pub struct Scene {
     pub triangles: Vec<SceneTriangle>,
     pub materials: Vec<Material>,
     pub lights: Vec<AreaLight>,
+    /// KHR_lights_punctual lights, sampled by next-event estimation.
+    pub punctual_lights: Vec<PunctualLight>,
+    /// Light from rays that leave the scene (none: black).
+    pub environment: Option<Environment>,
+    /// Decoded textures the materials' [`TextureRef`]s index.
+    pub textures: Vec<Texture>,
     /// The camera that renders: the file's first, one chosen by [`Self::select_camera`],
     /// or framing when the file has none.
     pub camera: Camera,
@@ -169,6 +267,9 @@ impl Scene {
             triangles,
             materials,
             lights,
+            punctual_lights: Vec::new(),
+            environment: None,
+            textures: Vec::new(),
             camera: Camera::default(),
             camera_from_scene,
             cameras: camera
@@ -291,13 +392,14 @@ impl Scene {
     pub fn summary(&self) -> String {
         let emissive = self.materials.iter().filter(|m| m.is_emissive()).count();
         format!(
-            "scene '{}': {} triangles, {} materials ({} emissive), {} area lights, rho_S {:.4}",
+            "scene '{}': {} triangles, {} materials ({} emissive), {} area lights, rho_S {:.4}; shading: {}",
             self.name,
             self.triangles.len(),
             self.materials.len(),
             emissive,
             self.lights.len(),
-            self.mean_reflectance()
+            self.mean_reflectance(),
+            ShadingFeatures::of(self)
         )
     }
 }

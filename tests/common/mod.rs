@@ -123,7 +123,7 @@ pub fn furnace(rho: f32, le: f32) -> Scene {
         name: "furnace".into(),
         base_color: Vec3::splat(rho),
         emission: Vec3::splat(le),
-        double_sided: false,
+        ..Material::diffuse("furnace", Vec3::splat(rho))
     };
     let mut tris = Vec::new();
     // Each face as (corner, edge u, edge v) with u x v pointing into the cube.
