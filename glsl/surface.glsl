@@ -14,8 +14,13 @@ struct Surface {
     // Unit interpolated normal, flipped into the geometric normal's hemisphere.
     vec3 shading_normal;
     uint material;
-    // Base colour times the vertex colour (COLOR_0).
+    // Base colour times the vertex colour (COLOR_0) and the base colour texture.
     vec3 albedo;
+    // The material's factors at this point (textures applied): what bsdf.glsl shades.
+    float metallic;
+    float roughness;
+    // Emitted radiance (emissive texture applied).
+    vec3 emission;
     // The ray arrived at the back of a one-sided surface, which is black.
     bool back_of_one_sided;
     // Area pdf of picking this point for next-event estimation (0 if it does not emit).
@@ -65,6 +70,9 @@ Surface surface_at(TriangleHit h, vec3 ray_dir) {
     // Interpolated so that a uniform colour is exact (white leaves the base colour bit
     // for bit).
     s.albedo = mat.base_color * (sh.c0 + h.b1 * (sh.c1 - sh.c0) + h.b2 * (sh.c2 - sh.c0));
+    s.metallic = mat.metallic;
+    s.roughness = mat.roughness;
+    s.emission = mat.emission;
     s.light_pdf_area = sh.light_pdf_area;
     s.source_index = sh.source_index;
     return s;

@@ -141,7 +141,7 @@ void shade_hit(inout PathState s, vec3 ray_dir, TriangleHit h) {
         return;
     }
     vec3 wo = -ray_dir;
-    vec3 emission = materials[surf.material].emission;
+    vec3 emission = surf.emission;
     if (any(greaterThan(emission, vec3(0.0)))) {
         float w = 1.0;
         if (s.bsdf_pdf > 0.0 && surf.light_pdf_area > 0.0) {
