@@ -9,20 +9,21 @@ layout(push_constant) uniform Push { DispatchParams dispatch; };
 layout(scalar, set = 0, binding = BINDING_RAYS) readonly buffer Rays { Ray rays[]; };
 layout(scalar, set = 0, binding = BINDING_HITS) writeonly buffer Hits { Hit hits[]; };
 
+// Grid-stride: a dispatch of fewer invocations than rays (one dispatch may hold more
+// rays than the 65535-workgroup limit allows lanes) walks them in strides.
 void main() {
-    uint i = gl_GlobalInvocationID.x;
-    if (i >= dispatch.lane_count) {
-        return;
+    uint stride = gl_NumWorkGroups.x * gl_WorkGroupSize.x;
+    for (uint i = gl_GlobalInvocationID.x; i < dispatch.lane_count; i += stride) {
+        Ray r = rays[dispatch.lane_offset + i];
+        TriangleHit h = trace_bvh(r.origin, r.direction, r.tmin, r.tmax, ANY_HIT);
+        Hit out_hit;
+        out_hit.t = h.t;
+        out_hit.triangle = h.triangle == 0xffffffffu ? 0xffffffffu : triangle_shading[h.triangle].source_index;
+        out_hit.normal = vec3(0.0);
+        if (h.triangle != 0xffffffffu) {
+            Triangle tri = triangles[h.triangle];
+            out_hit.normal = normalize(cross(tri.v1 - tri.v0, tri.v2 - tri.v0));
+        }
+        hits[dispatch.lane_offset + i] = out_hit;
     }
-    Ray r = rays[dispatch.lane_offset + i];
-    TriangleHit h = trace_bvh(r.origin, r.direction, r.tmin, r.tmax, ANY_HIT);
-    Hit out_hit;
-    out_hit.t = h.t;
-    out_hit.triangle = h.triangle == 0xffffffffu ? 0xffffffffu : triangle_shading[h.triangle].source_index;
-    out_hit.normal = vec3(0.0);
-    if (h.triangle != 0xffffffffu) {
-        Triangle tri = triangles[h.triangle];
-        out_hit.normal = normalize(cross(tri.v1 - tri.v0, tri.v2 - tri.v0));
-    }
-    hits[dispatch.lane_offset + i] = out_hit;
 }

@@ -105,3 +105,49 @@ fn the_default_shared_folder_is_beside_the_project_not_the_current_folder() {
     );
     assert_eq!(files(&d), w);
 }
+
+/// The scaling run measures each generated scene with every repeat kept: as many
+/// dispatch times as repeats, the fastest no slower than the median, and the ray count
+/// asked for; kernel statistics are listed or said to be unavailable, never silent.
+#[test]
+fn bench_scaling_reports_every_repeat_and_the_kernel_statistics() {
+    let d = tmp("measure-scaling");
+    let o = run_in(
+        &d,
+        &[
+            "bench",
+            "--scaling",
+            "1e3,2000",
+            "--rays",
+            "20000",
+            "--repeats",
+            "3",
+            "--width",
+            "16",
+            "--height",
+            "16",
+            "--spp",
+            "1",
+            "--kernel-stats",
+            "--json",
+            "s.json",
+        ],
+    );
+    assert_ok(&o, "bench --scaling");
+    let out = stdout(&o);
+    assert!(out.contains("regenerate_paths"), "{out}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("s.json")).unwrap()).unwrap();
+    let rows = v["scaling"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    for r in rows {
+        assert!(r["triangles"].as_u64().unwrap() >= 1000, "{r}");
+        let random = &r["random"];
+        assert_eq!(random["rays"], 20000);
+        assert_eq!(random["ms"].as_array().unwrap().len(), 3);
+        assert!(random["min_ms"].as_f64().unwrap() <= random["median_ms"].as_f64().unwrap());
+        assert!(r["pr_mrays_per_s"].as_f64().unwrap() > 0.0, "{r}");
+    }
+    let o = run_in(&d, &["bench", "--scaling", "lots"]);
+    assert_fails(&o, "--scaling lots", "not a triangle count");
+}

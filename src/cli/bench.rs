@@ -1,15 +1,17 @@
-//! `pathregen bench`: BVH build time, closest-hit throughput for primary and random rays,
-//! and NO vs PR at equal spp and at equal time (measured, never asserted).
+//! `pathregen bench`: BVH build time, closest-hit throughput for primary and random rays
+//! (at least 8M rays a dispatch, repeated: min and median), NO vs PR at equal spp and
+//! at equal time, the kernels' register statistics, and a scaling run over generated
+//! scenes of 1k to 10M triangles (measured, never asserted).
 
 use super::presets::{self, Preset};
-use super::{load_scene, open_gpu, SceneArgs};
+use super::{load_scene, open_gpu_with, SceneArgs};
 use anyhow::Result;
 use clap::Args;
 use glam::Vec3;
 use pathregen::output::Image;
 use pathregen::render::layout::Ray;
 use pathregen::render::{Mode, RenderSettings, Renderer};
-use pathregen::scene::SceneBvh;
+use pathregen::scene::{Scene, SceneBvh, ShadingFeatures};
 use serde_json::json;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -62,6 +64,150 @@ pub struct BenchArgs {
     /// Write all figures as JSON.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// Rays traced by each measured traversal dispatch (enough to fill a large GPU many
+    /// times over, so launch and tail do not dominate).
+    #[arg(long, default_value_t = 1 << 23)]
+    pub rays: usize,
+    /// Measured repetitions of each traversal dispatch (min and median are reported).
+    #[arg(long, default_value_t = 5)]
+    pub repeats: usize,
+    /// Print each kernel's driver statistics (registers, spills, instructions) where the
+    /// device offers VK_KHR_pipeline_executable_properties.
+    #[arg(long)]
+    pub kernel_stats: bool,
+    /// Also measure the path tracer built with every shading feature, against the one
+    /// specialized to the scene's features.
+    #[arg(long)]
+    pub all_features: bool,
+    /// Instead of the shared scenes: generated scenes of about these many triangles
+    /// (the Cornell box filled with spheres), e.g. 1e3,1e4,1e5,1e6,1e7: BVH build time
+    /// and memory, random-ray and PR throughput.
+    #[arg(long, value_delimiter = ',', value_name = "COUNTS", value_parser = parse_count)]
+    pub scaling: Option<Vec<usize>>,
+}
+
+fn parse_count(s: &str) -> Result<usize, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{s}' is not a triangle count (e.g. 1e6 or 250000)"))?;
+    if !(1.0..=1e9).contains(&v) {
+        return Err(format!("'{s}': a triangle count is between 1 and 1e9"));
+    }
+    Ok(v.round() as usize)
+}
+
+/// Min and median of a list of milliseconds.
+fn min_median(ms: &[f64]) -> (f64, f64) {
+    let mut v = ms.to_vec();
+    v.sort_by(|a, b| a.total_cmp(b));
+    let median = if v.len() % 2 == 1 {
+        v[v.len() / 2]
+    } else {
+        0.5 * (v[v.len() / 2 - 1] + v[v.len() / 2])
+    };
+    (v[0], median)
+}
+
+/// Traversal throughput of `rays`, traced `repeats` times in one dispatch each.
+fn time_rays(renderer: &Renderer, rays: &[Ray], repeats: usize) -> Result<serde_json::Value> {
+    let _ = renderer.trace_rays(&rays[..rays.len().min(4096)], false)?; // build the pipeline
+    let (_, ms) = renderer.trace_rays_repeated(rays, false, repeats)?;
+    let (min, median) = min_median(&ms);
+    let mrays = |ms: f64| rays.len() as f64 / (ms * 1e3);
+    Ok(json!({
+        "rays": rays.len(), "ms": ms, "min_ms": min, "median_ms": median,
+        "mrays_per_s_best": mrays(min), "mrays_per_s_median": mrays(median),
+    }))
+}
+
+/// "best / median" Mrays/s of a [`time_rays`] result.
+fn rays_cell(v: &serde_json::Value) -> String {
+    format!(
+        "{:.1} / {:.1}",
+        v["mrays_per_s_best"].as_f64().unwrap_or(0.0),
+        v["mrays_per_s_median"].as_f64().unwrap_or(0.0)
+    )
+}
+
+/// `n` camera rays through jittered points of a `w` x `h` image, pixel after pixel.
+fn primary_rays(scene: &Scene, w: u32, h: u32, n: usize) -> Result<Vec<Ray>> {
+    let aspect = w as f32 / h as f32;
+    let mut rng = Lcg(7);
+    let pixels = (w * h) as usize;
+    let mut rays = Vec::with_capacity(n);
+    for i in 0..n {
+        let p = i % pixels;
+        let (x, y) = ((p as u32 % w) as f32, (p as u32 / w) as f32);
+        let (jx, jy) = if i < pixels {
+            (0.5, 0.5)
+        } else {
+            (rng.next(), rng.next())
+        };
+        let sx = 2.0 * (x + jx) / w as f32 - 1.0;
+        let sy = 1.0 - 2.0 * (y + jy) / h as f32;
+        let (origin, direction) = scene
+            .camera
+            .ray(aspect, sx, sy)
+            .ok_or_else(|| anyhow::anyhow!("degenerate camera"))?;
+        rays.push(Ray {
+            origin: origin.into(),
+            tmin: 0.0,
+            direction: direction.into(),
+            tmax: f32::INFINITY,
+        });
+    }
+    Ok(rays)
+}
+
+/// `n` rays from uniform points in the scene's bounds in uniform directions.
+fn random_rays(scene: &Scene, n: usize) -> Vec<Ray> {
+    let (lo, hi) = scene.bounds();
+    let mut rng = Lcg(1);
+    (0..n)
+        .map(|_| {
+            let o = lo + (hi - lo) * Vec3::new(rng.next(), rng.next(), rng.next());
+            let z = 2.0 * rng.next() - 1.0;
+            let phi = std::f32::consts::TAU * rng.next();
+            let s = (1.0 - z * z).max(0.0).sqrt();
+            Ray {
+                origin: o.into(),
+                tmin: 0.0,
+                direction: [s * phi.cos(), s * phi.sin(), z],
+                tmax: f32::INFINITY,
+            }
+        })
+        .collect()
+}
+
+/// Prints the kernels' driver statistics and returns them as JSON.
+fn kernel_stats(scene: &str, renderer: &Renderer) -> Result<serde_json::Value> {
+    let mut out = Vec::new();
+    for (kernel, exes) in renderer.kernel_statistics()? {
+        let Some(exes) = exes else {
+            println!("{scene} {kernel}: the device does not report kernel statistics (no VK_KHR_pipeline_executable_properties)");
+            out.push(json!({"kernel": kernel, "statistics": null}));
+            continue;
+        };
+        for e in &exes {
+            let stats: Vec<String> = e
+                .statistics
+                .iter()
+                .map(|(n, v, _)| format!("{n} {v}"))
+                .collect();
+            println!(
+                "{scene} {kernel} [{} subgroup {}]: {}",
+                e.name,
+                e.subgroup_size,
+                stats.join(", ")
+            );
+        }
+        out.push(json!({"kernel": kernel, "executables": exes.iter().map(|e| json!({
+            "name": e.name, "description": e.description, "subgroup_size": e.subgroup_size,
+            "statistics": e.statistics.iter().map(|(n, v, d)| json!({"name": n, "value": v, "description": d})).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>()}));
+    }
+    Ok(json!(out))
 }
 
 struct Lcg(u64);
@@ -81,8 +227,11 @@ pub fn run(b: BenchArgs) -> Result<i32> {
     if let Some(p) = &b.json {
         pathregen::output::check_writable(p)?;
     }
-    let ctx = open_gpu(&a.device)?;
+    let ctx = open_gpu_with(&a.device, b.kernel_stats)?;
     let info = ctx.info().clone();
+    if let Some(counts) = &b.scaling {
+        return run_scaling(&b, &ctx, counts);
+    }
     let reference_path = shared.join("reference/cornell-box/cornell-box-16k.exr");
     let reference = if presets.iter().any(|(p, _)| p.name == "cornell-box") {
         match Image::read_exr(&reference_path) {
@@ -101,67 +250,44 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         "device: {} ({}), subgroup {}; {}x{}",
         info.name, info.driver, info.subgroup_size, a.width, a.height
     ));
-    lines.push("| scene | tris | BVH ms | primary Mrays/s | random Mrays/s | NO Mrays/s | PR Mrays/s | PR/NO | NO regen/close ms | PR regen/close ms | equal-time RMSE NO / PR |".into());
-    lines.push("|---|---|---|---|---|---|---|---|---|---|---|".into());
+    lines.push(format!(
+        "traversal: {} rays a dispatch, {} repeats (Mrays/s at the fastest / the median)",
+        b.rays, b.repeats
+    ));
+    lines.push("| scene | tris | shading | BVH ms | primary Mrays/s | random Mrays/s | NO Mrays/s | PR Mrays/s | PR/NO | NO regen/close ms | PR regen/close ms | equal-time RMSE NO / PR |".into());
+    lines.push("|---|---|---|---|---|---|---|---|---|---|---|---|".into());
     for (preset, sargs) in presets {
         let scene = load_scene(&sargs)?;
         let bvh = SceneBvh::build(&scene);
         let renderer = Renderer::with_bvh(&ctx, &scene, &bvh)?;
-        // Primary rays: pixel centres; random rays: uniform origins in the bounds,
-        // uniform directions.
         let (w, h) = (a.width, a.height);
-        let aspect = w as f32 / h as f32;
-        let mut primary = Vec::with_capacity((w * h) as usize);
-        for y in 0..h {
-            for x in 0..w {
-                let sx = 2.0 * (x as f32 + 0.5) / w as f32 - 1.0;
-                let sy = 1.0 - 2.0 * (y as f32 + 0.5) / h as f32;
-                let (origin, direction) = scene
-                    .camera
-                    .ray(aspect, sx, sy)
-                    .ok_or_else(|| anyhow::anyhow!("degenerate camera"))?;
-                primary.push(Ray {
-                    origin: origin.into(),
-                    tmin: 0.0,
-                    direction: direction.into(),
-                    tmax: f32::INFINITY,
-                });
-            }
-        }
-        let (lo, hi) = scene.bounds();
-        let mut rng = Lcg(1);
-        let random: Vec<Ray> = (0..w * h)
-            .map(|_| {
-                let o = lo + (hi - lo) * Vec3::new(rng.next(), rng.next(), rng.next());
-                let z = 2.0 * rng.next() - 1.0;
-                let phi = std::f32::consts::TAU * rng.next();
-                let s = (1.0 - z * z).max(0.0).sqrt();
-                Ray {
-                    origin: o.into(),
-                    tmin: 0.0,
-                    direction: [s * phi.cos(), s * phi.sin(), z],
-                    tmax: f32::INFINITY,
-                }
-            })
-            .collect();
-        let _ = renderer.trace_rays(&primary[..primary.len().min(4096)], false)?; // warm-up
-        let (_, primary_ms) = renderer.trace_rays(&primary, false)?;
-        let (_, random_ms) = renderer.trace_rays(&random, false)?;
-        let primary_mrays = primary.len() as f64 / (primary_ms * 1e3);
-        let random_mrays = random.len() as f64 / (random_ms * 1e3);
-
+        let n = b.rays.max(1);
+        let primary = time_rays(&renderer, &primary_rays(&scene, w, h, n)?, b.repeats)?;
+        let random = time_rays(&renderer, &random_rays(&scene, n), b.repeats)?;
+        let stats = if b.kernel_stats {
+            kernel_stats(preset.name, &renderer)?
+        } else {
+            serde_json::Value::Null
+        };
         let mut modes = Vec::new();
         for mode in [Mode::No, Mode::Pr] {
-            let s = RenderSettings {
-                mode,
-                width: w,
-                height: h,
-                ..Default::default()
-            };
-            renderer.render(&s, &scene.camera, 1)?; // warm-up
-            let (_, st) = renderer.render(&s, &scene.camera, a.spp)?;
-            modes.push(st);
+            modes.push(measure_mode(&renderer, &scene, mode, w, h, a.spp)?);
         }
+        // The same PR render with every shading feature compiled in.
+        let all_features = if b.all_features {
+            let all = Renderer::with_features(&ctx, &scene, &bvh, ShadingFeatures::ALL)?;
+            let st = measure_mode(&all, &scene, Mode::Pr, w, h, a.spp)?;
+            lines.push(format!(
+                "{}: PR {:.2} Mrays/s specialized ({}) vs {:.2} all features",
+                preset.name,
+                modes[1].mrays_per_s(),
+                renderer.features,
+                st.mrays_per_s()
+            ));
+            json!({"pr_mrays_per_s": st.mrays_per_s(), "kernel_statistics": if b.kernel_stats { kernel_stats(&format!("{} (all features)", preset.name), &all)? } else { serde_json::Value::Null }})
+        } else {
+            serde_json::Value::Null
+        };
         // Equal time on the Cornell box at the reference's 256x256: RMSE against it.
         let mut equal_time = Vec::new();
         if preset.name == "cornell-box" {
@@ -203,12 +329,13 @@ pub fn run(b: BenchArgs) -> Result<i32> {
             "-".into()
         };
         lines.push(format!(
-            "| {} | {} | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} | {:.2} | {:.1} / {:.1} | {:.1} / {:.1} | {} |",
+            "| {} | {} | {} | {:.1} | {} | {} | {:.2} | {:.2} | {:.2} | {:.1} / {:.1} | {:.1} / {:.1} | {} |",
             preset.name,
             scene.triangles.len(),
+            renderer.features,
             bvh.stats.build_time.as_secs_f64() * 1e3,
-            primary_mrays,
-            random_mrays,
+            rays_cell(&primary),
+            rays_cell(&random),
             no.mrays_per_s(),
             pr.mrays_per_s(),
             pr.mrays_per_s() / no.mrays_per_s().max(1e-12),
@@ -229,18 +356,103 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         results.push(json!({
             "scene": preset.name, "triangles": scene.triangles.len(), "bvh_nodes": bvh.stats.nodes,
             "bvh_build_ms": bvh.stats.build_time.as_secs_f64() * 1e3,
-            "primary_rays": primary.len(), "primary_mrays_per_s": primary_mrays,
-            "random_rays": random.len(), "random_mrays_per_s": random_mrays,
+            "shading": renderer.features.to_string(),
+            "primary": primary, "random": random, "kernel_statistics": stats, "all_features": all_features,
             "no": mode_json(no), "pr": mode_json(pr), "equal_time": equal_time, "rho_s": renderer.rho_s,
         }));
     }
     let doc = json!({
         "device": info.name, "driver": info.driver, "subgroup_size": info.subgroup_size,
         "width": a.width, "height": a.height, "spp": a.spp, "equal_time_seconds": b.time,
+        "rays_per_dispatch": b.rays, "repeats": b.repeats,
         "command": std::env::args().collect::<Vec<_>>().join(" "), "scenes": results,
     });
     if let Some(p) = &b.json {
         super::profile::write_json(p, &doc)?;
+    }
+    for l in lines {
+        println!("{l}");
+    }
+    Ok(0)
+}
+
+/// NO or PR at `spp` after a one-pass warm-up.
+fn measure_mode(
+    renderer: &Renderer,
+    scene: &Scene,
+    mode: Mode,
+    w: u32,
+    h: u32,
+    spp: u32,
+) -> Result<pathregen::render::RenderStats> {
+    let s = RenderSettings {
+        mode,
+        width: w,
+        height: h,
+        ..Default::default()
+    };
+    renderer.render(&s, &scene.camera, 1)?; // warm-up
+    Ok(renderer.render(&s, &scene.camera, spp)?.1)
+}
+
+/// The scaling run: generated scenes of `counts` triangles.
+fn run_scaling(b: &BenchArgs, ctx: &pathregen::gpu::Context, counts: &[usize]) -> Result<i32> {
+    let a = &b.common;
+    let info = ctx.info();
+    let mut lines = vec![
+        format!(
+            "device: {} ({}); {}x{}, PR {} spp; {} random rays a dispatch, {} repeats",
+            info.name, info.driver, a.width, a.height, a.spp, b.rays, b.repeats
+        ),
+        "| triangles | BVH build s | BVH nodes | GPU scene MiB | random Mrays/s (best / median) | PR Mrays/s | PR Mpaths/s |".into(),
+        "|---|---|---|---|---|---|---|".into(),
+    ];
+    let mut rows = Vec::new();
+    for &n in counts {
+        let scene = pathregen::scene::sphere_lattice(n);
+        let bvh = SceneBvh::build(&scene);
+        let renderer = match Renderer::with_bvh(ctx, &scene, &bvh) {
+            Ok(r) => r,
+            Err(e) => {
+                lines.push(format!(
+                    "| {} | {:.2} | {} | - | does not fit: {e} | - | - |",
+                    scene.triangles.len(),
+                    bvh.stats.build_time.as_secs_f64(),
+                    bvh.stats.nodes
+                ));
+                continue;
+            }
+        };
+        if b.kernel_stats && rows.is_empty() {
+            kernel_stats(&scene.name, &renderer)?; // the same kernels for every size
+        }
+        let mib = renderer.scene_bytes() as f64 / 1048576.0;
+        let random = time_rays(&renderer, &random_rays(&scene, b.rays.max(1)), b.repeats)?;
+        let pr = measure_mode(&renderer, &scene, Mode::Pr, a.width, a.height, a.spp)?;
+        let mpaths = pr.paths_completed as f64 / (pr.trace_ms() * 1e3).max(1e-12);
+        lines.push(format!(
+            "| {} | {:.2} | {} | {:.1} | {} | {:.1} | {:.2} |",
+            scene.triangles.len(),
+            bvh.stats.build_time.as_secs_f64(),
+            bvh.stats.nodes,
+            mib,
+            rays_cell(&random),
+            pr.mrays_per_s(),
+            mpaths
+        ));
+        rows.push(json!({
+            "triangles": scene.triangles.len(), "bvh_build_s": bvh.stats.build_time.as_secs_f64(),
+            "bvh_nodes": bvh.stats.nodes, "gpu_scene_bytes": renderer.scene_bytes(),
+            "random": random, "pr_mrays_per_s": pr.mrays_per_s(), "pr_mpaths_per_s": mpaths,
+        }));
+    }
+    if let Some(p) = &b.json {
+        super::profile::write_json(
+            p,
+            &json!({"device": info.name, "driver": info.driver, "width": a.width, "height": a.height,
+                "spp": a.spp, "rays_per_dispatch": b.rays, "repeats": b.repeats,
+                "command": std::env::args().collect::<Vec<_>>().join(" "), "scaling": rows}),
+        )?;
     }
     for l in lines {
         println!("{l}");

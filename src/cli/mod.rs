@@ -356,9 +356,15 @@ pub fn fmt_point(p: glam::Vec3) -> String {
 }
 
 pub fn open_gpu(device: &Option<String>) -> Result<Context> {
+    open_gpu_with(device, false)
+}
+
+/// [`open_gpu`], keeping the kernels' driver statistics when `kernel_statistics`.
+pub fn open_gpu_with(device: &Option<String>, kernel_statistics: bool) -> Result<Context> {
     let ctx = Context::new(&GpuOptions {
         device: device.clone(),
         validation: None,
+        kernel_statistics,
     })
     .context("cannot open a Vulkan device")?;
     eprintln!("device: {}", ctx.info());

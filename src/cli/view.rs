@@ -158,6 +158,7 @@ pub fn run(a: ViewArgs) -> Result<i32> {
         &GpuOptions {
             device: a.scene.device.clone(),
             validation: None,
+            ..Default::default()
         },
         display,
     )

@@ -17,6 +17,9 @@ pub struct GpuOptions {
     /// Enable VK_LAYER_KHRONOS_validation and collect its messages. `None` reads
     /// `PATHREGEN_VALIDATION=1` from the environment.
     pub validation: Option<bool>,
+    /// Build kernels with their driver statistics (registers, spills) kept, where the
+    /// device offers VK_KHR_pipeline_executable_properties (`Kernel::statistics`).
+    pub kernel_statistics: bool,
 }
 
 /// What the renderer and the reports need to know of the device.
@@ -62,6 +65,9 @@ pub(crate) struct Shared {
     pub memory_properties: vk::PhysicalDeviceMemoryProperties,
     pub descriptor_pool: vk::DescriptorPool,
     pub messages: Box<MessageLog>,
+    /// VK_KHR_pipeline_executable_properties, when the device has it: kernels are
+    /// built with CAPTURE_STATISTICS so `Kernel::statistics` can read them.
+    pub pipeline_executables: Option<ash::khr::pipeline_executable_properties::Device>,
 }
 
 impl Shared {
@@ -275,15 +281,26 @@ impl Context {
             check_swapchain_extension(&instance, physical, &info)?;
             device_extensions.push(ash::khr::swapchain::NAME.as_ptr());
         }
+        let executable_stats =
+            options.kernel_statistics && has_pipeline_executable_properties(&instance, physical);
+        if executable_stats {
+            device_extensions.push(ash::khr::pipeline_executable_properties::NAME.as_ptr());
+        }
         let features = vk::PhysicalDeviceFeatures::default().shader_float64(true);
         let mut features12 = vk::PhysicalDeviceVulkan12Features::default()
             .scalar_block_layout(true)
             .host_query_reset(true);
-        let device_info = vk::DeviceCreateInfo::default()
+        let mut executable_features =
+            vk::PhysicalDevicePipelineExecutablePropertiesFeaturesKHR::default()
+                .pipeline_executable_info(true);
+        let mut device_info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
             .enabled_extension_names(&device_extensions)
             .enabled_features(&features)
             .push_next(&mut features12);
+        if executable_stats {
+            device_info = device_info.push_next(&mut executable_features);
+        }
         // SAFETY: features were checked above; create info lives across the call.
         let device = unsafe { instance.create_device(physical, &device_info, None) }
             .call("vkCreateDevice")?;
@@ -304,6 +321,8 @@ impl Context {
             .call("vkCreateDescriptorPool")?;
         let debug_device =
             validation.then(|| ash::ext::debug_utils::Device::new(&instance, &device));
+        let pipeline_executables = executable_stats
+            .then(|| ash::khr::pipeline_executable_properties::Device::new(&instance, &device));
         let shared = Arc::new(Shared {
             entry,
             instance,
@@ -314,6 +333,7 @@ impl Context {
             memory_properties,
             descriptor_pool,
             messages,
+            pipeline_executables,
         });
         let d = &shared.device;
         // SAFETY: the device is alive and these objects are destroyed in Context::drop.
@@ -578,6 +598,30 @@ fn query_capabilities(instance: &ash::Instance, physical: vk::PhysicalDevice) ->
             compute_timestamps: props.limits.timestamp_compute_and_graphics == vk::TRUE,
         }
     }
+}
+
+/// Whether the device offers VK_KHR_pipeline_executable_properties with its
+/// pipelineExecutableInfo feature.
+fn has_pipeline_executable_properties(
+    instance: &ash::Instance,
+    physical: vk::PhysicalDevice,
+) -> bool {
+    // SAFETY: physical belongs to instance.
+    let listed = unsafe { instance.enumerate_device_extension_properties(physical) }
+        .map(|exts| {
+            exts.iter().any(|e| {
+                e.extension_name_as_c_str() == Ok(ash::khr::pipeline_executable_properties::NAME)
+            })
+        })
+        .unwrap_or(false);
+    if !listed {
+        return false;
+    }
+    let mut f = vk::PhysicalDevicePipelineExecutablePropertiesFeaturesKHR::default();
+    let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f);
+    // SAFETY: as above; the chain lives across the call.
+    unsafe { instance.get_physical_device_features2(physical, &mut f2) };
+    f.pipeline_executable_info == vk::TRUE
 }
 
 fn check_swapchain_extension(

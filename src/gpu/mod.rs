@@ -6,11 +6,13 @@ mod commands;
 mod context;
 mod present;
 mod resources;
+mod stats;
 
 pub use commands::{Recorder, Timings};
 pub use context::{Context, DeviceInfo, GpuOptions};
 pub use present::{PresentOutcome, Presenter, WindowHandles};
 pub use resources::{BindGroup, Buffer, Kernel, Readback};
+pub use stats::KernelExecutable;
 
 use ash::vk;
 

@@ -182,7 +182,7 @@ impl Context {
 /// A compute pipeline with its descriptor-set layout (set 0, storage buffers only) and
 /// push-constant range.
 pub struct Kernel {
-    shared: Arc<Shared>,
+    pub(crate) shared: Arc<Shared>,
     pub(crate) raw: vk::Pipeline,
     pub(crate) layout: vk::PipelineLayout,
     pub(crate) set_layout: vk::DescriptorSetLayout,
@@ -256,9 +256,12 @@ impl Kernel {
                 .module(module)
                 .name(c"main")
                 .specialization_info(&spec);
-            let info = vk::ComputePipelineCreateInfo::default()
+            let mut info = vk::ComputePipelineCreateInfo::default()
                 .stage(stage)
                 .layout(layout);
+            if ctx.shared.pipeline_executables.is_some() {
+                info = info.flags(vk::PipelineCreateFlags::CAPTURE_STATISTICS_KHR);
+            }
             let result = d.create_compute_pipelines(vk::PipelineCache::null(), &[info], None);
             d.destroy_shader_module(module, None);
             let raw = match result {

@@ -196,6 +196,7 @@ fn device_worker(
         let ctx = Context::new(&GpuOptions {
             device: Some(selector.to_string()),
             validation: None,
+            ..Default::default()
         })?;
         share.name = ctx.info().name.clone();
         let renderer = Renderer::with_bvh(&ctx, scene, bvh)?;

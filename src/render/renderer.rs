@@ -24,6 +24,8 @@ pub struct Renderer<'c> {
     scene_scale: f32,
     /// The features the kernels are specialized to (the scene's, or more).
     pub features: ShadingFeatures,
+    /// Bytes of the BVH nodes, triangles and shading records on the GPU.
+    scene_bytes: u64,
     /// Pipelines, built on first use and shared by every session (lavapipe compiles
     /// them on creation, which must not land in a measured pass).
     pub(super) kernels: KernelCache,
@@ -197,8 +199,14 @@ impl<'c> Renderer<'c> {
             light_count: lights.len() as u32,
             scene_scale: scene.extent(),
             features,
+            scene_bytes,
             kernels: KernelCache::default(),
         })
+    }
+
+    /// Bytes of the scene's BVH nodes, triangles and shading records on the GPU.
+    pub fn scene_bytes(&self) -> u64 {
+        self.scene_bytes
     }
 
     /// lm for this scene and cut fraction c.
@@ -280,8 +288,49 @@ impl<'c> Renderer<'c> {
         Ok((s.image()?, s.stats().clone()))
     }
 
+    /// The driver's statistics (registers, spills, instructions) of the path-tracing
+    /// and traversal kernels as specialized for this scene, building them if needed;
+    /// each entry's list is `None` where the device lacks
+    /// VK_KHR_pipeline_executable_properties or the context was opened without
+    /// `GpuOptions::kernel_statistics`.
+    #[allow(clippy::type_complexity)]
+    pub fn kernel_statistics(
+        &self,
+    ) -> Result<Vec<(String, Option<Vec<crate::gpu::KernelExecutable>>)>, RenderError> {
+        let ctx = self.ctx;
+        let f = feature_bits(self.features);
+        let c = &self.kernels;
+        let list = [
+            cached(&c.regenerate_paths, || {
+                kernels::trace_paths(ctx, true, false, f)
+            })?,
+            cached(&c.close_paths, || {
+                kernels::trace_paths(ctx, false, false, f)
+            })?,
+            cached(&c.trace_closest, || kernels::trace_rays(ctx, false, f))?,
+            cached(&c.trace_any, || kernels::trace_rays(ctx, true, f))?,
+        ];
+        let mut out = Vec::new();
+        for k in list {
+            out.push((k.name().to_string(), k.statistics()?));
+        }
+        Ok(out)
+    }
+
     /// Traces `rays` (closest or any hit) and returns the hits and the GPU milliseconds.
     pub fn trace_rays(&self, rays: &[Ray], any_hit: bool) -> Result<(Vec<Hit>, f64), RenderError> {
+        let (hits, ms) = self.trace_rays_repeated(rays, any_hit, 1)?;
+        Ok((hits, ms[0]))
+    }
+
+    /// Uploads `rays` once and traces all of them in one dispatch, `repeats` times (at
+    /// least once): the hits and each dispatch's GPU milliseconds, for benchmarks.
+    pub fn trace_rays_repeated(
+        &self,
+        rays: &[Ray],
+        any_hit: bool,
+        repeats: usize,
+    ) -> Result<(Vec<Hit>, Vec<f64>), RenderError> {
         let ctx = self.ctx;
         let cell = if any_hit {
             &self.kernels.trace_any
@@ -298,6 +347,7 @@ impl<'c> Renderer<'c> {
                 ..Default::default()
             }],
         )?;
+        check_fits(ctx, "rays", std::mem::size_of_val(rays) as u64)?;
         let ray_buf = ctx.create_buffer_with("rays", rays)?;
         let hits = ctx.create_buffer("hits", (rays.len() * std::mem::size_of::<Hit>()) as u64)?;
         ctx.fill_buffer(&hits, super::layout::SENTINEL)?;
@@ -305,7 +355,26 @@ impl<'c> Renderer<'c> {
         bindings.push((b::RAYS, &ray_buf));
         bindings.push((b::HITS, &hits));
         let group = ctx.bind_group(kernel, &bindings)?;
-        let ms = dispatch_lanes(ctx, kernel, &group, rays.len())?;
+        let max_lanes = ctx.info().max_workgroup_count_x as u64 * WORKGROUP_SIZE as u64;
+        let push = DispatchParams {
+            lane_count: rays.len() as u32,
+            ..Default::default()
+        };
+        let mut ms = Vec::new();
+        for _ in 0..repeats.max(1) {
+            let t = ctx.submit(|rec| {
+                rec.timed(kernel.name(), |rec| {
+                    rec.dispatch(
+                        kernel,
+                        &group,
+                        bytemuck::bytes_of(&push),
+                        groups((rays.len() as u64).min(max_lanes)),
+                    )
+                });
+                Ok(())
+            })?;
+            ms.push(t.ms(kernel.name()));
+        }
         Ok((ctx.download::<Hit>(&hits)?, ms))
     }
 
@@ -356,19 +425,9 @@ impl<'c> Renderer<'c> {
     }
 }
 
-/// Runs a one-invocation-per-item kernel over `n` items in dispatches the device's
-/// workgroup-count limit allows; returns the GPU milliseconds.
-fn dispatch_lanes(
-    ctx: &Context,
-    kernel: &Kernel,
-    group: &BindGroup,
-    n: usize,
-) -> Result<f64, RenderError> {
-    dispatch_lanes_from(ctx, kernel, group, 0, n)
-}
-
-/// Like [`dispatch_lanes`] over items `first .. first + n`, whose outputs start at
-/// index 0 of their buffer (`pixel_offset = first`).
+/// Runs a one-invocation-per-item kernel over items `first .. first + n` in dispatches
+/// of at most 4M lanes (the workgroup-count limit), whose outputs start at index 0 of
+/// their buffer (`pixel_offset = first`); returns the GPU milliseconds.
 fn dispatch_lanes_from(
     ctx: &Context,
     kernel: &Kernel,

@@ -7,6 +7,7 @@ mod camera;
 mod emitters;
 mod features;
 mod framing;
+mod generated;
 mod gltf_loader;
 
 pub use builtin::cornell_box;
@@ -17,6 +18,7 @@ pub use emitters::{
 };
 pub use features::ShadingFeatures;
 pub use framing::Framing;
+pub use generated::sphere_lattice;
 pub use gltf_loader::{
     load_gltf, load_gltf_bytes, load_gltf_bytes_with, load_gltf_with, LoadOptions,
 };

@@ -13,6 +13,7 @@ pub fn gpu() -> Context {
     match Context::new(&GpuOptions {
         device: std::env::var("PATHREGEN_TEST_DEVICE").ok(),
         validation: Some(true),
+        ..Default::default()
     }) {
         Ok(c) => c,
         Err(e) => {
