@@ -41,6 +41,8 @@ layout(scalar, set = 0, binding = BINDING_COUNTERS) buffer CounterBuffer { Count
 layout(scalar, set = 0, binding = BINDING_PROFILE_COUNTERS) buffer ProfileCounters {
     BounceCounters bounce_counters[PROFILE_MAX_BOUNCES];
     uint restart_histogram[PROFILE_RESTART_BINS];
+    // (active, total) lanes of the regeneration [0] and closing [1] dispatches.
+    uvec2 phase_lanes[2];
 };
 #endif
 
@@ -188,12 +190,17 @@ bool primary_is_dead_end(uint triangle_index, vec3 ray_dir) {
 // §3.1: give a lane whose path just ended new work at once: the next job of the pool,
 // or, reusing the primary hit (§3.2), a new path from the cached first vertex, which is
 // shaded in the next bounce instead of tracing a ray.
+// Set when this lane found the pool empty: the regeneration phase is over.
+bool pool_drained = false;
+
 void regenerate_path(inout PathState s) {
     if (!reuses_primary_hit()) {
         uint job = atomicAdd(next_job, 1u);
         if (job < job_count()) {
             s.restarts += 1u;
             start_job(s, job);
+        } else {
+            pool_drained = true;
         }
         return;
     }
@@ -269,6 +276,9 @@ void count_bounce(uint bounce, bool lane_active) {
         atomicAdd(bounce_counters[slot].active_lanes, active_lanes);
         atomicAdd(bounce_counters[slot].total_lanes, total_lanes);
         atomicAdd(bounce_counters[slot].active_subgroups, 1u);
+        uint phase = ALLOW_REGENERATION ? 0u : 1u;
+        atomicAdd(phase_lanes[phase].x, active_lanes);
+        atomicAdd(phase_lanes[phase].y, total_lanes);
     }
 }
 #endif
@@ -318,6 +328,12 @@ void main() {
             if (ALLOW_REGENERATION && (s.flags & PATH_ALIVE) == 0u) {
                 regenerate_path(s);
             }
+        }
+        // Once the pool is empty, lanes would only idle as their paths end: the
+        // subgroup leaves the regeneration phase and the closing phase (§3.3) finishes
+        // its paths, so the regeneration dispatch keeps its lanes busy.
+        if (ALLOW_REGENERATION && subgroupAny(pool_drained)) {
+            break;
         }
     }
 

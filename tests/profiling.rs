@@ -80,6 +80,22 @@ fn subgroup_counters_are_consistent() {
                         "PR regeneration bounce {b}: {active} of {total} lanes busy"
                     );
                 }
+                // A subgroup that finds the pool empty leaves the regeneration
+                // dispatch, so its drained tail is the closing phase's.
+                let [regen_active, regen_total] = p.phase_lanes[0];
+                let [_, close_total] = p.phase_lanes[1];
+                assert!(regen_total > 0 && close_total > 0, "{:?}", p.phase_lanes);
+                let u = p.regeneration_utilization().unwrap();
+                assert!(
+                    u >= 0.97,
+                    "regeneration utilization {u}: {regen_active} of {regen_total}"
+                );
+                let all: u64 = p.bounces.iter().map(|b| b[1]).sum();
+                assert_eq!(
+                    regen_total + close_total,
+                    all,
+                    "the phases split every bounce"
+                );
             }
             Mode::Pr => {
                 // Lanes with no restart are those whose camera ray missed (pixel work over).

@@ -272,8 +272,8 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
             if t.reuse_primary { "the cached primary hit" } else { "new camera rays (the sample pool)" }
         ),
         String::new(),
-        "| scene | variant | rho_S | la (NO) | la (PR) | lm | NO Mrays/s | PR Mrays/s | S = PR/NO | NO util. | PR util. | NO ms/spp | PR ms/spp |".into(),
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|".into(),
+        "| scene | variant | rho_S | la (NO) | la (PR) | lm | NO Mrays/s | PR Mrays/s | S = PR/NO | NO util. | PR util. | PR regen. util. | NO ms/spp | PR ms/spp |".into(),
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|".into(),
     ];
     for (preset, sargs) in presets {
         let base = load_scene(&sargs)?;
@@ -311,15 +311,15 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
                 let mut ps = renderer.session(&prof_settings, &scene.camera)?;
                 ps.run_pass(a.spp)?;
                 let p = ps.profile();
-                let act: u64 = p.bounces.iter().map(|b| b[0]).sum();
-                let tot: u64 = p.bounces.iter().map(|b| b[1]).sum();
-                per_mode.push((st, act as f64 / tot.max(1) as f64, ps.cut.lm));
+                per_mode.push((st, p.utilization(), p.regeneration_utilization(), ps.cut.lm));
             }
-            let (no, no_util, lm) = &per_mode[0];
-            let (pr, pr_util, _) = &per_mode[1];
+            let (no, no_util, _, lm) = &per_mode[0];
+            let (pr, pr_util, pr_regen_util, _) = &per_mode[1];
+            let regen_cell =
+                pr_regen_util.map_or("-".to_string(), |u| format!("{:.1}%", u * 100.0));
             let s = pr.mrays_per_s() / no.mrays_per_s().max(1e-12);
             md.push(format!(
-                "| {} | {} | {:.3} | {:.2} | {:.2} | {} | {:.2} | {:.2} | {:.2} | {:.0}% | {:.0}% | {:.1} | {:.1} |",
+                "| {} | {} | {:.3} | {:.2} | {:.2} | {} | {:.2} | {:.2} | {:.2} | {:.0}% | {:.0}% | {} | {:.1} | {:.1} |",
                 preset.name,
                 variant,
                 renderer.rho_s,
@@ -331,6 +331,7 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
                 s,
                 no_util * 100.0,
                 pr_util * 100.0,
+                regen_cell,
                 no.trace_ms() / a.spp as f64,
                 pr.trace_ms() / a.spp as f64,
             ));
@@ -338,7 +339,7 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
                 "scene": preset.name, "variant": variant, "reflectance_scale": variant_factor(variant, rho_base),
                 "rho_s": renderer.rho_s, "lm": lm, "la_no": no.mean_path_length(), "la_pr": pr.mean_path_length(),
                 "no": {"mrays_per_s": no.mrays_per_s(), "rays": no.rays(), "shadow_rays": no.shadow_rays, "gpu_ms": no.trace_ms(), "paths": no.paths_completed, "utilization": no_util},
-                "pr": {"mrays_per_s": pr.mrays_per_s(), "rays": pr.rays(), "shadow_rays": pr.shadow_rays, "gpu_ms": pr.trace_ms(), "paths": pr.paths_completed, "utilization": pr_util},
+                "pr": {"mrays_per_s": pr.mrays_per_s(), "rays": pr.rays(), "shadow_rays": pr.shadow_rays, "gpu_ms": pr.trace_ms(), "paths": pr.paths_completed, "utilization": pr_util, "regeneration_utilization": pr_regen_util},
                 "speedup": s,
             }));
         }
@@ -346,7 +347,8 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
     md.push(String::new());
     md.push(
         "Mrays/s counts every ray traced (camera, extension and shadow) over the GPU time of the \
-         path-tracing dispatches. Quality: both modes run the same spp; PR completes more paths per \
+         path-tracing dispatches. Utilization is active over total lanes per bounce, over the whole \
+         pass (util.) and over the regeneration dispatches alone (regen. util., §3.1). Quality: both modes run the same spp; PR completes more paths per \
          pixel sample (see la and paths), so at equal spp it is the less noisy; the paper instead \
          adjusted spp for similar quality and compared throughput, as the S column does."
             .into(),

@@ -175,7 +175,8 @@ impl<'r, 'c> Session<'r, 'c> {
         )?;
         let profile = if settings.profile {
             let bytes = (PROFILE_MAX_BOUNCES as usize * std::mem::size_of::<BounceCounters>()
-                + PROFILE_RESTART_BINS as usize * 4) as u64;
+                + PROFILE_RESTART_BINS as usize * 4
+                + 4 * 4) as u64; // + (active, total) lanes of the two phases
             let buf = ctx.create_buffer("profile counters", bytes)?;
             let rb = ctx.create_readback("profile counters (readback)", bytes)?;
             Some((buf, rb))
@@ -537,6 +538,10 @@ impl<'r, 'c> Session<'r, 'c> {
             }
             for i in 0..PROFILE_RESTART_BINS as usize {
                 pd.restarts_histogram[i] += words[nb * 3 + i] as u64;
+            }
+            let phases = nb * 3 + PROFILE_RESTART_BINS as usize;
+            for (k, lanes) in pd.phase_lanes.iter_mut().flatten().enumerate() {
+                *lanes += words[phases + k] as u64;
             }
         }
         Ok(self.pool_readback.read::<u32>()[0])

@@ -94,4 +94,22 @@ pub struct ProfileData {
     /// (active lanes, total lanes, active subgroups) per global bounce index.
     pub bounces: Vec<[u64; 3]>,
     pub restarts_histogram: Vec<u64>,
+    /// (active, total) lanes summed over the bounces of the regeneration [0] and the
+    /// closing [1] dispatches (NO runs closing dispatches only).
+    pub phase_lanes: [[u64; 2]; 2],
+}
+
+impl ProfileData {
+    /// Active over total lanes of all bounces.
+    pub fn utilization(&self) -> f64 {
+        let active: u64 = self.bounces.iter().map(|b| b[0]).sum();
+        let total: u64 = self.bounces.iter().map(|b| b[1]).sum();
+        active as f64 / total.max(1) as f64
+    }
+
+    /// Active over total lanes of the regeneration dispatches (§3.1); None without any.
+    pub fn regeneration_utilization(&self) -> Option<f64> {
+        let [active, total] = self.phase_lanes[0];
+        (total > 0).then(|| active as f64 / total as f64)
+    }
 }
