@@ -227,7 +227,7 @@ pub fn run(b: BenchArgs) -> Result<i32> {
     if let Some(p) = &b.json {
         pathregen::output::check_writable(p)?;
     }
-    let ctx = open_gpu_with(&a.device, b.kernel_stats)?;
+    let ctx = open_gpu_with(&a.device, b.kernel_stats, None)?;
     let info = ctx.info().clone();
     if let Some(counts) = &b.scaling {
         return run_scaling(&b, &ctx, counts);

@@ -356,15 +356,21 @@ pub fn fmt_point(p: glam::Vec3) -> String {
 }
 
 pub fn open_gpu(device: &Option<String>) -> Result<Context> {
-    open_gpu_with(device, false)
+    open_gpu_with(device, false, None)
 }
 
-/// [`open_gpu`], keeping the kernels' driver statistics when `kernel_statistics`.
-pub fn open_gpu_with(device: &Option<String>, kernel_statistics: bool) -> Result<Context> {
+/// [`open_gpu`], keeping the kernels' driver statistics when `kernel_statistics`, with
+/// a watchdog of `timeout_s` seconds a submission when given.
+pub fn open_gpu_with(
+    device: &Option<String>,
+    kernel_statistics: bool,
+    timeout_s: Option<f64>,
+) -> Result<Context> {
     let ctx = Context::new(&GpuOptions {
         device: device.clone(),
         validation: None,
         kernel_statistics,
+        timeout: timeout_s.map(std::time::Duration::from_secs_f64),
     })
     .context("cannot open a Vulkan device")?;
     eprintln!("device: {}", ctx.info());

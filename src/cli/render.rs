@@ -2,7 +2,7 @@
 
 use super::filter::{Extras, FilterArgs, PreviewArgs};
 use super::outputs::Outputs;
-use super::{load_scene, open_gpu, ModeArg, SceneArgs};
+use super::{load_scene, open_gpu_with, ModeArg, SceneArgs};
 use anyhow::{bail, Result};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -74,6 +74,14 @@ pub struct RenderArgs {
     /// that starts at sample S fails as if lost.
     #[arg(long, hide = true, requires = "devices")]
     pub debug_fail_range: Option<u32>,
+    /// The watchdog: fail if one GPU submission runs longer than this many seconds,
+    /// naming the dispatch the GPU had reached (its crash marker).
+    #[arg(long, value_name = "SECONDS", value_parser = parse_timeout)]
+    pub gpu_timeout: Option<f64>,
+    /// Debugging the watchdog and crash markers: the first batch's last path-tracing
+    /// dispatch stalls until the watchdog fires.
+    #[arg(long, hide = true, requires = "gpu_timeout")]
+    pub debug_stall: bool,
     /// Image width in pixels.
     #[arg(long, default_value_t = 256, allow_hyphen_values = true)]
     pub width: u32,
@@ -216,11 +224,12 @@ pub fn run(a: RenderArgs) -> Result<i32> {
             NormalizeArg::Lane => pathregen::render::Normalization::Lane,
         },
         first_sample: a.sample_range.map_or(0, |r| r.0),
+        debug_stall: a.debug_stall,
     };
     if let Some(devices) = &a.devices {
         return run_on_devices(&a, devices, &scene, &settings, &outputs);
     }
-    let ctx = open_gpu(&a.scene.device)?;
+    let ctx = open_gpu_with(&a.scene.device, false, a.gpu_timeout)?;
     let renderer = Renderer::new(&ctx, &scene)?;
     eprintln!(
         "BVH: {} nodes over {} triangles, built in {:.1} ms",
@@ -644,5 +653,12 @@ fn srgb_to_linear(c: f32) -> f32 {
         c / 12.92
     } else {
         ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+fn parse_timeout(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v > 0.0 && v.is_finite() => Ok(v),
+        _ => Err(format!("'{s}' is not a positive number of seconds")),
     }
 }

@@ -31,7 +31,8 @@ pub struct Recorder<'a> {
     /// A scope found the timestamp pool full: the submission fails rather than report
     /// partial timings.
     timestamps_overflowed: bool,
-    last_dispatch: String,
+    /// Names of the dispatches recorded, in order (crash marker i names entry i - 1).
+    dispatches: Vec<String>,
 }
 
 impl Recorder<'_> {
@@ -40,7 +41,20 @@ impl Recorder<'_> {
     pub fn dispatch(&mut self, kernel: &Kernel, group: &BindGroup, push: &[u8], groups: u32) {
         let d = &self.ctx.shared.device;
         debug_assert!(push.len() as u32 == kernel.push_constant_size);
-        self.last_dispatch = kernel.name().to_string();
+        self.dispatches.push(kernel.name().to_string());
+        // The crash marker: once the commands before have finished (the barrier after
+        // each), the GPU writes this dispatch's index before starting it.
+        // SAFETY: recording; the marker buffer lives as long as the context.
+        unsafe {
+            d.cmd_fill_buffer(
+                self.cb,
+                self.ctx.markers.buffer.raw,
+                0,
+                4,
+                self.dispatches.len() as u32,
+            )
+        };
+        self.barrier();
         // SAFETY: the command buffer is recording; kernel and group outlive the
         // submission, which is waited on before `submit` returns.
         unsafe {
@@ -175,6 +189,13 @@ impl Context {
         record: impl FnOnce(&mut Recorder) -> GpuResult<()>,
     ) -> GpuResult<Timings> {
         let d = &self.shared.device;
+        if self.poisoned.get() {
+            return Err(GpuError::Timeout {
+                seconds: self.timeout.map_or(0.0, |t| t.as_secs_f64()),
+                reached: "(an earlier submission that never finished)".into(),
+            });
+        }
+        self.set_marker_words([0, 0]);
         // SAFETY: the previous submission was waited on, so the command buffer and the
         // query pool are free to reset.
         unsafe {
@@ -194,7 +215,7 @@ impl Context {
             scopes: Vec::new(),
             next_query: 0,
             timestamps_overflowed: false,
-            last_dispatch: String::from("(none)"),
+            dispatches: Vec::new(),
         };
         let recorded = record(&mut rec);
         // SAFETY: ends the recording begun above, even when `record` failed.
@@ -206,11 +227,11 @@ impl Context {
                 max: MAX_TIMESTAMPS / 2,
             });
         }
-        let last = rec.last_dispatch.clone();
+        let dispatches = std::mem::take(&mut rec.dispatches);
         let lost = |result: vk::Result, call: &'static str| {
             if result == vk::Result::ERROR_DEVICE_LOST {
                 GpuError::DeviceLost {
-                    last_dispatch: last.clone(),
+                    last_dispatch: self.reached(&dispatches),
                 }
             } else {
                 GpuError::Vulkan { call, result }
@@ -218,12 +239,18 @@ impl Context {
         };
         let cbs = [self.command_buffer];
         let submit = vk::SubmitInfo::default().command_buffers(&cbs);
+        let wait_ns = self
+            .timeout
+            .map_or(u64::MAX, |t| t.as_nanos().min(u64::MAX as u128) as u64);
         // SAFETY: the command buffer is fully recorded; the fence is unsignalled.
         unsafe {
             d.queue_submit(self.queue, &[submit], self.fence)
                 .map_err(|e| lost(e, "vkQueueSubmit"))?;
-            d.wait_for_fences(&[self.fence], true, u64::MAX)
-                .map_err(|e| lost(e, "vkWaitForFences"))?;
+            match d.wait_for_fences(&[self.fence], true, wait_ns) {
+                Ok(()) => {}
+                Err(vk::Result::TIMEOUT) => return Err(self.watchdog_fired(&dispatches)),
+                Err(e) => return Err(lost(e, "vkWaitForFences")),
+            }
             d.reset_fences(&[self.fence]).call("vkResetFences")?;
         }
         let mut timings = Timings::default();
@@ -254,6 +281,63 @@ impl Context {
             }
         }
         Ok(timings)
+    }
+
+    /// "'NAME' (dispatch K of N)" from the crash marker, or the last recorded dispatch
+    /// when the GPU wrote none.
+    fn reached(&self, dispatches: &[String]) -> String {
+        let k = self.marker_words()[0] as usize;
+        match dispatches.get(k.wrapping_sub(1)) {
+            Some(name) if k == dispatches.len() => {
+                format!("'{name}' (dispatch {k} of {k}, the last recorded)")
+            }
+            Some(name) => format!(
+                "'{name}' (dispatch {k} of {}; the last recorded was '{}')",
+                dispatches.len(),
+                dispatches[dispatches.len() - 1]
+            ),
+            None => format!(
+                "no dispatch (no crash marker written; the last recorded was '{}')",
+                dispatches.last().map_or("(none)", |n| n.as_str())
+            ),
+        }
+    }
+
+    /// The submission outlived the watchdog: names the dispatch reached, releases a
+    /// dispatch stalled on purpose, and waits briefly for it so the context stays
+    /// usable; if it still runs, the context is poisoned.
+    fn watchdog_fired(&self, dispatches: &[String]) -> GpuError {
+        let reached = self.reached(dispatches);
+        let mut words = self.marker_words();
+        words[1] = 1;
+        self.set_marker_words(words);
+        let d = &self.shared.device;
+        // SAFETY: the fence belongs to this submission; waiting has no other effect.
+        let finished = unsafe { d.wait_for_fences(&[self.fence], true, 5_000_000_000) }.is_ok();
+        if finished {
+            // SAFETY: the fence is signalled and no submission uses it.
+            let _ = unsafe { d.reset_fences(&[self.fence]) };
+        } else {
+            self.poisoned.set(true);
+        }
+        GpuError::Timeout {
+            seconds: self.timeout.map_or(0.0, |t| t.as_secs_f64()),
+            reached,
+        }
+    }
+
+    fn marker_words(&self) -> [u32; 2] {
+        let mut w = [0u32; 2];
+        // SAFETY: the mapping is 8 bytes of host-coherent memory; the GPU only writes
+        // whole words of it, so a read sees the old or the new word.
+        unsafe { std::ptr::copy_nonoverlapping(self.markers.mapped, w.as_mut_ptr().cast(), 8) };
+        w
+    }
+
+    fn set_marker_words(&self, w: [u32; 2]) {
+        // SAFETY: as in `marker_words`; a host write while a kernel polls word 1 is the
+        // intended use (the kernel polls it with atomics).
+        unsafe { std::ptr::copy_nonoverlapping(w.as_ptr().cast(), self.markers.mapped, 8) };
     }
 
     /// Writes `bytes` into `buffer` at `offset` through a staging buffer.

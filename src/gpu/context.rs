@@ -20,6 +20,9 @@ pub struct GpuOptions {
     /// Build kernels with their driver statistics (registers, spills) kept, where the
     /// device offers VK_KHR_pipeline_executable_properties (`Kernel::statistics`).
     pub kernel_statistics: bool,
+    /// The watchdog: a submission that has not finished after this long fails with
+    /// `GpuError::Timeout` naming the dispatch the GPU reached (None: wait forever).
+    pub timeout: Option<std::time::Duration>,
 }
 
 /// What the renderer and the reports need to know of the device.
@@ -124,6 +127,15 @@ pub struct Context {
     pub(crate) queue_family: u32,
     /// Opened with the surface and swapchain extensions (for `Presenter`).
     pub(crate) presentable: bool,
+    /// Crash markers (kajiya's): word 0 is written by the GPU before each dispatch with
+    /// its 1-based index in the submission, so a lost device or a watchdog timeout names
+    /// the dispatch the GPU reached, not the last one recorded. Word 1 releases a
+    /// dispatch stalled on purpose (`debug_control`).
+    pub(crate) markers: super::resources::Staging,
+    pub(crate) timeout: Option<std::time::Duration>,
+    /// A submission timed out and may still run: later submissions fail at once and
+    /// drop leaves the device to the process exit.
+    pub(crate) poisoned: std::cell::Cell<bool>,
     info: DeviceInfo,
 }
 
@@ -371,7 +383,11 @@ impl Context {
         shared.set_name(queue, "compute queue");
         shared.set_name(command_buffer, "main command buffer");
         shared.set_name(query_pool, "timestamps");
+        let markers = super::resources::Staging::create(&shared, "crash markers", 12)?;
         Ok(Self {
+            markers,
+            timeout: options.timeout,
+            poisoned: std::cell::Cell::new(false),
             shared,
             queue,
             command_pool,
@@ -388,6 +404,13 @@ impl Context {
 
     pub fn info(&self) -> &DeviceInfo {
         &self.info
+    }
+
+    /// A host-visible buffer of two words a kernel may bind for debugging: word 0 is
+    /// the crash marker, word 1 is set to 1 by the host when the watchdog fires, to
+    /// release a dispatch that stalls on purpose.
+    pub fn debug_control(&self) -> &super::Buffer {
+        &self.markers.buffer
     }
 
     /// Validation messages so far (empty unless validation is on), and clears them.
@@ -428,6 +451,9 @@ impl Context {
 
 impl Drop for Context {
     fn drop(&mut self) {
+        if self.poisoned.get() {
+            return; // a submission may still run: leave everything to the process exit
+        }
         let d = &self.shared.device;
         // SAFETY: wait_idle makes sure nothing recorded is still running.
         unsafe {

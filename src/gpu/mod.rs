@@ -41,11 +41,17 @@ pub enum GpuError {
         call: &'static str,
         result: vk::Result,
     },
+    #[error("the GPU device was lost (VK_ERROR_DEVICE_LOST); the GPU had reached {last_dispatch}")]
+    DeviceLost {
+        /// The dispatch the GPU had started, from the crash marker (with its place in
+        /// the submission), else the last one recorded.
+        last_dispatch: String,
+    },
     #[error(
-        "the GPU device was lost (VK_ERROR_DEVICE_LOST) during a submission whose last dispatch \
-         was '{last_dispatch}'"
+        "the GPU did not finish a submission within {seconds} s (the watchdog); it had \
+         reached {reached}"
     )]
-    DeviceLost { last_dispatch: String },
+    Timeout { seconds: f64, reached: String },
     #[error(
         "a submission recorded more than {max} timed scopes ({scopes} at least); its timings \
          would be partial, so it was not run"

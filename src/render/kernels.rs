@@ -16,6 +16,7 @@ pub const ACCUMULATE_FILM: &[u8] = spirv!("accumulate_film");
 pub const TRACE_RAYS: &[u8] = spirv!("trace_rays");
 pub const PRIMARY_AOV: &[u8] = spirv!("primary_aov");
 pub const LAYOUT_PROBE: &[u8] = spirv!("layout_probe");
+pub const DEBUG_STALL: &[u8] = spirv!("debug_stall");
 pub const BILATERAL_FILTER: &[u8] = spirv!("bilateral_filter");
 
 const PUSH: u32 = std::mem::size_of::<DispatchParams>() as u32;
@@ -145,4 +146,9 @@ pub fn layout_probe(ctx: &Context) -> GpuResult<Kernel> {
         0,
         &[],
     )
+}
+
+/// Spins until the watchdog releases it (testing crash markers).
+pub fn debug_stall(ctx: &Context) -> GpuResult<Kernel> {
+    Kernel::new(ctx, "debug_stall", DEBUG_STALL, &[b::DEBUG_CONTROL], 0, &[])
 }

@@ -211,7 +211,7 @@ fn device_worker(
                 });
                 if fire {
                     return Err(RenderError::Gpu(GpuError::DeviceLost {
-                        last_dispatch: "(injected fault)".into(),
+                        last_dispatch: "no dispatch (an injected fault)".into(),
                     }));
                 }
                 let s = RenderSettings {

@@ -77,6 +77,10 @@ pub struct Session<'r, 'c> {
     film: Buffer,
     pool: Buffer,
     pool_readback: Readback,
+    /// Record `debug_stall` before the next trace dispatch (RenderSettings::debug_stall)
+    /// once, before the first batch's last one.
+    stall_pending: bool,
+    stall_next: bool,
     counters: Buffer,
     counters_readback: Readback,
     profile: Option<(Buffer, Readback)>,
@@ -231,6 +235,8 @@ impl<'r, 'c> Session<'r, 'c> {
             film,
             pool,
             pool_readback,
+            stall_pending: settings.debug_stall,
+            stall_next: false,
             counters,
             counters_readback,
             profile,
@@ -437,6 +443,7 @@ impl<'r, 'c> Session<'r, 'c> {
             let mut flags = if first { dispatch_flag::START_PATHS } else { 0 };
             if last {
                 flags |= dispatch_flag::FINISH_BATCH;
+
                 if self.lane_mean {
                     flags |= dispatch_flag::LANE_MEAN;
                 }
@@ -447,6 +454,12 @@ impl<'r, 'c> Session<'r, 'c> {
                 flags,
                 ..batch
             };
+            // Debugging the watchdog: the first batch's last dispatch is preceded by one
+            // that stalls until released.
+            if last && self.stall_pending {
+                self.stall_pending = false;
+                self.stall_next = true;
+            }
             self.submit_trace(self.close, Scope::Closing, push, first, last)?;
             first = false;
             bounce += n;
@@ -471,6 +484,16 @@ impl<'r, 'c> Session<'r, 'c> {
         let profile = &self.profile;
         let group_trace = &self.group_trace;
         let (acc_kernel, group_acc) = (self.accumulate, &self.group_accumulate);
+        let stall_group;
+        let stall = if std::mem::take(&mut self.stall_next) {
+            let k = cached(&self.renderer.kernels.debug_stall, || {
+                kernels::debug_stall(ctx)
+            })?;
+            stall_group = ctx.bind_group(k, &[(b::DEBUG_CONTROL, ctx.debug_control())])?;
+            Some((k, &stall_group))
+        } else {
+            None
+        };
         let timings = ctx.submit(|rec| {
             rec.fill(counters, 0);
             if start {
@@ -479,6 +502,9 @@ impl<'r, 'c> Session<'r, 'c> {
             }
             if let Some((p, _)) = profile {
                 rec.fill(p, 0);
+            }
+            if let Some((k, g)) = stall {
+                rec.dispatch(k, g, &[], 65535);
             }
             rec.timed(scope.name(), |rec| {
                 rec.dispatch(

@@ -51,6 +51,7 @@ pub(super) struct KernelCache {
     trace_closest: OnceCell<Kernel>,
     trace_any: OnceCell<Kernel>,
     primary_aov: OnceCell<Kernel>,
+    pub(super) debug_stall: OnceCell<Kernel>,
 }
 
 pub(super) fn cached(

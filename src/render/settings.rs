@@ -49,6 +49,9 @@ pub struct RenderSettings {
     /// Index of every pixel's first sample: a render of samples `first_sample ..
     /// first_sample + spp` (each sample's random stream depends on its index only).
     pub first_sample: u32,
+    /// Debugging crash markers: the first batch's last trace dispatch spins until the
+    /// host sets the context's `debug_control` release word (its watchdog does).
+    pub debug_stall: bool,
 }
 
 /// How completed paths become a pixel value under primary-hit reuse (the pool's
@@ -76,6 +79,7 @@ impl Default for RenderSettings {
             dispatch_budget: None,
             normalization: Normalization::Pixel,
             first_sample: 0,
+            debug_stall: false,
         }
     }
 }

@@ -56,6 +56,8 @@ pub mod binding {
     pub const SPLAT_FILM: u32 = 25;
     /// Per-triangle texture coordinates and tangents.
     pub const TRIANGLE_UVS: u32 = 26;
+    /// The context's host-visible debug words (crash marker, stall release).
+    pub const DEBUG_CONTROL: u32 = 27;
 }
 
 /// Bits of `DispatchParams::flags`.
@@ -182,6 +184,7 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("BINDING_LIGHT_VERTICES", binding::LIGHT_VERTICES),
     ("BINDING_SPLAT_FILM", binding::SPLAT_FILM),
     ("BINDING_TRIANGLE_UVS", binding::TRIANGLE_UVS),
+    ("BINDING_DEBUG_CONTROL", binding::DEBUG_CONTROL),
     ("DISPATCH_START_PATHS", dispatch_flag::START_PATHS),
     ("DISPATCH_FINISH_BATCH", dispatch_flag::FINISH_BATCH),
     ("DISPATCH_LANE_MEAN", dispatch_flag::LANE_MEAN),
@@ -219,4 +222,5 @@ pub const KERNEL_SOURCES: &[(&str, &str, &[&str])] = &[
     ("primary_aov", "primary_aov.comp", &[]),
     ("bilateral_filter", "bilateral_filter.comp", &[]),
     ("layout_probe", "layout_probe.comp", &[]),
+    ("debug_stall", "debug_stall.comp", &[]),
 ];
