@@ -165,4 +165,19 @@ struct FilterDispatchParams {
     float k_spatial_mixed;
 };
 
+struct BsdfProbeParams {
+    vec3 base_color;
+    float metallic;
+    vec3 specular_color;
+    float roughness;
+    vec3 normal;
+    float ior;
+    vec3 wo;
+    float specular;
+    float transmission;
+    uint mode;
+    uint count;
+    uint seed;
+};
+
 #endif

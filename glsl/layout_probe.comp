@@ -23,6 +23,7 @@ layout(scalar, set = 0, binding = BINDING_PROBE_IN) readonly buffer ProbeIn {
     Hit hit;
     FilterGuide guide;
     FilterDispatchParams filter_dispatch;
+    BsdfProbeParams bsdf_probe;
 } probe;
 layout(scalar, set = 0, binding = BINDING_PROBE_OUT) writeonly buffer ProbeOut { uint words[]; };
 
@@ -84,4 +85,9 @@ void main() {
     U(probe.filter_dispatch.tile_offset); F(probe.filter_dispatch.k_spatial); F(probe.filter_dispatch.k_normal);
     F(probe.filter_dispatch.k_depth); F(probe.filter_dispatch.k_albedo); F(probe.filter_dispatch.k_color);
     U(probe.filter_dispatch.mixed_radius); F(probe.filter_dispatch.k_spatial_mixed);
+
+    V(probe.bsdf_probe.base_color); F(probe.bsdf_probe.metallic); V(probe.bsdf_probe.specular_color);
+    F(probe.bsdf_probe.roughness); V(probe.bsdf_probe.normal); F(probe.bsdf_probe.ior); V(probe.bsdf_probe.wo);
+    F(probe.bsdf_probe.specular); F(probe.bsdf_probe.transmission); U(probe.bsdf_probe.mode);
+    U(probe.bsdf_probe.count); U(probe.bsdf_probe.seed);
 }

@@ -19,6 +19,13 @@ struct Surface {
     // The material's factors at this point (textures applied): what bsdf.glsl shades.
     float metallic;
     float roughness;
+    // The dielectric's specular layer (KHR_materials_specular, _ior) and its
+    // transmission (KHR_materials_transmission); read only by specular and
+    // transmissive kernels (HAS_SPECULAR, HAS_TRANSMISSION), else 0.
+    float specular;
+    vec3 specular_color;
+    float ior;
+    float transmission;
     // Emitted radiance (emissive texture applied).
     vec3 emission;
     // The ray arrived at the back of a one-sided surface, which is black.
@@ -72,6 +79,16 @@ Surface surface_at(TriangleHit h, vec3 ray_dir) {
     s.albedo = mat.base_color * (sh.c0 + h.b1 * (sh.c1 - sh.c0) + h.b2 * (sh.c2 - sh.c0));
     s.metallic = mat.metallic;
     s.roughness = mat.roughness;
+    s.specular = 0.0;
+    s.specular_color = vec3(1.0);
+    s.ior = 1.5;
+    s.transmission = 0.0;
+    if (HAS_SPECULAR || HAS_TRANSMISSION) {
+        s.specular = mat.specular;
+        s.specular_color = mat.specular_color;
+        s.ior = mat.ior;
+        s.transmission = mat.transmission;
+    }
     s.emission = mat.emission;
     s.light_pdf_area = sh.light_pdf_area;
     s.source_index = sh.source_index;

@@ -2,8 +2,8 @@
 //
 // Work comes from a pool of jobs, one job per pixel sample (see DispatchParams). Each
 // bounce a live lane traces one extension ray (the camera ray on its first), adds
-// emission found by it (MIS with next-event estimation), samples one light, plays
-// Russian roulette and samples the BSDF. A finished path writes its radiance to its
+// emission found by it (MIS with next-event estimation), samples one light, samples
+// the BSDF (one lobe, one-sample MIS) and plays Russian roulette. A finished path writes its radiance to its
 // job's slot of SAMPLE_RESULTS; accumulate_film sums the slots in sample order.
 // Each job's random stream is seeded by (pixel, sample index, seed) alone, so the image
 // does not depend on which lane ran which job, and every pixel gets exactly the samples
@@ -119,6 +119,14 @@ vec3 next_event(inout PathState s, Surface surf, vec3 wo) {
     }
     float dist = sqrt(dist2);
     vec3 wi = d / dist;
+    if (HAS_TRANSMISSION && dot(wi, surf.geometric_normal) < 0.0) {
+        // A light behind a transmissive surface: the shadow ray leaves from its back.
+        origin = offset_ray_origin(surf.position, -surf.geometric_normal);
+        d = ls.position - origin;
+        dist2 = dot(d, d);
+        dist = sqrt(dist2);
+        wi = d / dist;
+    }
     vec3 f_cos = bsdf_eval_cos(surf, wo, wi);
     float light_pdf = light_pdf_solid_angle(ls.pdf_area, dist2, abs(dot(ls.normal, wi)));
     if (all(equal(f_cos, vec3(0.0))) || !(light_pdf > 0.0)) {
@@ -133,7 +141,7 @@ vec3 next_event(inout PathState s, Surface surf, vec3 wo) {
 }
 
 // Shades the vertex at the end of the ray just traced (or the cached primary hit):
-// emission, the lm cut, NEE, Russian roulette, BSDF sampling.
+// emission, the lm cut, NEE, BSDF sampling, Russian roulette.
 void shade_hit(inout PathState s, vec3 ray_dir, TriangleHit h) {
     Surface surf = surface_at(h, ray_dir);
     if (surf.back_of_one_sided) {
@@ -157,26 +165,38 @@ void shade_hit(inout PathState s, vec3 ray_dir, TriangleHit h) {
     if (frame.light_count > 0u) {
         s.path_radiance += s.throughput * next_event(s, surf, wo);
     }
-    // Russian roulette with the hemispherical reflectance as continuation probability.
-    float q = bsdf_albedo_max(surf);
-    if (!(random_float(s.rng) < q)) {
-        end_path(s);
+    // BSDF sampling, one lobe by one-sample MIS (bsdf.glsl), then Russian roulette
+    // with the throughput's growth this bounce as continuation probability: the
+    // largest channel of T'/T = f cos / pdf, at most 1 (for Lambert, the albedo).
+    float u_rr = random_float(s.rng);
+    if (!(HAS_SPECULAR || HAS_TRANSMISSION) && !(u_rr < bsdf_albedo_max(surf))) {
+        end_path(s);  // Lambert-only kernel: the same test, before sampling
         return;
     }
-    vec2 u;
+    vec3 u;
     u.x = random_float(s.rng);
     u.y = random_float(s.rng);
+    u.z = HAS_SPECULAR || HAS_TRANSMISSION ? random_float(s.rng) : 0.0;
     vec3 wi;
     float pdf;
-    vec3 weight = bsdf_sample(surf, wo, u, wi, pdf);
+    bool delta;
+    vec3 weight = bsdf_sample(surf, wo, u, wi, pdf, delta);
     if (!(pdf > 0.0)) {
         end_path(s);
         return;
     }
+    float q = clamp(max3(weight), 0.0, 1.0);
+    if (!(u_rr < q)) {
+        end_path(s);
+        return;
+    }
     s.throughput *= weight / q;
-    s.ray_origin = offset_ray_origin(surf.position, surf.geometric_normal);
+    bool behind = HAS_TRANSMISSION && dot(wi, surf.geometric_normal) < 0.0;
+    s.ray_origin = offset_ray_origin(surf.position, behind ? -surf.geometric_normal : surf.geometric_normal);
     s.ray_direction = wi;
-    s.bsdf_pdf = pdf;
+    // After a delta lobe the next emitter hit is not MIS-weighted (light sampling
+    // cannot find that path): bsdf_pdf 0 marks it, as for the camera ray.
+    s.bsdf_pdf = delta ? 0.0 : pdf;
 }
 
 // A lane whose every path would be the same (a black back face, or lm of one: nothing

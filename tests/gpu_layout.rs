@@ -30,6 +30,7 @@ fn every_field_of_every_struct_round_trips_through_the_gpu() {
         size_of::<Hit>(),
         size_of::<FilterGuide>(),
         size_of::<FilterDispatchParams>(),
+        size_of::<BsdfProbeParams>(),
     ];
     let words: usize = sizes.iter().sum::<usize>() / 4;
     // Sentinel i is the bit pattern of the float 1 + i: distinct, and a normal number,
@@ -73,6 +74,7 @@ fn every_field_of_every_struct_round_trips_through_the_gpu() {
         "Hit",
         "FilterGuide",
         "FilterDispatchParams",
+        "BsdfProbeParams",
     ];
     for (name, size) in names.iter().zip(sizes) {
         for w in offset..offset + size / 4 {

@@ -16,6 +16,7 @@ pub const ACCUMULATE_FILM: &[u8] = spirv!("accumulate_film");
 pub const TRACE_RAYS: &[u8] = spirv!("trace_rays");
 pub const PRIMARY_AOV: &[u8] = spirv!("primary_aov");
 pub const LAYOUT_PROBE: &[u8] = spirv!("layout_probe");
+pub const BSDF_PROBE: &[u8] = spirv!("bsdf_probe");
 pub const BILATERAL_FILTER: &[u8] = spirv!("bilateral_filter");
 
 const PUSH: u32 = std::mem::size_of::<DispatchParams>() as u32;
@@ -141,6 +142,19 @@ pub fn layout_probe(ctx: &Context) -> GpuResult<Kernel> {
         ctx,
         "layout_probe",
         LAYOUT_PROBE,
+        &[b::PROBE_IN, b::PROBE_OUT],
+        0,
+        &[],
+    )
+}
+
+/// The BSDF probe (tests): samples and evaluates bsdf.glsl for one `BsdfProbeParams`
+/// case (PROBE_IN) into PROBE_OUT, all features on.
+pub fn bsdf_probe(ctx: &Context) -> GpuResult<Kernel> {
+    Kernel::new(
+        ctx,
+        "bsdf_probe",
+        BSDF_PROBE,
         &[b::PROBE_IN, b::PROBE_OUT],
         0,
         &[],

@@ -274,6 +274,31 @@ pub struct FilterDispatchParams {
     pub k_spatial_mixed: f32,
 }
 
+/// One case of the BSDF probe (binding PROBE_IN, tests only: glsl/bsdf_probe.comp): a
+/// surface's glTF factors (see [`crate::scene::Material`]) with its normal, the
+/// outgoing direction wo, and what to do (`shared::bsdf_probe`): SAMPLE draws `count`
+/// samples (stream `seed`); EVALUATE evaluates at the `count` directions that follow
+/// this struct in PROBE_IN. Each answer is `bsdf_probe::WORDS` floats of PROBE_OUT.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct BsdfProbeParams {
+    pub base_color: [f32; 3],
+    pub metallic: f32,
+    pub specular_color: [f32; 3],
+    pub roughness: f32,
+    /// Unit shading and geometric normal.
+    pub normal: [f32; 3],
+    pub ior: f32,
+    /// Unit outgoing direction.
+    pub wo: [f32; 3],
+    pub specular: f32,
+    pub transmission: f32,
+    /// `shared::bsdf_probe::SAMPLE` or `EVALUATE`.
+    pub mode: u32,
+    pub count: u32,
+    pub seed: u32,
+}
+
 /// Sentinel for "never written" in output buffers (wgpu's test-suite convention).
 pub const SENTINEL: u32 = 0xFFFF_FFFF;
 
@@ -307,4 +332,7 @@ const _: () = {
     assert!(offset_of!(FilterGuide, albedo) == 16);
     assert!(size_of::<FilterDispatchParams>() == 48);
     assert!(offset_of!(FilterDispatchParams, k_spatial) == 20);
+    assert!(size_of::<BsdfProbeParams>() == 80);
+    assert!(offset_of!(BsdfProbeParams, wo) == 48);
+    assert!(offset_of!(BsdfProbeParams, mode) == 68);
 };

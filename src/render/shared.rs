@@ -147,6 +147,18 @@ pub mod filter_spec {
     pub const COLOR_WEIGHT: u32 = 1;
 }
 
+/// The BSDF probe (tests/bsdf.rs): `BsdfProbeParams::mode` values and the floats of one
+/// answer in PROBE_OUT.
+pub mod bsdf_probe {
+    /// Draw samples: wi (3), pdf, weight f cos / pdf (3), 1 if delta, bsdf_pdf(wo, wi),
+    /// bsdf_eval_cos(wo, wi) (3).
+    pub const SAMPLE: u32 = 0;
+    /// Evaluate at given wi: bsdf_pdf(wo, wi), bsdf_eval_cos(wo, wi) (3), then the same
+    /// with wo and wi swapped (4), then 0 (4).
+    pub const EVALUATE: u32 = 1;
+    pub const WORDS: u32 = 12;
+}
+
 const _: () = assert!(FILTER_TILE * FILTER_TILE == WORKGROUP_SIZE);
 
 /// Names and values handed to GLSL as `#define NAME VALUE`.
@@ -204,6 +216,9 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("PROJECTION_PERSPECTIVE", projection::PERSPECTIVE),
     ("PROJECTION_ORTHOGRAPHIC", projection::ORTHOGRAPHIC),
     ("GUIDE_MIXED", guide_class::MIXED),
+    ("BSDF_PROBE_SAMPLE", bsdf_probe::SAMPLE),
+    ("BSDF_PROBE_EVALUATE", bsdf_probe::EVALUATE),
+    ("BSDF_PROBE_WORDS", bsdf_probe::WORDS),
     ("FILTER_SPEC_DEMODULATE", filter_spec::DEMODULATE),
     ("FILTER_SPEC_COLOR_WEIGHT", filter_spec::COLOR_WEIGHT),
 ];
@@ -219,4 +234,5 @@ pub const KERNEL_SOURCES: &[(&str, &str, &[&str])] = &[
     ("primary_aov", "primary_aov.comp", &[]),
     ("bilateral_filter", "bilateral_filter.comp", &[]),
     ("layout_probe", "layout_probe.comp", &[]),
+    ("bsdf_probe", "bsdf_probe.comp", &[]),
 ];
