@@ -60,11 +60,14 @@ fn info_lists_what_the_scene_holds() {
         "perspective cameras",
         "orthographic cameras",
         "extension KHR_materials_transmission",
-        "not modelled: KHR_materials_transmission",
         "skipped 1 point or line primitive",
     ] {
         assert!(out.contains(needle), "info lacks '{needle}':\n{out}");
     }
+    assert!(
+        !out.contains("not modelled: KHR_materials_transmission"),
+        "transmission is modelled:\n{out}"
+    );
     assert!(files(&d) == ["info.gltf"], "{:?}", files(&d));
 }
 

@@ -185,10 +185,8 @@ fn shared_scenes_warn_once_and_only_about_what_is_not_modelled() {
     unique.sort();
     unique.dedup();
     assert_eq!(warnings.len(), unique.len(), "repeated warnings: {e}");
-    assert!(e.contains("KHR_materials_transmission"), "{e}");
-    // The summary line does not repeat them.
-    let summary = e.lines().find(|l| l.starts_with("scene '")).unwrap();
-    assert!(!summary.contains("KHR_materials_transmission"), "{summary}");
+    // Its glass (KHR_materials_transmission) is modelled: no warning names it.
+    assert!(!e.contains("KHR_materials_transmission"), "{e}");
     // table1 loads each scene once for its three variants: each warning comes once.
     let o = run_in(
         &d,
@@ -198,7 +196,7 @@ fn shared_scenes_warn_once_and_only_about_what_is_not_modelled() {
         ],
     );
     let e = assert_ok(&o, "table1 sibenik");
-    assert_eq!(e.matches("KHR_materials_transmission").count(), 1, "{e}");
+    assert_eq!(e.matches("KHR_materials_transmission").count(), 0, "{e}");
     assert_eq!(wrote(&e), ["table1.json", "table1.md"], "{e}");
 }
 
@@ -207,7 +205,10 @@ fn shared_scenes_warn_once_and_only_about_what_is_not_modelled() {
 fn coloured_square(d: &Path, name: &str, accessor: impl FnOnce(&mut Gltf) -> usize) -> String {
     let mut g = Gltf::new();
     let light = g.material(emitter(4.0));
-    let white = g.material(json!({"pbrMetallicRoughness": {"metallicFactor": 0.0}}));
+    let white = g.material(json!({
+        "pbrMetallicRoughness": {"metallicFactor": 0.0},
+        "extensions": {"KHR_materials_specular": {"specularFactor": 0.0}}
+    }));
     let square = g.vec3(&[
         [-2.0, -2.0, -1.0],
         [2.0, -2.0, -1.0],

@@ -114,7 +114,7 @@ pub struct Material {
     pub metallic_roughness_texture: i32,
     pub normal_texture: i32,
     pub emissive_texture: i32,
-    /// Hemispherical reflectance of the base colour (the Lambert albedo's largest channel).
+    /// Hemispherical albedo's largest channel (`scene::Material::reflectance`).
     pub reflectance: f32,
     pub _pad: u32,
 }

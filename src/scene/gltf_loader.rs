@@ -14,7 +14,12 @@ use std::collections::{BTreeSet, HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
 /// Extensions pathregen models fully.
-const MODELLED_EXTENSIONS: &[&str] = &["KHR_materials_emissive_strength", "KHR_materials_specular"];
+const MODELLED_EXTENSIONS: &[&str] = &[
+    "KHR_materials_emissive_strength",
+    "KHR_materials_specular",
+    "KHR_materials_ior",
+    "KHR_materials_transmission",
+];
 /// Required extensions that change how geometry is stored: cannot be ignored.
 const GEOMETRY_EXTENSIONS: &[&str] = &[
     "KHR_draco_mesh_compression",
@@ -280,17 +285,6 @@ pub fn load_gltf_bytes_with(
         .map(|m| convert_material(&m, &mut unmodelled))
         .collect();
     let features = features_used(doc);
-    let approximations: BTreeSet<String> = doc
-        .materials()
-        .any(|m| has_dielectric_specular(&m))
-        .then(|| {
-            "the dielectric specular layer of glTF materials (Fresnel reflection, about 4% \
-             at normal incidence) is approximated as Lambert"
-                .to_string()
-        })
-        .into_iter()
-        .collect();
-
     let scene = doc
         .default_scene()
         .or_else(|| doc.scenes().next())
@@ -439,7 +433,6 @@ pub fn load_gltf_bytes_with(
     out.cameras = cameras;
     out.unmodelled = Unmodelled(unmodelled);
     out.features = features;
-    out.approximations = approximations;
     if out.lights.is_empty() {
         warnings.push(format!(
             "{}: the scene has no emissive triangles, so the image will be black (pathregen models emissive \
@@ -866,13 +859,6 @@ fn mesh_name(mesh: &gltf::Mesh) -> String {
         .unwrap_or_else(|| format!("mesh {}", mesh.index()))
 }
 
-/// Whether a material keeps glTF's dielectric specular layer, which the Lambert model
-/// leaves out (KHR_materials_specular with specularFactor 0 turns it off).
-fn has_dielectric_specular(m: &gltf::Material) -> bool {
-    let specular_off = m.specular().is_some_and(|s| s.specular_factor() == 0.0);
-    !specular_off && m.pbr_metallic_roughness().metallic_factor() < 1.0
-}
-
 /// The glTF features a file uses, by name (what `pathregen info` lists).
 fn features_used(doc: &gltf::Document) -> BTreeSet<String> {
     use gltf::mesh::Mode;
@@ -971,9 +957,6 @@ fn convert_material(m: &gltf::Material, unmodelled: &mut BTreeSet<String>) -> Ma
     if pbr.base_color_texture().is_some() {
         note("baseColorTexture (the factor is used)");
     }
-    if pbr.metallic_factor() > 0.0 {
-        note("metallic (rendered as Lambert)");
-    }
     if pbr.metallic_roughness_texture().is_some() {
         note("metallicRoughnessTexture");
     }
@@ -989,11 +972,8 @@ fn convert_material(m: &gltf::Material, unmodelled: &mut BTreeSet<String>) -> Ma
     if m.alpha_mode() != gltf::material::AlphaMode::Opaque {
         note("alphaMode (rendered opaque)");
     }
-    if m.transmission().is_some() {
-        note("KHR_materials_transmission");
-    }
     if m.volume().is_some() {
-        note("KHR_materials_volume");
+        note("KHR_materials_volume (rendered thin-walled)");
     }
     if m.unlit() {
         note("KHR_materials_unlit");

@@ -152,19 +152,43 @@ impl Material {
         }
     }
 
-    /// Hemispherical reflectance of the Lambertian BRDF: the largest channel of the
-    /// albedo, also the Russian-roulette continuation probability (§3.1), in [0, 1].
-    pub fn reflectance(&self) -> f32 {
-        let r = self.base_color.max_element();
-        if r.is_finite() {
-            r.clamp(0.0, 1.0)
-        } else {
-            0.0
+    /// Hemispherical albedo (per channel) of the glTF BSDF (glsl/bsdf.glsl) with the
+    /// base colour tinted by `tint` (vertex colours): the light it reflects or passes
+    /// on, averaged over cosine-weighted incidence. An approximation: Schlick's Fresnel
+    /// is averaged exactly, F̄ = f0 + (1 - f0) / 21; the GGX lobes are taken as
+    /// lossless (their single-scattering loss, up to 70% for roughness 1 at normal
+    /// incidence, is not subtracted) and the diffuse base is weighted by
+    /// 1 - specular max(F̄). Transmitted light counts (the path goes on). Lambert
+    /// (metallic 0, specular 0) gives the base colour exactly.
+    pub fn albedo(&self, tint: Vec3) -> Vec3 {
+        let c = (self.base_color * tint).clamp(Vec3::ZERO, Vec3::ONE);
+        if self.metallic == 0.0 && self.specular == 0.0 {
+            return c;
         }
+        let r = (self.ior - 1.0) / (self.ior + 1.0);
+        let f0 = (r * r * self.specular_color).min(Vec3::ONE);
+        let dielectric = f0 + (Vec3::ONE - f0) / 21.0;
+        let metal = c + (Vec3::ONE - c) / 21.0;
+        let m = self.metallic;
+        let base = (1.0 - m) * (1.0 - self.specular * dielectric.max_element());
+        (1.0 - m) * self.specular * dielectric + m * metal + base * c
+    }
+
+    /// The largest channel of [`Self::albedo`] (untinted), in [0, 1].
+    pub fn reflectance(&self) -> f32 {
+        clamp_reflectance(self.albedo(Vec3::ONE).max_element())
     }
 
     pub fn is_emissive(&self) -> bool {
         self.emission.max_element() > 0.0
+    }
+}
+
+fn clamp_reflectance(r: f32) -> f32 {
+    if r.is_finite() {
+        r.clamp(0.0, 1.0)
+    } else {
+        0.0
     }
 }
 
@@ -181,17 +205,12 @@ pub struct SceneTriangle {
 }
 
 impl SceneTriangle {
-    /// The triangle's reflectance under `material`: the largest channel of the base
-    /// colour times the triangle's mean vertex colour, in [0, 1] (the mean reflectance
-    /// of §3.3 weights this by area).
+    /// The triangle's reflectance under `material`: the largest channel of the
+    /// material's albedo with the triangle's mean vertex colour ([`Material::albedo`]),
+    /// in [0, 1] (the mean reflectance of §3.3 weights this by area).
     pub fn reflectance(&self, material: &Material) -> f32 {
         let mean_color = (self.colors[0] + self.colors[1] + self.colors[2]) / 3.0;
-        let r = (material.base_color * mean_color).max_element();
-        if r.is_finite() {
-            r.clamp(0.0, 1.0)
-        } else {
-            0.0
-        }
+        clamp_reflectance(material.albedo(mean_color).max_element())
     }
 
     pub fn area(&self) -> f32 {

@@ -21,7 +21,7 @@ impl Gltf {
         Self {
             json: json!({
                 "asset": {"version": "2.0"},
-                "extensionsUsed": ["KHR_materials_emissive_strength"],
+                "extensionsUsed": ["KHR_materials_emissive_strength", "KHR_materials_specular"],
                 "scene": 0,
                 "scenes": [{"nodes": []}],
                 "nodes": [], "meshes": [], "materials": [], "accessors": [],
@@ -164,12 +164,15 @@ impl Gltf {
     }
 }
 
-/// One-sided emitter of radiance `le`, black (paths end at it): a pixel that sees its
-/// front is exactly `le`, one that sees its back is 0.
+/// One-sided emitter of radiance `le`, black with no specular layer (paths end at it):
+/// a pixel that sees its front is exactly `le`, one that sees its back is 0.
 pub fn emitter(le: f32) -> Value {
     json!({
         "emissiveFactor": [1.0, 1.0, 1.0],
-        "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": le}},
+        "extensions": {
+            "KHR_materials_emissive_strength": {"emissiveStrength": le},
+            "KHR_materials_specular": {"specularFactor": 0.0}
+        },
         "pbrMetallicRoughness": {"baseColorFactor": [0.0, 0.0, 0.0, 1.0], "metallicFactor": 0.0}
     })
 }
