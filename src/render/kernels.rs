@@ -17,6 +17,7 @@ pub const TRACE_RAYS: &[u8] = spirv!("trace_rays");
 pub const PRIMARY_AOV: &[u8] = spirv!("primary_aov");
 pub const LAYOUT_PROBE: &[u8] = spirv!("layout_probe");
 pub const DEBUG_STALL: &[u8] = spirv!("debug_stall");
+pub const BSDF_PROBE: &[u8] = spirv!("bsdf_probe");
 pub const BILATERAL_FILTER: &[u8] = spirv!("bilateral_filter");
 
 const PUSH: u32 = std::mem::size_of::<DispatchParams>() as u32;
@@ -151,4 +152,17 @@ pub fn layout_probe(ctx: &Context) -> GpuResult<Kernel> {
 /// Spins until the watchdog releases it (testing crash markers).
 pub fn debug_stall(ctx: &Context) -> GpuResult<Kernel> {
     Kernel::new(ctx, "debug_stall", DEBUG_STALL, &[b::DEBUG_CONTROL], 0, &[])
+}
+
+/// The BSDF probe (tests): samples and evaluates bsdf.glsl for one `BsdfProbeParams`
+/// case (PROBE_IN) into PROBE_OUT, all features on.
+pub fn bsdf_probe(ctx: &Context) -> GpuResult<Kernel> {
+    Kernel::new(
+        ctx,
+        "bsdf_probe",
+        BSDF_PROBE,
+        &[b::PROBE_IN, b::PROBE_OUT],
+        0,
+        &[],
+    )
 }
