@@ -157,8 +157,9 @@ uint intersect_node(uint node, vec3 origin, vec3 inv_dir, uint oct_inv4, float t
     return hit_mask;
 }
 
-// Closest hit (any_hit false) or any hit (true) in (tmin, tmax). Traversal order and
-// group bookkeeping follow obvhs's `traverse!` macro, so CPU and GPU visit alike.
+// Closest hit (any_hit false) or any hit (true) in (tmin, tmax), skipping triangles
+// the ray passes by alpha (textures.glsl). Traversal order and group bookkeeping follow
+// obvhs's `traverse!` macro, so CPU and GPU visit alike.
 TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool any_hit) {
     TriangleHit hit;
     hit.t = tmax;
@@ -182,7 +183,9 @@ TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool 
             uint prim = primitive_group.x + local;
             float b1, b2;
             float t = intersect_triangle(wray, triangles[prim], tmin, hit.t, b1, b2);
-            if (t >= 0.0) {
+            // Alpha-masked and blended triangles are tested where the ray meets them,
+            // so both closest and any hit (shadow rays) skip what the ray passes.
+            if (t >= 0.0 && !(HAS_ALPHA && alpha_passes(prim, b1, b2, origin, direction))) {
                 hit.t = t;
                 hit.triangle = prim;
                 hit.b1 = b1;

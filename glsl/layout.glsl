@@ -74,6 +74,26 @@ struct Material {
     uint _pad;
 };
 
+struct TextureRef {
+    uint texel_offset;
+    uint width;
+    uint height;
+    uint flags;
+    uint texcoord;
+    vec2 m0;
+    vec2 m1;
+    vec2 offset;
+};
+
+struct TriangleUvs {
+    vec2 uv0[3];
+    vec2 uv1[3];
+    vec4 t0;
+    vec4 t1;
+    vec4 t2;
+    vec3 alpha;
+};
+
 struct Light {
     uint triangle;
     float cdf;
@@ -136,6 +156,7 @@ struct Hit {
     float t;
     uint triangle;
     vec3 normal;
+    vec3 albedo;
 };
 
 struct FilmPixel {

@@ -14,6 +14,8 @@ layout(scalar, set = 0, binding = BINDING_PROBE_IN) readonly buffer ProbeIn {
     Triangle triangle;
     TriangleShading shading;
     Material material;
+    TextureRef texture_ref;
+    TriangleUvs uvs;
     Light light;
     PathState state;
     SampleResult lane;
@@ -57,6 +59,17 @@ void main() {
     U(uint(probe.material.normal_texture)); U(uint(probe.material.emissive_texture));
     F(probe.material.reflectance); U(probe.material._pad);
 
+    U(probe.texture_ref.texel_offset); U(probe.texture_ref.width); U(probe.texture_ref.height);
+    U(probe.texture_ref.flags); U(probe.texture_ref.texcoord); F(probe.texture_ref.m0.x); F(probe.texture_ref.m0.y);
+    F(probe.texture_ref.m1.x); F(probe.texture_ref.m1.y); F(probe.texture_ref.offset.x); F(probe.texture_ref.offset.y);
+
+    for (int i = 0; i < 3; i++) { F(probe.uvs.uv0[i].x); F(probe.uvs.uv0[i].y); }
+    for (int i = 0; i < 3; i++) { F(probe.uvs.uv1[i].x); F(probe.uvs.uv1[i].y); }
+    F(probe.uvs.t0.x); F(probe.uvs.t0.y); F(probe.uvs.t0.z); F(probe.uvs.t0.w);
+    F(probe.uvs.t1.x); F(probe.uvs.t1.y); F(probe.uvs.t1.z); F(probe.uvs.t1.w);
+    F(probe.uvs.t2.x); F(probe.uvs.t2.y); F(probe.uvs.t2.z); F(probe.uvs.t2.w);
+    V(probe.uvs.alpha);
+
     U(probe.light.triangle); F(probe.light.cdf); F(probe.light.pick_probability); F(probe.light.area);
 
     V(probe.state.ray_origin); V(probe.state.ray_direction); V(probe.state.throughput);
@@ -76,7 +89,7 @@ void main() {
 
     V(probe.ray.origin); F(probe.ray.tmin); V(probe.ray.direction); F(probe.ray.tmax);
 
-    F(probe.hit.t); U(probe.hit.triangle); V(probe.hit.normal);
+    F(probe.hit.t); U(probe.hit.triangle); V(probe.hit.normal); V(probe.hit.albedo);
 
     V(probe.guide.normal); F(probe.guide.depth); V(probe.guide.albedo); U(probe.guide.guide_class);
 

@@ -45,6 +45,12 @@ LightSample sample_light_point(vec3 from, float u_pick, vec2 u) {
     ls.normal = len > 0.0 ? n / len : vec3(0.0);
     bool front = dot(ls.normal, from - ls.position) > 0.0;
     ls.radiance = front || (lm.flags & MATERIAL_DOUBLE_SIDED) != 0u ? lm.emission : vec3(0.0);
+    if (HAS_TEXTURES && lm.emissive_texture >= 0) {
+        ls.radiance *= sample_texture_ref(lm.emissive_texture, light.triangle, b.x, b.y).rgb;
+    }
+    if (HAS_ALPHA && alpha_passes(light.triangle, b.x, b.y, from, ls.position - from)) {
+        ls.radiance = vec3(0.0);  // a cut-out (or, by chance, passed-through) emitter point
+    }
     return ls;
 }
 

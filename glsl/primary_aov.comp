@@ -1,5 +1,5 @@
-// One camera ray through each pixel centre: hit distance, triangle id and shading
-// normal, facing the camera's side of double-sided surfaces (the depth, primid and
+// One camera ray through each pixel centre: hit distance, triangle id, shading normal
+// and albedo, facing the camera's side of double-sided surfaces (the depth, primid and
 // normal AOVs). Pixel lane_offset + i goes to slot pixel - pixel_offset, so a band of
 // rows fits a buffer of its own size.
 #version 460
@@ -23,10 +23,12 @@ void main() {
     out_hit.t = h.t;
     out_hit.triangle = 0xffffffffu;
     out_hit.normal = vec3(0.0);
+    out_hit.albedo = vec3(0.0);
     if (h.triangle != 0xffffffffu) {
         Surface s = surface_at(h, direction);
         out_hit.triangle = s.source_index;
         out_hit.normal = s.shading_normal;
+        out_hit.albedo = s.albedo;
     }
     hits[pixel - dispatch.pixel_offset] = out_hit;
 }

@@ -23,5 +23,13 @@ layout(scalar, set = 0, binding = BINDING_TRIANGLES) readonly buffer Triangles {
 layout(scalar, set = 0, binding = BINDING_TRIANGLE_SHADING) readonly buffer TriangleShadings { TriangleShading triangle_shading[]; };
 layout(scalar, set = 0, binding = BINDING_MATERIALS) readonly buffer Materials { Material materials[]; };
 layout(scalar, set = 0, binding = BINDING_LIGHTS) readonly buffer Lights { Light lights[]; };
+// Textures (read only under HAS_TEXTURES / HAS_NORMAL_MAPS / HAS_ALPHA; a scene without
+// them binds one-element stand-ins).
+layout(scalar, set = 0, binding = BINDING_TEXTURE_REFS) readonly buffer TextureRefs { TextureRef texture_refs[]; };
+layout(scalar, set = 0, binding = BINDING_TRIANGLE_UVS) readonly buffer TriangleUvsBuffer { TriangleUvs triangle_uvs[]; };
+// Every texel of every texture, RGBA8 packed little-endian (R in the low byte).
+layout(scalar, set = 0, binding = BINDING_TEXTURES) readonly buffer Texels { uint texels[]; };
+
+#include "textures.glsl"
 
 #endif

@@ -42,6 +42,36 @@ bool hits_back_of_one_sided(uint triangle_index, vec3 ray_dir) {
         && (mat.flags & MATERIAL_DOUBLE_SIDED) == 0u;
 }
 
+// The normal map's shading normal (glTF §3.9.3): the tangent-space texel, its xy
+// scaled by normalTexture.scale, in the frame of the interpolated tangent (w: the
+// bitangent's sign) orthonormalized against the interpolated normal `n`. Kept above
+// the geometric surface `ng` (both of the triangle's front side).
+vec3 normal_mapped(Material mat, uint tri, float b1, float b2, vec3 n, vec3 ng) {
+    TriangleUvs t = triangle_uvs[tri];
+    float b0 = 1.0 - b1 - b2;
+    vec4 tangent = t.t0 * b0 + t.t1 * b1 + t.t2 * b2;
+    vec3 tv = tangent.xyz - n * dot(n, tangent.xyz);
+    float len = length(tv);
+    if (!(len > 0.0)) {
+        return n;  // no usable tangent: the interpolated normal
+    }
+    tv /= len;
+    vec3 bv = (tangent.w < 0.0 ? -1.0 : 1.0) * cross(n, tv);
+    vec3 texel = sample_texture_ref(mat.normal_texture, tri, b1, b2).xyz * 2.0 - 1.0;
+    texel.xy *= mat.normal_scale;
+    vec3 m = texel.x * tv + texel.y * bv + texel.z * n;
+    float m_len = length(m);
+    if (!(m_len > 0.0)) {
+        return n;
+    }
+    m /= m_len;
+    float c = dot(m, ng);
+    if (c < 1e-3) {
+        m = normalize(m + ng * (1e-3 - c));  // a texel below the surface: onto its horizon
+    }
+    return m;
+}
+
 Surface surface_at(TriangleHit h, vec3 ray_dir) {
     Triangle tri = triangles[h.triangle];
     TriangleShading sh = triangle_shading[h.triangle];
@@ -53,6 +83,9 @@ Surface surface_at(TriangleHit h, vec3 ray_dir) {
     vec3 ns = sh.n0 * b0 + sh.n1 * h.b1 + sh.n2 * h.b2;
     float ns_len = length(ns);
     ns = ns_len > 0.0 ? ns / ns_len : ng;
+    if (HAS_NORMAL_MAPS && mat.normal_texture >= 0) {
+        ns = normal_mapped(mat, h.triangle, h.b1, h.b2, ns, ng);
+    }
     s.back_of_one_sided = false;
     if (dot(ng, ray_dir) >= 0.0) {
         if ((mat.flags & MATERIAL_DOUBLE_SIDED) == 0u) {
@@ -73,6 +106,21 @@ Surface surface_at(TriangleHit h, vec3 ray_dir) {
     s.metallic = mat.metallic;
     s.roughness = mat.roughness;
     s.emission = mat.emission;
+    if (HAS_TEXTURES) {
+        // glTF §3.9.2: textures multiply their factors (base colour and emissive are
+        // sRGB, decoded by the sampler; roughness in G, metalness in B, linear).
+        if (mat.base_color_texture >= 0) {
+            s.albedo *= sample_texture_ref(mat.base_color_texture, h.triangle, h.b1, h.b2).rgb;
+        }
+        if (mat.metallic_roughness_texture >= 0) {
+            vec4 mr = sample_texture_ref(mat.metallic_roughness_texture, h.triangle, h.b1, h.b2);
+            s.roughness *= mr.g;
+            s.metallic *= mr.b;
+        }
+        if (mat.emissive_texture >= 0 && any(greaterThan(mat.emission, vec3(0.0)))) {
+            s.emission *= sample_texture_ref(mat.emissive_texture, h.triangle, h.b1, h.b2).rgb;
+        }
+    }
     s.light_pdf_area = sh.light_pdf_area;
     s.source_index = sh.source_index;
     return s;

@@ -20,6 +20,7 @@ void main() {
     out_hit.t = h.t;
     out_hit.triangle = h.triangle == 0xffffffffu ? 0xffffffffu : triangle_shading[h.triangle].source_index;
     out_hit.normal = vec3(0.0);
+    out_hit.albedo = vec3(0.0);
     if (h.triangle != 0xffffffffu) {
         Triangle tri = triangles[h.triangle];
         out_hit.normal = normalize(cross(tri.v1 - tri.v0, tri.v2 - tri.v0));

@@ -254,7 +254,7 @@ fn missing_external_image() {
                 serde_json::json!({"index": 0});
         }),
     );
-    // Textures are not modelled yet: a missing image is a warning, its factor stands in.
+    // A missing image is a warning, its factor stands in.
     let o = render(&p, &d);
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{stderr}");

@@ -66,7 +66,7 @@ fn every_shared_scene_loads_or_fails_clearly() {
             scene
                 .warnings
                 .iter()
-                .any(|w| w.contains("ktx2") && w.contains("cannot be read or decoded")),
+                .any(|w| w.contains("ktx2") && w.contains("KTX2") && w.contains("factor is used")),
             "no warning about the KTX2 textures: {:?}",
             scene.warnings
         );

@@ -21,6 +21,8 @@ pub enum Aov {
     Normal,
     /// Triangle index in scene order, as a false colour in the PNG (raw in the EXR).
     Primid,
+    /// The surface's albedo: base colour x COLOR_0 x base colour texture (linear).
+    Albedo,
 }
 
 impl Aov {
@@ -30,6 +32,7 @@ impl Aov {
             Aov::Depth => "depth",
             Aov::Normal => "normal",
             Aov::Primid => "primid",
+            Aov::Albedo => "albedo",
         }
     }
 }
@@ -620,6 +623,13 @@ fn aov_images(aov: Aov, hits: &[pathregen::render::layout::Hit], w: u32, h: u32)
                         n.map(|c| c * 0.5 + 0.5)
                     },
                 )
+            }
+            Aov::Albedo => {
+                // Linear colour in both: the PNG writer applies sRGB, as for a render.
+                let a = if miss { [0.0; 3] } else { hit.albedo };
+                raw.pixels[i] = a;
+                shown.pixels[i] = a;
+                continue;
             }
             Aov::Primid => {
                 let id = if miss { -1.0 } else { hit.triangle as f32 };

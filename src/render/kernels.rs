@@ -19,13 +19,16 @@ pub const LAYOUT_PROBE: &[u8] = spirv!("layout_probe");
 pub const BILATERAL_FILTER: &[u8] = spirv!("bilateral_filter");
 
 const PUSH: u32 = std::mem::size_of::<DispatchParams>() as u32;
-const SCENE: [u32; 6] = [
+const SCENE: [u32; 9] = [
     b::FRAME,
     b::BVH_NODES,
     b::TRIANGLES,
     b::TRIANGLE_SHADING,
     b::MATERIALS,
     b::LIGHTS,
+    b::TEXTURE_REFS,
+    b::TEXTURES,
+    b::TRIANGLE_UVS,
 ];
 
 /// `regenerate_paths` (§3.1, 3.2) or `close_paths` (§3.3, and the NO baseline).

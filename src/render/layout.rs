@@ -119,6 +119,41 @@ pub struct Material {
     pub _pad: u32,
 }
 
+/// A material's use of a texture (binding TEXTURE_REFS; `Material::*_texture` index
+/// these): where its texels start in TEXTURES and its size, how it is sampled, which
+/// TEXCOORD_n, and the KHR_texture_transform affine map uv' = uv.x * m0 + uv.y * m1 +
+/// offset.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct TextureRef {
+    pub texel_offset: u32,
+    pub width: u32,
+    pub height: u32,
+    /// `shared::texture_flag` bits: sRGB, nearest, wrap modes.
+    pub flags: u32,
+    pub texcoord: u32,
+    pub m0: [f32; 2],
+    pub m1: [f32; 2],
+    pub offset: [f32; 2],
+}
+
+/// Per-triangle texture coordinates, tangents and vertex alpha, in BVH primitive order
+/// (binding TRIANGLE_UVS; uploaded only for scenes with textures, normal maps or alpha).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct TriangleUvs {
+    /// TEXCOORD_0 at v0, v1, v2.
+    pub uv0: [[f32; 2]; 3],
+    /// TEXCOORD_1 at v0, v1, v2.
+    pub uv1: [[f32; 2]; 3],
+    /// World-space tangent (xyz) and bitangent sign (w) at each vertex; 0 if none.
+    pub t0: [f32; 4],
+    pub t1: [f32; 4],
+    pub t2: [f32; 4],
+    /// COLOR_0 alpha at v0, v1, v2 (1 without).
+    pub alpha: [f32; 3],
+}
+
 /// One emissive triangle for next-event estimation, chosen by power (binding LIGHTS).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
@@ -218,6 +253,8 @@ pub struct Hit {
     /// Scene-order triangle index, `u32::MAX` on a miss.
     pub triangle: u32,
     pub normal: [f32; 3],
+    /// `primary_aov`: the surface's albedo (base colour x COLOR_0 x texture); 0 else.
+    pub albedo: [f32; 3],
 }
 
 /// One pixel of the accumulation film: radiance sums and the number of paths, in f64
@@ -292,6 +329,11 @@ const _: () = {
     assert!(offset_of!(Material, ior) == 48);
     assert!(offset_of!(Material, flags) == 68);
     assert!(offset_of!(Material, reflectance) == 88);
+    assert!(size_of::<TextureRef>() == 44);
+    assert!(offset_of!(TextureRef, m0) == 20);
+    assert!(size_of::<TriangleUvs>() == 108);
+    assert!(offset_of!(TriangleUvs, t0) == 48);
+    assert!(offset_of!(TriangleUvs, alpha) == 96);
     assert!(size_of::<Light>() == 16);
     assert!(size_of::<PathState>() == 132);
     assert!(offset_of!(PathState, primary_t) == 84);
@@ -301,7 +343,7 @@ const _: () = {
     assert!(size_of::<Counters>() == 32);
     assert!(size_of::<BounceCounters>() == 12);
     assert!(size_of::<Ray>() == 32);
-    assert!(size_of::<Hit>() == 20);
+    assert!(size_of::<Hit>() == 32);
     assert!(size_of::<FilmPixel>() == 32);
     assert!(size_of::<FilterGuide>() == 32);
     assert!(offset_of!(FilterGuide, albedo) == 16);

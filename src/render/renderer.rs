@@ -5,13 +5,18 @@
 use super::cut::{cut_depth, CutDepth};
 use super::kernels;
 use super::layout::{
-    DispatchParams, FrameParams, Hit, Light, Material, Ray, Triangle, TriangleShading,
+    DispatchParams, FrameParams, Hit, Light, Material, Ray, TextureRef, Triangle, TriangleShading,
+    TriangleUvs,
 };
-use super::shared::{binding as b, material_flag, projection, scene_feature, WORKGROUP_SIZE};
+use super::shared::{
+    binding as b, material_flag, projection, scene_feature, texture_flag, WORKGROUP_SIZE,
+};
 use super::{RenderError, RenderSettings, RenderStats, Session};
 use crate::gpu::{BindGroup, Buffer, Context, Kernel};
 use crate::output::Image;
-use crate::scene::{AlphaMode, Camera, Projection, Scene, SceneBvh, ShadingFeatures};
+use crate::scene::{
+    AlphaMode, Camera, Projection, Scene, SceneBvh, ShadingFeatures, TriangleUv, Wrap,
+};
 use std::cell::OnceCell;
 
 /// The scene on the GPU, ready for any number of render sessions.
@@ -29,13 +34,20 @@ pub struct Renderer<'c> {
     pub(super) kernels: KernelCache,
 }
 
-/// What every tracing kernel reads of the scene (bindings BVH_NODES .. LIGHTS).
+/// What every tracing kernel reads of the scene (bindings BVH_NODES .. LIGHTS,
+/// TEXTURE_REFS, TEXTURES, TRIANGLE_UVS).
 struct SceneBuffers {
     bvh_nodes: Buffer,
     triangles: Buffer,
     triangle_shading: Buffer,
     materials: Buffer,
     lights: Buffer,
+    /// One-element stand-ins when the scene has no textures (and no alpha or normal
+    /// maps for the UVs), which the kernels then never read.
+    texture_refs: Buffer,
+    triangle_uvs: Buffer,
+    /// Every texel of the scene's textures (one white texel when there are none).
+    texels: Buffer,
 }
 
 /// A pipeline per kernel variant, built on first use.
@@ -136,6 +148,28 @@ impl<'c> Renderer<'c> {
                 }
             })
             .collect();
+        let (texels, texel_offsets) = pack_texels(scene);
+        let mut texture_refs: Vec<TextureRef> = Vec::new();
+        let mut bad_texture = None;
+        let mut slot = |r: &Option<crate::scene::TextureRef>| -> i32 {
+            let Some(r) = r else { return -1 };
+            let Some(tex) = scene.textures.get(r.texture as usize) else {
+                bad_texture = Some(r.texture);
+                return -1;
+            };
+            let (m0, m1, offset) = r.transform.matrix();
+            texture_refs.push(TextureRef {
+                texel_offset: texel_offsets[r.texture as usize],
+                width: tex.width,
+                height: tex.height,
+                flags: texture_flags(tex),
+                texcoord: r.texcoord.min(1),
+                m0: m0.into(),
+                m1: m1.into(),
+                offset: offset.into(),
+            });
+            texture_refs.len() as i32 - 1
+        };
         let materials: Vec<Material> = scene
             .materials
             .iter()
@@ -168,26 +202,61 @@ impl<'c> Renderer<'c> {
                     alpha_cutoff,
                     normal_scale: m.normal_scale,
                     flags,
-                    base_color_texture: -1,
-                    metallic_roughness_texture: -1,
-                    normal_texture: -1,
-                    emissive_texture: -1,
+                    base_color_texture: slot(&m.base_color_texture),
+                    metallic_roughness_texture: slot(&m.metallic_roughness_texture),
+                    normal_texture: slot(&m.normal_texture),
+                    emissive_texture: slot(&m.emissive_texture),
                     reflectance: m.reflectance(),
                     _pad: 0,
                 }
             })
             .collect();
+        if let Some(bad) = bad_texture {
+            return Err(RenderError::Settings(format!(
+                "a material samples texture {bad} of {}",
+                scene.textures.len()
+            )));
+        }
+        // Texture coordinates, tangents and vertex alpha: only where a kernel reads them.
+        let needs_uvs = features.textures || features.normal_maps || features.alpha;
+        let uvs: Vec<TriangleUvs> = if needs_uvs {
+            bvh.order
+                .iter()
+                .map(|&i| {
+                    let t = scene
+                        .triangle_uvs
+                        .get(i as usize)
+                        .copied()
+                        .unwrap_or_default();
+                    triangle_uvs(&t)
+                })
+                .collect()
+        } else {
+            vec![TriangleUvs::default()]
+        };
+        if texture_refs.is_empty() {
+            texture_refs.push(TextureRef::default());
+        }
         let node_bytes: &[u8] = bytemuck::cast_slice(bvh.nodes());
         let scene_bytes = node_bytes.len() as u64
             + (triangles.len() * std::mem::size_of::<Triangle>()) as u64
             + (shading.len() * std::mem::size_of::<TriangleShading>()) as u64;
         check_fits(ctx, "scene", scene_bytes)?;
+        check_fits(
+            ctx,
+            "triangle uvs",
+            (uvs.len() * std::mem::size_of::<TriangleUvs>()) as u64,
+        )?;
+        check_fits(ctx, "the scene's textures", (texels.len() * 4) as u64)?;
         let scene_buffers = SceneBuffers {
             bvh_nodes: ctx.create_buffer_with("bvh nodes", node_bytes)?,
             triangles: ctx.create_buffer_with("triangles", &triangles)?,
             triangle_shading: ctx.create_buffer_with("triangle shading", &shading)?,
             materials: ctx.create_buffer_with("materials", &materials)?,
             lights: ctx.create_buffer_with("lights", &lights)?,
+            texture_refs: ctx.create_buffer_with("texture refs", &texture_refs)?,
+            triangle_uvs: ctx.create_buffer_with("triangle uvs", &uvs)?,
+            texels: ctx.create_buffer_with("texels", &texels)?,
         };
         Ok(Self {
             ctx,
@@ -256,6 +325,9 @@ impl<'c> Renderer<'c> {
             (b::TRIANGLE_SHADING, &s.triangle_shading),
             (b::MATERIALS, &s.materials),
             (b::LIGHTS, &s.lights),
+            (b::TEXTURE_REFS, &s.texture_refs),
+            (b::TEXTURES, &s.texels),
+            (b::TRIANGLE_UVS, &s.triangle_uvs),
         ]
     }
 
@@ -403,6 +475,53 @@ fn dispatch_lanes_from(
         offset += count;
     }
     Ok(ms)
+}
+
+/// The GPU record of a triangle's texture coordinates, tangents and vertex alpha.
+fn triangle_uvs(t: &TriangleUv) -> TriangleUvs {
+    TriangleUvs {
+        uv0: t.uv[0].map(|v| v.into()),
+        uv1: t.uv[1].map(|v| v.into()),
+        t0: t.tangents[0].into(),
+        t1: t.tangents[1].into(),
+        t2: t.tangents[2].into(),
+        alpha: t.alpha,
+    }
+}
+
+/// Every texel of the scene's textures, RGBA8 packed little-endian in a u32, one
+/// texture after another, and where each starts (one white texel when there are none,
+/// as a buffer may not be empty).
+fn pack_texels(scene: &Scene) -> (Vec<u32>, Vec<u32>) {
+    let mut texels = Vec::new();
+    let mut offsets = Vec::with_capacity(scene.textures.len());
+    for t in &scene.textures {
+        offsets.push(texels.len() as u32);
+        texels.extend(t.rgba8.iter().map(|p| u32::from_le_bytes(*p)));
+    }
+    if texels.is_empty() {
+        texels.push(u32::MAX);
+    }
+    (texels, offsets)
+}
+
+/// `texture_flag` bits of a texture: sRGB, nearest, wrap modes.
+fn texture_flags(t: &crate::scene::Texture) -> u32 {
+    use texture_flag as f;
+    let wrap = |w: Wrap| match w {
+        Wrap::Repeat => f::WRAP_REPEAT,
+        Wrap::MirroredRepeat => f::WRAP_MIRRORED_REPEAT,
+        Wrap::ClampToEdge => f::WRAP_CLAMP,
+    };
+    let mut flags =
+        wrap(t.sampler.wrap_s) << f::WRAP_S_SHIFT | wrap(t.sampler.wrap_t) << f::WRAP_T_SHIFT;
+    if t.srgb {
+        flags |= f::SRGB;
+    }
+    if !t.sampler.mag_linear {
+        flags |= f::NEAREST;
+    }
+    flags
 }
 
 /// `scene_feature` bits of `f`: the SCENE_FEATURES specialization constant.

@@ -44,7 +44,10 @@ pub mod binding {
     // Reserved for the materials and lights issue (#10) and BDPT (#11):
     /// Texture references: image index, sampler, TEXCOORD set and transform.
     pub const TEXTURE_REFS: u32 = 19;
-    /// The scene's textures: an array of combined image samplers.
+    /// The scene's textures: every texel (RGBA8 packed in a u32) of every texture, one
+    /// after another; TEXTURE_REFS say where each starts. (A storage buffer rather than
+    /// an array of sampled images: lavapipe before Mesa 23 cannot index image arrays
+    /// dynamically at all.)
     pub const TEXTURES: u32 = 20;
     /// KHR_lights_punctual lights.
     pub const PUNCTUAL_LIGHTS: u32 = 21;
@@ -85,6 +88,20 @@ pub mod material_flag {
     pub const ALPHA_MASK: u32 = 2;
     /// alphaMode BLEND: stochastic transparency.
     pub const ALPHA_BLEND: u32 = 4;
+}
+
+/// Bits of `TextureRef::flags`: how a texture is decoded, filtered and addressed.
+pub mod texture_flag {
+    /// RGB is sRGB-encoded (base colour, emissive); decoded to linear before filtering.
+    pub const SRGB: u32 = 1;
+    /// Nearest texel (glTF magFilter NEAREST) instead of bilinear.
+    pub const NEAREST: u32 = 2;
+    /// Two bits each: the wrap mode along u (wrapS) and v (wrapT).
+    pub const WRAP_S_SHIFT: u32 = 2;
+    pub const WRAP_T_SHIFT: u32 = 4;
+    pub const WRAP_REPEAT: u32 = 0;
+    pub const WRAP_MIRRORED_REPEAT: u32 = 1;
+    pub const WRAP_CLAMP: u32 = 2;
 }
 
 /// Bits of the SCENE_FEATURES specialization constant (`scene::ShadingFeatures`): code
@@ -200,6 +217,16 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("FEATURE_TRANSMISSION", scene_feature::TRANSMISSION),
     ("FEATURE_ENVIRONMENT", scene_feature::ENVIRONMENT),
     ("SPEC_SCENE_FEATURES", SPEC_SCENE_FEATURES),
+    ("TEXTURE_SRGB", texture_flag::SRGB),
+    ("TEXTURE_NEAREST", texture_flag::NEAREST),
+    ("TEXTURE_WRAP_S_SHIFT", texture_flag::WRAP_S_SHIFT),
+    ("TEXTURE_WRAP_T_SHIFT", texture_flag::WRAP_T_SHIFT),
+    ("TEXTURE_WRAP_REPEAT", texture_flag::WRAP_REPEAT),
+    (
+        "TEXTURE_WRAP_MIRRORED_REPEAT",
+        texture_flag::WRAP_MIRRORED_REPEAT,
+    ),
+    ("TEXTURE_WRAP_CLAMP", texture_flag::WRAP_CLAMP),
     ("FRAME_REUSE_PRIMARY_HIT", frame_flag::REUSE_PRIMARY_HIT),
     ("PROJECTION_PERSPECTIVE", projection::PERSPECTIVE),
     ("PROJECTION_ORTHOGRAPHIC", projection::ORTHOGRAPHIC),

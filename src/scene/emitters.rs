@@ -1,6 +1,6 @@
 //! Emitters beyond emissive triangles: KHR_lights_punctual lights and the environment.
 
-use glam::Vec3;
+use glam::{Vec2, Vec3, Vec4};
 
 /// The shape of a KHR_lights_punctual light.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -60,6 +60,26 @@ pub enum Wrap {
     ClampToEdge,
 }
 
+impl Wrap {
+    /// The texel index `i` addresses in a row of `n` texels (Vulkan's address modes).
+    pub fn texel(self, i: i64, n: u32) -> usize {
+        let n = n.max(1) as i64;
+        let j = match self {
+            Wrap::Repeat => i.rem_euclid(n),
+            Wrap::MirroredRepeat => {
+                let t = i.rem_euclid(2 * n);
+                if t >= n {
+                    2 * n - 1 - t
+                } else {
+                    t
+                }
+            }
+            Wrap::ClampToEdge => i.clamp(0, n - 1),
+        };
+        j as usize
+    }
+}
+
 /// A glTF sampler's modes (filters: true = linear).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Sampler {
@@ -82,6 +102,15 @@ impl Default for Sampler {
     }
 }
 
+/// sRGB transfer function to linear (IEC 61966-2-1), as the GPU's `_SRGB` formats decode.
+pub fn srgb_to_linear(c: f32) -> f32 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
 /// A decoded glTF texture: 8-bit RGBA as stored in the file (sRGB or linear depends on
 /// the material slot that samples it), and its sampler.
 #[derive(Clone, Debug, PartialEq)]
@@ -95,4 +124,56 @@ pub struct Texture {
     /// Whether a slot samples it as sRGB colour (base colour, emissive); a texture used
     /// both ways is stored twice.
     pub srgb: bool,
+}
+
+impl Texture {
+    /// Texel (x, y) as linear RGBA (colour decoded from sRGB if the texture is sRGB;
+    /// alpha is always linear).
+    pub fn texel(&self, x: usize, y: usize) -> Vec4 {
+        let [r, g, b, a] = self.rgba8[y * self.width as usize + x].map(|c| c as f32 / 255.0);
+        if self.srgb {
+            Vec4::new(srgb_to_linear(r), srgb_to_linear(g), srgb_to_linear(b), a)
+        } else {
+            Vec4::new(r, g, b, a)
+        }
+    }
+
+    /// The texture at `uv` as the GPU samples mip level 0: the sampler's wrap modes,
+    /// bilinear between texel centres or nearest (the magnification filter).
+    pub fn sample(&self, uv: Vec2) -> Vec4 {
+        if self.width == 0 || self.height == 0 || self.rgba8.is_empty() || !uv.is_finite() {
+            return Vec4::ONE;
+        }
+        let (w, h) = (self.width, self.height);
+        let s = &self.sampler;
+        let x = uv.x as f64 * w as f64;
+        let y = uv.y as f64 * h as f64;
+        if !s.mag_linear {
+            let (i, j) = (x.floor() as i64, y.floor() as i64);
+            return self.texel(s.wrap_s.texel(i, w), s.wrap_t.texel(j, h));
+        }
+        let (x, y) = (x - 0.5, y - 0.5);
+        let (i, j) = (x.floor() as i64, y.floor() as i64);
+        let (fx, fy) = ((x - x.floor()) as f32, (y - y.floor()) as f32);
+        let (x0, x1) = (s.wrap_s.texel(i, w), s.wrap_s.texel(i + 1, w));
+        let (y0, y1) = (s.wrap_t.texel(j, h), s.wrap_t.texel(j + 1, h));
+        let top = self.texel(x0, y0).lerp(self.texel(x1, y0), fx);
+        let bottom = self.texel(x0, y1).lerp(self.texel(x1, y1), fx);
+        top.lerp(bottom, fy)
+    }
+
+    /// Mean linear RGBA over every texel.
+    pub fn mean(&self) -> Vec4 {
+        let n = (self.width as usize * self.height as usize).min(self.rgba8.len());
+        if n == 0 {
+            return Vec4::ONE;
+        }
+        let mut sum = glam::DVec4::ZERO;
+        for y in 0..self.height as usize {
+            for x in 0..self.width as usize {
+                sum += self.texel(x, y).as_dvec4();
+            }
+        }
+        (sum / n as f64).as_vec4()
+    }
 }

@@ -5,16 +5,23 @@
 //! Every accessor is range-checked before it is read, so a broken file is an error that
 //! names the file, never a panic.
 
+use super::gltf_textures::{
+    generate_tangents, sanitize_transform, transform_from_json, TextureTable,
+};
 use super::{
     AlphaMode, Camera, Material, Projection, Scene, SceneCamera, SceneError, SceneTriangle,
-    Unmodelled,
+    TextureTransform, TriangleUv, Unmodelled,
 };
-use glam::{DMat3, DMat4, DVec3, Vec3};
+use glam::{DMat3, DMat4, DVec3, Vec2, Vec3, Vec4};
 use std::collections::{BTreeSet, HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
 /// Extensions pathregen models fully.
-const MODELLED_EXTENSIONS: &[&str] = &["KHR_materials_emissive_strength", "KHR_materials_specular"];
+const MODELLED_EXTENSIONS: &[&str] = &[
+    "KHR_materials_emissive_strength",
+    "KHR_materials_specular",
+    "KHR_texture_transform",
+];
 /// Required extensions that change how geometry is stored: cannot be ignored.
 const GEOMETRY_EXTENSIONS: &[&str] = &[
     "KHR_draco_mesh_compression",
@@ -45,6 +52,9 @@ struct Loader<'a> {
     camera_warnings: Vec<String>,
     default_material: Option<u32>,
     materials: Vec<Material>,
+    /// Per triangle (as `triangles`) when a material samples textures, maps normals
+    /// or uses alpha; else left empty.
+    triangle_uvs: Option<Vec<TriangleUv>>,
     /// Primitives of mode POINTS or LINES* (distinct mesh primitives): skipped.
     skipped_primitives: usize,
     /// Distinct meshes with morph targets: rendered in their base shape.
@@ -72,6 +82,10 @@ enum AccessorKind {
     Index,
     /// COLOR_0: VEC3 or VEC4, float or normalized unsigned byte/short.
     Color,
+    /// TEXCOORD_n: VEC2, float or normalized unsigned byte/short.
+    TexCoord,
+    /// TANGENT: float VEC4.
+    Tangent,
 }
 
 /// What [`Loader::validate_mesh`] found in one mesh.
@@ -115,7 +129,7 @@ fn triangle_list(mode: gltf::mesh::Mode, idx: &[u32]) -> Vec<[u32; 3]> {
 }
 
 /// Adds `w` unless the same text is already there (each warning is shown once).
-fn warn_once(warnings: &mut Vec<String>, w: String) {
+pub(super) fn warn_once(warnings: &mut Vec<String>, w: String) {
     if !warnings.contains(&w) {
         warnings.push(w);
     }
@@ -274,11 +288,25 @@ pub fn load_gltf_bytes_with(
     if doc.animations().next().is_some() {
         unmodelled.insert("animations (the static node transforms are rendered)".into());
     }
-    check_images(doc, base, path, &buffers, options, &mut warnings)?;
+    let mut table = TextureTable::new(doc, path, &buffers, |uri| resolve_uri(base, uri, options))?;
+    table.decode_all();
     let materials: Vec<Material> = doc
         .materials()
-        .map(|m| convert_material(&m, &mut unmodelled))
+        .map(|m| convert_material(&m, &mut unmodelled, &mut table))
         .collect();
+    let TextureTable {
+        textures,
+        warnings: mut texture_warnings,
+        ..
+    } = table;
+    warnings.append(&mut texture_warnings);
+    let needs_uvs = materials.iter().any(|m| {
+        m.base_color_texture.is_some()
+            || m.metallic_roughness_texture.is_some()
+            || m.normal_texture.is_some()
+            || m.emissive_texture.is_some()
+            || m.alpha_mode != AlphaMode::Opaque
+    });
     let features = features_used(doc);
     let approximations: BTreeSet<String> = doc
         .materials()
@@ -304,6 +332,7 @@ pub fn load_gltf_bytes_with(
         camera_warnings: Vec::new(),
         default_material: None,
         materials,
+        triangle_uvs: needs_uvs.then(Vec::new),
         skipped_primitives: 0,
         morphed_meshes: 0,
         skinned_nodes: 0,
@@ -434,7 +463,11 @@ pub fn load_gltf_bytes_with(
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| path.display().to_string());
+    let triangle_uvs = loader.triangle_uvs.take().unwrap_or_default();
     let mut out = Scene::new(&name, loader.triangles, loader.materials, camera);
+    out.textures = textures;
+    out.triangle_uvs = triangle_uvs;
+    out.refresh_lights();
     out.world_offset = offset;
     out.cameras = cameras;
     out.unmodelled = Unmodelled(unmodelled);
@@ -610,6 +643,30 @@ impl Loader<'_> {
                     )));
                 }
             }
+            for (semantic, name, kind) in [
+                (
+                    gltf::Semantic::TexCoords(0),
+                    "TEXCOORD_0",
+                    AccessorKind::TexCoord,
+                ),
+                (
+                    gltf::Semantic::TexCoords(1),
+                    "TEXCOORD_1",
+                    AccessorKind::TexCoord,
+                ),
+                (gltf::Semantic::Tangents, "TANGENT", AccessorKind::Tangent),
+            ] {
+                if let Some(a) = prim.get(&semantic) {
+                    self.check_accessor(&a, &what, name, kind)?;
+                    if a.count() != pos_acc.count() {
+                        return Err(self.invalid(format!(
+                            "{what}: {name} has {} entries for {} positions",
+                            a.count(),
+                            pos_acc.count()
+                        )));
+                    }
+                }
+            }
             let count = match prim.indices() {
                 Some(a) => {
                     self.check_accessor(&a, &what, "indices", AccessorKind::Index)?;
@@ -644,7 +701,7 @@ impl Loader<'_> {
             return i;
         }
         // glTF's default material: white, metallic 1 (rendered as white Lambert).
-        let m = convert_material(material, unmodelled);
+        let m = convert_material_factors(material, unmodelled);
         self.materials.push(m);
         let i = self.materials.len() as u32 - 1;
         self.default_material = Some(i);
@@ -665,6 +722,7 @@ impl Loader<'_> {
                 continue; // counted and warned about by validate_mesh
             }
             let what = format!("{mesh_name} primitive {}", prim.index());
+            let material = self.material_index(&prim.material(), unmodelled);
             let buffers = &self.buffers;
             let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
             let positions: Vec<[f32; 3]> = match reader.read_positions() {
@@ -680,11 +738,14 @@ impl Loader<'_> {
                 )));
             }
             let normals: Option<Vec<[f32; 3]>> = reader.read_normals().map(|n| n.collect());
-            // COLOR_0 multiplies the base colour; alpha is not modelled (opaque).
-            let colors: Option<Vec<Vec3>> = reader
+            // COLOR_0 multiplies the base colour; its alpha the material's alpha.
+            let colors_rgba: Option<Vec<Vec4>> = reader
                 .read_colors(0)
-                .map(|c| c.into_rgb_f32().map(Vec3::from).collect());
-            if let Some(v) = colors
+                .map(|c| c.into_rgba_f32().map(Vec4::from).collect());
+            let colors: Option<Vec<Vec3>> = colors_rgba
+                .as_ref()
+                .map(|c| c.iter().map(|c| c.truncate()).collect());
+            if let Some(v) = colors_rgba
                 .as_ref()
                 .and_then(|c| c.iter().position(|c| !c.is_finite()))
             {
@@ -702,7 +763,20 @@ impl Loader<'_> {
                     positions.len()
                 )));
             }
-            let material = self.material_index(&prim.material(), unmodelled);
+            let vertex_uvs = if self.triangle_uvs.is_some() {
+                let m = &self.materials[material as usize];
+                Some(self.read_vertex_uvs(
+                    &reader,
+                    m,
+                    &positions,
+                    normals.as_deref(),
+                    &prim,
+                    &indices,
+                    world,
+                ))
+            } else {
+                None
+            };
             let world_pos: Vec<DVec3> = positions
                 .iter()
                 .map(|p| world.transform_point3(DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64)))
@@ -738,6 +812,14 @@ impl Loader<'_> {
                         .as_ref()
                         .map_or(Vec3::ONE, |c| c[i].clamp(Vec3::ZERO, Vec3::ONE))
                 });
+                if let (Some(out), Some(v)) = (self.triangle_uvs.as_mut(), vertex_uvs.as_ref()) {
+                    out.push(TriangleUv {
+                        uv: [ids.map(|i| v.uv[0][i]), ids.map(|i| v.uv[1][i])],
+                        tangents: ids.map(|i| v.tangents.get(i).copied().unwrap_or(Vec4::ZERO)),
+                        alpha: ids
+                            .map(|i| colors_rgba.as_ref().map_or(1.0, |c| c[i].w.clamp(0.0, 1.0))),
+                    });
+                }
                 self.world_positions.push(w);
                 self.triangles.push(SceneTriangle {
                     positions: [Vec3::ZERO; 3],
@@ -748,6 +830,76 @@ impl Loader<'_> {
             }
         }
         Ok(())
+    }
+
+    /// A primitive's TEXCOORD_0/1 (0 where absent) and world-space tangents: TANGENT
+    /// from the file, generated from the normal map's UV set when the material maps
+    /// normals and the file has none, else zero.
+    #[allow(clippy::too_many_arguments)]
+    fn read_vertex_uvs<'s, F>(
+        &self,
+        reader: &gltf::mesh::Reader<'s, 's, F>,
+        material: &Material,
+        positions: &[[f32; 3]],
+        normals: Option<&[[f32; 3]]>,
+        prim: &gltf::Primitive,
+        indices: &[u32],
+        world: &DMat4,
+    ) -> VertexUvs
+    where
+        F: Clone + Fn(gltf::Buffer<'s>) -> Option<&'s [u8]>,
+    {
+        let n = positions.len();
+        let sanitize = |v: [f32; 2]| {
+            let v = Vec2::from(v);
+            if v.is_finite() {
+                v
+            } else {
+                Vec2::ZERO
+            }
+        };
+        let uv: [Vec<Vec2>; 2] = [0, 1].map(|set| {
+            reader
+                .read_tex_coords(set)
+                .map(|t| t.into_f32().map(sanitize).collect::<Vec<_>>())
+                .filter(|t| t.len() == n)
+                .unwrap_or_else(|| vec![Vec2::ZERO; n])
+        });
+        let local: Option<Vec<[f32; 4]>> = match reader.read_tangents() {
+            Some(t) => Some(t.collect()),
+            None => material.normal_texture.map(|r| {
+                let set: Vec<[f32; 2]> = uv[r.texcoord.min(1) as usize]
+                    .iter()
+                    .map(|v| v.to_array())
+                    .collect();
+                generate_tangents(
+                    positions,
+                    normals,
+                    &set,
+                    &triangle_list(prim.mode(), indices),
+                )
+            }),
+        };
+        let m = DMat3::from_mat4(*world);
+        let sign = if m.determinant() < 0.0 { -1.0 } else { 1.0 };
+        let tangents = local
+            .map(|ts| {
+                ts.iter()
+                    .map(|t| {
+                        let v = (m * DVec3::new(t[0] as f64, t[1] as f64, t[2] as f64))
+                            .normalize_or_zero()
+                            .as_vec3();
+                        let w = if t[3] < 0.0 { -sign } else { sign } as f32;
+                        if v.is_finite() {
+                            Vec4::from((v, w))
+                        } else {
+                            Vec4::ZERO
+                        }
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        VertexUvs { uv, tangents }
     }
 
     /// Checks an accessor's type for its use, and that its bytes lie inside its buffer
@@ -773,6 +925,8 @@ impl Loader<'_> {
                 matches!(acc.dimensions(), Dimensions::Vec3 | Dimensions::Vec4),
                 "Vec3 or Vec4",
             ),
+            AccessorKind::TexCoord => (acc.dimensions() == Dimensions::Vec2, "Vec2"),
+            AccessorKind::Tangent => (acc.dimensions() == Dimensions::Vec4, "Vec4"),
         };
         if !dims_ok {
             return Err(self.invalid(format!(
@@ -782,13 +936,13 @@ impl Loader<'_> {
         }
         let float = acc.data_type() == DataType::F32;
         let type_ok = match kind {
-            AccessorKind::Vec3 => float,
+            AccessorKind::Vec3 | AccessorKind::Tangent => float,
             AccessorKind::Index => matches!(
                 acc.data_type(),
                 DataType::U8 | DataType::U16 | DataType::U32
             ),
             // glTF: float, or unsigned byte/short normalized.
-            AccessorKind::Color => {
+            AccessorKind::Color | AccessorKind::TexCoord => {
                 float
                     || (acc.normalized() && matches!(acc.data_type(), DataType::U8 | DataType::U16))
             }
@@ -850,6 +1004,13 @@ impl Loader<'_> {
         }
         Ok(())
     }
+}
+
+/// TEXCOORD_0/1 and world tangents of one primitive's vertices.
+struct VertexUvs {
+    uv: [Vec<Vec2>; 2],
+    /// Empty when the primitive needs none.
+    tangents: Vec<Vec4>,
 }
 
 fn plural(n: usize) -> &'static str {
@@ -953,7 +1114,67 @@ fn features_used(doc: &gltf::Document) -> BTreeSet<String> {
     f
 }
 
-fn convert_material(m: &gltf::Material, unmodelled: &mut BTreeSet<String>) -> Material {
+/// A glTF material with its textures (those whose image is unusable keep the factor).
+fn convert_material(
+    m: &gltf::Material,
+    unmodelled: &mut BTreeSet<String>,
+    table: &mut TextureTable,
+) -> Material {
+    let mut out = convert_material_factors(m, unmodelled);
+    let pbr = m.pbr_metallic_roughness();
+    let name = out.name.clone();
+    let mut info = |i: Option<gltf::texture::Info>, srgb: bool, slot: &str| {
+        let i = i?;
+        let tt = i.texture_transform();
+        let transform = tt.as_ref().map(|t| {
+            sanitize_transform(TextureTransform {
+                offset: t.offset(),
+                rotation: t.rotation(),
+                scale: t.scale(),
+            })
+        });
+        let slot = format!("material '{name}' {slot}");
+        table.texture_ref(
+            &i.texture(),
+            i.tex_coord(),
+            transform,
+            tt.and_then(|t| t.tex_coord()),
+            srgb,
+            &slot,
+        )
+    };
+    out.base_color_texture = info(pbr.base_color_texture(), true, "baseColorTexture");
+    out.metallic_roughness_texture = info(
+        pbr.metallic_roughness_texture(),
+        false,
+        "metallicRoughnessTexture",
+    );
+    out.emissive_texture = info(m.emissive_texture(), true, "emissiveTexture");
+    if let Some(n) = m.normal_texture() {
+        let (transform, texcoord) = n
+            .extension_value("KHR_texture_transform")
+            .map(transform_from_json)
+            .map_or((None, None), |(t, c)| (Some(t), c));
+        let slot = format!("material '{name}' normalTexture");
+        out.normal_texture = table.texture_ref(
+            &n.texture(),
+            n.tex_coord(),
+            transform,
+            texcoord,
+            false,
+            &slot,
+        );
+        out.normal_scale = if n.scale().is_finite() {
+            n.scale()
+        } else {
+            1.0
+        };
+    }
+    out
+}
+
+/// A glTF material's factors alone (textures none).
+fn convert_material_factors(m: &gltf::Material, unmodelled: &mut BTreeSet<String>) -> Material {
     let pbr = m.pbr_metallic_roughness();
     let [r, g, b, _] = pbr.base_color_factor();
     let strength = m.emissive_strength().unwrap_or(1.0);
@@ -968,26 +1189,12 @@ fn convert_material(m: &gltf::Material, unmodelled: &mut BTreeSet<String>) -> Ma
     let mut note = |s: &str| {
         unmodelled.insert(s.to_string());
     };
-    if pbr.base_color_texture().is_some() {
-        note("baseColorTexture (the factor is used)");
-    }
     if pbr.metallic_factor() > 0.0 {
         note("metallic (rendered as Lambert)");
     }
-    if pbr.metallic_roughness_texture().is_some() {
-        note("metallicRoughnessTexture");
-    }
-    if m.normal_texture().is_some() {
-        note("normalTexture");
-    }
     if m.occlusion_texture().is_some() {
-        note("occlusionTexture");
-    }
-    if m.emissive_texture().is_some() {
-        note("emissiveTexture (the factor is used)");
-    }
-    if m.alpha_mode() != gltf::material::AlphaMode::Opaque {
-        note("alphaMode (rendered opaque)");
+        // Path tracing computes occlusion; baked AO would darken it twice (README).
+        note("occlusionTexture (ignored: the path tracer computes occlusion itself)");
     }
     if m.transmission().is_some() {
         note("KHR_materials_transmission");
@@ -1042,75 +1249,6 @@ fn convert_material(m: &gltf::Material, unmodelled: &mut BTreeSet<String>) -> Ma
         double_sided: m.double_sided(),
         ..Material::default()
     }
-}
-
-/// Textures are not modelled yet: an image that is missing or cannot be decoded (e.g.
-/// KTX2) is a warning and its factor is used; one outside the scene's folder is refused.
-fn check_images(
-    doc: &gltf::Document,
-    base: &Path,
-    path: &Path,
-    buffers: &[gltf::buffer::Data],
-    options: &LoadOptions,
-    warnings: &mut Vec<String>,
-) -> Result<(), SceneError> {
-    for image in doc.images() {
-        let (label, result): (String, Result<(), String>) = match image.source() {
-            gltf::image::Source::Uri { uri, .. } => {
-                if uri.starts_with("data:") {
-                    continue;
-                }
-                let Some(decoded) = percent_decode(uri) else {
-                    return Err(SceneError::Invalid {
-                        path: path.to_path_buf(),
-                        message: format!(
-                            "image {} has a URI that is not percent-encoded UTF-8",
-                            image.index()
-                        ),
-                    });
-                };
-                let file =
-                    resolve_uri(base, &decoded, options).map_err(|e| SceneError::Invalid {
-                        path: path.to_path_buf(),
-                        message: format!("image {}: {e}", image.index()),
-                    })?;
-                // A missing image is no reason to refuse the scene: its factor stands in.
-                let r = image::ImageReader::open(&file)
-                    .map_err(|e| e.to_string())
-                    .and_then(|r| r.with_guessed_format().map_err(|e| e.to_string()))
-                    .and_then(|r| r.into_dimensions().map(|_| ()).map_err(|e| e.to_string()));
-                (uri.to_string(), r)
-            }
-            gltf::image::Source::View { view, mime_type } => {
-                let data = buffers
-                    .get(view.buffer().index())
-                    .map(|d| &d.0[..])
-                    .unwrap_or(&[]);
-                let end = view.offset().saturating_add(view.length());
-                let r = if end <= data.len() {
-                    image::ImageReader::new(std::io::Cursor::new(&data[view.offset()..end]))
-                        .with_guessed_format()
-                        .map_err(|e| e.to_string())
-                        .and_then(|r| r.into_dimensions().map(|_| ()).map_err(|e| e.to_string()))
-                } else {
-                    Err("buffer view out of range".to_string())
-                };
-                (format!("embedded {mime_type}"), r)
-            }
-        };
-        if let Err(e) = result {
-            warn_once(
-                warnings,
-                format!(
-                "{}: image {} ({label}) cannot be read or decoded ({e}); textures are not modelled \
-                 yet, so the material factor is used",
-                path.display(),
-                image.index()
-            ),
-            );
-        }
-    }
-    Ok(())
 }
 
 /// gltf-json's validation reads each primitive's POSITION accessor by index before it
@@ -1245,7 +1383,7 @@ fn check_glb_header(bytes: &[u8]) -> Result<(), String> {
 
 /// Decodes %XX escapes of a relative URI; `None` if the result is not UTF-8 (which the
 /// gltf crate's importer would panic on).
-fn percent_decode(uri: &str) -> Option<String> {
+pub(super) fn percent_decode(uri: &str) -> Option<String> {
     let hex = |c: u8| (c as char).to_digit(16).map(|d| d as u8);
     let bytes = uri.as_bytes();
     let mut out = Vec::with_capacity(bytes.len());

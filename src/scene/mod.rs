@@ -8,12 +8,14 @@ mod emitters;
 mod features;
 mod framing;
 mod gltf_loader;
+mod gltf_textures;
 
 pub use builtin::cornell_box;
 pub use bvh::{BvhStats, SceneBvh};
 pub use camera::{Camera, Projection, SceneCamera};
 pub use emitters::{
-    Environment, EnvironmentMap, PunctualKind, PunctualLight, Sampler, Texture, Wrap,
+    srgb_to_linear, Environment, EnvironmentMap, PunctualKind, PunctualLight, Sampler, Texture,
+    Wrap,
 };
 pub use features::ShadingFeatures;
 pub use framing::Framing;
@@ -21,7 +23,7 @@ pub use gltf_loader::{
     load_gltf, load_gltf_bytes, load_gltf_bytes_with, load_gltf_with, LoadOptions,
 };
 
-use glam::{DVec3, Vec3};
+use glam::{DVec3, Vec2, Vec3, Vec4};
 use std::collections::BTreeSet;
 use std::path::PathBuf;
 
@@ -72,6 +74,27 @@ impl Default for TextureTransform {
             rotation: 0.0,
             scale: [1.0, 1.0],
         }
+    }
+}
+
+impl TextureTransform {
+    /// The affine map as uv' = uv.x * m0 + uv.y * m1 + offset: scale, then rotate by
+    /// `rotation` counter-clockwise as seen on the image (v points down), then offset.
+    /// The rotation's columns are (cos, -sin) and (sin, cos), as the extension's
+    /// example (offset [0, 1], rotation pi/2, scale 0.5 selects the lower left
+    /// quadrant) and the Khronos sample viewer have it.
+    pub fn matrix(&self) -> (Vec2, Vec2, Vec2) {
+        let (s, c) = self.rotation.sin_cos();
+        (
+            Vec2::new(c, -s) * self.scale[0],
+            Vec2::new(s, c) * self.scale[1],
+            Vec2::from(self.offset),
+        )
+    }
+
+    pub fn apply(&self, uv: Vec2) -> Vec2 {
+        let (m0, m1, offset) = self.matrix();
+        uv.x * m0 + uv.y * m1 + offset
     }
 }
 
@@ -180,6 +203,37 @@ pub struct SceneTriangle {
     pub material: u32,
 }
 
+/// What textures need of a triangle: texture coordinates, tangents and COLOR_0 alpha
+/// at its three vertices ([`Scene::triangle_uvs`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TriangleUv {
+    /// TEXCOORD_0 and TEXCOORD_1 (0 where the mesh has none).
+    pub uv: [[Vec2; 3]; 2],
+    /// World-space tangent (xyz, unit) and bitangent sign (w: B = w N x T); zero where
+    /// the mesh needs none.
+    pub tangents: [Vec4; 3],
+    /// COLOR_0 alpha (1 without).
+    pub alpha: [f32; 3],
+}
+
+impl Default for TriangleUv {
+    fn default() -> Self {
+        Self {
+            uv: [[Vec2::ZERO; 3]; 2],
+            tangents: [Vec4::ZERO; 3],
+            alpha: [1.0; 3],
+        }
+    }
+}
+
+impl TriangleUv {
+    /// TEXCOORD_`set` at barycentrics (b1, b2).
+    pub fn uv_at(&self, set: u32, b1: f32, b2: f32) -> Vec2 {
+        let t = &self.uv[set.min(1) as usize];
+        t[0] * (1.0 - b1 - b2) + t[1] * b1 + t[2] * b2
+    }
+}
+
 impl SceneTriangle {
     /// The triangle's reflectance under `material`: the largest channel of the base
     /// colour times the triangle's mean vertex colour, in [0, 1] (the mean reflectance
@@ -230,6 +284,9 @@ pub struct Scene {
     pub environment: Option<Environment>,
     /// Decoded textures the materials' [`TextureRef`]s index.
     pub textures: Vec<Texture>,
+    /// Per triangle (scene order), its texture coordinates, tangents and vertex alpha;
+    /// empty when no material needs them (then the defaults).
+    pub triangle_uvs: Vec<TriangleUv>,
     /// The camera that renders: the file's first, one chosen by [`Self::select_camera`],
     /// or framing when the file has none.
     pub camera: Camera,
@@ -260,7 +317,7 @@ impl Scene {
         materials: Vec<Material>,
         camera: Option<Camera>,
     ) -> Self {
-        let lights = find_lights(&triangles, &materials);
+        let lights = find_lights(&triangles, &materials, &[], &[]);
         let camera_from_scene = camera.is_some();
         let mut scene = Self {
             name: name.to_string(),
@@ -270,6 +327,7 @@ impl Scene {
             punctual_lights: Vec::new(),
             environment: None,
             textures: Vec::new(),
+            triangle_uvs: Vec::new(),
             camera: Camera::default(),
             camera_from_scene,
             cameras: camera
@@ -331,6 +389,17 @@ impl Scene {
         format!("its cameras are {}", list.join(", "))
     }
 
+    /// Recomputes [`Self::lights`] after textures or materials changed (emissive
+    /// textures weigh each triangle's power).
+    pub fn refresh_lights(&mut self) {
+        self.lights = find_lights(
+            &self.triangles,
+            &self.materials,
+            &self.textures,
+            &self.triangle_uvs,
+        );
+    }
+
     /// Axis-aligned bounds (min, max); zero for an empty scene.
     pub fn bounds(&self) -> (Vec3, Vec3) {
         let mut lo = Vec3::splat(f32::INFINITY);
@@ -360,8 +429,22 @@ impl Scene {
     }
 
     /// ρS = (1/S) Σ ρ_i S_i, the area-weighted mean reflectance (§3.3), ρ_i of each
-    /// triangle with its vertex colours ([`SceneTriangle::reflectance`]).
+    /// triangle with its vertex colours ([`SceneTriangle::reflectance`]) and its
+    /// material's mean base colour texture.
     pub fn mean_reflectance(&self) -> f64 {
+        // A base colour texture enters as its mean over the whole image (an
+        // approximation: the part a triangle maps is not weighed).
+        let textured: Vec<Option<Material>> = self
+            .materials
+            .iter()
+            .map(|m| {
+                let tex = self.textures.get(m.base_color_texture?.texture as usize)?;
+                Some(Material {
+                    base_color: m.base_color * tex.mean().truncate(),
+                    ..m.clone()
+                })
+            })
+            .collect();
         let mut area = 0.0f64;
         let mut weighted = 0.0f64;
         for t in &self.triangles {
@@ -370,7 +453,9 @@ impl Scene {
                 continue;
             }
             area += a;
-            weighted += a * t.reflectance(&self.materials[t.material as usize]) as f64;
+            let i = t.material as usize;
+            let m = textured[i].as_ref().unwrap_or(&self.materials[i]);
+            weighted += a * t.reflectance(m) as f64;
         }
         if area > 0.0 {
             weighted / area
@@ -404,7 +489,22 @@ impl Scene {
     }
 }
 
-fn find_lights(triangles: &[SceneTriangle], materials: &[Material]) -> Vec<AreaLight> {
+/// Samples per side of the stratified grid that estimates a triangle's mean emissive
+/// texture (K² barycentric points).
+const EMISSION_STRATA: u32 = 4;
+
+/// Emissive triangles with their power: mean radiance x area x pi (x 2 if
+/// double-sided). With an emissive texture the radiance is the factor times the
+/// texture's mean over the triangle's UV footprint, estimated from a K x K stratified
+/// grid of points uniform in area (only the pick probabilities depend on it, so an
+/// estimate costs variance, not bias; a triangle whose estimate is 0 is found by BSDF
+/// sampling alone, weighted 1 since its light pdf is 0).
+fn find_lights(
+    triangles: &[SceneTriangle],
+    materials: &[Material],
+    textures: &[Texture],
+    uvs: &[TriangleUv],
+) -> Vec<AreaLight> {
     triangles
         .iter()
         .enumerate()
@@ -415,7 +515,14 @@ fn find_lights(triangles: &[SceneTriangle], materials: &[Material]) -> Vec<AreaL
                 return None;
             }
             let sides = if m.double_sided { 2.0 } else { 1.0 };
-            let radiance = (m.emission.x + m.emission.y + m.emission.z) / 3.0;
+            let mut emission = m.emission;
+            if let Some(r) = &m.emissive_texture {
+                if let Some(tex) = textures.get(r.texture as usize) {
+                    let uv = uvs.get(i).copied().unwrap_or_default();
+                    emission *= mean_over_triangle(tex, r, &uv);
+                }
+            }
+            let radiance = (emission.x + emission.y + emission.z) / 3.0;
             let power = radiance * area * std::f32::consts::PI * sides;
             (power > 0.0 && power.is_finite()).then_some(AreaLight {
                 triangle: i as u32,
@@ -424,6 +531,23 @@ fn find_lights(triangles: &[SceneTriangle], materials: &[Material]) -> Vec<AreaL
             })
         })
         .collect()
+}
+
+/// Mean linear RGB of `tex` (as `r` maps it) over a triangle, from the centres of a
+/// K x K grid of the unit square mapped uniformly onto the triangle.
+fn mean_over_triangle(tex: &Texture, r: &TextureRef, uv: &TriangleUv) -> Vec3 {
+    let k = EMISSION_STRATA;
+    let mut sum = Vec3::ZERO;
+    for i in 0..k {
+        for j in 0..k {
+            let (u1, u2) = ((i as f32 + 0.5) / k as f32, (j as f32 + 0.5) / k as f32);
+            let s = u1.sqrt();
+            let (b1, b2) = (s * (1.0 - u2), s * u2);
+            let p = r.transform.apply(uv.uv_at(r.texcoord, b1, b2));
+            sum += tex.sample(p).truncate();
+        }
+    }
+    sum / (k * k) as f32
 }
 
 impl Scene {
@@ -441,6 +565,19 @@ impl Scene {
             h.floats(&m.base_color.to_array());
             h.floats(&m.emission.to_array());
             h.bytes(&[m.double_sided as u8]);
+            for r in [
+                &m.base_color_texture,
+                &m.metallic_roughness_texture,
+                &m.normal_texture,
+                &m.emissive_texture,
+            ] {
+                h.bytes(&r.map_or(u32::MAX, |r| r.texture).to_le_bytes());
+            }
+        }
+        for t in &self.textures {
+            h.bytes(&t.width.to_le_bytes());
+            h.bytes(&t.height.to_le_bytes());
+            h.bytes(bytemuck::cast_slice(&t.rgba8));
         }
         let c = &self.camera;
         h.floats(&c.position.to_array());

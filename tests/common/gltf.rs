@@ -86,6 +86,44 @@ impl Gltf {
         )
     }
 
+    /// A VEC2 float accessor (TEXCOORD_n).
+    pub fn vec2(&mut self, data: &[[f32; 2]]) -> usize {
+        let bytes: Vec<u8> = data
+            .iter()
+            .flatten()
+            .flat_map(|c| c.to_le_bytes())
+            .collect();
+        let view = self.view(&bytes);
+        self.push(
+            "accessors",
+            json!({"bufferView": view, "componentType": 5126, "count": data.len(), "type": "VEC2"}),
+        )
+    }
+
+    /// A texture of an image embedded as a data URI (`mime`, `bytes`) with `sampler`
+    /// (a glTF sampler object, or null for none); returns the texture index.
+    pub fn texture(&mut self, mime: &str, bytes: &[u8], sampler: Value) -> usize {
+        let uri = format!(
+            "data:{mime};base64,{}",
+            base64::engine::general_purpose::STANDARD.encode(bytes)
+        );
+        self.texture_uri(&uri, sampler)
+    }
+
+    /// A texture of the image at `uri` with `sampler` (or null).
+    pub fn texture_uri(&mut self, uri: &str, sampler: Value) -> usize {
+        let root = self.json.as_object_mut().unwrap();
+        for key in ["images", "textures", "samplers"] {
+            root.entry(key).or_insert_with(|| json!([]));
+        }
+        let image = self.push("images", json!({ "uri": uri }));
+        let mut t = json!({ "source": image });
+        if !sampler.is_null() {
+            t["sampler"] = json!(self.push("samplers", sampler));
+        }
+        self.push("textures", t)
+    }
+
     /// A normalized unsigned-byte VEC3 accessor (e.g. COLOR_0).
     pub fn vec3_u8(&mut self, data: &[[u8; 3]]) -> usize {
         // Each element padded to 4 bytes, as glTF requires of vertex attributes.
@@ -181,3 +219,30 @@ pub fn perspective_90() -> Value {
 
 /// The identity rotation.
 pub const NO_ROTATION: [f32; 4] = [0.0, 0.0, 0.0, 1.0];
+
+/// PNG bytes of a `w` x `h` RGBA8 image (row 0 at the top).
+pub fn png(w: u32, h: u32, rgba: &[[u8; 4]]) -> Vec<u8> {
+    let img = image::RgbaImage::from_fn(w, h, |x, y| image::Rgba(rgba[(y * w + x) as usize]));
+    let mut out = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut out, image::ImageFormat::Png).unwrap();
+    out.into_inner()
+}
+
+/// A quad of two triangles (counter-clockwise seen along -normal): corners `p` in
+/// order, with TEXCOORD_0 `uv` (and TEXCOORD_1 `uv1` if given); a primitive JSON.
+pub fn quad(
+    g: &mut Gltf,
+    p: [[f32; 3]; 4],
+    uv: [[f32; 2]; 4],
+    uv1: Option<[[f32; 2]; 4]>,
+    material: usize,
+) -> Value {
+    let pos = g.vec3(&p);
+    let t0 = g.vec2(&uv);
+    let idx = g.indices(&[0, 1, 2, 0, 2, 3]);
+    let mut attributes = json!({"POSITION": pos, "TEXCOORD_0": t0});
+    if let Some(uv1) = uv1 {
+        attributes["TEXCOORD_1"] = json!(g.vec2(&uv1));
+    }
+    json!({"attributes": attributes, "indices": idx, "material": material})
+}
