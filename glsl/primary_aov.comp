@@ -1,6 +1,6 @@
 // One camera ray through each pixel centre: hit distance, triangle id, shading normal
-// and albedo, facing the camera's side of double-sided surfaces (the depth, primid and
-// normal AOVs). Pixel lane_offset + i goes to slot pixel - pixel_offset, so a band of
+// and albedo, facing the camera's side of double-sided surfaces (the depth, primid,
+// normal and albedo AOVs). Pixel lane_offset + i goes to slot pixel - pixel_offset, so a band of
 // rows fits a buffer of its own size.
 #version 460
 #include "camera.glsl"
