@@ -75,10 +75,30 @@ struct Material {
 };
 
 struct Light {
-    uint triangle;
+    uint kind;
+    uint index;
     float cdf;
     float pick_probability;
     float area;
+};
+
+struct PunctualLight {
+    vec3 position;
+    uint kind;
+    vec3 direction;
+    float inv_range;
+    vec3 intensity;
+    float cone_scale;
+    float cone_offset;
+};
+
+struct EnvironmentParams {
+    vec3 radiance;
+    uint kind;
+    uint width;
+    uint height;
+    float pick_probability;
+    uint _pad;
 };
 
 struct PathState {

@@ -15,6 +15,8 @@ layout(scalar, set = 0, binding = BINDING_PROBE_IN) readonly buffer ProbeIn {
     TriangleShading shading;
     Material material;
     Light light;
+    PunctualLight punctual;
+    EnvironmentParams environment;
     PathState state;
     SampleResult lane;
     Counters counters;
@@ -57,7 +59,13 @@ void main() {
     U(uint(probe.material.normal_texture)); U(uint(probe.material.emissive_texture));
     F(probe.material.reflectance); U(probe.material._pad);
 
-    U(probe.light.triangle); F(probe.light.cdf); F(probe.light.pick_probability); F(probe.light.area);
+    U(probe.light.kind); U(probe.light.index); F(probe.light.cdf); F(probe.light.pick_probability); F(probe.light.area);
+
+    V(probe.punctual.position); U(probe.punctual.kind); V(probe.punctual.direction); F(probe.punctual.inv_range);
+    V(probe.punctual.intensity); F(probe.punctual.cone_scale); F(probe.punctual.cone_offset);
+
+    V(probe.environment.radiance); U(probe.environment.kind); U(probe.environment.width); U(probe.environment.height);
+    F(probe.environment.pick_probability); U(probe.environment._pad);
 
     V(probe.state.ray_origin); V(probe.state.ray_direction); V(probe.state.throughput);
     V(probe.state.path_radiance); V(probe.state.lane_radiance); V(probe.state.primary_origin);

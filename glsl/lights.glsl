@@ -1,10 +1,21 @@
-// Emitters: picking an emissive triangle by power and a uniform point on it for
-// next-event estimation, and the solid-angle pdf of that choice for MIS.
+// Emitters for next-event estimation: one distribution over every emitter by power
+// (emissive triangles, KHR_lights_punctual lights, the environment; binding LIGHTS),
+// a point on the chosen one, and the solid-angle pdfs of those choices for MIS.
 #ifndef LIGHTS_GLSL
 #define LIGHTS_GLSL
 
 #include "sampling.glsl"
 #include "scene.glsl"
+
+layout(scalar, set = 0, binding = BINDING_PUNCTUAL_LIGHTS) readonly buffer PunctualLights { PunctualLight punctual_lights[]; };
+// Equirectangular RGB texels, row 0 at +Y (src/scene/emitters.rs EnvironmentMap).
+layout(scalar, set = 0, binding = BINDING_ENVIRONMENT_MAP) readonly buffer EnvironmentMap { vec3 environment_texels[]; };
+// EnvironmentParams, then the marginal CDF over rows (height floats) and the
+// conditional CDF of each row (width floats each).
+layout(scalar, set = 0, binding = BINDING_ENVIRONMENT_TABLES) readonly buffer EnvironmentTables {
+    EnvironmentParams environment;
+    float environment_cdf[];
+};
 
 struct LightSample {
     vec3 position;
@@ -31,12 +42,12 @@ uint pick_light(float u) {
     return lo;
 }
 
-// A point on a light chosen by power, seen from `from`; pdf_area 0 if degenerate.
-LightSample sample_light_point(vec3 from, float u_pick, vec2 u) {
+// A uniform point on the emissive triangle `light`, seen from `from`; pdf_area 0 if
+// degenerate.
+LightSample sample_light_point(vec3 from, Light light, vec2 u) {
     LightSample ls;
-    Light light = lights[pick_light(u_pick)];
-    Triangle lt = triangles[light.triangle];
-    Material lm = materials[triangle_shading[light.triangle].material];
+    Triangle lt = triangles[light.index];
+    Material lm = materials[triangle_shading[light.index].material];
     vec2 b = sample_triangle(u.x, u.y);
     ls.position = lt.v0 * (1.0 - b.x - b.y) + lt.v1 * b.x + lt.v2 * b.y;
     vec3 n = cross(lt.v1 - lt.v0, lt.v2 - lt.v0);
@@ -51,6 +62,123 @@ LightSample sample_light_point(vec3 from, float u_pick, vec2 u) {
 // Area pdf to solid angle at a receiver `dist2` away seeing the light at cos_light.
 float light_pdf_solid_angle(float pdf_area, float dist2, float cos_light) {
     return cos_light > 0.0 ? pdf_area * dist2 / cos_light : 0.0;
+}
+
+// Light arriving at `from` from punctual light `pl` (KHR_lights_punctual): direction wi
+// toward it, distance (infinite for directional lights) and the irradiance it gives a
+// surface facing it, I / d² times the spec's cone falloff and range window for point
+// and spot lights, E for directional ones (units: docs/lights.md). A delta light: no
+// pdf, no MIS.
+vec3 punctual_irradiance(PunctualLight pl, vec3 from, out vec3 wi, out float dist) {
+    if (pl.kind == PUNCTUAL_DIRECTIONAL) {
+        wi = -pl.direction;
+        dist = uintBitsToFloat(0x7f800000u);
+        return pl.intensity;
+    }
+    vec3 d = pl.position - from;
+    float dist2 = dot(d, d);
+    dist = sqrt(dist2);
+    if (!(dist2 > 0.0)) {
+        wi = vec3(0.0, 0.0, 1.0);
+        return vec3(0.0);
+    }
+    wi = d / dist;
+    // The spec's recommended window: max(min(1 - (d / range)^4, 1), 0).
+    float x = dist * pl.inv_range;
+    float window = clamp(1.0 - x * x * x * x, 0.0, 1.0);
+    // The spec's reference falloff: saturate(cos * scale + offset)², from the axis.
+    float cone = clamp(dot(pl.direction, -wi) * pl.cone_scale + pl.cone_offset, 0.0, 1.0);
+    return pl.intensity * (window * cone * cone / dist2);
+}
+
+// Equirectangular (u, v) of unit direction d: theta from +Y, u = 1/2 + atan(x, -z) / 2pi
+// (src/scene/emitters.rs direction_to_uv).
+vec2 environment_uv(vec3 d) {
+    return vec2(0.5 + atan(d.x, -d.z) * (0.5 * INV_PI), acos(clamp(d.y, -1.0, 1.0)) * INV_PI);
+}
+
+ivec2 environment_texel(vec3 d) {
+    vec2 uv = environment_uv(d);
+    int w = int(environment.width);
+    int h = int(environment.height);
+    return ivec2(clamp(int(uv.x * float(w)), 0, w - 1), clamp(int(uv.y * float(h)), 0, h - 1));
+}
+
+// Radiance of the environment along unit direction d (nearest texel: the sampling
+// tables are piecewise constant).
+vec3 environment_radiance(vec3 d) {
+    if (environment.kind == ENVIRONMENT_KIND_CONSTANT) {
+        return environment.radiance;
+    }
+    if (environment.kind != ENVIRONMENT_KIND_MAP) {
+        return vec3(0.0);
+    }
+    ivec2 t = environment_texel(d);
+    return environment.radiance * environment_texels[t.y * int(environment.width) + t.x];
+}
+
+// Probability of entry i of the CDF starting at environment_cdf[base].
+float cdf_probability(uint base, uint i) {
+    return environment_cdf[base + i] - (i > 0u ? environment_cdf[base + i - 1u] : 0.0);
+}
+
+// The first of `count` entries from environment_cdf[base] that exceeds u.
+uint search_cdf(uint base, uint count, float u) {
+    uint lo = 0u;
+    uint hi = count - 1u;
+    while (lo < hi) {
+        uint mid = (lo + hi) / 2u;
+        if (environment_cdf[base + mid] > u) {
+            hi = mid;
+        } else {
+            lo = mid + 1u;
+        }
+    }
+    return lo;
+}
+
+// Solid-angle pdf of sample_environment choosing d (given that the environment was
+// picked): uniform over the sphere for a constant one; for a map p(u, v) / (2 pi² sin
+// theta) with p(u, v) = P(row) P(column | row) width height (PBRT 3rd ed. §14.2.4).
+float environment_pdf(vec3 d) {
+    if (environment.kind == ENVIRONMENT_KIND_CONSTANT) {
+        return 0.25 * INV_PI;
+    }
+    if (environment.kind != ENVIRONMENT_KIND_MAP) {
+        return 0.0;
+    }
+    float sin_theta = sqrt(max(0.0, 1.0 - d.y * d.y));
+    if (!(sin_theta > 0.0)) {
+        return 0.0;
+    }
+    ivec2 t = environment_texel(d);
+    uint w = environment.width;
+    uint h = environment.height;
+    float p_uv = cdf_probability(0u, uint(t.y)) * cdf_probability(h + uint(t.y) * w, uint(t.x)) * float(w * h);
+    return p_uv / (2.0 * PI * PI * sin_theta);
+}
+
+// A direction toward the environment and its solid-angle pdf: a row by the marginal
+// CDF, a texel by its row's conditional CDF, a uniform point inside it (mirrors
+// EnvironmentDistribution::sample).
+vec3 sample_environment(vec4 u, out float pdf) {
+    if (environment.kind == ENVIRONMENT_KIND_CONSTANT) {
+        float z = 1.0 - 2.0 * u.x;
+        float r = sqrt(max(0.0, 1.0 - z * z));
+        float phi = 2.0 * PI * u.y;
+        pdf = 0.25 * INV_PI;
+        return vec3(r * cos(phi), z, r * sin(phi));
+    }
+    uint w = environment.width;
+    uint h = environment.height;
+    uint y = search_cdf(0u, h, u.x);
+    uint x = search_cdf(h + y * w, w, u.y);
+    float phi = 2.0 * PI * ((float(x) + u.z) / float(w) - 0.5);
+    float theta = PI * (float(y) + u.w) / float(h);
+    float s = sin(theta);
+    vec3 d = vec3(s * sin(phi), cos(theta), -s * cos(phi));
+    pdf = environment_pdf(d);
+    return d;
 }
 
 #endif

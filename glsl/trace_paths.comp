@@ -2,7 +2,8 @@
 //
 // Work comes from a pool of jobs, one job per pixel sample (see DispatchParams). Each
 // bounce a live lane traces one extension ray (the camera ray on its first), adds
-// emission found by it (MIS with next-event estimation), samples one light, plays
+// emission found by it, or the environment's if it escapes (MIS with next-event
+// estimation), samples one emitter (triangle, punctual light or environment), plays
 // Russian roulette and samples the BSDF. A finished path writes its radiance to its
 // job's slot of SAMPLE_RESULTS; accumulate_film sums the slots in sample order.
 // Each job's random stream is seeded by (pixel, sample index, seed) alone, so the image
@@ -103,15 +104,78 @@ void end_path(inout PathState s) {
     }
 }
 
-// Next-event estimation (§3): a point on an emitter chosen by power, MIS-weighted
-// against BSDF sampling with the power heuristic.
+// Next-event estimation from a KHR_lights_punctual light: a delta light, so no MIS
+// (weight 1) and no pdf but the pick probability.
+vec3 next_event_punctual(Surface surf, vec3 wo, vec3 origin, Light light) {
+    vec3 wi;
+    float dist;
+    vec3 irradiance = punctual_irradiance(punctual_lights[light.index], origin, wi, dist);
+    if (all(equal(irradiance, vec3(0.0)))) {
+        return vec3(0.0);
+    }
+    vec3 f_cos = bsdf_eval_cos(surf, wo, wi);
+    if (all(equal(f_cos, vec3(0.0)))) {
+        return vec3(0.0);
+    }
+    shadow_rays += 1u;
+    if (trace_any(origin, wi, isinf(dist) ? INFINITY : dist * (1.0 - 1e-4))) {
+        return vec3(0.0);
+    }
+    return irradiance * f_cos / light.pick_probability;
+}
+
+// Next-event estimation from the environment: a direction by its sampling tables (or
+// uniform for a constant one), MIS-weighted against BSDF sampling (power heuristic).
+vec3 next_event_environment(inout PathState s, Surface surf, vec3 wo, vec3 origin, Light light, vec2 u) {
+    vec4 u4 = vec4(u, random_float(s.rng), random_float(s.rng));
+    float pdf;
+    vec3 wi = sample_environment(u4, pdf);
+    float light_pdf = light.pick_probability * pdf;
+    if (!(light_pdf > 0.0)) {
+        return vec3(0.0);
+    }
+    vec3 f_cos = bsdf_eval_cos(surf, wo, wi);
+    vec3 radiance = environment_radiance(wi);
+    if (all(equal(f_cos, vec3(0.0))) || all(equal(radiance, vec3(0.0)))) {
+        return vec3(0.0);
+    }
+    shadow_rays += 1u;
+    if (trace_any(origin, wi, INFINITY)) {
+        return vec3(0.0);
+    }
+    float w = power_heuristic(light_pdf, bsdf_pdf(surf, wo, wi));
+    return radiance * f_cos * (w / light_pdf);
+}
+
+// Radiance of the environment seen by a ray that left the scene, MIS-weighted against
+// next-event estimation when a BSDF sample (bsdf_pdf > 0) made it; camera rays see it
+// in full.
+vec3 escaped_radiance(vec3 direction, float bsdf_pdf) {
+    vec3 radiance = environment_radiance(direction);
+    float w = 1.0;
+    if (bsdf_pdf > 0.0 && environment.pick_probability > 0.0) {
+        w = power_heuristic(bsdf_pdf, environment.pick_probability * environment_pdf(direction));
+    }
+    return radiance * w;
+}
+
+// Next-event estimation (§3): one emitter chosen by power from the distribution over
+// all of them; a point on an emissive triangle is MIS-weighted against BSDF sampling
+// with the power heuristic.
 vec3 next_event(inout PathState s, Surface surf, vec3 wo) {
     float u_pick = random_float(s.rng);
     vec2 u;
     u.x = random_float(s.rng);
     u.y = random_float(s.rng);
     vec3 origin = offset_ray_origin(surf.position, surf.geometric_normal);
-    LightSample ls = sample_light_point(origin, u_pick, u);
+    Light light = lights[pick_light(u_pick)];
+    if (HAS_PUNCTUAL_LIGHTS && light.kind == LIGHT_KIND_PUNCTUAL) {
+        return next_event_punctual(surf, wo, origin, light);
+    }
+    if (HAS_ENVIRONMENT && light.kind == LIGHT_KIND_ENVIRONMENT) {
+        return next_event_environment(s, surf, wo, origin, light, u);
+    }
+    LightSample ls = sample_light_point(origin, light, u);
     vec3 d = ls.position - origin;
     float dist2 = dot(d, d);
     if (!(ls.pdf_area > 0.0) || !(dist2 > 0.0) || all(equal(ls.radiance, vec3(0.0)))) {
@@ -238,6 +302,9 @@ void trace_bounce(inout PathState s) {
         direction = s.ray_direction;
         bool caches_primary = reuses_primary_hit() && s.depth == 1u && (s.flags & PATH_HAS_PRIMARY) == 0u;
         if (h.triangle == 0xffffffffu) {
+            if (HAS_ENVIRONMENT) {
+                s.path_radiance += s.throughput * escaped_radiance(s.ray_direction, s.bsdf_pdf);
+            }
             if (caches_primary) {
                 s.flags |= PATH_LANE_DONE;  // the pixel sample sees nothing: nothing to reuse
             }

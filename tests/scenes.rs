@@ -71,14 +71,19 @@ fn every_shared_scene_loads_or_fails_clearly() {
             scene.warnings
         );
     }
-    // mixed-lighting has only a punctual light: warned, not modelled.
+    // mixed-lighting is lit by one directional light (the "Sun" node), pointing down.
     if let Some(mixed) = files
         .iter()
         .find(|f| f.to_string_lossy().contains("MixedLighting"))
     {
         let scene = load_gltf(mixed).unwrap();
-        assert!(scene.unmodelled.0.contains("KHR_lights_punctual"));
-        assert!(scene.warnings.iter().any(|w| w.contains("black")));
+        assert!(!scene.unmodelled.0.contains("KHR_lights_punctual"));
+        assert!(!scene.warnings.iter().any(|w| w.contains("black")));
+        assert_eq!(scene.punctual_lights.len(), 1, "{:?}", scene.punctual_lights);
+        let sun = &scene.punctual_lights[0];
+        assert_eq!(sun.kind, pathregen::scene::PunctualKind::Directional);
+        assert_eq!(sun.intensity, 2049.0);
+        assert!(sun.direction.y < -0.5, "the sun points up: {}", sun.direction);
     }
 }
 

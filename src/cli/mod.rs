@@ -16,7 +16,7 @@ use anyhow::{bail, Context as _, Result};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use glam::Vec3;
 use pathregen::gpu::{Context, GpuOptions};
-use pathregen::scene::{Framing, Projection, Scene};
+use pathregen::scene::{Environment, EnvironmentMap, Framing, Projection, Scene};
 use std::path::PathBuf;
 
 /// GPU path tracer with path regeneration (Novák, Havran, Dachsbacher 2010).
@@ -146,6 +146,14 @@ pub struct SceneArgs {
     /// paths, `..`); refused by default.
     #[arg(long)]
     pub allow_external_files: bool,
+    /// Light the scene with an equirectangular environment map (linear .exr or .hdr,
+    /// +Y up, the image centre along -Z), importance-sampled by next-event estimation.
+    #[arg(long, value_name = "FILE.exr|.hdr", conflicts_with = "background")]
+    pub env: Option<PathBuf>,
+    /// Light the scene with a constant background radiance "R,G,B" (linear, >= 0) seen
+    /// by every ray that leaves it.
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
+    pub background: Option<Vec3>,
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -239,6 +247,21 @@ pub fn load_scene(args: &SceneArgs) -> Result<Scene> {
         )?,
         None => pathregen::scene::cornell_box(),
     };
+    if let Some(b) = args.background {
+        if b.min_element() < 0.0 {
+            bail!(
+                "--background {},{},{}: radiance must be >= 0",
+                b.x,
+                b.y,
+                b.z
+            );
+        }
+        scene.set_environment(Some(Environment::Constant(b)));
+    }
+    if let Some(path) = &args.env {
+        let map = EnvironmentMap::load(path).context("--env")?;
+        scene.set_environment(Some(Environment::Map(map)));
+    }
     for w in &scene.warnings {
         eprintln!("warning: {w}");
     }

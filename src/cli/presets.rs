@@ -70,6 +70,8 @@ impl Preset {
             focus_distance: None,
             reflectance_scale: None,
             allow_external_files: false,
+            env: None,
+            background: None,
         })
     }
 }

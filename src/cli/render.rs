@@ -260,8 +260,11 @@ pub fn run(a: RenderArgs) -> Result<i32> {
             .map(|n| format!(" ({n})"))
             .unwrap_or_default()
     );
-    if scene.lights.is_empty() {
-        eprintln!("warning: no emissive triangles: the image will be black");
+    if !scene.has_emitters() {
+        eprintln!(
+            "warning: no emissive triangles, punctual lights or environment: the image will \
+             be black (--background R,G,B or --env FILE light it)"
+        );
     }
 
     // First Ctrl-C: stop at the next dispatch boundary and write what is complete.

@@ -41,6 +41,9 @@ pub fn trace_paths(
 ) -> GpuResult<Kernel> {
     let mut bindings = SCENE.to_vec();
     bindings.extend([
+        b::PUNCTUAL_LIGHTS,
+        b::ENVIRONMENT_MAP,
+        b::ENVIRONMENT_TABLES,
         b::PATH_STATES,
         b::SAMPLE_RESULTS,
         b::SAMPLE_POOL,

@@ -119,17 +119,58 @@ pub struct Material {
     pub _pad: u32,
 }
 
-/// One emissive triangle for next-event estimation, chosen by power (binding LIGHTS).
+/// One entry of the emitter distribution of next-event estimation (binding LIGHTS):
+/// every emitter (emissive triangles, punctual lights, the environment) chosen by
+/// power from one discrete distribution, so each shading point picks one.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
 pub struct Light {
-    /// Triangle index in BVH order.
-    pub triangle: u32,
+    /// `shared::light_kind`.
+    pub kind: u32,
+    /// The triangle in BVH order (TRIANGLE) or the slot in PUNCTUAL_LIGHTS (PUNCTUAL).
+    pub index: u32,
     /// Cumulative selection probability up to and including this light.
     pub cdf: f32,
     /// Selection probability of this light.
     pub pick_probability: f32,
+    /// Triangle area (TRIANGLE; 0 otherwise).
     pub area: f32,
+}
+
+/// A KHR_lights_punctual light (binding PUNCTUAL_LIGHTS), in the renderer's radiometric
+/// units (docs/lights.md).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct PunctualLight {
+    pub position: [f32; 3],
+    /// `shared::punctual_kind`.
+    pub kind: u32,
+    /// Unit direction the light points along (spot, directional).
+    pub direction: [f32; 3],
+    /// 1 / range (0: infinite range).
+    pub inv_range: f32,
+    /// Radiant intensity W/sr (point, spot) or irradiance W/m² (directional), RGB.
+    pub intensity: [f32; 3],
+    /// The spec's cone falloff saturate(cos * cone_scale + cone_offset)²; (0, 1) is none.
+    pub cone_scale: f32,
+    pub cone_offset: f32,
+}
+
+/// The head of binding ENVIRONMENT_TABLES; the marginal CDF (`height` floats) and the
+/// conditional CDFs (`width * height`) follow it (`scene::EnvironmentDistribution`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct EnvironmentParams {
+    /// The constant radiance (CONSTANT), or a factor on the map's texels (MAP).
+    pub radiance: [f32; 3],
+    /// `shared::environment_kind`.
+    pub kind: u32,
+    pub width: u32,
+    pub height: u32,
+    /// Probability that next-event estimation picks the environment (MIS of rays that
+    /// escape).
+    pub pick_probability: f32,
+    pub _pad: u32,
 }
 
 /// Per-lane path state that persists between the regeneration and closing dispatches.
@@ -292,7 +333,12 @@ const _: () = {
     assert!(offset_of!(Material, ior) == 48);
     assert!(offset_of!(Material, flags) == 68);
     assert!(offset_of!(Material, reflectance) == 88);
-    assert!(size_of::<Light>() == 16);
+    assert!(size_of::<Light>() == 20);
+    assert!(size_of::<PunctualLight>() == 52);
+    assert!(offset_of!(PunctualLight, inv_range) == 28);
+    assert!(offset_of!(PunctualLight, cone_scale) == 44);
+    assert!(size_of::<EnvironmentParams>() == 32);
+    assert!(offset_of!(EnvironmentParams, pick_probability) == 24);
     assert!(size_of::<PathState>() == 132);
     assert!(offset_of!(PathState, primary_t) == 84);
     assert!(offset_of!(PathState, bsdf_pdf) == 100);

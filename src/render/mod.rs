@@ -2,11 +2,13 @@
 //! - `renderer`: the scene on the GPU (named buffers, pipelines built on first use,
 //!   ray kernels and AOVs);
 //! - `path_tracer`: the NO and PR integrators (passes, batches, the sample pool);
+//! - `emitters`: the one emitter distribution of NEE, punctual lights, the environment;
 //! - `settings`, `stats`: what to render and what a render counted;
 //! - `multi`: one frame over several devices; `cut`: lm (§3.3);
 //! - `layout` + `glsl/layout.glsl`, `shared`: the host-GPU structs and numbers.
 
 pub mod cut;
+mod emitters;
 pub mod filter;
 pub mod kernels;
 pub mod layout;

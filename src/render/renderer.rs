@@ -3,10 +3,9 @@
 //! sessions on it.
 
 use super::cut::{cut_depth, CutDepth};
+use super::emitters::EmitterTables;
 use super::kernels;
-use super::layout::{
-    DispatchParams, FrameParams, Hit, Light, Material, Ray, Triangle, TriangleShading,
-};
+use super::layout::{DispatchParams, FrameParams, Hit, Material, Ray, Triangle, TriangleShading};
 use super::shared::{binding as b, material_flag, projection, scene_feature, WORKGROUP_SIZE};
 use super::{RenderError, RenderSettings, RenderStats, Session};
 use crate::gpu::{BindGroup, Buffer, Context, Kernel};
@@ -29,13 +28,18 @@ pub struct Renderer<'c> {
     pub(super) kernels: KernelCache,
 }
 
-/// What every tracing kernel reads of the scene (bindings BVH_NODES .. LIGHTS).
+/// What the tracing kernels read of the scene (bindings BVH_NODES .. LIGHTS, and the
+/// emitters of `trace_paths`: PUNCTUAL_LIGHTS, ENVIRONMENT_MAP, ENVIRONMENT_TABLES;
+/// each at least a few bytes when the scene has none, so every set is complete).
 struct SceneBuffers {
     bvh_nodes: Buffer,
     triangles: Buffer,
     triangle_shading: Buffer,
     materials: Buffer,
     lights: Buffer,
+    punctual_lights: Buffer,
+    environment_map: Buffer,
+    environment_tables: Buffer,
 }
 
 /// A pipeline per kernel variant, built on first use.
@@ -87,28 +91,12 @@ impl<'c> Renderer<'c> {
                 "kernels specialized to '{features}' cannot render a scene that needs '{needed}'"
             )));
         }
-        let total_power: f64 = scene.lights.iter().map(|l| l.power as f64).sum();
         let mut slot_of = vec![0u32; scene.triangles.len()];
         for (slot, &tri) in bvh.order.iter().enumerate() {
             slot_of[tri as usize] = slot as u32;
         }
-        let mut light_pdf_area = vec![0f32; scene.triangles.len()];
-        let mut lights = Vec::with_capacity(scene.lights.len());
-        let mut cdf = 0f64;
-        for l in &scene.lights {
-            let p = (l.power as f64 / total_power) as f32;
-            cdf += l.power as f64 / total_power;
-            light_pdf_area[l.triangle as usize] = p / l.area;
-            lights.push(Light {
-                triangle: slot_of[l.triangle as usize],
-                cdf: cdf as f32,
-                pick_probability: p,
-                area: l.area,
-            });
-        }
-        if let Some(last) = lights.last_mut() {
-            last.cdf = 1.0;
-        }
+        let emitters = EmitterTables::new(scene, &slot_of);
+        let light_pdf_area = &emitters.light_pdf_area;
         let triangles: Vec<Triangle> = bvh
             .positions
             .iter()
@@ -182,19 +170,29 @@ impl<'c> Renderer<'c> {
             + (triangles.len() * std::mem::size_of::<Triangle>()) as u64
             + (shading.len() * std::mem::size_of::<TriangleShading>()) as u64;
         check_fits(ctx, "scene", scene_bytes)?;
+        check_fits(
+            ctx,
+            "the environment map",
+            (emitters.environment_texels.len() * 12) as u64,
+        )?;
         let scene_buffers = SceneBuffers {
             bvh_nodes: ctx.create_buffer_with("bvh nodes", node_bytes)?,
             triangles: ctx.create_buffer_with("triangles", &triangles)?,
             triangle_shading: ctx.create_buffer_with("triangle shading", &shading)?,
             materials: ctx.create_buffer_with("materials", &materials)?,
-            lights: ctx.create_buffer_with("lights", &lights)?,
+            lights: ctx.create_buffer_with("lights", &emitters.lights)?,
+            punctual_lights: ctx.create_buffer_with("punctual lights", &emitters.punctual)?,
+            environment_map: ctx
+                .create_buffer_with("environment map", &emitters.environment_texels)?,
+            environment_tables: ctx
+                .create_buffer_with("environment tables", &emitters.environment_tables)?,
         };
         Ok(Self {
             ctx,
             scene: scene_buffers,
             bvh_stats: bvh.stats,
             rho_s: scene.mean_reflectance(),
-            light_count: lights.len() as u32,
+            light_count: emitters.lights.len() as u32,
             scene_scale: scene.extent(),
             features,
             kernels: KernelCache::default(),
@@ -246,7 +244,8 @@ impl<'c> Renderer<'c> {
         })
     }
 
-    /// The frame and scene buffers at their binding slots.
+    /// The frame and scene buffers at their binding slots (a kernel binds those it
+    /// declares).
     pub(super) fn scene_bindings<'a>(&'a self, frame: &'a Buffer) -> Vec<(u32, &'a Buffer)> {
         let s = &self.scene;
         vec![
@@ -256,6 +255,9 @@ impl<'c> Renderer<'c> {
             (b::TRIANGLE_SHADING, &s.triangle_shading),
             (b::MATERIALS, &s.materials),
             (b::LIGHTS, &s.lights),
+            (b::PUNCTUAL_LIGHTS, &s.punctual_lights),
+            (b::ENVIRONMENT_MAP, &s.environment_map),
+            (b::ENVIRONMENT_TABLES, &s.environment_tables),
         ]
     }
 

@@ -48,7 +48,8 @@ pub mod binding {
     pub const TEXTURES: u32 = 20;
     /// KHR_lights_punctual lights.
     pub const PUNCTUAL_LIGHTS: u32 = 21;
-    /// The environment: its map (a combined image sampler) and its sampling tables.
+    /// The environment: its map (a storage buffer of RGB texels, row-major) and its
+    /// sampling tables (`EnvironmentParams`, then the marginal and conditional CDFs).
     pub const ENVIRONMENT_MAP: u32 = 22;
     pub const ENVIRONMENT_TABLES: u32 = 23;
     /// BDPT: the pool of light subpath vertices, and the film that t = 1 splats into.
@@ -85,6 +86,33 @@ pub mod material_flag {
     pub const ALPHA_MASK: u32 = 2;
     /// alphaMode BLEND: stochastic transparency.
     pub const ALPHA_BLEND: u32 = 4;
+}
+
+/// `Light::kind`: what an entry of the one emitter distribution (binding LIGHTS) is.
+pub mod light_kind {
+    /// An emissive triangle (`Light::index`: its BVH-order index).
+    pub const TRIANGLE: u32 = 0;
+    /// A KHR_lights_punctual light (`Light::index`: its slot in PUNCTUAL_LIGHTS).
+    pub const PUNCTUAL: u32 = 1;
+    /// The environment (ENVIRONMENT_TABLES).
+    pub const ENVIRONMENT: u32 = 2;
+}
+
+/// `PunctualLight::kind`.
+pub mod punctual_kind {
+    pub const POINT: u32 = 0;
+    pub const SPOT: u32 = 1;
+    pub const DIRECTIONAL: u32 = 2;
+}
+
+/// `EnvironmentParams::kind`.
+pub mod environment_kind {
+    /// Black: rays that leave the scene carry nothing.
+    pub const NONE: u32 = 0;
+    /// The same radiance from every direction, sampled uniformly over the sphere.
+    pub const CONSTANT: u32 = 1;
+    /// An equirectangular map, importance-sampled by its tables.
+    pub const MAP: u32 = 2;
 }
 
 /// Bits of the SCENE_FEATURES specialization constant (`scene::ShadingFeatures`): code
@@ -199,6 +227,15 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("FEATURE_PUNCTUAL_LIGHTS", scene_feature::PUNCTUAL_LIGHTS),
     ("FEATURE_TRANSMISSION", scene_feature::TRANSMISSION),
     ("FEATURE_ENVIRONMENT", scene_feature::ENVIRONMENT),
+    ("LIGHT_KIND_TRIANGLE", light_kind::TRIANGLE),
+    ("LIGHT_KIND_PUNCTUAL", light_kind::PUNCTUAL),
+    ("LIGHT_KIND_ENVIRONMENT", light_kind::ENVIRONMENT),
+    ("PUNCTUAL_POINT", punctual_kind::POINT),
+    ("PUNCTUAL_SPOT", punctual_kind::SPOT),
+    ("PUNCTUAL_DIRECTIONAL", punctual_kind::DIRECTIONAL),
+    ("ENVIRONMENT_KIND_NONE", environment_kind::NONE),
+    ("ENVIRONMENT_KIND_CONSTANT", environment_kind::CONSTANT),
+    ("ENVIRONMENT_KIND_MAP", environment_kind::MAP),
     ("SPEC_SCENE_FEATURES", SPEC_SCENE_FEATURES),
     ("FRAME_REUSE_PRIMARY_HIT", frame_flag::REUSE_PRIMARY_HIT),
     ("PROJECTION_PERSPECTIVE", projection::PERSPECTIVE),

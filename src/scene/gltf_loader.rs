@@ -6,15 +6,19 @@
 //! names the file, never a panic.
 
 use super::{
-    AlphaMode, Camera, Material, Projection, Scene, SceneCamera, SceneError, SceneTriangle,
-    Unmodelled,
+    AlphaMode, Camera, Material, Projection, PunctualKind, PunctualLight, Scene, SceneCamera,
+    SceneError, SceneTriangle, Unmodelled,
 };
 use glam::{DMat3, DMat4, DVec3, Vec3};
 use std::collections::{BTreeSet, HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
 /// Extensions pathregen models fully.
-const MODELLED_EXTENSIONS: &[&str] = &["KHR_materials_emissive_strength", "KHR_materials_specular"];
+const MODELLED_EXTENSIONS: &[&str] = &[
+    "KHR_materials_emissive_strength",
+    "KHR_materials_specular",
+    "KHR_lights_punctual",
+];
 /// Required extensions that change how geometry is stored: cannot be ignored.
 const GEOMETRY_EXTENSIONS: &[&str] = &[
     "KHR_draco_mesh_compression",
@@ -43,6 +47,9 @@ struct Loader<'a> {
     cameras: Vec<WorldCamera>,
     /// Camera nodes that cannot be used, with why.
     camera_warnings: Vec<String>,
+    /// KHR_lights_punctual lights in node order, positions in world space (f64, before
+    /// rebasing).
+    punctual_lights: Vec<(PunctualLight, DVec3)>,
     default_material: Option<u32>,
     materials: Vec<Material>,
     /// Primitives of mode POINTS or LINES* (distinct mesh primitives): skipped.
@@ -302,6 +309,7 @@ pub fn load_gltf_bytes_with(
         world_positions: Vec::new(),
         cameras: Vec::new(),
         camera_warnings: Vec::new(),
+        punctual_lights: Vec::new(),
         default_material: None,
         materials,
         skipped_primitives: 0,
@@ -440,18 +448,109 @@ pub fn load_gltf_bytes_with(
     out.unmodelled = Unmodelled(unmodelled);
     out.features = features;
     out.approximations = approximations;
-    if out.lights.is_empty() {
-        warnings.push(format!(
-            "{}: the scene has no emissive triangles, so the image will be black (pathregen models emissive \
-             surfaces only)",
-            path.display()
-        ));
+    for (mut light, world) in loader.punctual_lights {
+        light.position = (world - offset).as_vec3();
+        if light.position.abs().max_element() > MAX_COORDINATE {
+            warnings.push(format!(
+                "{}: light '{}' lies at {} from the scene centre, beyond the \
+                 +-{MAX_COORDINATE:e} pathregen can trace; it is left out",
+                path.display(),
+                light.name,
+                light.position
+            ));
+            continue;
+        }
+        out.punctual_lights.push(light);
+    }
+    if out.lights.is_empty() && out.punctual_lights.is_empty() {
+        warnings.push(format!("{}: {}", path.display(), super::UNLIT_WARNING));
     }
     out.warnings = warnings;
     Ok(out)
 }
 
 impl Loader<'_> {
+    /// A KHR_lights_punctual light at its node: position from the translation, the
+    /// direction it points along from -Z (the spec: scale and, for point lights,
+    /// rotation only matter through the transform). Unusable values are left out with a
+    /// warning.
+    fn add_punctual_light(
+        &mut self,
+        node: &gltf::Node,
+        light: &gltf::khr_lights_punctual::Light,
+        world: &DMat4,
+    ) {
+        use gltf::khr_lights_punctual::Kind;
+        let name = light
+            .name()
+            .or(node.name())
+            .map(str::to_string)
+            .unwrap_or_else(|| format!("light {}", light.index()));
+        let mut leave_out = |why: &str| {
+            self.camera_warnings.push(format!(
+                "{}: light '{name}' (node {}) {why}; it is left out",
+                self.path.display(),
+                node.index()
+            ));
+        };
+        let color = Vec3::from(light.color());
+        let intensity = light.intensity();
+        if !color.is_finite()
+            || color.min_element() < 0.0
+            || intensity.is_nan()
+            || intensity < 0.0
+            || !intensity.is_finite()
+        {
+            leave_out("has a negative or non-finite colour or intensity");
+            return;
+        }
+        let kind = match light.kind() {
+            Kind::Point => PunctualKind::Point,
+            Kind::Directional => PunctualKind::Directional,
+            Kind::Spot {
+                inner_cone_angle,
+                outer_cone_angle,
+            } => {
+                let outer = outer_cone_angle;
+                if !(outer > 0.0 && outer <= std::f32::consts::FRAC_PI_2 + 1e-6) {
+                    leave_out("is a spot light whose outerConeAngle is not in (0, pi/2]");
+                    return;
+                }
+                let inner = if inner_cone_angle.is_finite() {
+                    inner_cone_angle.clamp(0.0, outer)
+                } else {
+                    0.0
+                };
+                PunctualKind::Spot {
+                    inner_cone: inner,
+                    outer_cone: outer.min(std::f32::consts::FRAC_PI_2),
+                }
+            }
+        };
+        let position = world.transform_point3(DVec3::ZERO);
+        let direction = world.transform_vector3(-DVec3::Z).normalize_or_zero();
+        if !position.is_finite() || (kind != PunctualKind::Point && direction == DVec3::ZERO) {
+            leave_out("has a collapsed or non-finite transform");
+            return;
+        }
+        // The spec: range > 0, point and spot lights only; anything else is infinite.
+        let range = light
+            .range()
+            .filter(|r| *r > 0.0 && r.is_finite() && kind != PunctualKind::Directional);
+        self.punctual_lights.push((
+            PunctualLight {
+                name,
+                kind,
+                position: Vec3::ZERO,
+                direction: direction.as_vec3(),
+                color,
+                intensity,
+                range,
+            },
+            position,
+        ));
+    }
+
     fn invalid(&self, message: String) -> SceneError {
         SceneError::Invalid {
             path: self.path.to_path_buf(),
@@ -515,6 +614,9 @@ impl Loader<'_> {
         if let Some(mesh) = node.mesh() {
             self.add_mesh(&mesh, world, unmodelled)?;
             self.skinned_nodes += usize::from(node.skin().is_some());
+        }
+        if let Some(light) = node.light() {
+            self.add_punctual_light(node, &light, world);
         }
         if let Some(cam) = node.camera() {
             let name = node

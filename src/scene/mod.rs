@@ -13,7 +13,8 @@ pub use builtin::cornell_box;
 pub use bvh::{BvhStats, SceneBvh};
 pub use camera::{Camera, Projection, SceneCamera};
 pub use emitters::{
-    Environment, EnvironmentMap, PunctualKind, PunctualLight, Sampler, Texture, Wrap,
+    direction_to_uv, luminance, uv_to_direction, Environment, EnvironmentDistribution,
+    EnvironmentMap, PunctualKind, PunctualLight, Sampler, Texture, Wrap, MAX_ENVIRONMENT_TEXELS,
 };
 pub use features::ShadingFeatures;
 pub use framing::Framing;
@@ -348,6 +349,32 @@ impl Scene {
         }
     }
 
+    /// Radius of the bounding sphere of the bounds (half their diagonal; 1 for an empty
+    /// scene): where directional lights and the environment deliver their power.
+    pub fn bounding_radius(&self) -> f32 {
+        let (lo, hi) = self.bounds();
+        let r = 0.5 * (hi - lo).length();
+        if r > 0.0 && r.is_finite() {
+            r
+        } else {
+            1.0
+        }
+    }
+
+    /// Whether anything emits: emissive triangles, punctual lights or an environment.
+    pub fn has_emitters(&self) -> bool {
+        !self.lights.is_empty() || !self.punctual_lights.is_empty() || self.environment.is_some()
+    }
+
+    /// Lights the scene with `environment`; the warning that nothing emits goes, as the
+    /// environment now does.
+    pub fn set_environment(&mut self, environment: Option<Environment>) {
+        self.environment = environment;
+        if self.environment.is_some() {
+            self.warnings.retain(|w| !w.ends_with(UNLIT_WARNING));
+        }
+    }
+
     /// Largest extent of the bounds (1 for an empty or flat-point scene).
     pub fn extent(&self) -> f32 {
         let (lo, hi) = self.bounds();
@@ -404,6 +431,11 @@ impl Scene {
     }
 }
 
+/// The end of the warning of a scene that nothing lights ([`Scene::set_environment`]
+/// removes it).
+pub(crate) const UNLIT_WARNING: &str = "the scene has no emissive triangles nor punctual \
+     lights, so the image will be black unless an environment lights it";
+
 fn find_lights(triangles: &[SceneTriangle], materials: &[Material]) -> Vec<AreaLight> {
     triangles
         .iter()
@@ -441,6 +473,23 @@ impl Scene {
             h.floats(&m.base_color.to_array());
             h.floats(&m.emission.to_array());
             h.bytes(&[m.double_sided as u8]);
+        }
+        for l in &self.punctual_lights {
+            h.bytes(format!("{:?}", l.kind).as_bytes());
+            h.floats(&l.position.to_array());
+            h.floats(&l.direction.to_array());
+            h.floats(&l.radiometric().to_array());
+            h.floats(&[l.range.unwrap_or(0.0)]);
+        }
+        match &self.environment {
+            None => {}
+            Some(Environment::Constant(l)) => h.floats(&l.to_array()),
+            Some(Environment::Map(m)) => {
+                h.bytes(&m.width.to_le_bytes());
+                for t in &m.texels {
+                    h.floats(&t.to_array());
+                }
+            }
         }
         let c = &self.camera;
         h.floats(&c.position.to_array());
