@@ -147,7 +147,7 @@ float environment_pdf(vec3 d) {
     if (environment.kind != ENVIRONMENT_KIND_MAP) {
         return 0.0;
     }
-    float sin_theta = sqrt(max(0.0, 1.0 - d.y * d.y));
+    float sin_theta = length(d.xz);  // precise near the poles, where 1 - y² is not
     if (!(sin_theta > 0.0)) {
         return 0.0;
     }

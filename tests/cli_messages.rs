@@ -51,3 +51,53 @@ fn every_flag_has_help_text() {
         assert_every_flag_has_help(args);
     }
 }
+
+/// `render` of the Cornell box at 8x8, 1 spp, in `dir`, with `extra` flags.
+fn render_with(dir: &std::path::Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec!["render", "--width", "8", "--height", "8", "--spp", "1"];
+    args.extend_from_slice(extra);
+    run_in(dir, &args)
+}
+
+#[test]
+fn a_missing_environment_map_is_named_once() {
+    let d = tmp("env-missing");
+    let o = render_with(&d, &["--env", "missing.exr"]);
+    let e = assert_fails(&o, "--env missing.exr", "missing.exr: cannot read");
+    assert!(e.contains("--env"), "{e}");
+    assert_eq!(e.matches("No such file or directory").count(), 1, "{e}");
+    assert!(files(&d).is_empty(), "{:?}", files(&d));
+}
+
+#[test]
+fn a_corrupt_environment_map_is_an_error_naming_it() {
+    let d = tmp("env-corrupt");
+    for name in ["sky.exr", "sky.hdr"] {
+        std::fs::write(d.join(name), b"\x76\x2f\x31\x01 truncated").unwrap();
+        let o = render_with(&d, &["--env", name]);
+        assert_fails(&o, name, name);
+        assert_eq!(o.status.code(), Some(1));
+    }
+    std::fs::write(d.join("sky.jpg"), b"\xff\xd8").unwrap();
+    let o = render_with(&d, &["--env", "sky.jpg"]);
+    assert_fails(&o, "sky.jpg", "sky.jpg: unknown extension");
+    assert_eq!(files(&d), ["sky.exr", "sky.hdr", "sky.jpg"]);
+}
+
+#[test]
+fn bad_background_flags_name_the_flag() {
+    let d = tmp("background");
+    let o = render_with(&d, &["--background", "1,2"]);
+    let e = assert_fails(&o, "--background 1,2", "--background");
+    assert!(e.contains("three comma-separated numbers"), "{e}");
+    let o = render_with(&d, &["--background", "-1,0,0"]);
+    assert_fails(
+        &o,
+        "--background -1,0,0",
+        "--background -1,0,0: radiance must be >= 0",
+    );
+    let o = render_with(&d, &["--background", "1,1,1", "--env", "sky.exr"]);
+    let e = assert_fails(&o, "--background with --env", "--background");
+    assert!(e.contains("cannot be used with"), "{e}");
+    assert!(files(&d).is_empty(), "{:?}", files(&d));
+}

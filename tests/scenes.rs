@@ -79,11 +79,20 @@ fn every_shared_scene_loads_or_fails_clearly() {
         let scene = load_gltf(mixed).unwrap();
         assert!(!scene.unmodelled.0.contains("KHR_lights_punctual"));
         assert!(!scene.warnings.iter().any(|w| w.contains("black")));
-        assert_eq!(scene.punctual_lights.len(), 1, "{:?}", scene.punctual_lights);
+        assert_eq!(
+            scene.punctual_lights.len(),
+            1,
+            "{:?}",
+            scene.punctual_lights
+        );
         let sun = &scene.punctual_lights[0];
         assert_eq!(sun.kind, pathregen::scene::PunctualKind::Directional);
         assert_eq!(sun.intensity, 2049.0);
-        assert!(sun.direction.y < -0.5, "the sun points up: {}", sun.direction);
+        assert!(
+            sun.direction.y < -0.5,
+            "the sun points up: {}",
+            sun.direction
+        );
     }
 }
 

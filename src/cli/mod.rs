@@ -152,7 +152,7 @@ pub struct SceneArgs {
     pub env: Option<PathBuf>,
     /// Light the scene with a constant background radiance "R,G,B" (linear, >= 0) seen
     /// by every ray that leaves it.
-    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3, allow_hyphen_values = true)]
     pub background: Option<Vec3>,
 }
 

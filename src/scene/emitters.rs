@@ -183,7 +183,14 @@ impl EnvironmentMap {
         };
         let (width, height, texels) = match decoded {
             Ok(Ok(t)) => t,
-            Ok(Err(message)) => return Err(invalid(message)),
+            Ok(Err(message)) => {
+                let format = if ext.as_deref() == Some("exr") {
+                    "OpenEXR"
+                } else {
+                    "Radiance HDR"
+                };
+                return Err(invalid(format!("not a readable {format} image: {message}")));
+            }
             Err(_) => return Err(invalid("the image decoder failed on this file".into())),
         };
         let texels = texels
@@ -311,7 +318,8 @@ impl EnvironmentDistribution {
         let (w, h) = (self.width as usize, self.height as usize);
         let x = ((u * w as f32) as usize).min(w - 1);
         let y = ((v * h as f32) as usize).min(h - 1);
-        let sin_theta = (1.0 - d.y * d.y).max(0.0).sqrt();
+        // From x and z, which keep precision near the poles where 1 - y² does not.
+        let sin_theta = (d.x * d.x + d.z * d.z).sqrt();
         if sin_theta <= 0.0 {
             return 0.0;
         }
@@ -471,4 +479,191 @@ pub struct Texture {
     /// Whether a slot samples it as sRGB colour (base colour, emissive); a texture used
     /// both ways is stored twice.
     pub srgb: bool,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small map with a bright texel, a black row and a gradient.
+    fn map() -> EnvironmentMap {
+        let (w, h) = (12u32, 6u32);
+        let mut texels = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                texels.push(if y == 4 {
+                    Vec3::ZERO
+                } else if (x, y) == (7, 1) {
+                    Vec3::new(300.0, 200.0, 100.0)
+                } else {
+                    Vec3::new(0.1 + x as f32 * 0.05, 0.2, 0.05 * y as f32)
+                });
+            }
+        }
+        EnvironmentMap {
+            source: "test".into(),
+            width: w,
+            height: h,
+            texels,
+        }
+    }
+
+    #[test]
+    fn uv_and_direction_are_inverse() {
+        for &(u, v) in &[(0.5, 0.5), (0.1, 0.2), (0.9, 0.75), (0.3, 0.99)] {
+            let d = uv_to_direction(u, v);
+            assert!((d.length() - 1.0).abs() < 1e-5);
+            let (u2, v2) = direction_to_uv(d);
+            assert!(
+                (u - u2).abs() < 1e-5 && (v - v2).abs() < 1e-5,
+                "{u},{v} -> {u2},{v2}"
+            );
+        }
+        // The image centre lies along -Z, u grows towards +X.
+        assert!((uv_to_direction(0.5, 0.5) - Vec3::NEG_Z).length() < 1e-6);
+        assert!(direction_to_uv(Vec3::new(0.1, 0.0, -1.0).normalize()).0 > 0.5);
+        assert!(direction_to_uv(Vec3::Y).1 < 1e-6);
+    }
+
+    #[test]
+    fn the_environment_pdf_integrates_to_one_over_the_sphere() {
+        let d = map().distribution();
+        // Midpoint rule on a grid finer than the texels (and aligned with them).
+        let (nu, nv) = (12 * 16, 6 * 16);
+        let mut integral = 0.0f64;
+        for j in 0..nv {
+            let theta = std::f64::consts::PI * (j as f64 + 0.5) / nv as f64;
+            for i in 0..nu {
+                let phi = 2.0 * std::f64::consts::PI * (i as f64 + 0.5) / nu as f64;
+                let dir = uv_to_direction(
+                    (phi / (2.0 * std::f64::consts::PI)) as f32,
+                    (theta / std::f64::consts::PI) as f32,
+                );
+                let d_omega = (2.0 * std::f64::consts::PI / nu as f64)
+                    * (std::f64::consts::PI / nv as f64)
+                    * theta.sin();
+                integral += d.pdf(dir) as f64 * d_omega;
+            }
+        }
+        assert!((integral - 1.0).abs() < 2e-3, "integral {integral}");
+        // The black row is never sampled.
+        assert_eq!(d.pdf(uv_to_direction(0.5, 4.5 / 6.0)), 0.0);
+    }
+
+    #[test]
+    fn environment_samples_follow_luminance_times_sin_theta() {
+        let m = map();
+        let d = m.distribution();
+        let (w, h) = (m.width as usize, m.height as usize);
+        let mut counts = vec![0u32; w * h];
+        let n = 200_000u32;
+        let mut state = 0x1234_5678u64;
+        let mut next = || {
+            // SplitMix64 to floats in [0, 1).
+            state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = state;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
+        };
+        for _ in 0..n {
+            let (dir, pdf) = d.sample([next(), next(), next(), next()]);
+            assert!(pdf > 0.0, "sampled a direction of pdf 0: {dir}");
+            let (x, y) = m.texel_of(dir);
+            counts[y * w + x] += 1;
+        }
+        let weights: Vec<f64> = (0..w * h)
+            .map(|i| luminance(m.texels[i]) as f64 * row_sin_theta(i / w, h))
+            .collect();
+        let total: f64 = weights.iter().sum();
+        let mut chi2 = 0.0;
+        let mut dof = 0;
+        for i in 0..w * h {
+            let expect = n as f64 * weights[i] / total;
+            if expect == 0.0 {
+                assert_eq!(counts[i], 0, "texel {i} of weight 0 was sampled");
+                continue;
+            }
+            chi2 += (counts[i] as f64 - expect).powi(2) / expect;
+            dof += 1;
+        }
+        // chi² of `dof - 1` degrees of freedom: mean dof, sd sqrt(2 dof).
+        let limit = dof as f64 + 5.0 * (2.0 * dof as f64).sqrt();
+        assert!(
+            chi2 < limit,
+            "chi² {chi2:.1} over {dof} texels (limit {limit:.1})"
+        );
+    }
+
+    #[test]
+    fn spot_power_is_intensity_times_the_falloff_solid_angle() {
+        let (inner, outer) = (0.3f32, 0.8f32);
+        let l = PunctualLight {
+            name: String::new(),
+            kind: PunctualKind::Spot {
+                inner_cone: inner,
+                outer_cone: outer,
+            },
+            position: Vec3::ZERO,
+            direction: Vec3::NEG_Y,
+            color: Vec3::ONE,
+            intensity: 2.0,
+            range: None,
+        };
+        let (scale, offset) = l.cone_scale_offset();
+        let n = 100_000;
+        let mut omega = 0.0f64;
+        for i in 0..n {
+            let c = -1.0 + 2.0 * (i as f64 + 0.5) / n as f64;
+            let a = (c as f32 * scale + offset).clamp(0.0, 1.0) as f64;
+            omega += 2.0 * std::f64::consts::PI * a * a * 2.0 / n as f64;
+        }
+        let want = 2.0 * omega;
+        assert!(
+            (l.power(1.0) as f64 - want).abs() < 1e-3 * want,
+            "{} vs {want}",
+            l.power(1.0)
+        );
+    }
+
+    #[test]
+    fn bad_environment_files_are_errors_naming_the_file() {
+        let dir = std::env::temp_dir().join(format!("pathregen-env-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let missing = dir.join("missing.exr");
+        let e = EnvironmentMap::load(&missing).unwrap_err().to_string();
+        assert!(
+            e.contains("missing.exr") && e.contains("cannot read"),
+            "{e}"
+        );
+        for name in ["corrupt.exr", "corrupt.hdr"] {
+            let p = dir.join(name);
+            std::fs::write(&p, b"not an image at all").unwrap();
+            let e = EnvironmentMap::load(&p).unwrap_err().to_string();
+            assert!(e.contains(name), "{e}");
+        }
+        let p = dir.join("sky.png");
+        std::fs::write(&p, b"x").unwrap();
+        let e = EnvironmentMap::load(&p).unwrap_err().to_string();
+        assert!(e.contains("sky.png") && e.contains(".exr or .hdr"), "{e}");
+    }
+
+    #[test]
+    fn hdr_files_load() {
+        let dir = std::env::temp_dir().join(format!("pathregen-hdr-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("tiny.hdr");
+        let px: Vec<image::Rgb<f32>> = (0..8).map(|i| image::Rgb([i as f32, 0.5, 2.0])).collect();
+        let f = std::fs::File::create(&p).unwrap();
+        image::codecs::hdr::HdrEncoder::new(f)
+            .encode(&px, 4, 2)
+            .unwrap();
+        let m = EnvironmentMap::load(&p).unwrap();
+        assert_eq!((m.width, m.height), (4, 2));
+        assert!(
+            (m.texels[3] - Vec3::new(3.0, 0.5, 2.0)).length() < 0.05,
+            "{}",
+            m.texels[3]
+        );
+    }
 }
