@@ -1,7 +1,7 @@
 //! glTF 2.0 (.gltf and .glb) to a [`Scene`]: the default scene's node hierarchy in f64,
 //! every triangle primitive (lists, strips and fans; points and lines are skipped with
-//! one warning), Lambert + emission materials, the first perspective camera. Skins and
-//! morph targets are read in the rest pose, with one warning each.
+//! one warning), Lambert + emission materials, KHR_lights_punctual lights, the cameras.
+//! Skins and morph targets are read in the rest pose, with one warning each.
 //! Every accessor is range-checked before it is read, so a broken file is an error that
 //! names the file, never a panic.
 

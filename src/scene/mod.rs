@@ -459,7 +459,8 @@ fn find_lights(triangles: &[SceneTriangle], materials: &[Material]) -> Vec<AreaL
 }
 
 impl Scene {
-    /// A 64-bit FNV-1a hash of what a render sees: triangles, materials and camera.
+    /// A 64-bit FNV-1a hash of what a render sees: triangles, materials, punctual lights,
+    /// the environment and the camera.
     /// Parts of one frame (`crate::part`) must carry the same hash.
     pub fn content_hash(&self) -> u64 {
         let mut h = Fnv(0xcbf2_9ce4_8422_2325);
