@@ -17,6 +17,8 @@ layout(scalar, set = 0, binding = BINDING_PROBE_IN) readonly buffer ProbeIn {
     TextureRef texture_ref;
     TriangleUvs uvs;
     Light light;
+    PunctualLight punctual;
+    EnvironmentParams environment;
     PathState state;
     SampleResult lane;
     Counters counters;
@@ -71,7 +73,13 @@ void main() {
     F(probe.uvs.t2.x); F(probe.uvs.t2.y); F(probe.uvs.t2.z); F(probe.uvs.t2.w);
     V(probe.uvs.alpha);
 
-    U(probe.light.triangle); F(probe.light.cdf); F(probe.light.pick_probability); F(probe.light.area);
+    U(probe.light.kind); U(probe.light.index); F(probe.light.cdf); F(probe.light.pick_probability); F(probe.light.area);
+
+    V(probe.punctual.position); U(probe.punctual.kind); V(probe.punctual.direction); F(probe.punctual.inv_range);
+    V(probe.punctual.intensity); F(probe.punctual.cone_scale); F(probe.punctual.cone_offset);
+
+    V(probe.environment.radiance); U(probe.environment.kind); U(probe.environment.width); U(probe.environment.height);
+    F(probe.environment.pick_probability); U(probe.environment._pad);
 
     V(probe.state.ray_origin); V(probe.state.ray_direction); V(probe.state.throughput);
     V(probe.state.path_radiance); V(probe.state.lane_radiance); V(probe.state.primary_origin);

@@ -3,9 +3,10 @@
 //! sessions on it.
 
 use super::cut::{cut_depth, CutDepth};
+use super::emitters::EmitterTables;
 use super::kernels;
 use super::layout::{
-    DispatchParams, FrameParams, Hit, Light, Material, Ray, TextureRef, Triangle, TriangleShading,
+    DispatchParams, FrameParams, Hit, Material, Ray, TextureRef, Triangle, TriangleShading,
     TriangleUvs,
 };
 use super::shared::{
@@ -36,8 +37,10 @@ pub struct Renderer<'c> {
     pub(super) kernels: KernelCache,
 }
 
-/// What every tracing kernel reads of the scene (bindings BVH_NODES .. LIGHTS,
-/// TEXTURE_REFS, TEXTURES, TRIANGLE_UVS).
+/// What the tracing kernels read of the scene (bindings BVH_NODES .. LIGHTS,
+/// TEXTURE_REFS, TEXTURES, TRIANGLE_UVS, and the emitters of `trace_paths`:
+/// PUNCTUAL_LIGHTS, ENVIRONMENT_MAP, ENVIRONMENT_TABLES); each at least a few bytes
+/// when the scene has none, so every set is complete.
 struct SceneBuffers {
     bvh_nodes: Buffer,
     triangles: Buffer,
@@ -50,6 +53,9 @@ struct SceneBuffers {
     triangle_uvs: Buffer,
     /// Every texel of the scene's textures (one white texel when there are none).
     texels: Buffer,
+    punctual_lights: Buffer,
+    environment_map: Buffer,
+    environment_tables: Buffer,
 }
 
 /// A pipeline per kernel variant, built on first use.
@@ -102,28 +108,12 @@ impl<'c> Renderer<'c> {
                 "kernels specialized to '{features}' cannot render a scene that needs '{needed}'"
             )));
         }
-        let total_power: f64 = scene.lights.iter().map(|l| l.power as f64).sum();
         let mut slot_of = vec![0u32; scene.triangles.len()];
         for (slot, &tri) in bvh.order.iter().enumerate() {
             slot_of[tri as usize] = slot as u32;
         }
-        let mut light_pdf_area = vec![0f32; scene.triangles.len()];
-        let mut lights = Vec::with_capacity(scene.lights.len());
-        let mut cdf = 0f64;
-        for l in &scene.lights {
-            let p = (l.power as f64 / total_power) as f32;
-            cdf += l.power as f64 / total_power;
-            light_pdf_area[l.triangle as usize] = p / l.area;
-            lights.push(Light {
-                triangle: slot_of[l.triangle as usize],
-                cdf: cdf as f32,
-                pick_probability: p,
-                area: l.area,
-            });
-        }
-        if let Some(last) = lights.last_mut() {
-            last.cdf = 1.0;
-        }
+        let emitters = EmitterTables::new(scene, &slot_of);
+        let light_pdf_area = &emitters.light_pdf_area;
         let triangles: Vec<Triangle> = bvh
             .positions
             .iter()
@@ -251,22 +241,32 @@ impl<'c> Renderer<'c> {
             (uvs.len() * std::mem::size_of::<TriangleUvs>()) as u64,
         )?;
         check_fits(ctx, "the scene's textures", (texels.len() * 4) as u64)?;
+        check_fits(
+            ctx,
+            "the environment map",
+            (emitters.environment_texels.len() * 12) as u64,
+        )?;
         let scene_buffers = SceneBuffers {
             bvh_nodes: ctx.create_buffer_with("bvh nodes", node_bytes)?,
             triangles: ctx.create_buffer_with("triangles", &triangles)?,
             triangle_shading: ctx.create_buffer_with("triangle shading", &shading)?,
             materials: ctx.create_buffer_with("materials", &materials)?,
-            lights: ctx.create_buffer_with("lights", &lights)?,
             texture_refs: ctx.create_buffer_with("texture refs", &texture_refs)?,
             triangle_uvs: ctx.create_buffer_with("triangle uvs", &uvs)?,
             texels: ctx.create_buffer_with("texels", &texels)?,
+            lights: ctx.create_buffer_with("lights", &emitters.lights)?,
+            punctual_lights: ctx.create_buffer_with("punctual lights", &emitters.punctual)?,
+            environment_map: ctx
+                .create_buffer_with("environment map", &emitters.environment_texels)?,
+            environment_tables: ctx
+                .create_buffer_with("environment tables", &emitters.environment_tables)?,
         };
         Ok(Self {
             ctx,
             scene: scene_buffers,
             bvh_stats: bvh.stats,
             rho_s: scene.mean_reflectance(),
-            light_count: lights.len() as u32,
+            light_count: emitters.lights.len() as u32,
             scene_scale: scene.extent(),
             features,
             scene_bytes,
@@ -324,7 +324,8 @@ impl<'c> Renderer<'c> {
         })
     }
 
-    /// The frame and scene buffers at their binding slots.
+    /// The frame and scene buffers at their binding slots (a kernel binds those it
+    /// declares).
     pub(super) fn scene_bindings<'a>(&'a self, frame: &'a Buffer) -> Vec<(u32, &'a Buffer)> {
         let s = &self.scene;
         vec![
@@ -337,6 +338,9 @@ impl<'c> Renderer<'c> {
             (b::TEXTURE_REFS, &s.texture_refs),
             (b::TEXTURES, &s.texels),
             (b::TRIANGLE_UVS, &s.triangle_uvs),
+            (b::PUNCTUAL_LIGHTS, &s.punctual_lights),
+            (b::ENVIRONMENT_MAP, &s.environment_map),
+            (b::ENVIRONMENT_TABLES, &s.environment_tables),
         ]
     }
 
