@@ -116,7 +116,7 @@ struct Counters {
     uint path_segments;
     uint restarts;
     uint nonfinite_paths;
-    uint _reserved;
+    uint light_paths;
 };
 
 struct BounceCounters {
@@ -163,6 +163,51 @@ struct FilterDispatchParams {
     float k_color;
     uint mixed_radius;
     float k_spatial_mixed;
+};
+
+struct SubpathState {
+    vec3 ray_origin;
+    vec3 ray_direction;
+    vec3 throughput;
+    vec3 radiance;
+    float d_vcm;
+    float d_vc;
+    uint rng;
+    uint depth;
+    uint job;
+    uint flags;
+    uint paths_completed;
+    uint segments_completed;
+    uint restarts;
+};
+
+struct LightVertex {
+    vec3 position;
+    uint triangle;
+    vec3 arrival;
+    float b1;
+    vec3 throughput;
+    float b2;
+    float d_vcm;
+    float d_vc;
+    uint path_vertices;
+    uint _pad;
+};
+
+struct BdptParams {
+    uint vertex_stride;
+    uint strategy_s;
+    uint strategy_t;
+    uint path_length;
+    uint flags;
+    uint _pad0;
+    uint _pad1;
+    uint _pad2;
+};
+
+struct SplatPixel {
+    uint fraction[3];
+    uint whole[3];
 };
 
 #endif

@@ -23,6 +23,10 @@ layout(scalar, set = 0, binding = BINDING_PROBE_IN) readonly buffer ProbeIn {
     Hit hit;
     FilterGuide guide;
     FilterDispatchParams filter_dispatch;
+    SubpathState subpath;
+    LightVertex light_vertex;
+    BdptParams bdpt;
+    SplatPixel splat;
 } probe;
 layout(scalar, set = 0, binding = BINDING_PROBE_OUT) writeonly buffer ProbeOut { uint words[]; };
 
@@ -70,7 +74,7 @@ void main() {
 
     U(probe.counters.camera_rays); U(probe.counters.extension_rays); U(probe.counters.shadow_rays);
     U(probe.counters.paths_completed); U(probe.counters.path_segments); U(probe.counters.restarts);
-    U(probe.counters.nonfinite_paths); U(probe.counters._reserved);
+    U(probe.counters.nonfinite_paths); U(probe.counters.light_paths);
 
     U(probe.bounce.active_lanes); U(probe.bounce.total_lanes); U(probe.bounce.active_subgroups);
 
@@ -84,4 +88,18 @@ void main() {
     U(probe.filter_dispatch.tile_offset); F(probe.filter_dispatch.k_spatial); F(probe.filter_dispatch.k_normal);
     F(probe.filter_dispatch.k_depth); F(probe.filter_dispatch.k_albedo); F(probe.filter_dispatch.k_color);
     U(probe.filter_dispatch.mixed_radius); F(probe.filter_dispatch.k_spatial_mixed);
+
+    V(probe.subpath.ray_origin); V(probe.subpath.ray_direction); V(probe.subpath.throughput); V(probe.subpath.radiance);
+    F(probe.subpath.d_vcm); F(probe.subpath.d_vc); U(probe.subpath.rng); U(probe.subpath.depth); U(probe.subpath.job);
+    U(probe.subpath.flags); U(probe.subpath.paths_completed); U(probe.subpath.segments_completed); U(probe.subpath.restarts);
+
+    V(probe.light_vertex.position); U(probe.light_vertex.triangle); V(probe.light_vertex.arrival); F(probe.light_vertex.b1);
+    V(probe.light_vertex.throughput); F(probe.light_vertex.b2); F(probe.light_vertex.d_vcm); F(probe.light_vertex.d_vc);
+    U(probe.light_vertex.path_vertices); U(probe.light_vertex._pad);
+
+    U(probe.bdpt.vertex_stride); U(probe.bdpt.strategy_s); U(probe.bdpt.strategy_t); U(probe.bdpt.path_length);
+    U(probe.bdpt.flags); U(probe.bdpt._pad0); U(probe.bdpt._pad1); U(probe.bdpt._pad2);
+
+    for (int c = 0; c < 3; c++) { U(probe.splat.fraction[c]); }
+    for (int c = 0; c < 3; c++) { U(probe.splat.whole[c]); }
 }

@@ -29,6 +29,13 @@ uint seed_sample(uint pixel, uint sample_index, uint seed) {
     return pcg_hash(pixel ^ pcg_hash(sample_index ^ pcg_hash(seed)));
 }
 
+// The random stream of the BDPT light subpath paired by index with a pixel sample: a
+// function of (pixel, sample index, seed) only, like the sample's own, but another
+// stream, so a batch's pool of light subpaths does not depend on scheduling.
+uint seed_light_path(uint pixel, uint sample_index, uint seed) {
+    return pcg_hash(seed_sample(pixel, sample_index, seed) ^ 0x6a09e667u);
+}
+
 // Orthonormal basis around unit n (Duff et al. 2017).
 void make_basis(vec3 n, out vec3 t, out vec3 b) {
     float s = n.z >= 0.0 ? 1.0 : -1.0;

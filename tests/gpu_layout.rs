@@ -30,6 +30,10 @@ fn every_field_of_every_struct_round_trips_through_the_gpu() {
         size_of::<Hit>(),
         size_of::<FilterGuide>(),
         size_of::<FilterDispatchParams>(),
+        size_of::<SubpathState>(),
+        size_of::<LightVertex>(),
+        size_of::<BdptParams>(),
+        size_of::<SplatPixel>(),
     ];
     let words: usize = sizes.iter().sum::<usize>() / 4;
     // Sentinel i is the bit pattern of the float 1 + i: distinct, and a normal number,
@@ -73,6 +77,10 @@ fn every_field_of_every_struct_round_trips_through_the_gpu() {
         "Hit",
         "FilterGuide",
         "FilterDispatchParams",
+        "SubpathState",
+        "LightVertex",
+        "BdptParams",
+        "SplatPixel",
     ];
     for (name, size) in names.iter().zip(sizes) {
         for w in offset..offset + size / 4 {

@@ -36,7 +36,13 @@ fn subgroup_counters_are_consistent() {
     // ρS about 0.5, as the paper's Figure 1 scene.
     scene.scale_reflectance((0.5 / scene.mean_reflectance()) as f32, 0.99);
     let renderer = Renderer::new(&ctx, &scene).unwrap();
-    for (mode, reuse) in [(Mode::No, false), (Mode::Pr, false), (Mode::Pr, true)] {
+    for (mode, reuse) in [
+        (Mode::No, false),
+        (Mode::Pr, false),
+        (Mode::Pr, true),
+        (Mode::BdptNo, false),
+        (Mode::Bdpt, false),
+    ] {
         let (p, lm) = profile(&renderer, &scene, mode, reuse);
         assert!(!p.bounces.is_empty());
         for (i, [active, total, subgroups]) in p.bounces.iter().enumerate() {
@@ -56,7 +62,7 @@ fn subgroup_counters_are_consistent() {
             .map(|b| b[0] as f64 / b[1].max(1) as f64)
             .collect();
         match mode {
-            Mode::No => {
+            Mode::No | Mode::BdptNo => {
                 assert!(p.bounces.len() <= lm as usize);
                 assert!(util[0] > 0.99, "bounce 0 is every camera ray: {}", util[0]);
                 for b in 1..util.len().min(6) {
@@ -70,10 +76,12 @@ fn subgroup_counters_are_consistent() {
                     "NO utilization does not fall: {util:?}"
                 );
             }
-            Mode::Pr if !reuse => {
+            Mode::Pr | Mode::Bdpt if !reuse => {
                 // Lanes draw samples from the pool: every lane is busy until it is
-                // empty, some 10 bounces on here.
-                for b in 1..8 {
+                // empty, some 10 bounces on here (BDPT's batches are smaller: their
+                // light subpaths must fit).
+                let busy = if mode == Mode::Bdpt { 4 } else { 8 };
+                for b in 1..busy {
                     let [active, total, _] = p.bounces[b];
                     assert!(
                         active as f64 >= 0.99 * total as f64,
@@ -81,7 +89,7 @@ fn subgroup_counters_are_consistent() {
                     );
                 }
             }
-            Mode::Pr => {
+            _ => {
                 // Lanes with no restart are those whose camera ray missed (pixel work over).
                 let done = p.restarts_histogram[0];
                 let lanes = p.restarts_histogram.iter().sum::<u64>();

@@ -154,6 +154,11 @@ pub enum ModeArg {
     Pr,
     /// The baseline: one path per sample, cut at lm.
     No,
+    /// Bidirectional path tracing with path regeneration (§3.4, docs/bdpt.md).
+    Bdpt,
+    /// Bidirectional path tracing without regeneration.
+    #[value(name = "bdpt-no")]
+    BdptNo,
 }
 
 impl From<ModeArg> for pathregen::render::Mode {
@@ -161,6 +166,8 @@ impl From<ModeArg> for pathregen::render::Mode {
         match m {
             ModeArg::Pr => pathregen::render::Mode::Pr,
             ModeArg::No => pathregen::render::Mode::No,
+            ModeArg::Bdpt => pathregen::render::Mode::Bdpt,
+            ModeArg::BdptNo => pathregen::render::Mode::BdptNo,
         }
     }
 }

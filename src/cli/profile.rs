@@ -17,7 +17,8 @@ use std::path::{Path, PathBuf};
 pub struct ProfileArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
-    /// Integrator: pr (path regeneration) or no (the baseline).
+    /// Integrator: pr (path regeneration), no (the baseline), bdpt (bidirectional with
+    /// regeneration) or bdpt-no.
     #[arg(long, value_enum, default_value_t = ModeArg::Pr)]
     pub mode: ModeArg,
     /// Image width in pixels.

@@ -46,7 +46,8 @@ pub enum NormalizeArg {
 pub struct RenderArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
-    /// Integrator: pr (path regeneration) or no (the baseline).
+    /// Integrator: pr (path regeneration), no (the baseline), bdpt (bidirectional with
+    /// regeneration) or bdpt-no.
     #[arg(long, value_enum, default_value_t = ModeArg::Pr)]
     pub mode: ModeArg,
     /// Samples per pixel: completed paths per pixel, in every mode [default: 64, or
@@ -173,7 +174,7 @@ pub fn run(a: RenderArgs) -> Result<i32> {
             bail!("--time {t}: must be a positive number of seconds");
         }
     }
-    if a.tr == 0 && a.mode == ModeArg::Pr {
+    if a.tr == 0 && matches!(a.mode, ModeArg::Pr | ModeArg::Bdpt) {
         bail!("--tr 0: the regeneration phase needs at least one bounce");
     }
     if a.snapshot_every == Some(0) {
@@ -209,6 +210,7 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         tr: a.tr,
         seed: a.seed,
         reuse_primary: a.reuse_primary,
+        bdpt_debug: None,
         profile: false,
         dispatch_budget: a.dispatch_budget,
         normalization: match a.normalize {
@@ -243,7 +245,8 @@ pub fn run(a: RenderArgs) -> Result<i32> {
     let identity = identity(&scene, &settings);
     let cut = session.cut.clone();
     let variant = match settings.mode {
-        Mode::No => String::new(),
+        Mode::No | Mode::BdptNo => String::new(),
+        Mode::Bdpt => format!(", Tr {}, light and eye subpaths regenerated", settings.tr),
         Mode::Pr if session.reuses_primary_hit() => {
             format!(", Tr {}, restarts reuse the primary hit", settings.tr)
         }
@@ -565,7 +568,7 @@ fn print_summary(session: &Session, settings: &RenderSettings) {
     let s = session.stats();
     println!("samples per pixel: {}", s.samples_per_pixel);
     println!("passes:            {}", s.passes);
-    if settings.mode == Mode::Pr {
+    if settings.mode.regenerates() {
         println!("Tr:                {}", settings.tr);
     }
     println!(

@@ -94,13 +94,16 @@ impl Setting {
             (Mode::No, _) => "no",
             (Mode::Pr, false) => "pr",
             (Mode::Pr, true) => "pr-reuse",
+            (m, _) => m.name(),
         }
     }
 
     fn name(&self) -> String {
         match self.mode {
-            Mode::No => format!("no c={}", self.c),
-            Mode::Pr => format!("{} c={} tr={}", self.mode_name(), self.c, self.tr),
+            Mode::No | Mode::BdptNo => format!("{} c={}", self.mode_name(), self.c),
+            Mode::Pr | Mode::Bdpt => {
+                format!("{} c={} tr={}", self.mode_name(), self.c, self.tr)
+            }
         }
     }
 
@@ -110,7 +113,9 @@ impl Setting {
             "no" => (Mode::No, false),
             "pr" => (Mode::Pr, false),
             "pr-reuse" => (Mode::Pr, true),
-            m => bail!("--setting {spec}: unknown mode '{m}' (no, pr, pr-reuse)"),
+            "bdpt" => (Mode::Bdpt, false),
+            "bdpt-no" => (Mode::BdptNo, false),
+            m => bail!("--setting {spec}: unknown mode '{m}' (no, pr, pr-reuse, bdpt, bdpt-no)"),
         };
         let mut s = Setting {
             mode,

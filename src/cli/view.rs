@@ -30,7 +30,7 @@ use winit::window::{Window, WindowId};
 pub struct ViewArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
-    /// Integrator at start (M cycles NO, PR, PR with --reuse-primary).
+    /// Integrator at start (M cycles NO, PR, PR with --reuse-primary, BDPT NO, BDPT).
     #[arg(long, value_enum, default_value_t = ModeArg::Pr)]
     pub mode: ModeArg,
     /// Start with PR's primary-hit reuse.
@@ -128,7 +128,7 @@ pub fn run(a: ViewArgs) -> Result<i32> {
     if a.frames == Some(0) {
         bail!("--frames 0: at least one frame is needed");
     }
-    if a.tr == 0 && a.mode == ModeArg::Pr {
+    if a.tr == 0 && matches!(a.mode, ModeArg::Pr | ModeArg::Bdpt) {
         bail!("--tr 0: the regeneration phase needs at least one bounce");
     }
     pathregen::render::cut_depth(0.5, a.c).map_err(|e| anyhow::anyhow!("--c {}: {e}", a.c))?;
@@ -546,6 +546,8 @@ impl Viewer<'_, '_> {
             (Mode::No, _) => "NO",
             (Mode::Pr, false) => "PR",
             (Mode::Pr, true) => "PR reuse-primary",
+            (Mode::Bdpt, _) => "BDPT",
+            (Mode::BdptNo, _) => "BDPT NO",
         };
         let filter = match (&self.filter, self.filter_on) {
             (None, _) => "unavailable",
@@ -594,7 +596,9 @@ impl Viewer<'_, '_> {
                 let (mode, reuse) = match (self.settings.mode, self.settings.reuse_primary) {
                     (Mode::No, _) => (Mode::Pr, false),
                     (Mode::Pr, false) => (Mode::Pr, true),
-                    (Mode::Pr, true) => (Mode::No, false),
+                    (Mode::Pr, true) => (Mode::BdptNo, false),
+                    (Mode::BdptNo, _) => (Mode::Bdpt, false),
+                    (Mode::Bdpt, _) => (Mode::No, false),
                 };
                 self.settings.mode = mode;
                 self.settings.reuse_primary = reuse;

@@ -12,6 +12,9 @@ macro_rules! spirv {
 
 pub const TRACE_PATHS: &[u8] = spirv!("trace_paths");
 pub const TRACE_PATHS_PROFILE: &[u8] = spirv!("trace_paths_profile");
+pub const BDPT_TRACE_LIGHT_PATHS: &[u8] = spirv!("bdpt_trace_light_paths");
+pub const BDPT_TRACE_EYE_PATHS: &[u8] = spirv!("bdpt_trace_eye_paths");
+pub const BDPT_TRACE_EYE_PATHS_PROFILE: &[u8] = spirv!("bdpt_trace_eye_paths_profile");
 pub const ACCUMULATE_FILM: &[u8] = spirv!("accumulate_film");
 pub const TRACE_RAYS: &[u8] = spirv!("trace_rays");
 pub const PRIMARY_AOV: &[u8] = spirv!("primary_aov");
@@ -59,6 +62,72 @@ pub fn trace_paths(
         TRACE_PATHS_PROFILE
     } else {
         TRACE_PATHS
+    };
+    Kernel::new(
+        ctx,
+        name,
+        spirv,
+        &bindings,
+        PUSH,
+        &[regenerate as u32, features],
+    )
+}
+
+/// BDPT light subpaths (docs/bdpt.md): `trace_light_paths` with regeneration (PR) or
+/// without (NO, and the closing dispatches).
+pub fn bdpt_trace_light_paths(ctx: &Context, regenerate: bool, features: u32) -> GpuResult<Kernel> {
+    let mut bindings = SCENE.to_vec();
+    bindings.extend([
+        b::PATH_STATES,
+        b::SAMPLE_POOL,
+        b::COUNTERS,
+        b::LIGHT_VERTICES,
+        b::SPLAT_FILM,
+    ]);
+    let name = if regenerate {
+        "regenerate_light_paths"
+    } else {
+        "close_light_paths"
+    };
+    Kernel::new(
+        ctx,
+        name,
+        BDPT_TRACE_LIGHT_PATHS,
+        &bindings,
+        PUSH,
+        &[regenerate as u32, features],
+    )
+}
+
+/// BDPT eye subpaths: `regenerate_eye_paths` or `close_eye_paths`, connecting to the
+/// light subpaths of LIGHT_VERTICES.
+pub fn bdpt_trace_eye_paths(
+    ctx: &Context,
+    regenerate: bool,
+    profile: bool,
+    features: u32,
+) -> GpuResult<Kernel> {
+    let mut bindings = SCENE.to_vec();
+    bindings.extend([
+        b::PATH_STATES,
+        b::SAMPLE_RESULTS,
+        b::SAMPLE_POOL,
+        b::COUNTERS,
+        b::LIGHT_VERTICES,
+    ]);
+    if profile {
+        bindings.push(b::PROFILE_COUNTERS);
+    }
+    let name = match (regenerate, profile) {
+        (true, false) => "regenerate_eye_paths",
+        (false, false) => "close_eye_paths",
+        (true, true) => "regenerate_eye_paths (profile)",
+        (false, true) => "close_eye_paths (profile)",
+    };
+    let spirv = if profile {
+        BDPT_TRACE_EYE_PATHS_PROFILE
+    } else {
+        BDPT_TRACE_EYE_PATHS
     };
     Kernel::new(
         ctx,

@@ -187,7 +187,8 @@ pub struct Counters {
     pub restarts: u32,
     /// Paths whose radiance was NaN or infinite and was dropped (should stay 0).
     pub nonfinite_paths: u32,
-    pub _reserved: u32,
+    /// BDPT light subpaths completed (not counted in `paths_completed`, which is la's).
+    pub light_paths: u32,
 }
 
 /// Per-bounce subgroup counters of the profiling kernels (binding PROFILE_COUNTERS).
@@ -274,6 +275,93 @@ pub struct FilterDispatchParams {
     pub k_spatial_mixed: f32,
 }
 
+/// One BDPT subpath in flight, eye or light (binding PATH_STATES of the BDPT kernels):
+/// the state that persists between the regeneration and closing dispatches.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct SubpathState {
+    /// The ray to trace next.
+    pub ray_origin: [f32; 3],
+    pub ray_direction: [f32; 3],
+    /// Eye: f cos / pdf product (importance 1 at the camera). Light: the light
+    /// subpath's weight alpha (Le over the pdfs, with the adjoint shading-normal factor).
+    pub throughput: [f32; 3],
+    /// Eye: radiance gathered by all strategies so far (weighted by MIS).
+    pub radiance: [f32; 3],
+    /// The partial MIS quantities of the recursive power heuristic (docs/bdpt.md,
+    /// after Georgiev's "Implementing VCM"), completed at the next hit.
+    pub d_vcm: f32,
+    pub d_vc: f32,
+    pub rng: u32,
+    /// Segments traced by this subpath.
+    pub depth: u32,
+    /// The pool job: the pixel sample (eye) or the light subpath index (light).
+    pub job: u32,
+    pub flags: u32,
+    pub paths_completed: u32,
+    pub segments_completed: u32,
+    pub restarts: u32,
+}
+
+/// A scattering vertex y_i (i >= 1) of a BDPT light subpath (binding LIGHT_VERTICES,
+/// after a [`BdptParams`] header): path p's vertex i sits at `p * vertex_stride + i - 1`.
+/// The surface is rebuilt from the hit (triangle, barycentrics, arrival direction) so
+/// that any BSDF can be evaluated there.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct LightVertex {
+    pub position: [f32; 3],
+    /// BVH-order triangle index.
+    pub triangle: u32,
+    /// Unit direction of the segment that reached this vertex (from y_{i-1}).
+    pub arrival: [f32; 3],
+    pub b1: f32,
+    /// The light subpath weight alpha_i up to (not including) scattering here.
+    pub throughput: [f32; 3],
+    pub b2: f32,
+    /// The partial MIS quantities at this vertex (see [`SubpathState`]).
+    pub d_vcm: f32,
+    pub d_vc: f32,
+    /// In the slot of y_1 only: how many vertices the path stored.
+    pub path_vertices: u32,
+    pub _pad: u32,
+}
+
+/// Head of the LIGHT_VERTICES buffer: the session's BDPT constants.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct BdptParams {
+    /// Vertex slots per light subpath: lm - 1 (at least 1).
+    pub vertex_stride: u32,
+    /// Debug: only strategy (s, t) contributes; `strategy_t` 0 (no strategy has t = 0
+    /// with a pinhole camera) lets all contribute.
+    pub strategy_s: u32,
+    pub strategy_t: u32,
+    /// Debug: only paths of this many segments contribute (0: all).
+    pub path_length: u32,
+    /// `shared::bdpt_flag` bits.
+    pub flags: u32,
+    pub _pad: [u32; 3],
+}
+
+/// One pixel of the BDPT splat film (binding SPLAT_FILM): each channel a 64-bit
+/// fixed-point sum with 32 fraction bits, added with two 32-bit atomics (the carry of
+/// the fraction word goes to the whole word), so the sum is exact and independent of
+/// the order of the splats (docs/bdpt.md).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct SplatPixel {
+    pub fraction: [u32; 3],
+    pub whole: [u32; 3],
+}
+
+impl SplatPixel {
+    /// The channel sums.
+    pub fn value(&self) -> [f64; 3] {
+        std::array::from_fn(|c| self.whole[c] as f64 + self.fraction[c] as f64 / 4294967296.0)
+    }
+}
+
 /// Sentinel for "never written" in output buffers (wgpu's test-suite convention).
 pub const SENTINEL: u32 = 0xFFFF_FFFF;
 
@@ -306,5 +394,11 @@ const _: () = {
     assert!(size_of::<FilterGuide>() == 32);
     assert!(offset_of!(FilterGuide, albedo) == 16);
     assert!(size_of::<FilterDispatchParams>() == 48);
+    assert!(size_of::<SubpathState>() == 84);
+    assert!(offset_of!(SubpathState, d_vcm) == 48);
+    assert!(size_of::<LightVertex>() == 64);
+    assert!(offset_of!(LightVertex, throughput) == 32);
+    assert!(size_of::<BdptParams>() == 32);
+    assert!(size_of::<SplatPixel>() == 24);
     assert!(offset_of!(FilterDispatchParams, k_spatial) == 20);
 };

@@ -1,11 +1,14 @@
 //! Light transport, driving the GPU through [`crate::gpu`] only:
 //! - `renderer`: the scene on the GPU (named buffers, pipelines built on first use,
 //!   ray kernels and AOVs);
-//! - `path_tracer`: the NO and PR integrators (passes, batches, the sample pool);
+//! - `path_tracer`: the NO and PR integrators (passes, batches, the sample pool), and
+//!   the driver both integrators share;
+//! - `bdpt`: bidirectional path tracing with and without regeneration (docs/bdpt.md);
 //! - `settings`, `stats`: what to render and what a render counted;
 //! - `multi`: one frame over several devices; `cut`: lm (§3.3);
 //! - `layout` + `glsl/layout.glsl`, `shared`: the host-GPU structs and numbers.
 
+mod bdpt;
 pub mod cut;
 pub mod filter;
 pub mod kernels;
@@ -24,7 +27,7 @@ pub use filter::{Filter, FilterSettings, Filtered, Guides};
 pub use path_tracer::{PassOutcome, Session};
 pub use preview::PreviewSchedule;
 pub use renderer::Renderer;
-pub use settings::{Mode, Normalization, RenderSettings, DEFAULT_C};
+pub use settings::{BdptDebug, Mode, Normalization, RenderSettings, DEFAULT_C};
 pub use stats::{ProfileData, RenderStats, Scope};
 
 use crate::gpu::GpuError;

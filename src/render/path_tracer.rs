@@ -1,10 +1,15 @@
-//! The path tracer, NO and PR (§3): each pass gives every pixel the same number of
-//! samples, cut into batches; a batch is a pool of jobs (pixel samples) traced by the
-//! regeneration dispatches (PR) and the closing dispatches, then added to the film.
+//! The integrators' common driver, and the path tracer, NO and PR (§3): each pass
+//! gives every pixel the same number of samples, cut into batches; a batch is a pool of
+//! jobs (pixel samples) traced by the regeneration dispatches (PR) and the closing
+//! dispatches, then added to the film. BDPT (`super::bdpt`) runs the same batches with
+//! its light subpaths traced first and its own eye kernels.
 
+use super::bdpt::{self, LightSubpaths};
 use super::cut::CutDepth;
 use super::kernels;
-use super::layout::{BounceCounters, Counters, DispatchParams, FilmPixel, PathState, SampleResult};
+use super::layout::{
+    BounceCounters, Counters, DispatchParams, FilmPixel, PathState, SampleResult, SubpathState,
+};
 use super::renderer::{cached, check_fits, check_image_size, groups, Renderer};
 use super::shared::{
     binding as b, dispatch_flag, frame_flag, PROFILE_MAX_BOUNCES, PROFILE_RESTART_BINS,
@@ -12,7 +17,7 @@ use super::shared::{
 };
 use super::stats::{ProfileData, RenderStats, Scope};
 use super::{Mode, Normalization, RenderError, RenderSettings};
-use crate::gpu::{BindGroup, Buffer, Kernel, Readback};
+use crate::gpu::{BindGroup, Buffer, Context, Kernel, Readback};
 use crate::output::Image;
 use crate::scene::Camera;
 use std::time::Instant;
@@ -68,18 +73,13 @@ pub struct Session<'r, 'c> {
     renderer: &'r Renderer<'c>,
     settings: RenderSettings,
     pub cut: CutDepth,
-    regenerate: Option<&'r Kernel>,
-    close: &'r Kernel,
-    accumulate: &'r Kernel,
-    group_trace: BindGroup,
-    group_accumulate: BindGroup,
+    /// The eye paths (path tracing's only paths).
+    eye: Tracer<'r>,
+    /// BDPT: the light subpaths, traced before each batch's eye paths.
+    light: Option<LightSubpaths<'r>>,
+    dispatcher: Dispatcher<'r, 'c>,
     _buffers: Vec<Buffer>,
     film: Buffer,
-    pool: Buffer,
-    pool_readback: Readback,
-    counters: Buffer,
-    counters_readback: Readback,
-    profile: Option<(Buffer, Readback)>,
     lane_cap: u32,
     slot_cap: u32,
     budget: u64,
@@ -91,9 +91,75 @@ pub struct Session<'r, 'c> {
     reuse: bool,
     /// Under reuse: a lane's paths share one pixel sample; write their mean.
     lane_mean: bool,
+    started: Instant,
+}
+
+/// The dispatches of one kind of path (eye paths, or BDPT light subpaths): its
+/// pipelines, descriptor set and job pool.
+pub(super) struct Tracer<'r> {
+    pub(super) regenerate: Option<&'r Kernel>,
+    pub(super) close: &'r Kernel,
+    pub(super) group: BindGroup,
+    pub(super) pool: Buffer,
+    pub(super) pool_readback: Readback,
+    pub(super) regeneration_scope: Scope,
+    pub(super) closing_scope: Scope,
+    /// Whether the batch's last dispatch adds the sample results to the film.
+    pub(super) accumulates: bool,
+}
+
+impl<'r> Tracer<'r> {
+    pub(super) fn new(
+        ctx: &Context,
+        regenerate: Option<&'r Kernel>,
+        close: &'r Kernel,
+        bindings: &[(u32, &Buffer)],
+        scopes: (Scope, Scope),
+        accumulates: bool,
+    ) -> Result<Self, RenderError> {
+        let pool = ctx.create_buffer("job pool", 4)?;
+        let pool_readback = ctx.create_readback("job pool (readback)", 4)?;
+        let mut bindings = bindings.to_vec();
+        bindings.push((b::SAMPLE_POOL, &pool));
+        // The regeneration and closing pipelines have identically defined set layouts,
+        // so one descriptor set serves both (Vulkan's layout compatibility).
+        let group = ctx.bind_group(close, &bindings)?;
+        Ok(Self {
+            regenerate,
+            close,
+            group,
+            pool,
+            pool_readback,
+            regeneration_scope: scopes.0,
+            closing_scope: scopes.1,
+            accumulates,
+        })
+    }
+}
+
+/// What every dispatch of a session shares: the counters and their readbacks, the
+/// film accumulation, and the totals.
+struct Dispatcher<'r, 'c> {
+    ctx: &'c Context,
+    accumulate: &'r Kernel,
+    group_accumulate: BindGroup,
+    counters: Buffer,
+    counters_readback: Readback,
+    profile: Option<(Buffer, Readback)>,
     stats: RenderStats,
     profile_data: ProfileData,
-    started: Instant,
+}
+
+/// How one batch runs through a [`Tracer`].
+#[derive(Clone, Copy, Debug)]
+struct PhasePlan {
+    /// Lane-bounces per dispatch, over the lanes.
+    bounces_per_dispatch: u32,
+    /// Bounces of the closing phase: the longest a path may be.
+    closing_bounces: u32,
+    /// Under primary-hit reuse: the regeneration phase's bounces.
+    reuse_bounces: Option<u32>,
+    lane_mean: bool,
 }
 
 impl<'r, 'c> Session<'r, 'c> {
@@ -106,10 +172,14 @@ impl<'r, 'c> Session<'r, 'c> {
         let info = ctx.info();
         let (w, h) = (settings.width, settings.height);
         check_image_size(ctx, w, h, std::mem::size_of::<FilmPixel>() as u64)?;
-        if settings.mode == Mode::Pr && settings.tr == 0 {
+        if settings.mode.regenerates() && settings.tr == 0 {
             return Err(RenderError::Settings(
                 "Tr 0: the regeneration phase needs at least one bounce".into(),
             ));
+        }
+        let is_bdpt = settings.mode.is_bdpt();
+        if is_bdpt {
+            bdpt::check_settings(settings, camera)?;
         }
         let cut = renderer.cut_depth(settings.c)?;
         let pixels = w as u64 * h as u64;
@@ -121,8 +191,9 @@ impl<'r, 'c> Session<'r, 'c> {
         // new camera rays. Decided here once for the kernels.
         let reuse =
             settings.mode == Mode::Pr && settings.reuse_primary && camera.aperture_radius <= 0.0;
+        let regenerates = settings.mode.regenerates();
         let max_lanes = (info.max_workgroup_count_x as u64 * WORKGROUP_SIZE as u64).min(1 << 22);
-        let lane_cap = match (info.is_cpu, settings.mode == Mode::Pr && !reuse) {
+        let lane_cap = match (info.is_cpu, regenerates && !reuse) {
             (true, true) => CPU_LANES_PR,
             (true, false) => CPU_LANES_NO,
             (false, true) => GPU_LANES_PR,
@@ -130,26 +201,49 @@ impl<'r, 'c> Session<'r, 'c> {
         }
         .min(max_lanes);
         // NO and reuse give each lane one job; the pool holds many jobs per lane.
-        let slot_cap = if settings.mode == Mode::Pr && !reuse {
+        let mut slot_cap = if regenerates && !reuse {
             let slots = if info.is_cpu { CPU_SLOTS } else { GPU_SLOTS };
             slots.max(lane_cap)
         } else {
             lane_cap
         };
+        // BDPT: one light subpath per job, whose vertices must fit.
+        if is_bdpt {
+            slot_cap = slot_cap.min(bdpt::max_light_paths(info, cut.lm));
+        }
+        // BDPT PR: lanes enough to take several jobs each from its smaller pool.
+        let lane_cap = if is_bdpt && regenerates {
+            lane_cap.min((slot_cap / 4).max(WORKGROUP_SIZE as u64))
+        } else {
+            lane_cap
+        };
         // No more lanes or slots than a render of this size can use.
-        let lane_cap = lane_cap.min(pixels.max(1) * if reuse { 1 } else { 64 });
+        let lane_cap = lane_cap
+            .min(pixels.max(1) * if reuse { 1 } else { 64 })
+            .min(slot_cap);
         let slot_cap = slot_cap
             .min(pixels * u32::MAX as u64 / pixels.max(1))
             .max(lane_cap);
-        let state_bytes = lane_cap * std::mem::size_of::<PathState>() as u64;
+        let state_size = if is_bdpt {
+            std::mem::size_of::<SubpathState>()
+        } else {
+            std::mem::size_of::<PathState>()
+        };
+        let state_bytes = lane_cap * state_size as u64;
         let slot_bytes = slot_cap * std::mem::size_of::<SampleResult>() as u64;
         let film_bytes = pixels * std::mem::size_of::<FilmPixel>() as u64;
+        let light_bytes = if is_bdpt {
+            bdpt::buffer_bytes(slot_cap, lane_cap, pixels, cut.lm)
+        } else {
+            0
+        };
         check_fits(ctx, "path states", state_bytes)?;
         check_fits(ctx, "sample results", slot_bytes)?;
-        if state_bytes + slot_bytes + film_bytes > info.device_local_bytes {
+        let total = state_bytes + slot_bytes + film_bytes + light_bytes;
+        if total > info.device_local_bytes {
             return Err(RenderError::TooLarge(format!(
                 "a {w}x{h} render needs {:.1} MiB of GPU memory, more than {} has ({:.1} MiB)",
-                (state_bytes + slot_bytes + film_bytes) as f64 / 1048576.0,
+                total as f64 / 1048576.0,
                 info.name,
                 info.device_local_bytes as f64 / 1048576.0
             )));
@@ -164,8 +258,6 @@ impl<'r, 'c> Session<'r, 'c> {
         let frame = ctx.create_buffer_with("frame", &[frame_params])?;
         let states = ctx.create_buffer("path states", state_bytes)?;
         let results = ctx.create_buffer("sample results", slot_bytes)?;
-        let pool = ctx.create_buffer("sample pool", 4)?;
-        let pool_readback = ctx.create_readback("sample pool (readback)", 4)?;
         let film = ctx.create_buffer("film", film_bytes)?;
         ctx.fill_buffer(&film, 0)?;
         let counters = ctx.create_buffer("counters", std::mem::size_of::<Counters>() as u64)?;
@@ -183,36 +275,79 @@ impl<'r, 'c> Session<'r, 'c> {
             None
         };
         let cache = &renderer.kernels;
-        let (regenerate_cell, close_cell) = if settings.profile {
-            (
-                &cache.regenerate_paths_profiled,
-                &cache.close_paths_profiled,
-            )
-        } else {
-            (&cache.regenerate_paths, &cache.close_paths)
-        };
         let features = super::renderer::feature_bits(renderer.features);
-        let regenerate = match settings.mode {
-            Mode::Pr => Some(cached(regenerate_cell, || {
-                kernels::trace_paths(ctx, true, settings.profile, features)
-            })?),
-            Mode::No => None,
+        let profiled = settings.profile;
+        let (regenerate, close) = if is_bdpt {
+            let cells = if profiled {
+                &cache.bdpt_eye_paths_profiled
+            } else {
+                &cache.bdpt_eye_paths
+            };
+            let regenerate = match regenerates {
+                true => Some(cached(&cells[0], || {
+                    kernels::bdpt_trace_eye_paths(ctx, true, profiled, features)
+                })?),
+                false => None,
+            };
+            let close = cached(&cells[1], || {
+                kernels::bdpt_trace_eye_paths(ctx, false, profiled, features)
+            })?;
+            (regenerate, close)
+        } else {
+            let (regenerate_cell, close_cell) = if profiled {
+                (
+                    &cache.regenerate_paths_profiled,
+                    &cache.close_paths_profiled,
+                )
+            } else {
+                (&cache.regenerate_paths, &cache.close_paths)
+            };
+            let regenerate = match regenerates {
+                true => Some(cached(regenerate_cell, || {
+                    kernels::trace_paths(ctx, true, profiled, features)
+                })?),
+                false => None,
+            };
+            let close = cached(close_cell, || {
+                kernels::trace_paths(ctx, false, profiled, features)
+            })?;
+            (regenerate, close)
         };
-        let close = cached(close_cell, || {
-            kernels::trace_paths(ctx, false, settings.profile, features)
-        })?;
         let accumulate = cached(&cache.accumulate_film, || kernels::accumulate_film(ctx))?;
+        let light = if is_bdpt {
+            Some(LightSubpaths::new(
+                renderer,
+                settings,
+                &frame,
+                &counters,
+                bdpt::LightPlan {
+                    slots: slot_cap,
+                    lanes: lane_cap,
+                    pixels,
+                    lm: cut.lm,
+                },
+            )?)
+        } else {
+            None
+        };
         let mut bindings = renderer.scene_bindings(&frame);
         bindings.push((b::PATH_STATES, &states));
         bindings.push((b::SAMPLE_RESULTS, &results));
-        bindings.push((b::SAMPLE_POOL, &pool));
         bindings.push((b::COUNTERS, &counters));
         if let Some((p, _)) = &profile {
             bindings.push((b::PROFILE_COUNTERS, p));
         }
-        // The two trace kernels have identically defined set layouts, so one
-        // descriptor set serves both (Vulkan's layout compatibility).
-        let group_trace = ctx.bind_group(close, &bindings)?;
+        if let Some(l) = &light {
+            bindings.push((b::LIGHT_VERTICES, l.vertices()));
+        }
+        let eye = Tracer::new(
+            ctx,
+            regenerate,
+            close,
+            &bindings,
+            (Scope::Regeneration, Scope::Closing),
+            true,
+        )?;
         let group_accumulate = ctx.bind_group(
             accumulate,
             &[(b::SAMPLE_RESULTS, &results), (b::FILM, &film)],
@@ -221,18 +356,20 @@ impl<'r, 'c> Session<'r, 'c> {
             renderer,
             settings: settings.clone(),
             cut,
-            regenerate,
-            close,
-            accumulate,
-            group_trace,
-            group_accumulate,
+            eye,
+            light,
+            dispatcher: Dispatcher {
+                ctx,
+                accumulate,
+                group_accumulate,
+                counters,
+                counters_readback,
+                profile,
+                stats: RenderStats::default(),
+                profile_data: ProfileData::default(),
+            },
             _buffers: vec![frame, states, results],
             film,
-            pool,
-            pool_readback,
-            counters,
-            counters_readback,
-            profile,
             lane_cap: lane_cap as u32,
             slot_cap: slot_cap as u32,
             budget,
@@ -241,8 +378,6 @@ impl<'r, 'c> Session<'r, 'c> {
             pass: 0,
             reuse,
             lane_mean: reuse && settings.normalization == Normalization::Lane,
-            stats: RenderStats::default(),
-            profile_data: ProfileData::default(),
             started: Instant::now(),
         })
     }
@@ -264,8 +399,8 @@ impl<'r, 'c> Session<'r, 'c> {
 
     /// Mean segments per path so far, or an estimate from ρS before any path ended.
     fn mean_path_length(&self) -> f64 {
-        if self.stats.paths_completed >= 1024 {
-            return self.stats.mean_path_length().max(1.0);
+        if self.dispatcher.stats.paths_completed >= 1024 {
+            return self.dispatcher.stats.mean_path_length().max(1.0);
         }
         (1.0 / (1.0 - self.cut.rho_used)).clamp(1.0, self.cut.lm as f64)
     }
@@ -275,7 +410,7 @@ impl<'r, 'c> Session<'r, 'c> {
         let pixels = self.settings.width as u64 * self.settings.height as u64;
         let lanes = self.lane_cap as u64;
         let max_samples = max_samples.max(1) as u64;
-        let (block, samples) = if self.settings.mode == Mode::No || self.reuse {
+        let (block, samples) = if !self.settings.mode.regenerates() || self.reuse {
             // One job per lane: as many samples per pixel as fill the lanes.
             let samples = (lanes / pixels).clamp(1, max_samples);
             (pixels.min(lanes / samples), samples)
@@ -296,7 +431,7 @@ impl<'r, 'c> Session<'r, 'c> {
             // Before any path has ended, la is unknown: assume the shortest (one
             // segment) so the first pass never overshoots; later passes use the
             // measured la.
-            let la = if self.stats.paths_completed > 0 {
+            let la = if self.dispatcher.stats.paths_completed > 0 {
                 self.mean_path_length()
             } else {
                 1.0
@@ -355,11 +490,11 @@ impl<'r, 'c> Session<'r, 'c> {
                 sample_count: plan.samples,
                 ..Default::default()
             };
-            let paths_before = self.stats.paths_completed;
+            let paths_before = self.dispatcher.stats.paths_completed;
             if self.run_batch(batch, plan.reuse_bounces, cancel)? == PassOutcome::Cancelled {
                 return Ok(PassOutcome::Cancelled);
             }
-            self.film_paths += self.stats.paths_completed - paths_before;
+            self.film_paths += self.dispatcher.stats.paths_completed - paths_before;
             offset += block;
         }
         self.samples = if self.reuse && !self.lane_mean {
@@ -369,14 +504,14 @@ impl<'r, 'c> Session<'r, 'c> {
             self.samples + plan.samples
         };
         self.pass += 1;
-        self.stats.passes = self.pass;
-        self.stats.samples_per_pixel = self.samples;
-        self.stats.wall = self.started.elapsed();
+        self.dispatcher.stats.passes = self.pass;
+        self.dispatcher.stats.samples_per_pixel = self.samples;
+        self.dispatcher.stats.wall = self.started.elapsed();
         Ok(PassOutcome::Completed)
     }
 
-    /// One batch: its dispatches, each its own submission so that a cancel lands
-    /// within one dispatch, then the accumulation into the film.
+    /// One batch: for BDPT its light subpaths first, then its eye paths, and the
+    /// accumulation into the film.
     fn run_batch(
         &mut self,
         mut batch: DispatchParams,
@@ -387,21 +522,112 @@ impl<'r, 'c> Session<'r, 'c> {
         let lanes = jobs.min(self.lane_cap as u64) as u32;
         batch.lane_count = lanes;
         let per = (self.budget / lanes as u64).clamp(1, u32::MAX as u64) as u32;
-        let lm = self.cut.lm;
+        if let Some(light) = &mut self.light {
+            let plan = PhasePlan {
+                bounces_per_dispatch: per,
+                closing_bounces: light.max_segments(),
+                reuse_bounces: None,
+                lane_mean: false,
+            };
+            if self
+                .dispatcher
+                .run_phases(light.tracer(), batch, &plan, cancel)?
+                == PassOutcome::Cancelled
+            {
+                return Ok(PassOutcome::Cancelled);
+            }
+            light.add_traced(jobs);
+        }
+        let plan = PhasePlan {
+            bounces_per_dispatch: per,
+            closing_bounces: self.cut.lm,
+            reuse_bounces: self.reuse.then_some(reuse_bounces),
+            lane_mean: self.lane_mean,
+        };
+        self.dispatcher.run_phases(&self.eye, batch, &plan, cancel)
+    }
+
+    /// The image so far: per pixel, the radiance sum of its samples over their number
+    /// (for BDPT, plus the light-tracing splats).
+    pub fn image(&self) -> Result<Image, RenderError> {
+        let (sums, counts) = self.sums()?;
+        let mut img = Image::new(self.settings.width, self.settings.height);
+        for ((p, s), &n) in img.pixels.iter_mut().zip(&sums).zip(&counts) {
+            if n > 0.0 {
+                *p = s.map(|s| (s / n) as f32);
+            }
+        }
+        Ok(img)
+    }
+
+    /// Per pixel, the f64 radiance sums and the number of samples (paths, under reuse).
+    /// BDPT's light-tracing splats are included, as their per-sample mean times the
+    /// sample count, so sums of several renders still merge by adding.
+    pub fn sums(&self) -> Result<(Vec<[f64; 3]>, Vec<f64>), RenderError> {
+        let film: Vec<FilmPixel> = self.renderer.ctx.download(&self.film)?;
+        let (mut sums, counts): (Vec<[f64; 3]>, Vec<f64>) =
+            film.iter().map(|f| (f.radiance_sum, f.paths)).unzip();
+        if let Some(light) = &self.light {
+            let splats = light.splat_means(self.renderer.ctx)?;
+            for ((s, splat), &n) in sums.iter_mut().zip(&splats).zip(&counts) {
+                for c in 0..3 {
+                    s[c] += splat[c] * n;
+                }
+            }
+        }
+        Ok((sums, counts))
+    }
+
+    /// The sample indices this session has rendered: `first_sample ..` its end.
+    pub fn sample_range(&self) -> (u32, u32) {
+        let a = self.settings.first_sample;
+        (a, a + self.samples)
+    }
+
+    pub fn stats(&self) -> &RenderStats {
+        &self.dispatcher.stats
+    }
+
+    /// The integrator.
+    pub fn mode(&self) -> Mode {
+        self.settings.mode
+    }
+
+    /// Profiling counters (empty unless `settings.profile`), trimmed to the bounces used.
+    pub fn profile(&self) -> ProfileData {
+        let mut p = self.dispatcher.profile_data.clone();
+        while p.bounces.last().is_some_and(|b| b[1] == 0) {
+            p.bounces.pop();
+        }
+        p
+    }
+}
+
+impl Dispatcher<'_, '_> {
+    /// One batch through `tracer`: the regeneration phase (§3.1; Tr bounces under
+    /// primary-hit reuse, else until the pool is empty), then the closing phase (§3.3,
+    /// `closing_bounces` end every path still alive; for NO, the only phase). Each
+    /// dispatch is its own submission so that a cancel lands within one dispatch.
+    fn run_phases(
+        &mut self,
+        tracer: &Tracer,
+        batch: DispatchParams,
+        plan: &PhasePlan,
+        cancel: &dyn Fn() -> bool,
+    ) -> Result<PassOutcome, RenderError> {
+        let jobs = batch.pixel_count as u64 * batch.sample_count as u64;
+        let per = plan.bounces_per_dispatch;
         let mut bounce = 0u32;
         let mut first = true;
-        // The regeneration phase (§3.1): Tr bounces under reuse; from the pool, until
-        // the pool is empty.
-        if let Some(regenerate) = self.regenerate {
+        if let Some(regenerate) = tracer.regenerate {
             let mut done = 0u32;
             loop {
                 if cancel() {
                     return Ok(PassOutcome::Cancelled);
                 }
-                let n = if self.reuse {
-                    (reuse_bounces - done).min(per)
-                } else {
-                    per
+                let n = match plan.reuse_bounces {
+                    Some(total) => (total - done).min(per),
+                    None => per,
                 };
                 let push = DispatchParams {
                     bounce_base: bounce,
@@ -409,34 +635,38 @@ impl<'r, 'c> Session<'r, 'c> {
                     flags: if first { dispatch_flag::START_PATHS } else { 0 },
                     ..batch
                 };
-                let fetched =
-                    self.submit_trace(regenerate, Scope::Regeneration, push, first, false)?;
+                let fetched = self.submit_trace(
+                    tracer,
+                    regenerate,
+                    tracer.regeneration_scope,
+                    push,
+                    first,
+                    false,
+                )?;
                 first = false;
                 bounce += n;
                 done += n;
-                let finished = if self.reuse {
-                    done >= reuse_bounces
-                } else {
-                    fetched as u64 >= jobs
+                let finished = match plan.reuse_bounces {
+                    Some(total) => done >= total,
+                    None => fetched as u64 >= jobs,
                 };
                 if finished {
                     break;
                 }
             }
         }
-        // The closing phase (§3.3): lm bounces end every path still alive; for NO,
-        // the only phase.
         let mut done = 0u32;
-        while done < lm {
+        let closing = plan.closing_bounces.max(1);
+        while done < closing {
             if cancel() {
                 return Ok(PassOutcome::Cancelled);
             }
-            let n = (lm - done).min(per);
-            let last = done + n >= lm;
+            let n = (closing - done).min(per);
+            let last = done + n >= closing;
             let mut flags = if first { dispatch_flag::START_PATHS } else { 0 };
             if last {
                 flags |= dispatch_flag::FINISH_BATCH;
-                if self.lane_mean {
+                if plan.lane_mean {
                     flags |= dispatch_flag::LANE_MEAN;
                 }
             }
@@ -446,7 +676,14 @@ impl<'r, 'c> Session<'r, 'c> {
                 flags,
                 ..batch
             };
-            self.submit_trace(self.close, Scope::Closing, push, first, last)?;
+            self.submit_trace(
+                tracer,
+                tracer.close,
+                tracer.closing_scope,
+                push,
+                first,
+                last && tracer.accumulates,
+            )?;
             first = false;
             bounce += n;
             done += n;
@@ -458,19 +695,19 @@ impl<'r, 'c> Session<'r, 'c> {
     /// back the counters; returns how many jobs the pool has handed out.
     fn submit_trace(
         &mut self,
+        tracer: &Tracer,
         kernel: &Kernel,
         scope: Scope,
         push: DispatchParams,
         start: bool,
         accumulate: bool,
     ) -> Result<u32, RenderError> {
-        let ctx = self.renderer.ctx;
         let (counters, counters_rb) = (&self.counters, &self.counters_readback);
-        let (pool, pool_rb) = (&self.pool, &self.pool_readback);
+        let (pool, pool_rb) = (&tracer.pool, &tracer.pool_readback);
         let profile = &self.profile;
-        let group_trace = &self.group_trace;
+        let group_trace = &tracer.group;
         let (acc_kernel, group_acc) = (self.accumulate, &self.group_accumulate);
-        let timings = ctx.submit(|rec| {
+        let timings = self.ctx.submit(|rec| {
             rec.fill(counters, 0);
             if start {
                 // Lane i starts with job i; restarts take jobs from lane_count on.
@@ -522,7 +759,9 @@ impl<'r, 'c> Session<'r, 'c> {
         self.stats.path_segments += c.path_segments as u64;
         self.stats.restarts += c.restarts as u64;
         self.stats.nonfinite_paths += c.nonfinite_paths as u64;
+        self.stats.light_paths += c.light_paths as u64;
         if let Some((_, rb)) = &self.profile {
+            // Only the eye kernels are profiled: the light kernels leave the counters 0.
             let words: Vec<u32> = rb.read();
             let nb = PROFILE_MAX_BOUNCES as usize;
             let pd = &mut self.profile_data;
@@ -539,43 +778,6 @@ impl<'r, 'c> Session<'r, 'c> {
                 pd.restarts_histogram[i] += words[nb * 3 + i] as u64;
             }
         }
-        Ok(self.pool_readback.read::<u32>()[0])
-    }
-
-    /// The image so far: per pixel, the radiance sum of its samples over their number.
-    pub fn image(&self) -> Result<Image, RenderError> {
-        let film: Vec<FilmPixel> = self.renderer.ctx.download(&self.film)?;
-        let mut img = Image::new(self.settings.width, self.settings.height);
-        for (p, f) in img.pixels.iter_mut().zip(&film) {
-            if f.paths > 0.0 {
-                *p = f.radiance_sum.map(|s| (s / f.paths) as f32);
-            }
-        }
-        Ok(img)
-    }
-
-    /// Per pixel, the f64 radiance sums and the number of samples (paths, under reuse).
-    pub fn sums(&self) -> Result<(Vec<[f64; 3]>, Vec<f64>), RenderError> {
-        let film: Vec<FilmPixel> = self.renderer.ctx.download(&self.film)?;
-        Ok(film.iter().map(|f| (f.radiance_sum, f.paths)).unzip())
-    }
-
-    /// The sample indices this session has rendered: `first_sample ..` its end.
-    pub fn sample_range(&self) -> (u32, u32) {
-        let a = self.settings.first_sample;
-        (a, a + self.samples)
-    }
-
-    pub fn stats(&self) -> &RenderStats {
-        &self.stats
-    }
-
-    /// Profiling counters (empty unless `settings.profile`), trimmed to the bounces used.
-    pub fn profile(&self) -> ProfileData {
-        let mut p = self.profile_data.clone();
-        while p.bounces.last().is_some_and(|b| b[1] == 0) {
-            p.bounces.pop();
-        }
-        p
+        Ok(tracer.pool_readback.read::<u32>()[0])
     }
 }

@@ -46,6 +46,11 @@ pub(super) struct KernelCache {
     pub(super) regenerate_paths_profiled: OnceCell<Kernel>,
     pub(super) close_paths_profiled: OnceCell<Kernel>,
     pub(super) accumulate_film: OnceCell<Kernel>,
+    /// BDPT: [regeneration, closing] of light subpaths; of eye subpaths, unprofiled and
+    /// profiled.
+    pub(super) bdpt_light_paths: [OnceCell<Kernel>; 2],
+    pub(super) bdpt_eye_paths: [OnceCell<Kernel>; 2],
+    pub(super) bdpt_eye_paths_profiled: [OnceCell<Kernel>; 2],
     trace_closest: OnceCell<Kernel>,
     trace_any: OnceCell<Kernel>,
     primary_aov: OnceCell<Kernel>,

@@ -13,15 +13,62 @@ pub enum Mode {
     No,
     /// Path regeneration: Tr bounces with restarts, then Tc = lm bounces without.
     Pr,
+    /// Bidirectional path tracing with path regeneration (§3.4, docs/bdpt.md): light
+    /// and eye subpaths both regenerated.
+    Bdpt,
+    /// Bidirectional path tracing without regeneration (each lane one subpath).
+    BdptNo,
 }
 
 impl Mode {
+    pub const ALL: [Mode; 4] = [Mode::No, Mode::Pr, Mode::BdptNo, Mode::Bdpt];
+
     pub fn name(self) -> &'static str {
         match self {
             Mode::No => "no",
             Mode::Pr => "pr",
+            Mode::Bdpt => "bdpt",
+            Mode::BdptNo => "bdpt-no",
         }
     }
+
+    /// Whether lanes whose path ended take the next job (§3.1).
+    pub fn regenerates(self) -> bool {
+        matches!(self, Mode::Pr | Mode::Bdpt)
+    }
+
+    /// Whether this is bidirectional path tracing.
+    pub fn is_bdpt(self) -> bool {
+        matches!(self, Mode::Bdpt | Mode::BdptNo)
+    }
+
+    /// The same integrator without regeneration (the baseline of its Table 1 row).
+    pub fn without_regeneration(self) -> Mode {
+        match self {
+            Mode::No | Mode::Pr => Mode::No,
+            Mode::Bdpt | Mode::BdptNo => Mode::BdptNo,
+        }
+    }
+
+    /// The same integrator with regeneration.
+    pub fn with_regeneration(self) -> Mode {
+        match self {
+            Mode::No | Mode::Pr => Mode::Pr,
+            Mode::Bdpt | Mode::BdptNo => Mode::Bdpt,
+        }
+    }
+}
+
+/// BDPT debugging: one strategy alone, or one path length, with or without MIS
+/// (pbrt-v4's per-strategy images). Ignored by the path tracer.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct BdptDebug {
+    /// Only strategy (s, t) (s light vertices, t eye vertices) contributes.
+    pub strategy: Option<(u32, u32)>,
+    /// Only paths of this many segments contribute.
+    pub path_length: Option<u32>,
+    /// Every contribution counts with MIS weight 1.
+    pub unweighted: bool,
 }
 
 /// What to render.
@@ -38,7 +85,10 @@ pub struct RenderSettings {
     /// PR restarts reuse the lane's primary hit (§3.2, the paper's per-lane variant)
     /// instead of taking the next pixel sample from the pool. Biased: see
     /// docs/estimator.md. Ignored with a thin lens, whose paths need new camera rays.
+    /// Path tracing only.
     pub reuse_primary: bool,
+    /// BDPT strategy filter for tests (`None`: every strategy, MIS-weighted).
+    pub bdpt_debug: Option<BdptDebug>,
     /// Count per-bounce subgroup occupancy with the profiling kernels.
     pub profile: bool,
     /// Lane-bounces per dispatch (lanes x bounces); `None` picks by device type so a
@@ -72,6 +122,7 @@ impl Default for RenderSettings {
             tr: 100,
             seed: 0,
             reuse_primary: false,
+            bdpt_debug: None,
             profile: false,
             dispatch_budget: None,
             normalization: Normalization::Pixel,

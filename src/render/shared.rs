@@ -110,6 +110,14 @@ pub mod frame_flag {
     pub const REUSE_PRIMARY_HIT: u32 = 1;
 }
 
+/// BDPT debug controls (`BdptParams`): a strategy filter that lets every strategy but
+/// one, and the MIS weight switch, so strategies can be checked one by one (pbrt-v4's
+/// per-strategy images).
+pub mod bdpt_flag {
+    /// Every strategy that contributes counts with weight 1 (no MIS).
+    pub const UNWEIGHTED: u32 = 1;
+}
+
 /// Values of `FrameParams::projection`.
 pub mod projection {
     pub const PERSPECTIVE: u32 = 0;
@@ -201,6 +209,7 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("FEATURE_ENVIRONMENT", scene_feature::ENVIRONMENT),
     ("SPEC_SCENE_FEATURES", SPEC_SCENE_FEATURES),
     ("FRAME_REUSE_PRIMARY_HIT", frame_flag::REUSE_PRIMARY_HIT),
+    ("BDPT_UNWEIGHTED", bdpt_flag::UNWEIGHTED),
     ("PROJECTION_PERSPECTIVE", projection::PERSPECTIVE),
     ("PROJECTION_ORTHOGRAPHIC", projection::ORTHOGRAPHIC),
     ("GUIDE_MIXED", guide_class::MIXED),
@@ -214,6 +223,13 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
 pub const KERNEL_SOURCES: &[(&str, &str, &[&str])] = &[
     ("trace_paths", "trace_paths.comp", &[]),
     ("trace_paths_profile", "trace_paths.comp", &["PROFILE"]),
+    ("bdpt_trace_light_paths", "bdpt_trace_light_paths.comp", &[]),
+    ("bdpt_trace_eye_paths", "bdpt_trace_eye_paths.comp", &[]),
+    (
+        "bdpt_trace_eye_paths_profile",
+        "bdpt_trace_eye_paths.comp",
+        &["PROFILE"],
+    ),
     ("accumulate_film", "accumulate_film.comp", &[]),
     ("trace_rays", "trace_rays.comp", &[]),
     ("primary_aov", "primary_aov.comp", &[]),

@@ -12,17 +12,34 @@ pub enum Scope {
     Closing,
     /// Sample results added to the film.
     Accumulate,
+    /// BDPT light subpaths, with regeneration (PR).
+    LightRegeneration,
+    /// BDPT light subpaths, without regeneration (their closing phase, and BDPT NO).
+    LightClosing,
 }
 
 impl Scope {
-    pub const ALL: [Scope; 3] = [Scope::Regeneration, Scope::Closing, Scope::Accumulate];
+    pub const ALL: [Scope; 5] = [
+        Scope::Regeneration,
+        Scope::Closing,
+        Scope::Accumulate,
+        Scope::LightRegeneration,
+        Scope::LightClosing,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
             Scope::Regeneration => "regeneration",
             Scope::Closing => "closing",
             Scope::Accumulate => "accumulate",
+            Scope::LightRegeneration => "light regeneration",
+            Scope::LightClosing => "light closing",
         }
+    }
+
+    /// Whether the scope traces rays (counted in Mrays/s).
+    pub fn traces(self) -> bool {
+        self != Scope::Accumulate
     }
 }
 
@@ -39,6 +56,8 @@ pub struct RenderStats {
     pub path_segments: u64,
     pub restarts: u64,
     pub nonfinite_paths: u64,
+    /// BDPT light subpaths traced.
+    pub light_paths: u64,
     /// GPU milliseconds per kind of dispatch, indexed by [`Scope`].
     pub scope_ms: [f64; Scope::ALL.len()],
     pub dispatches: u64,
@@ -62,9 +81,14 @@ impl RenderStats {
             .map(|&s| (s.name(), self.ms(s)))
             .collect()
     }
-    /// GPU time of the path-tracing dispatches (regeneration + closing).
+    /// GPU time of the path-tracing dispatches (regeneration + closing, of eye and, for
+    /// BDPT, light subpaths).
     pub fn trace_ms(&self) -> f64 {
-        self.ms(Scope::Regeneration) + self.ms(Scope::Closing)
+        Scope::ALL
+            .iter()
+            .filter(|s| s.traces())
+            .map(|&s| self.ms(s))
+            .sum()
     }
     /// Rays of every kind per second of path-tracing GPU time, in millions.
     pub fn mrays_per_s(&self) -> f64 {

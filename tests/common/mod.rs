@@ -103,6 +103,20 @@ pub fn integrators() -> Vec<(&'static str, RenderSettings)> {
                 ..Default::default()
             },
         ),
+        (
+            "BDPT NO",
+            RenderSettings {
+                mode: Mode::BdptNo,
+                ..Default::default()
+            },
+        ),
+        (
+            "BDPT",
+            RenderSettings {
+                mode: Mode::Bdpt,
+                ..Default::default()
+            },
+        ),
     ]
 }
 
@@ -111,6 +125,7 @@ pub fn with_integrator(base: &RenderSettings, integrator: &RenderSettings) -> Re
     RenderSettings {
         mode: integrator.mode,
         reuse_primary: integrator.reuse_primary,
+        bdpt_debug: integrator.bdpt_debug,
         ..base.clone()
     }
 }

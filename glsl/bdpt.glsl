@@ -1,0 +1,76 @@
+// Bidirectional path tracing (Lafortune and Willems 1993; Veach 1997 ch. 10) with path
+// regeneration (Novák et al. 2010 §3.4): what the light and eye subpath kernels share.
+//
+// Notation (docs/bdpt.md): an eye subpath z_0 (camera) .. z_{t-1}, a light subpath y_0
+// (on an emitter) .. y_{s-1}; strategy (s, t) joins them into a path of k = s + t - 1
+// segments. Kept: s = 0 (the eye path hits an emitter), s = 1 (light sampling), s >= 2
+// (a connection to the light subpath's y_{s-1}), t = 1 (y_{s-1} seen by the camera,
+// splatted). Paths longer than lm segments are cut, as in path tracing (§3.3).
+//
+// MIS: the power heuristic over every strategy of a path, computed in O(1) per
+// connection from two partial sums carried along each subpath (d_vcm, d_vc: Georgiev
+// 2012, "Implementing Vertex Connection and Merging", with merging off). Area-measure
+// conversions use geometric normals throughout, and Russian roulette's continuation
+// probability enters every directional pdf, on both sides alike, so that the weights of
+// the strategies of one path sum to 1.
+#ifndef BDPT_GLSL
+#define BDPT_GLSL
+
+#include "bsdf.glsl"
+#include "surface.glsl"
+
+layout(scalar, set = 0, binding = BINDING_LIGHT_VERTICES) buffer LightVertices {
+    BdptParams bdpt;
+    LightVertex light_vertices[];
+};
+
+// The power heuristic's exponent (beta = 2) applied to a pdf ratio.
+float mis(float x) {
+    return x * x;
+}
+
+// The index of vertex y_i (i >= 1) of light subpath `path`.
+uint light_vertex_index(uint path, uint i) {
+    return path * bdpt.vertex_stride + i - 1u;
+}
+
+// Debug (BdptParams): strategy (s, t)'s weight w, 0 if filtered out, 1 if unweighted.
+float strategy_weight(uint s, uint t, float w) {
+    if (bdpt.strategy_t != 0u && (s != bdpt.strategy_s || t != bdpt.strategy_t)) {
+        return 0.0;
+    }
+    if (bdpt.path_length != 0u && s + t - 1u != bdpt.path_length) {
+        return 0.0;
+    }
+    return (bdpt.flags & BDPT_UNWEIGHTED) != 0u ? 1.0 : w;
+}
+
+// The surface at a stored light vertex, rebuilt as the light subpath's hit made it.
+Surface light_vertex_surface(LightVertex v) {
+    TriangleHit h;
+    h.t = 0.0;
+    h.triangle = v.triangle;
+    h.b1 = v.b1;
+    h.b2 = v.b2;
+    return surface_at(h, v.arrival);
+}
+
+// Russian roulette's continuation probability at a vertex (as trace_paths plays it).
+float continuation_probability(Surface s) {
+    return bsdf_albedo_max(s);
+}
+
+// The adjoint BSDF factor of a light subpath at a vertex (Veach §5.3, pbrt-v4
+// CorrectShadingNormal): light arrives from w_light and leaves toward w_out. Returns
+// f(w_out, w_light) |w_light . n_s| |w_out . n_g| / |w_light . n_g|, what multiplies the
+// subpath weight per unit projected solid angle of w_out, so that with shading normals
+// light and eye subpaths carry the same measurement contribution.
+vec3 adjoint_bsdf_cos(Surface s, vec3 w_light, vec3 w_out) {
+    float cos_light_g = abs(dot(s.geometric_normal, w_light));
+    if (!(cos_light_g > 0.0)) {
+        return vec3(0.0);
+    }
+    return bsdf_eval_cos(s, w_out, w_light) * (abs(dot(s.geometric_normal, w_out)) / cos_light_g);
+}
+
+#endif

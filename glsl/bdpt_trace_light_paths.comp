@@ -1,0 +1,260 @@
+// BDPT light subpaths (docs/bdpt.md): one per pixel sample of the batch, traced into
+// LIGHT_VERTICES for the eye subpaths to connect to, each vertex also connected to the
+// camera (strategy t = 1) and splatted into SPLAT_FILM.
+//
+// Light subpath j of a batch is seeded by the pixel and sample index of the batch's
+// job j (seed_light_path), so the pool does not depend on which lane traced what. Its
+// length follows the lm rule: it stores y_1 .. y_{lm-1} at most (a longer vertex would
+// only make paths of more than lm segments).
+//
+// Compiled as two pipelines by ALLOW_REGENERATION, as trace_paths is: with it, a lane
+// whose subpath ended takes the next light subpath of the pool at once (§3.1, PR);
+// without, each lane traces one (NO, and the closing dispatches).
+#version 460
+#extension GL_KHR_shader_subgroup_basic : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
+#extension GL_KHR_shader_subgroup_vote : require
+
+#include "bdpt.glsl"
+#include "camera.glsl"
+#include "lights.glsl"
+#include "sampling.glsl"
+
+layout(local_size_x = WORKGROUP_SIZE) in;
+layout(constant_id = 0) const bool ALLOW_REGENERATION = false;
+
+layout(push_constant) uniform Push { DispatchParams dispatch; };
+layout(scalar, set = 0, binding = BINDING_PATH_STATES) buffer LightPathStates { SubpathState path_states[]; };
+// Next light subpath to hand out; the host sets it to the lane count before a batch.
+layout(scalar, set = 0, binding = BINDING_SAMPLE_POOL) buffer LightPool { uint next_job; };
+layout(scalar, set = 0, binding = BINDING_COUNTERS) buffer CounterBuffer { Counters counters; };
+layout(scalar, set = 0, binding = BINDING_SPLAT_FILM) buffer SplatFilm { SplatPixel splat_film[]; };
+
+#define INFINITY uintBitsToFloat(0x7f800000u)
+
+uint extension_rays = 0u;
+uint shadow_rays = 0u;
+uint light_paths = 0u;
+
+uint job_count() {
+    return dispatch.pixel_count * dispatch.sample_count;
+}
+
+// Segments a light subpath may have: y_{lm-1} is the last vertex any strategy uses.
+uint max_light_segments() {
+    return frame.max_depth > 0u ? frame.max_depth - 1u : 0u;
+}
+
+// Adds v >= 0 to one channel of a splat pixel in 32.32 fixed point, exactly: the carry
+// out of the fraction word is added to the whole word by the same invocation.
+void splat_channel(uint pixel, uint c, float v) {
+    v = min(v, 16777216.0);  // 2^24: a bound that keeps the whole word far from overflow
+    if (!(v > 0.0)) {
+        return;
+    }
+    float whole = floor(v);
+    uint fraction = uint(min((v - whole) * 4294967296.0 + 0.5, 4294967040.0));
+    uint old = atomicAdd(splat_film[pixel].fraction[c], fraction);
+    uint carry = old + fraction < old ? 1u : 0u;
+    uint w = uint(whole) + carry;
+    if (w > 0u) {
+        atomicAdd(splat_film[pixel].whole[c], w);
+    }
+}
+
+// Strategy t = 1 (light tracing): light vertex y_i seen by the camera. The value splatted
+// is alpha_i f G We w over the whole image's importance; the host scales the splat film
+// by pixels / light subpaths (docs/bdpt.md).
+void connect_to_camera(SubpathState s, Surface surf, vec3 w_light, uint i) {
+    uint pixel;
+    float cos_camera;
+    if (!camera_raster(surf.position, pixel, cos_camera)) {
+        return;
+    }
+    vec3 to_camera = frame.camera_origin - surf.position;
+    float dist2 = dot(to_camera, to_camera);
+    float dist = sqrt(dist2);
+    vec3 w_camera = to_camera / dist;
+    vec3 f = adjoint_bsdf_cos(surf, w_light, w_camera);
+    if (all(equal(f, vec3(0.0)))) {
+        return;
+    }
+    float we = camera_importance(cos_camera);
+    // MIS (docs/bdpt.md): the strategies with fewer light vertices, relative to this one,
+    // which is sampled once per light subpath (one light subpath per pixel sample).
+    float cos_y = abs(dot(surf.geometric_normal, w_camera));
+    float camera_pdf_area = we * cos_y / dist2;
+    float rev_pdf = bsdf_pdf(surf, w_camera, w_light) * continuation_probability(surf);
+    float w_light_side = mis(camera_pdf_area) * (s.d_vcm + s.d_vc * mis(rev_pdf));
+    float w = strategy_weight(i + 1u, 1u, 1.0 / (1.0 + w_light_side));
+    if (!(w > 0.0)) {
+        return;
+    }
+    vec3 value = s.throughput * f * (we * w / dist2);
+    if (any(isnan(value)) || any(isinf(value)) || all(equal(value, vec3(0.0)))) {
+        return;
+    }
+    vec3 origin = offset_ray_origin(surf.position, surf.geometric_normal);
+    shadow_rays += 1u;
+    if (trace_any(origin, w_camera, length(frame.camera_origin - origin) * (1.0 - 1e-4))) {
+        return;
+    }
+    splat_channel(pixel, 0u, value.r);
+    splat_channel(pixel, 1u, value.g);
+    splat_channel(pixel, 2u, value.b);
+}
+
+void end_light_path(inout SubpathState s) {
+    s.flags &= ~PATH_ALIVE;
+    light_vertices[light_vertex_index(s.job, 1u)].path_vertices = s.depth;
+    light_paths += 1u;
+}
+
+// y_0 and the first segment's direction; the MIS quantities start as Georgiev's
+// GenerateLightSample sets them (the s = 1 pdf of y_0 is light sampling's, pdf_area).
+void start_light_path(inout SubpathState s, uint job) {
+    s.job = job;
+    uint pixel = dispatch.pixel_offset + job % dispatch.pixel_count;
+    uint sample_index = dispatch.sample_base + job / dispatch.pixel_count;
+    s.rng = seed_light_path(pixel, sample_index, frame.seed);
+    s.depth = 0u;
+    s.flags = PATH_ALIVE;
+    light_vertices[light_vertex_index(job, 1u)].path_vertices = 0u;
+    float u_pick = random_float(s.rng);
+    vec2 u_point = vec2(random_float(s.rng), random_float(s.rng));
+    float u_side = random_float(s.rng);
+    vec2 u_dir = vec2(random_float(s.rng), random_float(s.rng));
+    if (frame.light_count == 0u || max_light_segments() == 0u) {
+        s.flags = 0u;
+        light_paths += 1u;
+        return;
+    }
+    LightEmission e = sample_light_emission(u_pick, u_point, u_side, u_dir);
+    float cos_light = dot(e.normal, e.direction);
+    float emission_pdf = e.pdf_area * e.pdf_direction;
+    if (!(emission_pdf > 0.0) || !(cos_light > 0.0) || all(equal(e.radiance, vec3(0.0)))) {
+        s.flags = 0u;
+        light_paths += 1u;
+        return;
+    }
+    s.throughput = e.radiance * (cos_light / emission_pdf);
+    s.ray_origin = offset_ray_origin(e.position, e.normal);
+    s.ray_direction = e.direction;
+    s.d_vcm = mis(e.pdf_area / emission_pdf);
+    s.d_vc = mis(cos_light / emission_pdf);
+}
+
+// One segment of a light subpath: the hit y_i, stored, connected to the camera, then
+// Russian roulette and the adjoint BSDF sample for the next segment.
+void trace_light_bounce(inout SubpathState s) {
+    TriangleHit h = trace_closest(s.ray_origin, s.ray_direction, INFINITY);
+    extension_rays += 1u;
+    if (h.triangle == 0xffffffffu) {
+        end_light_path(s);
+        return;
+    }
+    Surface surf = surface_at(h, s.ray_direction);
+    if (surf.back_of_one_sided) {
+        end_light_path(s);
+        return;
+    }
+    s.depth += 1u;
+    s.segments_completed += 1u;
+    uint i = s.depth;
+    vec3 w_light = -s.ray_direction;
+    // Complete the MIS quantities with the area-measure factor at y_i.
+    float cos_in = abs(dot(surf.geometric_normal, w_light));
+    s.d_vcm *= mis(h.t * h.t);
+    s.d_vcm /= mis(cos_in);
+    s.d_vc /= mis(cos_in);
+    LightVertex v;
+    v.position = surf.position;
+    v.triangle = h.triangle;
+    v.arrival = s.ray_direction;
+    v.b1 = h.b1;
+    v.b2 = h.b2;
+    v.throughput = s.throughput;
+    v.d_vcm = s.d_vcm;
+    v.d_vc = s.d_vc;
+    v.path_vertices = 0u;
+    v._pad = 0u;
+    // path_vertices of y_1's slot is written when the subpath ends.
+    light_vertices[light_vertex_index(s.job, i)] = v;
+    connect_to_camera(s, surf, w_light, i);
+    if (i >= max_light_segments()) {
+        end_light_path(s);
+        return;
+    }
+    float q = continuation_probability(surf);
+    if (!(random_float(s.rng) < q)) {
+        end_light_path(s);
+        return;
+    }
+    vec2 u = vec2(random_float(s.rng), random_float(s.rng));
+    vec3 w_out;
+    float pdf;
+    bsdf_sample(surf, w_light, u, w_out, pdf);
+    vec3 f = adjoint_bsdf_cos(surf, w_light, w_out);
+    if (!(pdf > 0.0) || all(equal(f, vec3(0.0)))) {
+        end_light_path(s);
+        return;
+    }
+    float pdf_fwd = pdf * q;
+    float pdf_rev = bsdf_pdf(surf, w_out, w_light) * q;
+    float cos_out = abs(dot(surf.geometric_normal, w_out));
+    s.d_vc = mis(cos_out / pdf_fwd) * (s.d_vc * mis(pdf_rev) + s.d_vcm);
+    s.d_vcm = mis(1.0 / pdf_fwd);
+    s.throughput *= f / pdf_fwd;
+    s.ray_origin = offset_ray_origin(surf.position, surf.geometric_normal);
+    s.ray_direction = w_out;
+}
+
+void main() {
+    uint lane = gl_GlobalInvocationID.x;
+    bool in_range = lane < dispatch.lane_count;
+    SubpathState s;
+    if (in_range) {
+        if ((dispatch.flags & DISPATCH_START_PATHS) != 0u) {
+            s.paths_completed = 0u;
+            s.segments_completed = 0u;
+            s.restarts = 0u;
+            s.flags = 0u;
+            s.radiance = vec3(0.0);
+            if (lane < job_count()) {
+                start_light_path(s, lane);
+            }
+        } else {
+            s = path_states[lane];
+        }
+    } else {
+        s.flags = 0u;
+    }
+    for (uint b = 0u; b < dispatch.bounce_count; b++) {
+        bool lane_active = in_range && (s.flags & PATH_ALIVE) != 0u;
+        if (subgroupAll(!lane_active)) {
+            break;
+        }
+        if (lane_active) {
+            trace_light_bounce(s);
+            if (ALLOW_REGENERATION && (s.flags & PATH_ALIVE) == 0u) {
+                uint job = atomicAdd(next_job, 1u);
+                if (job < job_count()) {
+                    s.restarts += 1u;
+                    start_light_path(s, job);
+                }
+            }
+        }
+    }
+    if (in_range) {
+        if ((dispatch.flags & DISPATCH_FINISH_BATCH) != 0u && (s.flags & PATH_ALIVE) != 0u) {
+            end_light_path(s);
+        }
+        path_states[lane] = s;
+    }
+    uvec4 a = subgroupAdd(uvec4(extension_rays, shadow_rays, light_paths, 0u));
+    if (subgroupElect()) {
+        atomicAdd(counters.extension_rays, a.x);
+        atomicAdd(counters.shadow_rays, a.y);
+        atomicAdd(counters.light_paths, a.z);
+    }
+}

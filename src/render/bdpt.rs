@@ -1,0 +1,223 @@
+//! Bidirectional path tracing with path regeneration (Novák et al. 2010 §3.4; the
+//! estimator, its MIS weights and why the random pairing is unbiased: docs/bdpt.md).
+//!
+//! BDPT runs the path tracer's passes and batches (`path_tracer::Session`); a batch of
+//! J pixel samples is these dispatches:
+//! 1. `regenerate_light_paths` (PR) until the light pool is empty, then
+//!    `close_light_paths` for lm - 1 bounces (BDPT NO: only these): J light subpaths,
+//!    light subpath j seeded by job j's pixel and sample index. Their vertices go to
+//!    LIGHT_VERTICES; each vertex is also joined to the camera (t = 1) and splatted
+//!    into SPLAT_FILM.
+//! 2. `regenerate_eye_paths` (PR) until the sample pool is empty, then
+//!    `close_eye_paths` for lm bounces: the eye subpaths, each vertex joined to a light
+//!    (s = 1) and to one light subpath of the batch picked at random (s >= 2).
+//! 3. `accumulate_film`: the batch's sample results into the f64 film.
+//!
+//! The image is the film's per-sample mean plus the splat film times pixels / light
+//! subpaths.
+
+use super::layout::{BdptParams, LightVertex, SplatPixel, SubpathState};
+use super::path_tracer::Tracer;
+use super::renderer::{cached, check_fits, feature_bits, Renderer};
+use super::shared::{bdpt_flag, binding as b};
+use super::{kernels, RenderError, RenderSettings, Scope};
+use crate::gpu::{Buffer, Context, DeviceInfo};
+use crate::scene::{Camera, Projection};
+
+/// Bytes of light vertices one batch may hold (lavapipe's memory is the host's; a GPU
+/// has more).
+const CPU_LIGHT_VERTEX_BYTES: u64 = 256 << 20;
+const GPU_LIGHT_VERTEX_BYTES: u64 = 1 << 30;
+
+/// BDPT handles what the path tracer does except a thin lens or an orthographic
+/// camera (light tracing needs the pinhole's importance and raster projection) and
+/// primary-hit reuse.
+pub(super) fn check_settings(
+    settings: &RenderSettings,
+    camera: &Camera,
+) -> Result<(), RenderError> {
+    if camera.aperture_radius > 0.0 {
+        return Err(RenderError::Settings(
+            "BDPT needs a pinhole camera: this one has a thin lens (aperture radius > 0)".into(),
+        ));
+    }
+    if matches!(camera.projection, Projection::Orthographic { .. }) {
+        return Err(RenderError::Settings(
+            "BDPT needs a perspective pinhole camera: this one is orthographic".into(),
+        ));
+    }
+    if settings
+        .bdpt_debug
+        .and_then(|d| d.strategy)
+        .is_some_and(|(_, t)| t == 0)
+    {
+        return Err(RenderError::Settings(
+            "BDPT strategy (s, 0) does not exist with a pinhole camera: t is at least 1".into(),
+        ));
+    }
+    if settings.reuse_primary {
+        return Err(RenderError::Settings(
+            "primary-hit reuse is a path tracing variant; BDPT takes every sample from the pool"
+                .into(),
+        ));
+    }
+    Ok(())
+}
+
+/// Vertex slots per light subpath: y_1 .. y_{lm-1}.
+fn vertex_stride(lm: u32) -> u64 {
+    lm.saturating_sub(1).max(1) as u64
+}
+
+/// The most light subpaths (so the most jobs) one batch may have.
+pub(super) fn max_light_paths(info: &DeviceInfo, lm: u32) -> u64 {
+    let bytes = if info.is_cpu {
+        CPU_LIGHT_VERTEX_BYTES
+    } else {
+        GPU_LIGHT_VERTEX_BYTES
+    }
+    .min(info.max_storage_buffer_range);
+    let per_path = vertex_stride(lm) * std::mem::size_of::<LightVertex>() as u64;
+    (bytes / per_path).max(crate::render::shared::WORKGROUP_SIZE as u64)
+}
+
+/// How a session's light subpaths are sized.
+pub(super) struct LightPlan {
+    /// Jobs (light subpaths) of the largest batch.
+    pub slots: u64,
+    pub lanes: u64,
+    pub pixels: u64,
+    pub lm: u32,
+}
+
+/// GPU memory of the light subpaths: vertices, lane states, splat film.
+pub(super) fn buffer_bytes(slots: u64, lanes: u64, pixels: u64, lm: u32) -> u64 {
+    std::mem::size_of::<BdptParams>() as u64
+        + slots * vertex_stride(lm) * std::mem::size_of::<LightVertex>() as u64
+        + lanes * std::mem::size_of::<SubpathState>() as u64
+        + pixels * std::mem::size_of::<SplatPixel>() as u64
+}
+
+/// The light subpaths of a BDPT session: their kernels and pool, vertices, lane states
+/// and the splat film of strategy t = 1.
+pub(super) struct LightSubpaths<'r> {
+    tracer: Tracer<'r>,
+    vertices: Buffer,
+    splat: Buffer,
+    _states: Buffer,
+    lm: u32,
+    /// Light subpaths traced so far (all of them splatted): the light-tracing
+    /// estimator's sample count.
+    traced: u64,
+    pixels: u64,
+}
+
+impl<'r> LightSubpaths<'r> {
+    pub(super) fn new(
+        renderer: &'r Renderer<'_>,
+        settings: &RenderSettings,
+        frame: &Buffer,
+        counters: &Buffer,
+        plan: LightPlan,
+    ) -> Result<Self, RenderError> {
+        let ctx = renderer.ctx;
+        let features = feature_bits(renderer.features);
+        let cells = &renderer.kernels.bdpt_light_paths;
+        let regenerate = match settings.mode.regenerates() {
+            true => Some(cached(&cells[0], || {
+                kernels::bdpt_trace_light_paths(ctx, true, features)
+            })?),
+            false => None,
+        };
+        let close = cached(&cells[1], || {
+            kernels::bdpt_trace_light_paths(ctx, false, features)
+        })?;
+        let vertex_bytes =
+            plan.slots * vertex_stride(plan.lm) * std::mem::size_of::<LightVertex>() as u64;
+        let header = std::mem::size_of::<BdptParams>() as u64;
+        check_fits(ctx, "light subpath vertices", header + vertex_bytes)?;
+        let vertices = ctx.create_buffer("light vertices", header + vertex_bytes)?;
+        ctx.upload(&vertices, 0, bytemuck::bytes_of(&params(settings, plan.lm)))?;
+        let states = ctx.create_buffer(
+            "light subpath states",
+            plan.lanes * std::mem::size_of::<SubpathState>() as u64,
+        )?;
+        let splat = ctx.create_buffer(
+            "splat film",
+            plan.pixels * std::mem::size_of::<SplatPixel>() as u64,
+        )?;
+        ctx.fill_buffer(&splat, 0)?;
+        let mut bindings = renderer.scene_bindings(frame);
+        bindings.extend([
+            (b::PATH_STATES, &states),
+            (b::COUNTERS, counters),
+            (b::LIGHT_VERTICES, &vertices),
+            (b::SPLAT_FILM, &splat),
+        ]);
+        let tracer = Tracer::new(
+            ctx,
+            regenerate,
+            close,
+            &bindings,
+            (Scope::LightRegeneration, Scope::LightClosing),
+            false,
+        )?;
+        Ok(Self {
+            tracer,
+            vertices,
+            splat,
+            _states: states,
+            lm: plan.lm,
+            traced: 0,
+            pixels: plan.pixels,
+        })
+    }
+
+    pub(super) fn tracer(&self) -> &Tracer<'r> {
+        &self.tracer
+    }
+
+    /// LIGHT_VERTICES, which the eye kernels read.
+    pub(super) fn vertices(&self) -> &Buffer {
+        &self.vertices
+    }
+
+    /// Bounces that end every light subpath: y_{lm-1} is the last vertex used.
+    pub(super) fn max_segments(&self) -> u32 {
+        self.lm.saturating_sub(1)
+    }
+
+    pub(super) fn add_traced(&mut self, paths: u64) {
+        self.traced += paths;
+    }
+
+    /// Per pixel, the light-tracing estimate: the splat sums times pixels / light
+    /// subpaths (each splat carries the whole image's importance, docs/bdpt.md).
+    pub(super) fn splat_means(&self, ctx: &Context) -> Result<Vec<[f64; 3]>, RenderError> {
+        let film: Vec<SplatPixel> = ctx.download(&self.splat)?;
+        let scale = if self.traced > 0 {
+            self.pixels as f64 / self.traced as f64
+        } else {
+            0.0
+        };
+        Ok(film.iter().map(|p| p.value().map(|v| v * scale)).collect())
+    }
+}
+
+/// The header of LIGHT_VERTICES.
+fn params(settings: &RenderSettings, lm: u32) -> BdptParams {
+    let debug = settings.bdpt_debug.unwrap_or_default();
+    let (s, t) = debug.strategy.unwrap_or((0, 0));
+    BdptParams {
+        vertex_stride: vertex_stride(lm) as u32,
+        strategy_s: s,
+        strategy_t: t,
+        path_length: debug.path_length.unwrap_or(0),
+        flags: if debug.unweighted {
+            bdpt_flag::UNWEIGHTED
+        } else {
+            0
+        },
+        _pad: [0; 3],
+    }
+}
