@@ -8,6 +8,8 @@
 //! each primary sample by its number of paths, a bias measured at -0.1% to -0.4% on this
 //! scene, concentrated at the light's edges (docs/estimator.md), below the noise of this
 //! test; its 16x16 blocks get a 3% allowance for it.
+//!
+//! BDPT, with and without regeneration, against the same reference and against PR.
 
 mod common;
 
@@ -139,6 +141,38 @@ fn no_and_pr_match_the_mitsuba_reference_and_each_other() {
             no_ch[c].0,
             3.0 * err
         );
+    }
+    common::assert_clean(&ctx);
+}
+
+/// Both BDPT modes against the Mitsuba reference (mean bias, 16x16 blocks) and against
+/// path tracing (NO), each within the noise of independent renders.
+#[test]
+fn bdpt_matches_the_mitsuba_reference_and_path_tracing() {
+    let Some(path) = common::shared("reference/cornell-box/cornell-box-16k.exr") else {
+        return;
+    };
+    let reference = Image::read_exr(&path).expect("reading the reference EXR");
+    let ctx = common::gpu();
+    let scene = pathregen::scene::cornell_box();
+    let renderer = Renderer::new(&ctx, &scene).unwrap();
+    let (_, pt_ch, _) =
+        common::render_batches(&renderer, &settings(Mode::No), &scene.camera, 64, 8);
+    for (name, mode) in [("BDPT NO", Mode::BdptNo), ("BDPT", Mode::Bdpt)] {
+        let (img, ch, images) =
+            common::render_batches(&renderer, &settings(mode), &scene.camera, 64, 8);
+        check_against(name, &img, &ch, &images, &reference, true);
+        for c in 0..3 {
+            let d = ch[c].0 - pt_ch[c].0;
+            let err = (ch[c].1.powi(2) + pt_ch[c].1.powi(2)).sqrt();
+            assert!(
+                d.abs() < 3.0 * err && (d / pt_ch[c].0).abs() < 0.01,
+                "{name} vs PT channel {c}: {:.5} vs {:.5} (3 sigma {:.5})",
+                ch[c].0,
+                pt_ch[c].0,
+                3.0 * err
+            );
+        }
     }
     common::assert_clean(&ctx);
 }
