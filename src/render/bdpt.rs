@@ -26,7 +26,7 @@ use crate::scene::{Camera, Projection};
 
 /// Bytes of light vertices one batch may hold (lavapipe's memory is the host's; a GPU
 /// has more).
-const CPU_LIGHT_VERTEX_BYTES: u64 = 256 << 20;
+const CPU_LIGHT_VERTEX_BYTES: u64 = 128 << 20;
 const GPU_LIGHT_VERTEX_BYTES: u64 = 1 << 30;
 
 /// BDPT handles what the path tracer does except a thin lens or an orthographic
@@ -76,7 +76,7 @@ pub(super) fn max_light_paths(info: &DeviceInfo, lm: u32) -> u64 {
     } else {
         GPU_LIGHT_VERTEX_BYTES
     }
-    .min(info.max_storage_buffer_range);
+    .min(info.max_storage_buffer_range - std::mem::size_of::<BdptParams>() as u64);
     let per_path = vertex_stride(lm) * std::mem::size_of::<LightVertex>() as u64;
     (bytes / per_path).max(crate::render::shared::WORKGROUP_SIZE as u64)
 }
