@@ -161,14 +161,14 @@ fn cameras_and_settings_bdpt_cannot_render_are_refused() {
         height: 8,
         ..Default::default()
     };
-    let mut lens = scene.camera.clone();
+    let mut lens = scene.camera;
     lens.aperture_radius = 0.05;
     let err = renderer
         .session(&base, &lens)
         .err()
         .expect("thin lens refused");
     assert!(err.to_string().contains("pinhole"), "{err}");
-    let mut ortho = scene.camera.clone();
+    let mut ortho = scene.camera;
     ortho.projection = pathregen::scene::Projection::Orthographic {
         xmag: 1.0,
         ymag: 1.0,
