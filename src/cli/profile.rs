@@ -49,6 +49,14 @@ pub struct ProfileArgs {
     pub shared: Option<PathBuf>,
 }
 
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum IntegratorArg {
+    /// Path tracing: NO and PR.
+    Pt,
+    /// Bidirectional path tracing: BDPT NO and BDPT (PR).
+    Bdpt,
+}
+
 #[derive(Args, Debug, Clone)]
 pub struct Table1Args {
     #[command(flatten)]
@@ -63,6 +71,10 @@ pub struct Table1Args {
     /// of taking the next pixel sample from the pool.
     #[arg(long)]
     pub reuse_primary: bool,
+    /// The integrator whose NO and PR variants the rows compare: pt (path tracing) or
+    /// bdpt (bidirectional, §3.4: bdpt-no against bdpt).
+    #[arg(long, value_enum, default_value_t = IntegratorArg::Pt)]
+    pub integrator: IntegratorArg,
     /// Accepted for compatibility: new camera rays are the default.
     #[arg(long, hide = true)]
     pub regen_camera: bool,
@@ -107,7 +119,7 @@ pub fn profile_json(
         "mean_path_length": stats.mean_path_length(), "restarts": stats.restarts,
         "longest_dispatch_ms": stats.max_dispatch_ms,
     });
-    if settings.mode == Mode::Pr {
+    if settings.mode.regenerates() {
         v["restarts_histogram"] = json!(profile.restarts_histogram);
     }
     v
@@ -137,7 +149,7 @@ pub fn write_charts(json_path: &Path, profile: &ProfileData, mode: Mode) -> Resu
         ],
     };
     write_chart(&fig1, json_path, "fig1")?;
-    if mode == Mode::Pr {
+    if mode.regenerates() {
         let mut hist: Vec<f64> = profile
             .restarts_histogram
             .iter()
@@ -258,10 +270,17 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
     check_writable(&t.markdown)?;
     let ctx = open_gpu(&a.device)?;
     let info = ctx.info().clone();
+    let bdpt = t.integrator == IntegratorArg::Bdpt;
+    let modes = if bdpt {
+        [Mode::BdptNo, Mode::Bdpt]
+    } else {
+        [Mode::No, Mode::Pr]
+    };
     let mut rows = Vec::new();
     let mut md = vec![
         format!(
-            "Table 1 on {} ({}), subgroup size {}, {}x{}, {} spp per mode, c = {}, Tr = {}, PR regenerates from {}",
+            "Table 1{} on {} ({}), subgroup size {}, {}x{}, {} spp per mode, c = {}, Tr = {}, PR regenerates from {}",
+            if bdpt { " (BDPT: NO = bdpt-no, PR = bdpt)" } else { "" },
             info.name,
             info.driver,
             info.subgroup_size,
@@ -291,14 +310,14 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
             }
             let renderer = Renderer::new(&ctx, &scene)?;
             let mut per_mode = Vec::new();
-            for mode in [Mode::No, Mode::Pr] {
+            for mode in modes {
                 let settings = RenderSettings {
                     mode,
                     width: a.width,
                     height: a.height,
                     tr: t.tr,
                     c: t.c,
-                    reuse_primary: t.reuse_primary,
+                    reuse_primary: t.reuse_primary && !bdpt,
                     ..Default::default()
                 };
                 // Unprofiled for the throughput (after a warm-up pass), profiled (one
@@ -355,6 +374,7 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
     let doc = json!({
         "device": info.name, "driver": info.driver, "subgroup_size": info.subgroup_size,
         "width": a.width, "height": a.height, "spp": a.spp, "c": t.c, "tr": t.tr, "reuse_primary": t.reuse_primary,
+        "integrator": if bdpt { "bdpt" } else { "pt" },
         "command": std::env::args().collect::<Vec<_>>().join(" "), "rows": rows,
     });
     write_json(&t.json, &doc)?;

@@ -20,9 +20,10 @@ pub struct StudyArgs {
     pub scene: SceneArgs,
     #[command(flatten)]
     pub reference: ReferenceArgs,
-    /// A setting MODE[:c=X][:tr=N], MODE one of no, pr, pr-reuse; repeat the flag.
-    /// Default: every mode at c 0.1, 0.01, 1e-3, 1e-4 (Tr 100), and the PR modes at
-    /// Tr 10, 30, 300 (the default c). The baseline is NO at the default c.
+    /// A setting MODE[:c=X][:tr=N], MODE one of no, pr, pr-reuse, bdpt, bdpt-no; repeat
+    /// the flag. Default: no, pr and pr-reuse at c 0.1, 0.01, 1e-3, 1e-4 (Tr 100),
+    /// bdpt-no and bdpt at the default c, and the PR modes at Tr 10, 30, 300 (the
+    /// default c). The baseline is NO at the default c.
     #[arg(long = "setting")]
     pub settings: Vec<String>,
     /// First time budget in seconds; budgets double up to --max-time.
@@ -154,6 +155,15 @@ impl Setting {
                     tr: 100,
                 });
             }
+        }
+        // Bidirectional path tracing (§3.4), with and without regeneration.
+        for mode in [Mode::BdptNo, Mode::Bdpt] {
+            v.push(Setting {
+                mode,
+                reuse_primary: false,
+                c: pathregen::render::DEFAULT_C,
+                tr: 100,
+            });
         }
         for reuse_primary in [false, true] {
             for tr in [10, 30, 300] {
