@@ -28,6 +28,10 @@ layout(scalar, set = 0, binding = BINDING_PROBE_IN) readonly buffer ProbeIn {
     FilterGuide guide;
     FilterDispatchParams filter_dispatch;
     BsdfProbeParams bsdf_probe;
+    SubpathState subpath;
+    LightVertex light_vertex;
+    BdptParams bdpt;
+    SplatPixel splat;
 } probe;
 layout(scalar, set = 0, binding = BINDING_PROBE_OUT) writeonly buffer ProbeOut { uint words[]; };
 
@@ -92,7 +96,7 @@ void main() {
 
     U(probe.counters.camera_rays); U(probe.counters.extension_rays); U(probe.counters.shadow_rays);
     U(probe.counters.paths_completed); U(probe.counters.path_segments); U(probe.counters.restarts);
-    U(probe.counters.nonfinite_paths); U(probe.counters._reserved);
+    U(probe.counters.nonfinite_paths); U(probe.counters.light_paths);
 
     U(probe.bounce.active_lanes); U(probe.bounce.total_lanes); U(probe.bounce.active_subgroups);
 
@@ -111,4 +115,17 @@ void main() {
     F(probe.bsdf_probe.roughness); V(probe.bsdf_probe.normal); F(probe.bsdf_probe.ior); V(probe.bsdf_probe.wo);
     F(probe.bsdf_probe.specular); F(probe.bsdf_probe.transmission); U(probe.bsdf_probe.mode);
     U(probe.bsdf_probe.count); U(probe.bsdf_probe.seed);
+    V(probe.subpath.ray_origin); V(probe.subpath.ray_direction); V(probe.subpath.throughput); V(probe.subpath.radiance);
+    F(probe.subpath.d_vcm); F(probe.subpath.d_vc); U(probe.subpath.rng); U(probe.subpath.depth); U(probe.subpath.job);
+    U(probe.subpath.flags); U(probe.subpath.paths_completed); U(probe.subpath.segments_completed); U(probe.subpath.restarts);
+
+    V(probe.light_vertex.position); U(probe.light_vertex.triangle); V(probe.light_vertex.arrival); F(probe.light_vertex.b1);
+    V(probe.light_vertex.throughput); F(probe.light_vertex.b2); F(probe.light_vertex.d_vcm); F(probe.light_vertex.d_vc);
+    U(probe.light_vertex.path_vertices); U(probe.light_vertex._pad);
+
+    U(probe.bdpt.vertex_stride); U(probe.bdpt.strategy_s); U(probe.bdpt.strategy_t); U(probe.bdpt.path_length);
+    U(probe.bdpt.flags); U(probe.bdpt._pad0); U(probe.bdpt._pad1); U(probe.bdpt._pad2);
+
+    for (int c = 0; c < 3; c++) { U(probe.splat.fraction[c]); }
+    for (int c = 0; c < 3; c++) { U(probe.splat.whole[c]); }
 }

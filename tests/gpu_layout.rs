@@ -35,6 +35,10 @@ fn every_field_of_every_struct_round_trips_through_the_gpu() {
         size_of::<FilterGuide>(),
         size_of::<FilterDispatchParams>(),
         size_of::<BsdfProbeParams>(),
+        size_of::<SubpathState>(),
+        size_of::<LightVertex>(),
+        size_of::<BdptParams>(),
+        size_of::<SplatPixel>(),
     ];
     let words: usize = sizes.iter().sum::<usize>() / 4;
     // Sentinel i is the bit pattern of the float 1 + i: distinct, and a normal number,
@@ -83,6 +87,10 @@ fn every_field_of_every_struct_round_trips_through_the_gpu() {
         "FilterGuide",
         "FilterDispatchParams",
         "BsdfProbeParams",
+        "SubpathState",
+        "LightVertex",
+        "BdptParams",
+        "SplatPixel",
     ];
     for (name, size) in names.iter().zip(sizes) {
         for w in offset..offset + size / 4 {

@@ -5,7 +5,6 @@ use glam::{Vec2, Vec3, Vec4};
 use std::f32::consts::PI;
 use std::path::Path;
 
-
 /// The shape of a KHR_lights_punctual light.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum PunctualKind {
