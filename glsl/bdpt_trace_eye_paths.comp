@@ -37,6 +37,8 @@ layout(scalar, set = 0, binding = BINDING_COUNTERS) buffer CounterBuffer { Count
 layout(scalar, set = 0, binding = BINDING_PROFILE_COUNTERS) buffer ProfileCounters {
     BounceCounters bounce_counters[PROFILE_MAX_BOUNCES];
     uint restart_histogram[PROFILE_RESTART_BINS];
+    // (active, total) lanes of the regeneration [0] and closing [1] dispatches.
+    uvec2 phase_lanes[2];
 };
 #endif
 
@@ -269,6 +271,9 @@ void count_bounce(uint bounce, bool lane_active) {
         atomicAdd(bounce_counters[slot].active_lanes, active_lanes);
         atomicAdd(bounce_counters[slot].total_lanes, total_lanes);
         atomicAdd(bounce_counters[slot].active_subgroups, 1u);
+        uint phase = ALLOW_REGENERATION ? 0u : 1u;
+        atomicAdd(phase_lanes[phase].x, active_lanes);
+        atomicAdd(phase_lanes[phase].y, total_lanes);
     }
 }
 #endif
@@ -304,6 +309,7 @@ void main() {
         if (subgroupAll(!lane_active)) {
             break;
         }
+        bool pool_drained = false;
         if (lane_active) {
             trace_bounce(s);
             if (ALLOW_REGENERATION && (s.flags & PATH_ALIVE) == 0u) {
@@ -311,8 +317,15 @@ void main() {
                 if (job < job_count()) {
                     s.restarts += 1u;
                     start_job(s, job);
+                } else {
+                    pool_drained = true;
                 }
             }
+        }
+        // As in trace_paths.comp: once the pool is empty the subgroup leaves the
+        // regeneration phase, and the closing phase (§3.3) ends its paths.
+        if (ALLOW_REGENERATION && subgroupAny(pool_drained)) {
+            break;
         }
     }
 

@@ -6,7 +6,8 @@
 //! shows as a bias). The t = 1 images are light tracing's splats, so their 8x8 blocks
 //! agreeing with the eye strategies' says each splat lands on its pixel.
 //!
-//! Also: a thin-lens or orthographic camera and primary-hit reuse are refused clearly.
+//! Also: a thin-lens or orthographic camera, primary-hit reuse and emitters other than
+//! triangles (punctual lights, the environment) are refused clearly.
 
 mod common;
 
@@ -199,5 +200,16 @@ fn cameras_and_settings_bdpt_cannot_render_are_refused() {
         .err()
         .expect("t = 0 refused");
     assert!(err.to_string().contains("t is at least 1"), "{err}");
+    // Light subpaths start on emissive triangles only: an environment is refused.
+    let mut lit = pathregen::scene::cornell_box();
+    lit.set_environment(Some(pathregen::scene::Environment::Constant(
+        glam::Vec3::ONE,
+    )));
+    let env_renderer = Renderer::new(&ctx, &lit).unwrap();
+    let err = env_renderer
+        .session(&base, &lit.camera)
+        .err()
+        .expect("environment refused");
+    assert!(err.to_string().contains("emissive triangles only"), "{err}");
     common::assert_clean(&ctx);
 }

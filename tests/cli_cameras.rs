@@ -278,8 +278,10 @@ fn sibenik_and_sponza_show_their_interiors_without_a_camera() {
         );
         assert!(e.contains("camera placed inside"), "{rel}: {e}");
         let m = Image::read_exr(&d.join("x.exr")).unwrap().mean();
+        // Lit from inside (textured Sibenik averages about 0.014 in blue at 2 spp);
+        // a camera outside the closed nave would see nothing.
         assert!(
-            m.iter().all(|&c| c > 0.02),
+            m.iter().all(|&c| c > 0.004),
             "{rel}: black from inside: {m:?}"
         );
     }

@@ -46,8 +46,10 @@ fn plane_gltf(name: &str, lights: &[(serde_json::Value, [f32; 3], [f32; 4])]) ->
         [1.0, 0.0, -1.0],
     ]);
     let idx = g.indices(&[0, 1, 2, 0, 2, 3]);
+    // Lambert (no dielectric specular layer), so the plane reflects rho / pi exactly.
     let m = g.material(json!({
-        "pbrMetallicRoughness": {"baseColorFactor": [RHO[0], RHO[1], RHO[2], 1.0], "metallicFactor": 0.0}
+        "pbrMetallicRoughness": {"baseColorFactor": [RHO[0], RHO[1], RHO[2], 1.0], "metallicFactor": 0.0},
+        "extensions": {"KHR_materials_specular": {"specularFactor": 0.0}}
     }));
     g.mesh(vec![
         json!({"attributes": {"POSITION": pos}, "indices": idx, "material": m}),
@@ -264,7 +266,7 @@ fn a_directional_light_gives_rho_over_pi_e_cos() {
 fn assert_integrators_agree(what: &str, scene: &Scene, want: [f64; 3], spp: u32) {
     let ctx = common::gpu();
     let renderer = Renderer::new(&ctx, scene).unwrap();
-    for (name, integrator) in common::integrators() {
+    for (name, integrator) in common::integrators_for_all_emitters() {
         let s = common::with_integrator(&settings(Mode::No), &integrator);
         let (_, channels, _) = common::render_batches(&renderer, &s, &top_camera(), spp, 4);
         for (c, (mean, err)) in channels.iter().enumerate() {

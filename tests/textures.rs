@@ -131,7 +131,7 @@ fn check_addressing(
             .push(json!("KHR_texture_transform"));
     }
     let factor = [0.5f32, 1.0, 0.8];
-    let m = g.material(json!({"pbrMetallicRoughness": {
+    let m = g.lambert_material(json!({"pbrMetallicRoughness": {
         "baseColorFactor": [factor[0], factor[1], factor[2], 1.0], "baseColorTexture": info,
         "metallicFactor": 0.0}}));
     let uv1 = via_set1.then_some([[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]]);
@@ -223,7 +223,7 @@ fn texture_transform_offsets_rotates_and_scales_as_the_extension_example() {
 fn normal_map_scene(name: &str, texel: [u8; 4], scale: f32) -> Scene {
     let mut g = Gltf::new();
     let tex = g.texture("image/png", &png(1, 1, &[texel]), nearest(REPEAT, REPEAT));
-    let m = g.material(json!({"pbrMetallicRoughness": {"metallicFactor": 0.0},
+    let m = g.lambert_material(json!({"pbrMetallicRoughness": {"metallicFactor": 0.0},
                               "normalTexture": {"index": tex, "scale": scale}}));
     unit_square(&mut g, m, None);
     load(g, name)
@@ -298,7 +298,7 @@ impl BoxScene {
     }
 
     fn light(&mut self, material: Value) {
-        let m = self.g.material(material);
+        let m = self.g.lambert_material(material);
         self.quad([-1.0, 1.0], [-1.0, 1.0], 2.0, false, m);
     }
 }
@@ -366,13 +366,13 @@ fn a_checker_texture_renders_as_the_two_material_floor_it_paints() {
     let tex = textured
         .g
         .texture("image/png", &png(2, 2, &colours), nearest(CLAMP, CLAMP));
-    let m = textured.g.material(json!({"pbrMetallicRoughness": {"baseColorTexture": {"index": tex}, "metallicFactor": 0.0}}));
+    let m = textured.g.lambert_material(json!({"pbrMetallicRoughness": {"baseColorTexture": {"index": tex}, "metallicFactor": 0.0}}));
     textured.quad([-1.0, 1.0], [-1.0, 1.0], 0.0, true, m);
     let mut split = BoxScene::new(1.5);
     split.light(serde_json::from_str(EMITTER).unwrap());
     for (i, c) in colours.iter().enumerate() {
         let (tx, tz) = ((i % 2) as f32, (i / 2) as f32);
-        let m = split.g.material(diffuse(linear(*c)));
+        let m = split.g.lambert_material(diffuse(linear(*c)));
         split.quad([tx - 1.0, tx], [tz - 1.0, tz], 0.0, true, m);
     }
     let a = load(textured.g, "checker");
@@ -396,21 +396,21 @@ fn an_alpha_mask_cuts_out_exactly_where_alpha_is_below_the_cutoff() {
         &png(2, 1, &[[0, 0, 0, 255], [0, 0, 0, 51]]),
         nearest(CLAMP, CLAMP),
     );
-    let occ = masked.g.material(
+    let occ = masked.g.lambert_material(
         json!({"alphaMode": "MASK", "alphaCutoff": 0.5, "doubleSided": true,
         "pbrMetallicRoughness": {"baseColorTexture": {"index": tex}, "metallicFactor": 0.0}}),
     );
     masked.quad([-1.0, 1.0], [-1.0, 1.0], 1.0, true, occ);
-    let floor = masked.g.material(diffuse([0.8, 0.8, 0.8]));
+    let floor = masked.g.lambert_material(diffuse([0.8, 0.8, 0.8]));
     masked.quad([-1.0, 1.0], [-1.0, 1.0], 0.0, true, floor);
     let mut half = BoxScene::new(1.5);
     half.light(serde_json::from_str(EMITTER).unwrap());
     let occ = half
         .g
-        .material(json!({"doubleSided": true, "pbrMetallicRoughness":
+        .lambert_material(json!({"doubleSided": true, "pbrMetallicRoughness":
         {"baseColorFactor": [0.0, 0.0, 0.0, 1.0], "metallicFactor": 0.0}}));
     half.quad([-1.0, 0.0], [-1.0, 1.0], 1.0, true, occ);
-    let floor = half.g.material(diffuse([0.8, 0.8, 0.8]));
+    let floor = half.g.lambert_material(diffuse([0.8, 0.8, 0.8]));
     half.quad([-1.0, 1.0], [-1.0, 1.0], 0.0, true, floor);
     let a = load(masked.g, "mask");
     assert!(pathregen::scene::ShadingFeatures::of(&a).alpha);
@@ -432,14 +432,14 @@ fn a_blended_occluder_transmits_one_minus_alpha() {
     let a_blend = 0.3f32;
     let mut blended = BoxScene::new(0.5);
     blended.light(serde_json::from_str(EMITTER).unwrap());
-    let occ = blended.g.material(json!({"alphaMode": "BLEND", "doubleSided": true,
+    let occ = blended.g.lambert_material(json!({"alphaMode": "BLEND", "doubleSided": true,
         "pbrMetallicRoughness": {"baseColorFactor": [0.0, 0.0, 0.0, a_blend], "metallicFactor": 0.0}}));
     blended.quad([-1.0, 1.0], [-1.0, 1.0], 1.0, true, occ);
-    let floor = blended.g.material(diffuse([0.8, 0.8, 0.8]));
+    let floor = blended.g.lambert_material(diffuse([0.8, 0.8, 0.8]));
     blended.quad([-1.0, 1.0], [-1.0, 1.0], 0.0, true, floor);
     let mut open = BoxScene::new(0.5);
     open.light(serde_json::from_str(EMITTER).unwrap());
-    let floor = open.g.material(diffuse([0.8, 0.8, 0.8]));
+    let floor = open.g.lambert_material(diffuse([0.8, 0.8, 0.8]));
     open.quad([-1.0, 1.0], [-1.0, 1.0], 0.0, true, floor);
     let a = load(blended.g, "blend");
     let b = load(open.g, "blend-open");
@@ -464,7 +464,7 @@ fn a_flat_normal_map_renders_as_no_normal_map() {
             );
             m["normalTexture"] = json!({"index": tex});
         }
-        let m = s.g.material(m);
+        let m = s.g.lambert_material(m);
         s.quad([-1.0, 1.0], [-1.0, 1.0], 0.0, true, m);
         load(s.g, if map { "flat-map" } else { "no-map" })
     };
@@ -493,17 +493,17 @@ fn textured_emission_lights_as_the_emitters_it_paints() {
         json!({"emissiveFactor": [1.0, 1.0, 1.0], "emissiveTexture": {"index": tex},
         "pbrMetallicRoughness": {"baseColorFactor": [0.0, 0.0, 0.0, 1.0], "metallicFactor": 0.0}}),
     );
-    let floor = textured.g.material(diffuse([0.8, 0.8, 0.8]));
+    let floor = textured.g.lambert_material(diffuse([0.8, 0.8, 0.8]));
     textured.quad([-1.0, 1.0], [-1.0, 1.0], 0.0, true, floor);
     let mut split = BoxScene::new(1.5);
     for (i, c) in colours.iter().enumerate() {
         let (tx, tz) = ((i % 2) as f32, (i / 2) as f32);
         let e = linear(*c);
-        let m = split.g.material(json!({"emissiveFactor": e,
+        let m = split.g.lambert_material(json!({"emissiveFactor": e,
             "pbrMetallicRoughness": {"baseColorFactor": [0.0, 0.0, 0.0, 1.0], "metallicFactor": 0.0}}));
         split.quad([tx - 1.0, tx], [tz - 1.0, tz], 2.0, false, m);
     }
-    let floor = split.g.material(diffuse([0.8, 0.8, 0.8]));
+    let floor = split.g.lambert_material(diffuse([0.8, 0.8, 0.8]));
     split.quad([-1.0, 1.0], [-1.0, 1.0], 0.0, true, floor);
     let a = load(textured.g, "emissive");
     let b = load(split.g, "emissive-split");
@@ -525,7 +525,7 @@ fn unusable_images_are_warnings_and_the_factor_stands_in() {
     let ktx2 = g.texture("image/ktx2", b"\xABKTX 20\xBB\r\n\x1a\n0000", Value::Null);
     let missing = g.texture_uri("missing.png", Value::Null);
     let good = g.texture("image/png", &png(1, 1, &[[255, 0, 0, 255]]), Value::Null);
-    let m = g.material(json!({"pbrMetallicRoughness": {
+    let m = g.lambert_material(json!({"pbrMetallicRoughness": {
         "baseColorFactor": [0.5, 0.5, 0.5, 1.0], "baseColorTexture": {"index": garbage},
         "metallicRoughnessTexture": {"index": ktx2}, "metallicFactor": 0.0},
         "emissiveTexture": {"index": missing}, "normalTexture": {"index": good},

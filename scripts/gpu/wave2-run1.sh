@@ -25,7 +25,8 @@ timeout 150 $B bench --shared $S --kernel-stats --all-features --json bench.json
 for r in 1 2; do for v in $S/bin/pathregen-bd21629 $B; do echo "$(basename $v) run $r: $($v bench --shared $S --scenes cornell-box,sibenik --time 0.5 --spp 2 2>/dev/null | grep '^| [cs]' | cut -d'|' -f2,6,7,9 | tr '\n' ' ')" >> traversal-ab.txt; done; done
 timeout 150 $B bench --scaling 1e3,1e4,1e5,1e6,1e7 --json scaling.json > scaling.md 2> scaling.err
 timeout 90 $B table1 --shared $S --json table1.json --markdown table1.md > /dev/null 2> table1.err
+timeout 90 $B table1 --shared $S --integrator bdpt --json table1-bdpt.json --markdown table1-bdpt.md > /dev/null 2> table1-bdpt.err
 echo "=== default"; grep -E "wall|longest|samples" default.txt
 for sc in sibenik sponza; do echo "=== fig4 $sc"; grep -E "samples per pixel|wall|previews|Mrays|filter" fig4-$sc.txt | head; grep -E "wall|filter|Mrays" fig4-$sc-1spp.txt; ls fig4-$sc | head -40 | tr '\n' ' '; echo; done
 echo "=== filter"; grep -E -i "ms|spp \||^\| *[0-9]" filter-study/filter-cornell-box.md | head -30; cat filter-study/previews.txt
-echo "=== bench"; grep -v "^cornell\|^sibenik\|^sponza" bench.md | head -20; grep -i "register\|spill" bench.md | head -8; cat scaling.md; cat traversal-ab.txt; grep "^|" table1.md | cut -c1-180
+echo "=== bench"; grep -v "^cornell\|^sibenik\|^sponza" bench.md | head -20; grep -i "register\|spill" bench.md | head -8; cat scaling.md; cat traversal-ab.txt; grep "^|" table1.md | cut -c1-200; grep "^|" table1-bdpt.md | cut -c1-200

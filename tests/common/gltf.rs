@@ -151,6 +151,20 @@ impl Gltf {
         self.push("materials", m)
     }
 
+    /// [`Self::material`] without glTF's default dielectric specular layer
+    /// (KHR_materials_specular specularFactor 0): exactly Lambert, for tests whose
+    /// expected values assume a diffuse surface.
+    #[allow(dead_code)]
+    pub fn lambert_material(&mut self, mut m: Value) -> usize {
+        let ext = m
+            .as_object_mut()
+            .expect("a material is a JSON object")
+            .entry("extensions")
+            .or_insert_with(|| json!({}));
+        ext["KHR_materials_specular"] = json!({"specularFactor": 0.0});
+        self.push("materials", m)
+    }
+
     /// A mesh of `primitives` (JSON objects) instanced by a new root node.
     pub fn mesh(&mut self, primitives: Vec<Value>) -> usize {
         let mesh = self.push("meshes", json!({ "primitives": primitives }));

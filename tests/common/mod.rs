@@ -121,6 +121,16 @@ pub fn integrators() -> Vec<(&'static str, RenderSettings)> {
     ]
 }
 
+/// The integrators that render a scene lit by punctual lights or an environment
+/// (BDPT starts its light subpaths on emissive triangles only, and says so).
+#[allow(dead_code)]
+pub fn integrators_for_all_emitters() -> Vec<(&'static str, RenderSettings)> {
+    integrators()
+        .into_iter()
+        .filter(|(_, s)| !matches!(s.mode, Mode::Bdpt | Mode::BdptNo))
+        .collect()
+}
+
 /// `base` with the mode and regeneration variant of an integrator from [`integrators`].
 pub fn with_integrator(base: &RenderSettings, integrator: &RenderSettings) -> RenderSettings {
     RenderSettings {
