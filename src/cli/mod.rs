@@ -273,10 +273,15 @@ pub fn load_scene(args: &SceneArgs) -> Result<Scene> {
         eprintln!("warning: {w}");
     }
     for f in &scene.unmodelled.0 {
-        eprintln!(
-            "warning: {}: {f} is used by the scene but not modelled yet",
-            scene.name
-        );
+        if f.contains("(ignored:") {
+            // Left out on purpose (e.g. baked occlusion), not missing.
+            eprintln!("notice: {}: {f}", scene.name);
+        } else {
+            eprintln!(
+                "warning: {}: {f} is used by the scene but not modelled yet",
+                scene.name
+            );
+        }
     }
     // The notice is moot when the flags place the camera anyway.
     if args.camera_pos.is_none() || args.camera_target.is_none() {
