@@ -44,16 +44,22 @@ uint pick_light(float u) {
 
 // A uniform point on the emissive triangle `light`, seen from `from`; pdf_area 0 if
 // degenerate.
-LightSample sample_light_point(vec3 from, Light light, vec2 u) {
-    LightSample ls;
+// The point at barycentrics b of emissive triangle `light`: its position, the wound
+// unit normal (0 if degenerate) and the area pdf of picking it (0 if degenerate).
+vec3 light_triangle_point(Light light, vec2 b, out vec3 normal, out float pdf_area) {
     Triangle lt = triangles[light.index];
-    Material lm = materials[triangle_shading[light.index].material];
-    vec2 b = sample_triangle(u.x, u.y);
-    ls.position = lt.v0 * (1.0 - b.x - b.y) + lt.v1 * b.x + lt.v2 * b.y;
     vec3 n = cross(lt.v1 - lt.v0, lt.v2 - lt.v0);
     float len = length(n);
-    ls.pdf_area = len > 0.0 ? light.pick_probability / light.area : 0.0;
-    ls.normal = len > 0.0 ? n / len : vec3(0.0);
+    normal = len > 0.0 ? n / len : vec3(0.0);
+    pdf_area = len > 0.0 ? light.pick_probability / light.area : 0.0;
+    return lt.v0 * (1.0 - b.x - b.y) + lt.v1 * b.x + lt.v2 * b.y;
+}
+
+LightSample sample_light_point(vec3 from, Light light, vec2 u) {
+    LightSample ls;
+    Material lm = materials[triangle_shading[light.index].material];
+    vec2 b = sample_triangle(u.x, u.y);
+    ls.position = light_triangle_point(light, b, ls.normal, ls.pdf_area);
     bool front = dot(ls.normal, from - ls.position) > 0.0;
     ls.radiance = front || (lm.flags & MATERIAL_DOUBLE_SIDED) != 0u ? lm.emission : vec3(0.0);
     if (HAS_TEXTURES && lm.emissive_texture >= 0) {
@@ -211,13 +217,12 @@ struct LightEmission {
 LightEmission sample_light_emission(float u_pick, vec2 u_point, float u_side, vec2 u_direction) {
     LightEmission e;
     Light light = lights[pick_light(u_pick)];
-    Triangle lt = triangles[light.index];
     Material lm = materials[triangle_shading[light.index].material];
     vec2 b = sample_triangle(u_point.x, u_point.y);
-    e.position = lt.v0 * (1.0 - b.x - b.y) + lt.v1 * b.x + lt.v2 * b.y;
-    vec3 n = cross(lt.v1 - lt.v0, lt.v2 - lt.v0);
-    float len = length(n);
-    e.normal = len > 0.0 ? n / len : vec3(0.0, 0.0, 1.0);
+    e.position = light_triangle_point(light, b, e.normal, e.pdf_area);
+    if (!(e.pdf_area > 0.0)) {
+        e.normal = vec3(0.0, 0.0, 1.0);
+    }
     bool double_sided = (lm.flags & MATERIAL_DOUBLE_SIDED) != 0u;
     if (double_sided && u_side < 0.5) {
         e.normal = -e.normal;
@@ -225,7 +230,6 @@ LightEmission sample_light_emission(float u_pick, vec2 u_point, float u_side, ve
     float pdf;
     e.direction = sample_cosine_hemisphere(e.normal, u_direction.x, u_direction.y, pdf);
     e.pdf_direction = light_emission_direction_pdf(dot(e.normal, e.direction), double_sided);
-    e.pdf_area = len > 0.0 ? light.pick_probability / light.area : 0.0;
     e.radiance = lm.emission;
     if (HAS_TEXTURES && lm.emissive_texture >= 0) {
         e.radiance *= sample_texture_ref(lm.emissive_texture, light.index, b.x, b.y).rgb;

@@ -41,43 +41,65 @@ const SCENE: [u32; 9] = [
 /// constant_id SPEC_SCENE_FEATURES = 1.
 const _: () = assert!(super::shared::SPEC_SCENE_FEATURES == 1);
 
+/// An eye-path megakernel of an integrator: its regeneration (§3.1) or closing (§3.3)
+/// pipeline, profiled or not, reading the scene and `extra` bindings. `stem` names it:
+/// "regenerate_STEM", "close_STEM (profile)".
+#[allow(clippy::too_many_arguments)]
+fn eye_path_kernel(
+    ctx: &Context,
+    stem: &str,
+    spirv: (&[u8], &[u8]),
+    extra: &[u32],
+    regenerate: bool,
+    profile: bool,
+    features: u32,
+) -> GpuResult<Kernel> {
+    let mut bindings = SCENE.to_vec();
+    bindings.extend(extra);
+    bindings.extend([
+        b::SAMPLE_RESULTS,
+        b::SAMPLE_POOL,
+        b::COUNTERS,
+        b::PATH_STATES,
+    ]);
+    if profile {
+        bindings.push(b::PROFILE_COUNTERS);
+    }
+    let phase = if regenerate { "regenerate" } else { "close" };
+    let name = if profile {
+        format!("{phase}_{stem} (profile)")
+    } else {
+        format!("{phase}_{stem}")
+    };
+    let code = if profile { spirv.1 } else { spirv.0 };
+    Kernel::new(
+        ctx,
+        &name,
+        code,
+        &bindings,
+        PUSH,
+        &[regenerate as u32, features],
+    )
+}
+
 pub fn trace_paths(
     ctx: &Context,
     regenerate: bool,
     profile: bool,
     features: u32,
 ) -> GpuResult<Kernel> {
-    let mut bindings = SCENE.to_vec();
-    bindings.extend([
-        b::PUNCTUAL_LIGHTS,
-        b::ENVIRONMENT_MAP,
-        b::ENVIRONMENT_TABLES,
-        b::PATH_STATES,
-        b::SAMPLE_RESULTS,
-        b::SAMPLE_POOL,
-        b::COUNTERS,
-    ]);
-    if profile {
-        bindings.push(b::PROFILE_COUNTERS);
-    }
-    let name = match (regenerate, profile) {
-        (true, false) => "regenerate_paths",
-        (false, false) => "close_paths",
-        (true, true) => "regenerate_paths (profile)",
-        (false, true) => "close_paths (profile)",
-    };
-    let spirv = if profile {
-        TRACE_PATHS_PROFILE
-    } else {
-        TRACE_PATHS
-    };
-    Kernel::new(
+    eye_path_kernel(
         ctx,
-        name,
-        spirv,
-        &bindings,
-        PUSH,
-        &[regenerate as u32, features],
+        "paths",
+        (TRACE_PATHS, TRACE_PATHS_PROFILE),
+        &[
+            b::PUNCTUAL_LIGHTS,
+            b::ENVIRONMENT_MAP,
+            b::ENVIRONMENT_TABLES,
+        ],
+        regenerate,
+        profile,
+        features,
     )
 }
 
@@ -115,35 +137,14 @@ pub fn bdpt_trace_eye_paths(
     profile: bool,
     features: u32,
 ) -> GpuResult<Kernel> {
-    let mut bindings = SCENE.to_vec();
-    bindings.extend([
-        b::PATH_STATES,
-        b::SAMPLE_RESULTS,
-        b::SAMPLE_POOL,
-        b::COUNTERS,
-        b::LIGHT_VERTICES,
-    ]);
-    if profile {
-        bindings.push(b::PROFILE_COUNTERS);
-    }
-    let name = match (regenerate, profile) {
-        (true, false) => "regenerate_eye_paths",
-        (false, false) => "close_eye_paths",
-        (true, true) => "regenerate_eye_paths (profile)",
-        (false, true) => "close_eye_paths (profile)",
-    };
-    let spirv = if profile {
-        BDPT_TRACE_EYE_PATHS_PROFILE
-    } else {
-        BDPT_TRACE_EYE_PATHS
-    };
-    Kernel::new(
+    eye_path_kernel(
         ctx,
-        name,
-        spirv,
-        &bindings,
-        PUSH,
-        &[regenerate as u32, features],
+        "eye_paths",
+        (BDPT_TRACE_EYE_PATHS, BDPT_TRACE_EYE_PATHS_PROFILE),
+        &[b::LIGHT_VERTICES],
+        regenerate,
+        profile,
+        features,
     )
 }
 
