@@ -211,5 +211,15 @@ fn cameras_and_settings_bdpt_cannot_render_are_refused() {
         .err()
         .expect("environment refused");
     assert!(err.to_string().contains("emissive triangles only"), "{err}");
+    // A perfect mirror (delta lobe) is refused rather than lost.
+    let mut mirror = pathregen::scene::cornell_box();
+    mirror.materials[1].metallic = 1.0;
+    mirror.materials[1].roughness = 0.0;
+    let mirror_renderer = Renderer::new(&ctx, &mirror).unwrap();
+    let err = mirror_renderer
+        .session(&base, &mirror.camera)
+        .err()
+        .expect("delta surfaces refused");
+    assert!(err.to_string().contains("perfectly smooth"), "{err}");
     common::assert_clean(&ctx);
 }

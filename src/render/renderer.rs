@@ -30,6 +30,8 @@ pub struct Renderer<'c> {
     scene_scale: f32,
     /// The features the kernels are specialized to (the scene's, or more).
     pub features: ShadingFeatures,
+    /// Some material's factors make a perfectly smooth (delta) lobe.
+    pub delta_surfaces: bool,
     /// Bytes of the BVH nodes, triangles and shading records on the GPU.
     scene_bytes: u64,
     /// Pipelines, built on first use and shared by every session (lavapipe compiles
@@ -274,6 +276,7 @@ impl<'c> Renderer<'c> {
             light_count: emitters.lights.len() as u32,
             scene_scale: scene.extent(),
             features,
+            delta_surfaces: scene.materials.iter().any(|m| m.has_delta_lobe()),
             scene_bytes,
             kernels: KernelCache::default(),
         })

@@ -208,6 +208,14 @@ impl Material {
     pub fn is_emissive(&self) -> bool {
         self.emission.max_element() > 0.0
     }
+
+    /// Whether its factors make a GGX lobe a perfect mirror or pass-through (alpha =
+    /// roughness² below glsl/bsdf.glsl's BSDF_DELTA_ALPHA, the same 1e-3).
+    pub fn has_delta_lobe(&self) -> bool {
+        const BSDF_DELTA_ALPHA: f32 = 1e-3;
+        let glossy = self.metallic > 0.0 || self.specular > 0.0 || self.transmission > 0.0;
+        glossy && self.roughness * self.roughness < BSDF_DELTA_ALPHA
+    }
 }
 
 fn clamp_reflectance(r: f32) -> f32 {
