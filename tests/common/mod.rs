@@ -1,6 +1,7 @@
 //! Shared test support: a validated GPU context, ../shared lookup, statistics.
 #![allow(dead_code)]
 
+pub mod bdpt_mis;
 pub mod cli;
 pub mod gltf;
 
