@@ -19,7 +19,18 @@
 // V_GGX; the spec text writes the separable G1(V) G1(L), both Smith). specular_btdf is
 // the extension's thin-walled microfacet BTDF: specular_brdf with L mirrored through
 // the surface (H_T = normalize(V + L - 2 (N.L) N)), so a smooth thin pane passes light
-// straight through. KHR_materials_volume (refraction through a solid) is not modelled.
+// straight through.
+//
+// KHR_materials_volume (a solid dielectric, Surface.thin_walled false; only in kernels
+// that track media, TRACKS_MEDIA): specular_btdf is the rough dielectric BTDF of Walter,
+// Marschner, Li and Torrance 2007 ("Microfacet Models for Refraction through Rough
+// Surfaces", eqs. 16, 21 and 38: the generalized half vector, GGX D, the Smith G2 and the
+// Jacobian of refraction), and the layer's F is the exact dielectric Fresnel
+// reflectance (times specularColor) with total internal reflection, for the relative
+// ior eta = n(behind the frame's normal) / n(in front), ior entering, 1 / ior leaving.
+// The BTDF is in radiance form: divided by eta^2 (pbrt-v4 TransportMode::Radiance,
+// Veach 1997 §5.2), so f(wo, wi) / n(wo side)^2 = f(wi, wo) / n(wi side)^2. Below
+// BSDF_DELTA_ALPHA it is Snell's refraction, a delta lobe.
 //
 // Lobes: diffuse (cosine sampled), GGX reflection and GGX thin transmission (visible
 // normals, Dupuy and Benyoub 2023 spherical caps). bsdf_sample picks one lobe with
@@ -124,10 +135,36 @@ vec3 dielectric_f0(Surface s) {
     return min(r * r * s.specular_color, vec3(1.0));
 }
 
+// The unpolarized Fresnel reflectance of a dielectric interface for cos_i >= 0 on the
+// incident side, eta = n_transmitted / n_incident; 1 under total internal reflection
+// (pbrt-v4 FrDielectric).
+float fresnel_dielectric(float cos_i, float eta) {
+    cos_i = clamp(cos_i, 0.0, 1.0);
+    float sin2_t = (1.0 - cos_i * cos_i) / (eta * eta);
+    if (sin2_t >= 1.0) {
+        return 1.0;
+    }
+    float cos_t = sqrt(1.0 - sin2_t);
+    float r_parallel = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
+    float r_perpendicular = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
+    return 0.5 * (r_parallel * r_parallel + r_perpendicular * r_perpendicular);
+}
+
+// The same for a refraction whose transmitted cosine cos_t is known: no square root of
+// 1 - sin^2, which loses 1 - F near the critical angle in single precision (and so the
+// BTDF's reciprocity).
+float fresnel_dielectric(float cos_i, float cos_t, float eta) {
+    float r_parallel = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
+    float r_perpendicular = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
+    return 0.5 * (r_parallel * r_parallel + r_perpendicular * r_perpendicular);
+}
+
 // ---- The glTF BSDF ----
 
 // The shading frame, flipped so wo is on the front: a thin-walled surface is the same
 // from both sides (reversed calls, for BDPT, may put wo behind).
+// A solid dielectric (`solid`) is not: the frame's front is outside (ior 1) or inside
+// (ior) and `eta` is the ior behind over the ior in front.
 struct BsdfFrame {
     vec3 t;
     vec3 b;
@@ -135,20 +172,75 @@ struct BsdfFrame {
     vec3 ng;
     float alpha;
     bool delta;
+    bool solid;
+    float eta;
 };
 
 BsdfFrame bsdf_frame(Surface s, vec3 wo) {
     BsdfFrame f;
     f.n = s.shading_normal;
     f.ng = s.geometric_normal;
-    if (HAS_TRANSMISSION && dot(f.ng, wo) < 0.0) {
+    bool flipped = HAS_TRANSMISSION && dot(f.ng, wo) < 0.0;
+    if (flipped) {
         f.n = -f.n;
         f.ng = -f.ng;
     }
     make_basis(f.n, f.t, f.b);
     f.alpha = s.roughness * s.roughness;
     f.delta = f.alpha < BSDF_DELTA_ALPHA;
+    f.solid = false;
+    f.eta = 1.0;
+    // An index-matched volume (ior 1) does not refract: shaded thin-walled.
+    if (HAS_TRANSMISSION && !s.thin_walled && s.transmission > 0.0 && abs(s.ior - 1.0) > 1e-3) {
+        f.solid = true;
+        f.eta = s.entering != flipped ? s.ior : 1.0 / s.ior;
+    }
     return f;
+}
+
+// F of the dielectric's specular layer at cos_h: Schlick's (glTF), or for a solid
+// dielectric the exact reflectance of its interface (total internal reflection
+// inside).
+vec3 layer_fresnel(Surface s, BsdfFrame f, float cos_h) {
+    if (HAS_TRANSMISSION && f.solid) {
+        return min(fresnel_dielectric(cos_h, f.eta) * s.specular_color, vec3(1.0));
+    }
+    return schlick_fresnel(dielectric_f0(s), cos_h);
+}
+
+// The generalized half vector of a refraction from wo (front, z > 0) to wl (behind)
+// with eta = n(behind) / n(front), Walter et al. 2007 eq. 16, turned to the front;
+// false where wo and wl are not on opposite sides of it (no microfacet refracts one
+// into the other).
+bool refraction_half_vector(vec3 wo, vec3 wl, float eta, out vec3 h) {
+    h = wo + eta * wl;
+    float len = length(h);
+    if (!(len > 0.0)) {
+        return false;
+    }
+    h = h.z < 0.0 ? -h / len : h / len;
+    return dot(wo, h) > 0.0 && dot(wl, h) < 0.0;
+}
+
+// D G2 |wi.h| |wo.h| / (|wo.z| (wi.h + wo.h / eta)^2): Walter et al. 2007 eq. 21 times
+// |cos(theta_i)|, without (1 - F) and the 1 / eta^2 of radiance.
+float ggx_refraction_cos(vec3 wo, vec3 wl, vec3 h, float alpha, float eta) {
+    float cos_oh = dot(wo, h);
+    float cos_ih = dot(wl, h);
+    float denom = cos_ih + cos_oh / eta;
+    float g2 = 1.0 / (1.0 + ggx_lambda(wo, alpha) + ggx_lambda(wl, alpha));
+    return ggx_d(h, alpha) * g2 * abs(cos_ih * cos_oh) / (wo.z * denom * denom);
+}
+
+// Solid-angle pdf of wl refracted through a visible normal sampled for wo:
+// D_wo(h) |dh/dwi| = G1(wo) D(h) (wo.h) / wo.z * |wi.h| / (wi.h + wo.h / eta)^2
+// (Walter et al. 2007 eq. 17; Heitz 2018).
+float ggx_refraction_pdf(vec3 wo, vec3 wl, vec3 h, float alpha, float eta) {
+    float cos_oh = dot(wo, h);
+    float cos_ih = dot(wl, h);
+    float denom = cos_ih + cos_oh / eta;
+    float g1 = 1.0 / (1.0 + ggx_lambda(wo, alpha));
+    return g1 * ggx_d(h, alpha) * cos_oh / wo.z * abs(cos_ih) / (denom * denom);
 }
 
 vec3 to_local(BsdfFrame f, vec3 w) {
@@ -162,17 +254,20 @@ vec3 to_world(BsdfFrame f, vec3 w) {
 // Probabilities of choosing the diffuse, reflection and transmission lobes for wo
 // (local): each lobe's weight with the Fresnel terms at the shading normal (the
 // mean over RGB), normalized. A lobe that can be non-zero always has p > 0.
-vec3 lobe_probabilities(Surface s, vec3 wo) {
+vec3 lobe_probabilities(Surface s, BsdfFrame f, vec3 wo) {
     float m = HAS_SPECULAR ? s.metallic : 0.0;
     float t = HAS_TRANSMISSION ? s.transmission : 0.0;
-    vec3 fd = schlick_fresnel(dielectric_f0(s), abs(wo.z));
+    vec3 fd = layer_fresnel(s, f, abs(wo.z));
     float base = (1.0 - m) * (1.0 - s.specular * max3(fd));
     float diffuse = base * (1.0 - t) * mean3(s.albedo);
     float reflection = 0.0;
     float transmission = 0.0;
     if (wo.z > 0.0) {
         reflection = (1.0 - m) * s.specular * mean3(fd) + m * mean3(schlick_fresnel(s.albedo, wo.z));
-        transmission = base * t * mean3(s.albedo);
+        // A rough solid's microfacets may refract where its mean surface reflects
+        // totally: its transmission keeps a probability.
+        float ft = HAS_TRANSMISSION && f.solid && !f.delta ? min(max3(fd), 0.9) : max3(fd);
+        transmission = (1.0 - m) * (1.0 - s.specular * ft) * t * mean3(s.albedo);
     }
     float sum = diffuse + reflection + transmission;
     return sum > 0.0 ? vec3(diffuse, reflection, transmission) / sum : vec3(0.0);
@@ -187,7 +282,7 @@ vec3 gltf_eval_cos(Surface s, BsdfFrame f, vec3 wo, vec3 wl) {
     if (wl.z > 0.0) {
         vec3 h = normalize(wo + wl);
         float cos_h = abs(dot(wo, h));
-        vec3 fd = schlick_fresnel(f0, cos_h);
+        vec3 fd = layer_fresnel(s, f, cos_h);
         float base = (1.0 - m) * (1.0 - s.specular * max3(fd));
         vec3 value = s.albedo * (base * (1.0 - t) * INV_PI * wl.z);
         if (!f.delta && wo.z > 0.0) {
@@ -199,6 +294,19 @@ vec3 gltf_eval_cos(Surface s, BsdfFrame f, vec3 wo, vec3 wl) {
     if (!HAS_TRANSMISSION || t == 0.0 || f.delta || wo.z <= 0.0) {
         return vec3(0.0);
     }
+    if (f.solid) {
+        // Walter et al. 2007 eq. 21 weighted as the glTF base, 1 - specular max(F),
+        // in radiance form (/ eta^2).
+        vec3 h;
+        if (!refraction_half_vector(wo, wl, f.eta, h)) {
+            return vec3(0.0);
+        }
+        float fr = fresnel_dielectric(dot(wo, h), -dot(wl, h), f.eta);
+        vec3 fd = min(fr * s.specular_color, vec3(1.0));
+        float base = (1.0 - m) * (1.0 - s.specular * max3(fd));
+        float btdf = ggx_refraction_cos(wo, wl, h, f.alpha, f.eta) / (f.eta * f.eta);
+        return s.albedo * (base * t * btdf);
+    }
     // Thin-walled specular_btdf: the reflection lobe of wl mirrored to the front.
     vec3 wm = vec3(wl.xy, -wl.z);
     vec3 h = normalize(wo + wm);
@@ -208,7 +316,7 @@ vec3 gltf_eval_cos(Surface s, BsdfFrame f, vec3 wo, vec3 wl) {
 }
 
 float gltf_pdf(Surface s, BsdfFrame f, vec3 wo, vec3 wl) {
-    vec3 p = lobe_probabilities(s, wo);
+    vec3 p = lobe_probabilities(s, f, wo);
     if (wl.z > 0.0) {
         float pdf = p.x * wl.z * INV_PI;
         if (!f.delta && p.y > 0.0) {
@@ -218,6 +326,10 @@ float gltf_pdf(Surface s, BsdfFrame f, vec3 wo, vec3 wl) {
     }
     if (f.delta || !(p.z > 0.0)) {
         return 0.0;
+    }
+    if (HAS_TRANSMISSION && f.solid) {
+        vec3 h;
+        return refraction_half_vector(wo, wl, f.eta, h) ? p.z * ggx_refraction_pdf(wo, wl, h, f.alpha, f.eta) : 0.0;
     }
     vec3 wm = vec3(wl.xy, -wl.z);
     return p.z * ggx_reflection_pdf(wo, normalize(wo + wm), f.alpha);
@@ -287,7 +399,7 @@ vec3 bsdf_sample(Surface s, vec3 wo, vec3 u, out vec3 wi, out float pdf, out boo
     }
     BsdfFrame f = bsdf_frame(s, wo);
     vec3 wol = to_local(f, wo);
-    vec3 p = lobe_probabilities(s, wol);
+    vec3 p = lobe_probabilities(s, f, wol);
     pdf = 0.0;
     wi = vec3(0.0);
     if (!(p.x + p.y + p.z > 0.0) || dot(f.ng, wo) <= 0.0) {
@@ -300,17 +412,27 @@ vec3 bsdf_sample(Surface s, vec3 wo, vec3 u, out vec3 wi, out float pdf, out boo
         wi = sample_cosine_hemisphere(f.n, u.x, u.y, cos_pdf);
         wl = to_local(f, wi);
     } else if (f.delta) {
-        // Perfect mirror (wo reflected about n) or pane (straight through).
+        // Perfect mirror (wo reflected about n) or pane (straight through), or for a
+        // solid Snell's refraction: wo refracted about n with eta.
         wl = lobe == 2 ? -wol : vec3(-wol.xy, wol.z);
+        float radiance_scale = 1.0;
+        if (HAS_TRANSMISSION && f.solid && lobe == 2) {
+            float sin2_t = (1.0 - wol.z * wol.z) / (f.eta * f.eta);
+            if (sin2_t >= 1.0) {
+                return vec3(0.0);  // total internal reflection: no refracted ray
+            }
+            wl = vec3(-wol.xy / f.eta, -sqrt(1.0 - sin2_t));
+            radiance_scale = 1.0 / (f.eta * f.eta);
+        }
         wi = to_world(f, wl);
         if (!bsdf_side_ok(f, wo, wi)) {
             return vec3(0.0);
         }
         float m = HAS_SPECULAR ? s.metallic : 0.0;
-        vec3 fd = schlick_fresnel(dielectric_f0(s), wol.z);
+        vec3 fd = layer_fresnel(s, f, wol.z);
         vec3 value;
         if (lobe == 2) {
-            value = s.albedo * ((1.0 - m) * (1.0 - s.specular * max3(fd)) * s.transmission);
+            value = s.albedo * ((1.0 - m) * (1.0 - s.specular * max3(fd)) * s.transmission * radiance_scale);
             pdf = p.z;
         } else {
             value = (1.0 - m) * s.specular * fd + m * schlick_fresnel(s.albedo, wol.z);
@@ -318,6 +440,19 @@ vec3 bsdf_sample(Surface s, vec3 wo, vec3 u, out vec3 wi, out float pdf, out boo
         }
         delta = true;
         return value / pdf;
+    } else if (HAS_TRANSMISSION && f.solid && lobe == 2) {
+        // wo refracted through a visible normal (Walter et al. 2007 §5.3).
+        vec3 h = sample_ggx_visible_normal(wol, f.alpha, u.xy);
+        float c = dot(wol, h);
+        float sin2_t = (1.0 - c * c) / (f.eta * f.eta);
+        if (sin2_t >= 1.0) {
+            return vec3(0.0);  // total internal reflection at this microfacet
+        }
+        wl = -wol / f.eta + (c / f.eta - sqrt(1.0 - sin2_t)) * h;
+        if (!(wl.z < 0.0)) {
+            return vec3(0.0);  // refracted above the surface: masked
+        }
+        wi = to_world(f, wl);
     } else {
         vec3 h = sample_ggx_visible_normal(wol, f.alpha, u.xy);
         wl = 2.0 * dot(wol, h) * h - wol;
@@ -347,7 +482,7 @@ vec3 bsdf_sample(Surface s, vec3 wo, vec2 u, out vec3 wi, out float pdf) {
     vec3 u3 = vec3(u, 0.0);
     if (!bsdf_is_lambert(s)) {
         BsdfFrame f = bsdf_frame(s, wo);
-        vec3 p = lobe_probabilities(s, to_local(f, wo));
+        vec3 p = lobe_probabilities(s, f, to_local(f, wo));
         int lobe = pick_lobe(p, u.x);
         float lo = lobe == 0 ? 0.0 : (lobe == 1 ? p.x : p.x + p.y);
         float width = lobe == 0 ? p.x : (lobe == 1 ? p.y : p.z);

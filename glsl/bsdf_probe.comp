@@ -3,6 +3,7 @@
 // reciprocity (pbrt-v4's and Mitsuba's BSDF tests). Every feature is on (the
 // specialization constant's default), so it runs the full glTF BSDF.
 #version 460
+#define TRACKS_MEDIA
 #include "bsdf.glsl"
 
 layout(local_size_x = WORKGROUP_SIZE) in;
@@ -25,6 +26,8 @@ Surface probe_surface() {
     s.specular_color = params.specular_color;
     s.ior = params.ior;
     s.transmission = params.transmission;
+    s.thin_walled = params.volume == BSDF_PROBE_THIN_WALLED;
+    s.entering = params.volume != BSDF_PROBE_LEAVING;
     s.emission = vec3(0.0);
     s.back_of_one_sided = false;
     s.light_pdf_area = 0.0;

@@ -71,7 +71,8 @@ struct Material {
     int normal_texture;
     int emissive_texture;
     float reflectance;
-    uint _pad;
+    vec3 absorption;
+    uint _pad[2];
 };
 
 struct TextureRef {
@@ -219,6 +220,8 @@ struct BsdfProbeParams {
     uint mode;
     uint count;
     uint seed;
+    uint volume;
+    uint _pad[3];
 };
 
 struct SubpathState {

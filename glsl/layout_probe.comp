@@ -64,7 +64,8 @@ void main() {
     F(probe.material.transmission); F(probe.material.alpha_cutoff); F(probe.material.normal_scale); U(probe.material.flags);
     U(uint(probe.material.base_color_texture)); U(uint(probe.material.metallic_roughness_texture));
     U(uint(probe.material.normal_texture)); U(uint(probe.material.emissive_texture));
-    F(probe.material.reflectance); U(probe.material._pad);
+    F(probe.material.reflectance); V(probe.material.absorption);
+    U(probe.material._pad[0]); U(probe.material._pad[1]);
 
     U(probe.texture_ref.texel_offset); U(probe.texture_ref.width); U(probe.texture_ref.height);
     U(probe.texture_ref.flags); U(probe.texture_ref.texcoord); F(probe.texture_ref.m0.x); F(probe.texture_ref.m0.y);
@@ -114,7 +115,8 @@ void main() {
     V(probe.bsdf_probe.base_color); F(probe.bsdf_probe.metallic); V(probe.bsdf_probe.specular_color);
     F(probe.bsdf_probe.roughness); V(probe.bsdf_probe.normal); F(probe.bsdf_probe.ior); V(probe.bsdf_probe.wo);
     F(probe.bsdf_probe.specular); F(probe.bsdf_probe.transmission); U(probe.bsdf_probe.mode);
-    U(probe.bsdf_probe.count); U(probe.bsdf_probe.seed);
+    U(probe.bsdf_probe.count); U(probe.bsdf_probe.seed); U(probe.bsdf_probe.volume);
+    U(probe.bsdf_probe._pad[0]); U(probe.bsdf_probe._pad[1]); U(probe.bsdf_probe._pad[2]);
     V(probe.subpath.ray_origin); V(probe.subpath.ray_direction); V(probe.subpath.throughput); V(probe.subpath.radiance);
     F(probe.subpath.d_vcm); F(probe.subpath.d_vc); U(probe.subpath.rng); U(probe.subpath.depth); U(probe.subpath.job);
     U(probe.subpath.flags); U(probe.subpath.paths_completed); U(probe.subpath.segments_completed); U(probe.subpath.restarts);

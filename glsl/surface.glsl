@@ -26,6 +26,14 @@ struct Surface {
     vec3 specular_color;
     float ior;
     float transmission;
+    // KHR_materials_volume: false for a solid dielectric (a closed mesh wound outward),
+    // shaded by kernels that track the medium a path is in (TRACKS_MEDIA: refraction
+    // and absorption); true (the thin-walled BTDF) for every other surface, and in
+    // kernels that don't track media (BDPT), which render volumes thin-walled.
+    bool thin_walled;
+    // For a solid dielectric: the ray arrived from outside (against the wound normal),
+    // so the geometric normal's side is outside (ior 1) and its back is inside.
+    bool entering;
     // Emitted radiance (emissive texture applied).
     vec3 emission;
     // The ray arrived at the back of a one-sided surface, which is black.
@@ -94,6 +102,14 @@ Surface surface_at(TriangleHit h, vec3 ray_dir) {
         ns = normal_mapped(mat, h.triangle, h.b1, h.b2, ns, ng);
     }
     s.back_of_one_sided = false;
+    s.thin_walled = true;
+    s.entering = true;
+#ifdef TRACKS_MEDIA
+    if (HAS_TRANSMISSION && (mat.flags & MATERIAL_VOLUME) != 0u) {
+        s.thin_walled = false;
+        s.entering = dot(ng, ray_dir) < 0.0;  // ng as wound: closed meshes wind outward
+    }
+#endif
     if (dot(ng, ray_dir) >= 0.0) {
         if ((mat.flags & MATERIAL_DOUBLE_SIDED) == 0u) {
             s.back_of_one_sided = true;

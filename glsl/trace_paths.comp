@@ -17,12 +17,22 @@
 //   close_paths (false): the closing phase, Tc = lm bounces (§3.3) with no restarts,
 //       and also the NO baseline (one job per lane).
 // With PROFILE defined, per-bounce subgroup occupancy is counted (§5, Figures 1 and 2).
+//
+// Solid dielectrics (KHR_materials_volume): a path that refracts into one carries the
+// medium in its flags (PATH_IN_MEDIUM, the material index above PATH_MEDIUM_SHIFT) and
+// its throughput is attenuated by Beer-Lambert, exp(-sigma_a t), over every segment
+// travelled inside. Conventions: closed meshes are wound outward (the side of a hit is
+// the sign of the ray against the wound normal); one medium at a time (no nesting: a
+// solid inside another, or touching it, is not modelled); cameras and emitters are
+// outside every solid; a path that escapes from inside an open mesh is not attenuated.
 #version 460
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_ballot : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #extension GL_KHR_shader_subgroup_vote : require
 
+// Solid dielectrics are refracting volumes here (surface.glsl).
+#define TRACKS_MEDIA
 #include "bsdf.glsl"
 #include "camera.glsl"
 #include "lights.glsl"
@@ -63,6 +73,8 @@ uint job_pixel(uint job) {
     return dispatch.pixel_offset + job % dispatch.pixel_count;
 }
 
+const uint PATH_MEDIUM_BITS = PATH_IN_MEDIUM | (0xffffu << PATH_MEDIUM_SHIFT);
+
 void start_camera_path(inout PathState s) {
     vec2 jitter = vec2(random_float(s.rng), random_float(s.rng));
     vec2 lens = vec2(random_float(s.rng), random_float(s.rng));
@@ -72,6 +84,9 @@ void start_camera_path(inout PathState s) {
     s.bsdf_pdf = 0.0;
     s.depth = 0u;
     s.flags |= PATH_ALIVE;
+    if (HAS_TRANSMISSION) {
+        s.flags &= ~PATH_MEDIUM_BITS;  // cameras are outside every solid
+    }
 }
 
 // Starts pool job `job`: a new pixel sample with its own random stream.
@@ -219,6 +234,11 @@ vec3 next_event(inout PathState s, Surface surf, vec3 wo) {
 // Shades the vertex at the end of the ray just traced (or the cached primary hit):
 // emission, the lm cut, NEE, BSDF sampling, Russian roulette.
 void shade_hit(inout PathState s, vec3 ray_dir, TriangleHit h) {
+    if (HAS_TRANSMISSION && (s.flags & PATH_IN_MEDIUM) != 0u) {
+        // Beer-Lambert over the segment travelled inside the solid (KHR_materials_volume:
+        // attenuationColor^(t / attenuationDistance) = exp(-sigma_a t)).
+        s.throughput *= exp(-materials[s.flags >> PATH_MEDIUM_SHIFT].absorption * h.t);
+    }
     Surface surf = surface_at(h, ray_dir);
     if (surf.back_of_one_sided) {
         end_path(s);  // the back of a one-sided surface is black
@@ -268,6 +288,13 @@ void shade_hit(inout PathState s, vec3 ray_dir, TriangleHit h) {
     }
     s.throughput *= weight / q;
     bool behind = HAS_TRANSMISSION && dot(wi, surf.geometric_normal) < 0.0;
+    if (behind && !surf.thin_walled) {
+        // Through a solid's surface: into its medium, or out of it.
+        s.flags &= ~PATH_MEDIUM_BITS;
+        if (surf.entering && surf.material <= 0xffffu) {
+            s.flags |= PATH_IN_MEDIUM | (surf.material << PATH_MEDIUM_SHIFT);
+        }
+    }
     s.ray_origin = offset_ray_origin(surf.position, behind ? -surf.geometric_normal : surf.geometric_normal);
     s.ray_direction = wi;
     // After a delta lobe the next emitter hit is not MIS-weighted (light sampling
@@ -311,6 +338,9 @@ void regenerate_path(inout PathState s) {
     s.bsdf_pdf = 0.0;
     s.depth = 0u;
     s.flags |= PATH_ALIVE | PATH_PRIMARY_PENDING;
+    if (HAS_TRANSMISSION) {
+        s.flags &= ~PATH_MEDIUM_BITS;
+    }
 }
 
 // One bounce: find the vertex at the end of the current segment (traced, or the cached

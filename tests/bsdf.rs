@@ -104,8 +104,13 @@ struct Case {
     transmission: f32,
     theta_o: f64,
     normal: V3,
-    /// Histogram around the transmitted direction -wo (else the mirror direction).
+    /// Histogram around the transmitted direction -wo (else the mirror direction); for
+    /// a solid, around the refracted direction (the mirror one under total internal
+    /// reflection).
     transmit_axis: bool,
+    /// `bsdf_probe::THIN_WALLED`, or a solid dielectric `ENTERING` (wo outside, in
+    /// front of the normal) or `LEAVING` (wo inside).
+    volume: u32,
 }
 
 const BASE: Case = Case {
@@ -120,6 +125,7 @@ const BASE: Case = Case {
     theta_o: 30.0,
     normal: [0.0, 0.0, 1.0],
     transmit_axis: false,
+    volume: bsdf_probe::THIN_WALLED,
 };
 
 impl Case {
@@ -148,16 +154,52 @@ impl Case {
             mode: 0,
             count,
             seed,
+            volume: self.volume,
+            _pad: [0; 3],
         }
     }
 
-    /// The histogram's axis: the mirror direction of wo, or -wo.
+    /// Indices of refraction in front of the normal (wo's side) and behind it: 1 and 1
+    /// for thin-walled transmission.
+    fn iors(&self) -> (f64, f64) {
+        let ior = self.ior as f64;
+        match self.volume {
+            bsdf_probe::ENTERING => (1.0, ior),
+            bsdf_probe::LEAVING => (ior, 1.0),
+            _ => (1.0, 1.0),
+        }
+    }
+
+    /// The ior on the side of `w`.
+    fn ior_at(&self, w: V3) -> f64 {
+        let (front, back) = self.iors();
+        if dot(w, normalize(self.normal)) >= 0.0 {
+            front
+        } else {
+            back
+        }
+    }
+
+    /// The histogram's axis: the mirror direction of wo, or -wo (refracted for a solid).
     fn axis(&self) -> V3 {
         let wo = self.wo();
-        if self.transmit_axis {
+        let n = normalize(self.normal);
+        if self.transmit_axis && self.volume != bsdf_probe::THIN_WALLED {
+            let (front, back) = self.iors();
+            let eta = back / front;
+            let c = dot(wo, n);
+            let sin2_t = (1.0 - c * c) / (eta * eta);
+            if sin2_t < 1.0 {
+                let k = c / eta - (1.0 - sin2_t).sqrt();
+                return normalize([
+                    -wo[0] / eta + k * n[0],
+                    -wo[1] / eta + k * n[1],
+                    -wo[2] / eta + k * n[2],
+                ]);
+            }
+        } else if self.transmit_axis {
             return [-wo[0], -wo[1], -wo[2]];
         }
-        let n = normalize(self.normal);
         let c = 2.0 * dot(wo, n);
         normalize([c * n[0] - wo[0], c * n[1] - wo[1], c * n[2] - wo[2]])
     }
@@ -245,7 +287,50 @@ fn cases() -> Vec<Case> {
             theta_o: 50.0,
             ..BASE
         },
+        Case {
+            name: "solid half transmission r0.4 entering tilted",
+            transmission: 0.5,
+            roughness: 0.4,
+            theta_o: 40.0,
+            normal: [0.3, -0.5, 0.8],
+            transmit_axis: true,
+            volume: bsdf_probe::ENTERING,
+            ..BASE
+        },
     ]
+    .into_iter()
+    .chain(solid_dielectric_cases())
+    .collect()
+}
+
+/// The rough dielectric (KHR_materials_volume): entering and leaving, roughness 0.1 and
+/// 0.5, ior 1.5 and 1.33, wo at 30 and 75 degrees (beyond the critical angle leaving).
+fn solid_dielectric_cases() -> Vec<Case> {
+    let mut cases = Vec::new();
+    for (volume, side) in [
+        (bsdf_probe::ENTERING, "entering"),
+        (bsdf_probe::LEAVING, "leaving"),
+    ] {
+        for (roughness, r) in [(0.1, "r0.1"), (0.5, "r0.5")] {
+            for (ior, i) in [(1.5, "ior 1.5"), (1.33, "ior 1.33")] {
+                for (theta_o, t) in [(30.0, "30deg"), (75.0, "75deg")] {
+                    let name = format!("solid glass {side} {r} {i} {t}");
+                    cases.push(Case {
+                        name: Box::leak(name.into_boxed_str()),
+                        base_color: [1.0, 1.0, 1.0],
+                        transmission: 1.0,
+                        roughness,
+                        ior,
+                        theta_o,
+                        transmit_axis: true,
+                        volume,
+                        ..BASE
+                    });
+                }
+            }
+        }
+    }
+    cases
 }
 
 // Histogram: x in [0, 1) with the angle from the axis theta = pi x^4 (bins crowd the
@@ -286,30 +371,62 @@ fn bin_of(axis: V3, d: V3) -> usize {
     ix * NPHI + ip
 }
 
-/// Probability of each bin under `bsdf_pdf` (midpoint rule, SUB x SUB per bin).
+/// Midpoints per bin side where a narrow lobe peaks inside a bin (a lobe away from the
+/// histogram's axis, as the reflection of a rough solid dielectric about a refracted
+/// axis), and the most bins so refined.
+const SUB_FINE: usize = 64;
+const MAX_FINE_BINS: usize = 256;
+
+/// Probability of each bin under `bsdf_pdf` (midpoint rule, SUB x SUB per bin; bins
+/// whose midpoints vary by more than a factor 4 about their mean again with SUB_FINE).
 fn integrate_pdf(ctx: &Context, case: &Case) -> Vec<f64> {
     let axis = case.axis();
-    let mut dirs = Vec::with_capacity(NX * NPHI * SUB * SUB);
-    let mut jac = Vec::with_capacity(dirs.capacity());
     let (dx, dphi) = (1.0 / NX as f64, 2.0 * PI / NPHI as f64);
-    for ix in 0..NX {
-        for ip in 0..NPHI {
-            for sx in 0..SUB {
-                for sp in 0..SUB {
-                    let x = (ix as f64 + (sx as f64 + 0.5) / SUB as f64) * dx;
-                    let phi = (ip as f64 + (sp as f64 + 0.5) / SUB as f64) * dphi;
+    // pdf x Jacobian at sub x sub midpoints of each bin in `bins`.
+    let sample = |bins: &[usize], sub: usize| -> Vec<f64> {
+        if bins.is_empty() {
+            return Vec::new();
+        }
+        let mut dirs = Vec::with_capacity(bins.len() * sub * sub);
+        let mut jac = Vec::with_capacity(dirs.capacity());
+        for &bin in bins {
+            let (ix, ip) = (bin / NPHI, bin % NPHI);
+            for sx in 0..sub {
+                for sp in 0..sub {
+                    let x = (ix as f64 + (sx as f64 + 0.5) / sub as f64) * dx;
+                    let phi = (ip as f64 + (sp as f64 + 0.5) / sub as f64) * dphi;
                     let (d, j) = bin_direction(axis, x, phi);
                     dirs.push(f32x3(d));
                     jac.push(j);
                 }
             }
         }
-    }
-    let answers = probe(ctx, case.params(0, 0), &dirs);
+        let answers = probe(ctx, case.params(0, 0), &dirs);
+        answers
+            .iter()
+            .zip(&jac)
+            .map(|(a, j)| a[0] as f64 * j)
+            .collect()
+    };
+    let all: Vec<usize> = (0..NX * NPHI).collect();
+    let values = sample(&all, SUB);
     let cell = dx * dphi / (SUB * SUB) as f64;
     let mut bins = vec![0.0; NX * NPHI];
-    for (i, a) in answers.iter().enumerate() {
-        bins[i / (SUB * SUB)] += a[0] as f64 * jac[i] * cell;
+    let mut peaked = Vec::new();
+    for (bin, v) in values.chunks(SUB * SUB).enumerate() {
+        let sum: f64 = v.iter().sum();
+        bins[bin] = sum * cell;
+        let max = v.iter().cloned().fold(0.0, f64::max);
+        if bins[bin] > 1e-5 && max > 4.0 * sum / (SUB * SUB) as f64 {
+            peaked.push(bin);
+        }
+    }
+    peaked.sort_by(|a, b| bins[*b].partial_cmp(&bins[*a]).unwrap());
+    peaked.truncate(MAX_FINE_BINS);
+    let fine = sample(&peaked, SUB_FINE);
+    let fine_cell = dx * dphi / (SUB_FINE * SUB_FINE) as f64;
+    for (&bin, v) in peaked.iter().zip(fine.chunks(SUB_FINE * SUB_FINE)) {
+        bins[bin] = v.iter().sum::<f64>() * fine_cell;
     }
     bins
 }
@@ -500,13 +617,22 @@ fn bsdf_sample_follows_bsdf_pdf_chi_square() {
 }
 
 /// Mean and standard error of the sampled f cos / pdf per channel: the directional
-/// albedo, the integral of f cos over the sphere.
+/// albedo, the integral of f cos over the sphere. For a solid dielectric, of the
+/// energy: the radiance form's transmitted weight times (n_i / n_o)^2.
 fn albedo(ctx: &Context, case: &Case, n: u32) -> [(f64, f64); 3] {
     let samples = probe(ctx, case.params(n, 5), &[]);
+    let n_o = case.ior_at(case.wo());
     [0, 1, 2].map(|c| {
         let xs: Vec<f64> = samples
             .iter()
-            .map(|a| if a[3] > 0.0 { a[4 + c] as f64 } else { 0.0 })
+            .map(|a| {
+                if a[3] > 0.0 {
+                    let n_i = case.ior_at([a[0] as f64, a[1] as f64, a[2] as f64]);
+                    a[4 + c] as f64 * (n_i / n_o).powi(2)
+                } else {
+                    0.0
+                }
+            })
             .collect();
         common::mean_and_error(&xs)
     })
@@ -606,6 +732,39 @@ fn white_furnace_integral_of_f_cos_is_at_most_one() {
                 ..BASE
             },
         ),
+        (
+            "solid glass entering (reflected + refracted)",
+            Case {
+                base_color: white,
+                transmission: 1.0,
+                roughness: 0.0,
+                theta_o: 70.0,
+                volume: bsdf_probe::ENTERING,
+                ..BASE
+            },
+        ),
+        (
+            "solid glass leaving (reflected + refracted)",
+            Case {
+                base_color: white,
+                transmission: 1.0,
+                roughness: 0.0,
+                theta_o: 30.0,
+                volume: bsdf_probe::LEAVING,
+                ..BASE
+            },
+        ),
+        (
+            "solid glass leaving (total internal reflection)",
+            Case {
+                base_color: white,
+                transmission: 1.0,
+                roughness: 0.0,
+                theta_o: 60.0,
+                volume: bsdf_probe::LEAVING,
+                ..BASE
+            },
+        ),
     ] {
         let samples = probe(&ctx, case.params(1 << 16, 9), &[]);
         assert!(
@@ -656,10 +815,13 @@ fn bsdf_is_reciprocal_and_lambert_is_unchanged() {
             if ci < 1e-3 {
                 continue;
             }
+            // Solid dielectrics in radiance form: f(wo, wi) / n_o^2 = f(wi, wo) / n_i^2
+            // (Veach 1997 eq. 5.14); 1 and 1 elsewhere.
+            let (n_o, n_i) = (case.ior_at(wo), case.ior_at(wi));
             for c in 0..3 {
                 // f(wo, wi) = eval(wo, wi) / |cos_i| = eval(wi, wo) / |cos_o|.
-                let f = a[1 + c] as f64 / ci;
-                let g = a[5 + c] as f64 / co;
+                let f = a[1 + c] as f64 / ci / (n_o * n_o);
+                let g = a[5 + c] as f64 / co / (n_i * n_i);
                 assert!(
                     (f - g).abs() <= 2e-3 * f.abs().max(g.abs()) + 1e-6,
                     "{}: f(wo, wi) {f} != f(wi, wo) {g} at wi {wi:?}",

@@ -116,7 +116,10 @@ pub struct Material {
     pub emissive_texture: i32,
     /// Hemispherical albedo's largest channel (`scene::Material::reflectance`).
     pub reflectance: f32,
-    pub _pad: u32,
+    /// Absorption coefficient per unit length inside a solid dielectric
+    /// (`scene::Material::absorption`; `material_flag::VOLUME`), 0 for none.
+    pub absorption: [f32; 3],
+    pub _pad: [u32; 2],
 }
 
 /// A material's use of a texture (binding TEXTURE_REFS; `Material::*_texture` index
@@ -376,6 +379,11 @@ pub struct BsdfProbeParams {
     pub mode: u32,
     pub count: u32,
     pub seed: u32,
+    /// `shared::bsdf_probe::THIN_WALLED`, `ENTERING` or `LEAVING`: how a transmissive
+    /// surface is shaded (a solid dielectric seen from outside or inside, the normal
+    /// on wo's side in both).
+    pub volume: u32,
+    pub _pad: [u32; 3],
 }
 
 /// One BDPT subpath in flight, eye or light (binding PATH_STATES of the BDPT kernels):
@@ -479,7 +487,8 @@ const _: () = {
     assert!(size_of::<TriangleShading>() == 84);
     assert!(offset_of!(TriangleShading, material) == 36);
     assert!(offset_of!(TriangleShading, c0) == 48);
-    assert!(size_of::<Material>() == 96);
+    assert!(size_of::<Material>() == 112);
+    assert!(offset_of!(Material, absorption) == 92);
     assert!(offset_of!(Material, ior) == 48);
     assert!(offset_of!(Material, flags) == 68);
     assert!(offset_of!(Material, reflectance) == 88);
@@ -514,7 +523,7 @@ const _: () = {
     assert!(size_of::<BdptParams>() == 32);
     assert!(size_of::<SplatPixel>() == 24);
     assert!(offset_of!(FilterDispatchParams, k_spatial) == 20);
-    assert!(size_of::<BsdfProbeParams>() == 80);
+    assert!(size_of::<BsdfProbeParams>() == 96);
     assert!(offset_of!(BsdfProbeParams, wo) == 48);
     assert!(offset_of!(BsdfProbeParams, mode) == 68);
 };

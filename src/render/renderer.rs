@@ -176,6 +176,10 @@ impl<'c> Renderer<'c> {
                 if m.double_sided {
                     flags |= material_flag::DOUBLE_SIDED;
                 }
+                if m.is_volume() {
+                    // Paths inside a closed solid reach its surfaces from the back.
+                    flags |= material_flag::VOLUME | material_flag::DOUBLE_SIDED;
+                }
                 let alpha_cutoff = match m.alpha_mode {
                     AlphaMode::Opaque => 0.0,
                     AlphaMode::Mask { cutoff } => {
@@ -205,7 +209,8 @@ impl<'c> Renderer<'c> {
                     normal_texture: slot(&m.normal_texture),
                     emissive_texture: slot(&m.emissive_texture),
                     reflectance: m.reflectance(),
-                    _pad: 0,
+                    absorption: m.absorption().into(),
+                    _pad: [0; 2],
                 }
             })
             .collect();

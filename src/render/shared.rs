@@ -82,6 +82,10 @@ pub mod path_flag {
     pub const HAS_PRIMARY: u32 = 4;
     /// A regenerated path whose first vertex, the cached primary hit, is shaded next bounce.
     pub const PRIMARY_PENDING: u32 = 8;
+    /// The path is inside a solid dielectric (KHR_materials_volume) whose material
+    /// index is `flags >> MEDIUM_SHIFT` (one medium at a time: no nesting).
+    pub const IN_MEDIUM: u32 = 16;
+    pub const MEDIUM_SHIFT: u32 = 16;
 }
 
 /// Bits of `Material::flags`.
@@ -91,6 +95,9 @@ pub mod material_flag {
     pub const ALPHA_MASK: u32 = 2;
     /// alphaMode BLEND: stochastic transparency.
     pub const ALPHA_BLEND: u32 = 4;
+    /// A solid dielectric (KHR_materials_volume, thicknessFactor > 0, transmissive):
+    /// refracts and absorbs inside; always shaded as double-sided.
+    pub const VOLUME: u32 = 8;
 }
 
 /// Bits of `TextureRef::flags`: how a texture is decoded, filtered and addressed.
@@ -212,6 +219,11 @@ pub mod bsdf_probe {
     /// with wo and wi swapped (4), then 0 (4).
     pub const EVALUATE: u32 = 1;
     pub const WORDS: u32 = 12;
+    /// `BsdfProbeParams::volume`: thin-walled transmission, or a solid dielectric
+    /// entered (wo outside) or left (wo inside).
+    pub const THIN_WALLED: u32 = 0;
+    pub const ENTERING: u32 = 1;
+    pub const LEAVING: u32 = 2;
 }
 
 const _: () = assert!(FILTER_TILE * FILTER_TILE == WORKGROUP_SIZE);
@@ -257,9 +269,12 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("PATH_LANE_DONE", path_flag::LANE_DONE),
     ("PATH_HAS_PRIMARY", path_flag::HAS_PRIMARY),
     ("PATH_PRIMARY_PENDING", path_flag::PRIMARY_PENDING),
+    ("PATH_IN_MEDIUM", path_flag::IN_MEDIUM),
+    ("PATH_MEDIUM_SHIFT", path_flag::MEDIUM_SHIFT),
     ("MATERIAL_DOUBLE_SIDED", material_flag::DOUBLE_SIDED),
     ("MATERIAL_ALPHA_MASK", material_flag::ALPHA_MASK),
     ("MATERIAL_ALPHA_BLEND", material_flag::ALPHA_BLEND),
+    ("MATERIAL_VOLUME", material_flag::VOLUME),
     ("FEATURE_TEXTURES", scene_feature::TEXTURES),
     ("FEATURE_NORMAL_MAPS", scene_feature::NORMAL_MAPS),
     ("FEATURE_SPECULAR", scene_feature::SPECULAR),
@@ -295,6 +310,9 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("BSDF_PROBE_SAMPLE", bsdf_probe::SAMPLE),
     ("BSDF_PROBE_EVALUATE", bsdf_probe::EVALUATE),
     ("BSDF_PROBE_WORDS", bsdf_probe::WORDS),
+    ("BSDF_PROBE_THIN_WALLED", bsdf_probe::THIN_WALLED),
+    ("BSDF_PROBE_ENTERING", bsdf_probe::ENTERING),
+    ("BSDF_PROBE_LEAVING", bsdf_probe::LEAVING),
     ("FILTER_SPEC_DEMODULATE", filter_spec::DEMODULATE),
     ("FILTER_SPEC_COLOR_WEIGHT", filter_spec::COLOR_WEIGHT),
 ];

@@ -1275,8 +1275,9 @@ fn convert_material_factors(m: &gltf::Material, unmodelled: &mut BTreeSet<String
         // Path tracing computes occlusion; baked AO would darken it twice (README).
         note("occlusionTexture (ignored: the path tracer computes occlusion itself)");
     }
-    if m.volume().is_some() {
-        note("KHR_materials_volume (rendered thin-walled)");
+    if m.volume().is_some_and(|v| v.thickness_texture().is_some()) {
+        // The path tracer measures the distance inside; thickness is only a hint.
+        note("KHR_materials_volume thicknessTexture (ignored: distances are traced)");
     }
     if m.unlit() {
         note("KHR_materials_unlit");
@@ -1323,6 +1324,38 @@ fn convert_material_factors(m: &gltf::Material, unmodelled: &mut BTreeSet<String
             .map_or(0.0, |t| unit(t.transmission_factor(), 0.0)),
         emission: sanitize(Vec3::from(e) * strength),
         double_sided: m.double_sided(),
+        ..volume(m)
+    }
+}
+
+/// KHR_materials_volume: thicknessFactor 0 (or no extension) is thin-walled; otherwise
+/// the mesh is a closed solid, wound outward, with attenuationColor (clamped to [0, 1])
+/// over attenuationDistance (positive; infinity without: no absorption).
+fn volume(m: &gltf::Material) -> Material {
+    let Some(v) = m.volume() else {
+        return Material::default();
+    };
+    let thickness = v.thickness_factor();
+    let thickness = if thickness.is_finite() {
+        thickness.max(0.0)
+    } else {
+        0.0
+    };
+    let c = Vec3::from(v.attenuation_color());
+    let distance = v.attenuation_distance();
+    Material {
+        thin_walled: thickness == 0.0,
+        thickness,
+        attenuation_color: if c.is_finite() {
+            c.clamp(Vec3::ZERO, Vec3::ONE)
+        } else {
+            Vec3::ONE
+        },
+        attenuation_distance: if distance > 0.0 {
+            distance
+        } else {
+            f32::INFINITY
+        },
         ..Material::default()
     }
 }

@@ -133,6 +133,19 @@ pub struct Material {
     pub specular_color: Vec3,
     /// KHR_materials_transmission: transmissionFactor (0 without).
     pub transmission: f32,
+    /// KHR_materials_volume absent or thicknessFactor 0: a transmissive surface is an
+    /// infinitely thin wall (the extension's thin-walled BTDF). Otherwise the mesh
+    /// bounds a solid dielectric (closed, wound outward): light refracts at its
+    /// surface and is absorbed inside (Beer-Lambert).
+    pub thin_walled: bool,
+    /// KHR_materials_volume thicknessFactor (0 without; kept for reference: the path
+    /// tracer measures the distance travelled inside instead).
+    pub thickness: f32,
+    /// KHR_materials_volume attenuationColor and attenuationDistance: white light
+    /// travelling `attenuation_distance` inside keeps `attenuation_color` (white and
+    /// infinity without: no absorption).
+    pub attenuation_color: Vec3,
+    pub attenuation_distance: f32,
     /// Emitted radiance: emissiveFactor x KHR_materials_emissive_strength.
     pub emission: Vec3,
     pub double_sided: bool,
@@ -157,6 +170,10 @@ impl Default for Material {
             specular: 0.0,
             specular_color: Vec3::ONE,
             transmission: 0.0,
+            thin_walled: true,
+            thickness: 0.0,
+            attenuation_color: Vec3::ONE,
+            attenuation_distance: f32::INFINITY,
             emission: Vec3::ZERO,
             double_sided: false,
             base_color_texture: None,
@@ -203,6 +220,25 @@ impl Material {
     /// The largest channel of [`Self::albedo`] (untinted), in [0, 1].
     pub fn reflectance(&self) -> f32 {
         clamp_reflectance(self.albedo(Vec3::ONE).max_element())
+    }
+
+    /// Whether the material is a solid dielectric volume: transmissive and not
+    /// thin-walled (KHR_materials_volume with thicknessFactor > 0).
+    pub fn is_volume(&self) -> bool {
+        self.transmission > 0.0 && !self.thin_walled
+    }
+
+    /// The absorption coefficient inside the volume per unit length,
+    /// sigma_a = -ln(attenuationColor) / attenuationDistance (KHR_materials_volume:
+    /// transmittance attenuationColor^(d / attenuationDistance) = exp(-sigma_a d)); 0
+    /// for no absorption. A black attenuation colour is taken as 1e-6 so that
+    /// sigma_a stays finite.
+    pub fn absorption(&self) -> Vec3 {
+        if !self.is_volume() || !(self.attenuation_distance.is_finite()) {
+            return Vec3::ZERO;
+        }
+        let c = self.attenuation_color.clamp(Vec3::splat(1e-6), Vec3::ONE);
+        Vec3::new(-c.x.ln(), -c.y.ln(), -c.z.ln()) / self.attenuation_distance
     }
 
     pub fn is_emissive(&self) -> bool {
@@ -618,7 +654,9 @@ impl Scene {
         for m in &self.materials {
             h.floats(&m.base_color.to_array());
             h.floats(&m.emission.to_array());
-            h.bytes(&[m.double_sided as u8]);
+            h.bytes(&[m.double_sided as u8, m.thin_walled as u8]);
+            h.floats(&m.attenuation_color.to_array());
+            h.floats(&[m.attenuation_distance]);
             for r in [
                 &m.base_color_texture,
                 &m.metallic_roughness_texture,
