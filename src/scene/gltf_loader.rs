@@ -22,6 +22,7 @@ const MODELLED_EXTENSIONS: &[&str] = &[
     "KHR_materials_specular",
     "KHR_materials_ior",
     "KHR_materials_transmission",
+    "KHR_materials_volume",
     "KHR_texture_transform",
     "KHR_lights_punctual",
 ];
