@@ -39,7 +39,15 @@ pub(super) fn check_settings(
     camera: &Camera,
     features: crate::scene::ShadingFeatures,
     delta_surfaces: bool,
+    solid_dielectrics: bool,
 ) -> Result<(), RenderError> {
+    if solid_dielectrics {
+        return Err(RenderError::Settings(
+            "BDPT does not track media: this scene has solid glass (KHR_materials_volume), \
+             which it would render thin-walled; render it with --mode pr or no"
+                .into(),
+        ));
+    }
     if delta_surfaces {
         // Connections cannot end on a delta vertex and the MIS bookkeeping of the
         // kernels has no delta case yet: such paths would be lost, a bias.
