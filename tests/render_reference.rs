@@ -131,18 +131,24 @@ fn no_and_pr_match_the_mitsuba_reference_and_each_other() {
         );
     }
 
+    assert_means_agree("PR vs NO", &pr_ch, &no_ch);
+    common::assert_clean(&ctx);
+}
+
+/// Channel means (mean, standard error) of two independent estimators agree within 3
+/// sigma of their difference and 1%.
+fn assert_means_agree(what: &str, a: &[(f64, f64)], b: &[(f64, f64)]) {
     for c in 0..3 {
-        let d = pr_ch[c].0 - no_ch[c].0;
-        let err = (pr_ch[c].1.powi(2) + no_ch[c].1.powi(2)).sqrt();
+        let d = a[c].0 - b[c].0;
+        let err = (a[c].1.powi(2) + b[c].1.powi(2)).sqrt();
         assert!(
-            d.abs() < 3.0 * err && (d / no_ch[c].0).abs() < 0.01,
-            "PR vs NO channel {c}: {:.5} vs {:.5} (3 sigma {:.5})",
-            pr_ch[c].0,
-            no_ch[c].0,
+            d.abs() < 3.0 * err && (d / b[c].0).abs() < 0.01,
+            "{what} channel {c}: {:.5} vs {:.5} (3 sigma {:.5})",
+            a[c].0,
+            b[c].0,
             3.0 * err
         );
     }
-    common::assert_clean(&ctx);
 }
 
 /// Both BDPT modes against the Mitsuba reference (mean bias, 16x16 blocks) and against
@@ -162,17 +168,7 @@ fn bdpt_matches_the_mitsuba_reference_and_path_tracing() {
         let (img, ch, images) =
             common::render_batches(&renderer, &settings(mode), &scene.camera, 64, 8);
         check_against(name, &img, &ch, &images, &reference, true);
-        for c in 0..3 {
-            let d = ch[c].0 - pt_ch[c].0;
-            let err = (ch[c].1.powi(2) + pt_ch[c].1.powi(2)).sqrt();
-            assert!(
-                d.abs() < 3.0 * err && (d / pt_ch[c].0).abs() < 0.01,
-                "{name} vs PT channel {c}: {:.5} vs {:.5} (3 sigma {:.5})",
-                ch[c].0,
-                pt_ch[c].0,
-                3.0 * err
-            );
-        }
+        assert_means_agree(&format!("{name} vs PT"), &ch, &pt_ch);
     }
     common::assert_clean(&ctx);
 }

@@ -72,8 +72,8 @@ impl Gltf {
         )
     }
 
-    /// A VEC4 float accessor (e.g. COLOR_0 with alpha).
-    pub fn vec4(&mut self, data: &[[f32; 4]]) -> usize {
+    /// A float accessor of `N`-component elements of GLSL-like type `kind` ("VEC2"...).
+    fn floats<const N: usize>(&mut self, data: &[[f32; N]], kind: &str) -> usize {
         let bytes: Vec<u8> = data
             .iter()
             .flatten()
@@ -82,22 +82,18 @@ impl Gltf {
         let view = self.view(&bytes);
         self.push(
             "accessors",
-            json!({"bufferView": view, "componentType": 5126, "count": data.len(), "type": "VEC4"}),
+            json!({"bufferView": view, "componentType": 5126, "count": data.len(), "type": kind}),
         )
+    }
+
+    /// A VEC4 float accessor (e.g. COLOR_0 with alpha).
+    pub fn vec4(&mut self, data: &[[f32; 4]]) -> usize {
+        self.floats(data, "VEC4")
     }
 
     /// A VEC2 float accessor (TEXCOORD_n).
     pub fn vec2(&mut self, data: &[[f32; 2]]) -> usize {
-        let bytes: Vec<u8> = data
-            .iter()
-            .flatten()
-            .flat_map(|c| c.to_le_bytes())
-            .collect();
-        let view = self.view(&bytes);
-        self.push(
-            "accessors",
-            json!({"bufferView": view, "componentType": 5126, "count": data.len(), "type": "VEC2"}),
-        )
+        self.floats(data, "VEC2")
     }
 
     /// A texture of an image embedded as a data URI (`mime`, `bytes`) with `sampler`
