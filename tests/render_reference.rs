@@ -88,12 +88,18 @@ fn check_against(
     }
 }
 
+/// The Mitsuba reference of the built-in Cornell box (None, with the notice of
+/// `common::shared`, where ../shared is missing).
+fn cornell_reference() -> Option<Image> {
+    let path = common::shared("reference/cornell-box/cornell-box-16k.exr")?;
+    Some(Image::read_exr(&path).expect("reading the reference EXR"))
+}
+
 #[test]
 fn no_and_pr_match_the_mitsuba_reference_and_each_other() {
-    let Some(path) = common::shared("reference/cornell-box/cornell-box-16k.exr") else {
+    let Some(reference) = cornell_reference() else {
         return;
     };
-    let reference = Image::read_exr(&path).expect("reading the reference EXR");
     let ctx = common::gpu();
     let scene = pathregen::scene::cornell_box();
     let renderer = Renderer::new(&ctx, &scene).unwrap();
@@ -155,10 +161,9 @@ fn assert_means_agree(what: &str, a: &[(f64, f64)], b: &[(f64, f64)]) {
 /// path tracing (NO), each within the noise of independent renders.
 #[test]
 fn bdpt_matches_the_mitsuba_reference_and_path_tracing() {
-    let Some(path) = common::shared("reference/cornell-box/cornell-box-16k.exr") else {
+    let Some(reference) = cornell_reference() else {
         return;
     };
-    let reference = Image::read_exr(&path).expect("reading the reference EXR");
     let ctx = common::gpu();
     let scene = pathregen::scene::cornell_box();
     let renderer = Renderer::new(&ctx, &scene).unwrap();
