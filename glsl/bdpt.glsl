@@ -45,6 +45,60 @@ float strategy_weight(uint s, uint t, float w) {
     return (bdpt.flags & BDPT_UNWEIGHTED) != 0u ? 1.0 : w;
 }
 
+// Debug path records (BdptParams::record_slots > 0; src/render/bdpt.rs PathRecord):
+// per job, slot 0 the header, 1 the y_0 of the job's light subpath, 2 .. 2 + lm the eye
+// subpath's z_1 .. z_lm, then the recorded path x_0 .. x_{k-1}.
+bool recording_paths() {
+    return bdpt.record_slots != 0u;
+}
+
+uint record_slot(uint job, uint i) {
+    return bdpt.record_base + job * bdpt.record_slots + i;
+}
+
+// Slot of the recorded path's vertex x_i.
+uint record_path_slot(uint job, uint i) {
+    return record_slot(job, 2u + frame.max_depth + i);
+}
+
+// A surface point of a record: position, scene-order triangle, barycentrics.
+LightVertex record_point(vec3 position, uint bvh_triangle, vec2 b) {
+    LightVertex r;
+    r.position = position;
+    r.triangle = triangle_shading[bvh_triangle].source_index;
+    r.arrival = vec3(0.0);
+    r.b1 = b.x;
+    r.throughput = vec3(0.0);
+    r.b2 = b.y;
+    r.d_vcm = 0.0;
+    r.d_vc = 0.0;
+    r.path_vertices = 0u;
+    r._pad = 0u;
+    return r;
+}
+
+// The record's light vertex y_i of light subpath `path` (i >= 1) as a record point.
+LightVertex record_light_vertex(uint path, uint i) {
+    LightVertex v = light_vertices[light_vertex_index(path, i)];
+    return record_point(v.position, v.triangle, vec2(v.b1, v.b2));
+}
+
+// Whether job's record is still empty and (s, t) is the strategy being recorded.
+bool wants_record(uint job, uint s, uint t) {
+    return recording_paths() && s == bdpt.strategy_s && t == bdpt.strategy_t
+        && light_vertices[record_slot(job, 0u)].path_vertices == 0u;
+}
+
+// Closes job's record of a k-segment path made by (s, t) with MIS weight w and
+// weighted contribution c (to the pixel's estimate, before light tracing's P / M).
+void finish_record(uint job, uint s, uint t, uint k, float w, vec3 c) {
+    LightVertex h = record_point(c, 0u, vec2(w, 0.0));
+    h.triangle = s;
+    h._pad = t;
+    h.path_vertices = k;
+    light_vertices[record_slot(job, 0u)] = h;
+}
+
 // The surface at a stored light vertex, rebuilt as the light subpath's hit made it.
 Surface light_vertex_surface(LightVertex v) {
     TriangleHit h;

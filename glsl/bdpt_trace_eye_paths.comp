@@ -81,6 +81,13 @@ void start_job(inout SubpathState s, uint job) {
     s.d_vc = 0.0;
 }
 
+// Debug records: the eye subpath's z_d .. z_1 as the path's x_first .. x_{first+d-1}.
+void record_eye_vertices(uint job, uint first, uint d) {
+    for (uint m = 0u; m < d; m++) {
+        light_vertices[record_path_slot(job, first + m)] = light_vertices[record_slot(job, 1u + d - m)];
+    }
+}
+
 void end_path(inout SubpathState s) {
     vec3 radiance = s.radiance;
     if (any(isnan(radiance)) || any(isinf(radiance))) {
@@ -126,14 +133,20 @@ vec3 next_event(inout SubpathState s, Surface surf, vec3 wo, float q, uint t) {
         * abs(dot(surf.geometric_normal, wi)) / dist2;
     float w_eye_side = mis(emitted_pdf_area) * (s.d_vcm + s.d_vc * mis(bsdf_rev));
     float w = strategy_weight(1u, t, 1.0 / (w_light_side + 1.0 + w_eye_side));
-    if (!(w > 0.0)) {
+    // (A recorded path keeps its weight, whatever it is, for the test to check.)
+    if (!(w > 0.0) && !wants_record(s.job, 1u, t)) {
         return vec3(0.0);
     }
     shadow_rays += 1u;
     if (trace_any(origin, wi, dist * (1.0 - 1e-4))) {
         return vec3(0.0);
     }
-    return ls.radiance * f * (w / light_pdf);
+    if (wants_record(s.job, 1u, t)) {
+        light_vertices[record_path_slot(s.job, 0u)] = record_point(ls.position, light.index, ls.b);
+        record_eye_vertices(s.job, 1u, t - 1u);
+        finish_record(s.job, 1u, t, t, w, s.throughput * ls.radiance * f * (w / light_pdf));
+    }
+    return w > 0.0 ? ls.radiance * f * (w / light_pdf) : vec3(0.0);
 }
 
 // Strategies s >= 2, t = depth + 1: the eye vertex z joined to y_1, y_2, ... of one
@@ -180,14 +193,23 @@ vec3 connect_to_light_subpath(inout SubpathState s, Surface surf, vec3 wo, float
         float w_eye_side = mis(light_pdf_area) * (s.d_vcm + s.d_vc * mis(eye_rev));
         float w = strategy_weight(i + 1u, depth + 1u, 1.0 / (w_light_side + 1.0 + w_eye_side));
         vec3 c = f_z * f_y * v.throughput * (w / dist2);
-        if (!(w > 0.0) || all(equal(c, vec3(0.0)))) {
+        bool recorded = wants_record(s.job, i + 1u, depth + 1u);
+        if (!recorded && (!(w > 0.0) || all(equal(c, vec3(0.0))))) {
             continue;
         }
         shadow_rays += 1u;
         if (trace_any(origin, w_zy, length(v.position - origin) * (1.0 - 1e-4))) {
             continue;
         }
-        sum += c;
+        if (recorded) {
+            light_vertices[record_path_slot(s.job, 0u)] = light_vertices[record_slot(path, 1u)];
+            for (uint j = 1u; j <= i; j++) {
+                light_vertices[record_path_slot(s.job, j)] = record_light_vertex(path, j);
+            }
+            record_eye_vertices(s.job, i + 1u, depth);
+            finish_record(s.job, i + 1u, depth + 1u, i + 1u + depth, w, s.throughput * c);
+        }
+        sum += w > 0.0 ? c : vec3(0.0);
     }
     return sum;
 }
@@ -211,6 +233,9 @@ void trace_bounce(inout SubpathState s) {
         end_path(s);
         return;
     }
+    if (recording_paths()) {
+        light_vertices[record_slot(s.job, 1u + s.depth)] = record_point(surf.position, h.triangle, vec2(h.b1, h.b2));
+    }
     vec3 wo = -s.ray_direction;
     float cos_in = abs(dot(surf.geometric_normal, wo));
     s.d_vcm *= mis(h.t * h.t);
@@ -228,6 +253,10 @@ void trace_bounce(inout SubpathState s) {
             w = 1.0 / (1.0 + mis(pdf_area) * s.d_vcm + mis(emitted_pdf) * s.d_vc);
         }
         s.radiance += s.throughput * surf.emission * strategy_weight(0u, t, w);
+        if (wants_record(s.job, 0u, t)) {
+            record_eye_vertices(s.job, 0u, s.depth);
+            finish_record(s.job, 0u, t, s.depth, w, s.throughput * surf.emission * w);
+        }
     }
     if (s.depth >= frame.max_depth) {
         end_path(s);  // the lm cut (§3.3)

@@ -87,16 +87,27 @@ void connect_to_camera(SubpathState s, Surface surf, vec3 w_light, uint i) {
     float rev_pdf = bsdf_pdf(surf, w_camera, w_light) * continuation_probability(surf);
     float w_light_side = mis(camera_pdf_area) * (s.d_vcm + s.d_vc * mis(rev_pdf));
     float w = strategy_weight(i + 1u, 1u, 1.0 / (1.0 + w_light_side));
-    if (!(w > 0.0)) {
+    bool recorded = wants_record(s.job, i + 1u, 1u);
+    if (!(w > 0.0) && !recorded) {
         return;
     }
     vec3 value = s.throughput * f * (we * w / dist2);
-    if (any(isnan(value)) || any(isinf(value)) || all(equal(value, vec3(0.0)))) {
+    if (!recorded && (any(isnan(value)) || any(isinf(value)) || all(equal(value, vec3(0.0))))) {
         return;
     }
     vec3 origin = offset_ray_origin(surf.position, surf.geometric_normal);
     shadow_rays += 1u;
     if (trace_any(origin, w_camera, length(frame.camera_origin - origin) * (1.0 - 1e-4))) {
+        return;
+    }
+    if (recorded) {
+        light_vertices[record_path_slot(s.job, 0u)] = light_vertices[record_slot(s.job, 1u)];
+        for (uint j = 1u; j <= i; j++) {
+            light_vertices[record_path_slot(s.job, j)] = record_light_vertex(s.job, j);
+        }
+        finish_record(s.job, i + 1u, 1u, i + 1u, w, value);
+    }
+    if (!(w > 0.0) || any(isnan(value)) || any(isinf(value))) {
         return;
     }
     splat_channel(pixel, 0u, value.r);
@@ -136,6 +147,9 @@ void start_light_path(inout SubpathState s, uint job) {
         s.flags = 0u;
         light_paths += 1u;
         return;
+    }
+    if (recording_paths()) {
+        light_vertices[record_slot(job, 1u)] = record_point(e.position, e.triangle, e.b);
     }
     s.throughput = e.radiance * (cos_light / emission_pdf);
     s.ray_origin = offset_ray_origin(e.position, e.normal);

@@ -259,9 +259,9 @@ struct BdptParams {
     uint strategy_t;
     uint path_length;
     uint flags;
+    uint record_base;
+    uint record_slots;
     uint _pad0;
-    uint _pad1;
-    uint _pad2;
 };
 
 struct SplatPixel {

@@ -126,7 +126,7 @@ void main() {
     U(probe.light_vertex.path_vertices); U(probe.light_vertex._pad);
 
     U(probe.bdpt.vertex_stride); U(probe.bdpt.strategy_s); U(probe.bdpt.strategy_t); U(probe.bdpt.path_length);
-    U(probe.bdpt.flags); U(probe.bdpt._pad0); U(probe.bdpt._pad1); U(probe.bdpt._pad2);
+    U(probe.bdpt.flags); U(probe.bdpt.record_base); U(probe.bdpt.record_slots); U(probe.bdpt._pad0);
 
     for (int c = 0; c < 3; c++) { U(probe.splat.fraction[c]); }
     for (int c = 0; c < 3; c++) { U(probe.splat.whole[c]); }

@@ -25,6 +25,8 @@ struct LightSample {
     vec3 radiance;
     // Area pdf: pick probability / triangle area.
     float pdf_area;
+    // Barycentrics of the point on the light's triangle.
+    vec2 b;
 };
 
 // The first light whose cumulative pick probability exceeds u (binary search).
@@ -59,6 +61,7 @@ LightSample sample_light_point(vec3 from, Light light, vec2 u) {
     LightSample ls;
     Material lm = materials[triangle_shading[light.index].material];
     vec2 b = sample_triangle(u.x, u.y);
+    ls.b = b;
     ls.position = light_triangle_point(light, b, ls.normal, ls.pdf_area);
     bool front = dot(ls.normal, from - ls.position) > 0.0;
     ls.radiance = front || (lm.flags & MATERIAL_DOUBLE_SIDED) != 0u ? lm.emission : vec3(0.0);
@@ -212,6 +215,9 @@ struct LightEmission {
     // Area pdf of the point (pick probability / area) and solid-angle pdf of the direction.
     float pdf_area;
     float pdf_direction;
+    // The emissive triangle (BVH order) and the point's barycentrics on it.
+    uint triangle;
+    vec2 b;
 };
 
 LightEmission sample_light_emission(float u_pick, vec2 u_point, float u_side, vec2 u_direction) {
@@ -219,6 +225,8 @@ LightEmission sample_light_emission(float u_pick, vec2 u_point, float u_side, ve
     Light light = lights[pick_light(u_pick)];
     Material lm = materials[triangle_shading[light.index].material];
     vec2 b = sample_triangle(u_point.x, u_point.y);
+    e.triangle = light.index;
+    e.b = b;
     e.position = light_triangle_point(light, b, e.normal, e.pdf_area);
     if (!(e.pdf_area > 0.0)) {
         e.normal = vec3(0.0, 0.0, 1.0);

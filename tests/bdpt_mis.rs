@@ -125,3 +125,101 @@ fn recursive_weights_equal_the_explicit_power_heuristic_and_sum_to_one() {
         "{paths} paths: max |sum - 1| {max_sum_error:e}, max relative recursive vs explicit {max_mismatch:e}"
     );
 }
+
+/// The GPU's weights and contributions path by path: for each strategy (s, t) of path
+/// lengths 2 to 5, the kernels record, per pixel sample, the path that strategy made
+/// with the MIS weight and the weighted contribution they gave it
+/// (`BdptDebug::record_paths`; one sample per pixel, so every contribution of the
+/// strategy is recorded). From the path's vertices alone, in f64, the explicit power
+/// heuristic must give the same weight, and f / p_{s,t} the same unweighted
+/// contribution (float rounding aside: f32 positions, weights summed in f32).
+fn check_gpu_weights(name: &str, scene: &pathregen::scene::Scene) {
+    use pathregen::render::{BdptDebug, Mode, RenderSettings, Renderer};
+    let ctx = common::gpu();
+    let renderer = Renderer::new(&ctx, scene).unwrap();
+    let pdfs = light_pdf_areas(scene);
+    let camera = Pinhole::of(&scene.camera, 1.0);
+    let mut checked = 0;
+    for k in 2u32..=5 {
+        for s in 0..=k {
+            let t = k + 1 - s;
+            let settings = RenderSettings {
+                mode: Mode::BdptNo,
+                width: 32,
+                height: 32,
+                c: 1e-3,
+                seed: 5 + k * 10 + s,
+                bdpt_debug: Some(BdptDebug {
+                    strategy: Some((s, t)),
+                    record_paths: true,
+                    ..Default::default()
+                }),
+                ..Default::default()
+            };
+            let mut session = renderer.session(&settings, &scene.camera).unwrap();
+            session.run_until(1).unwrap();
+            let records = session.bdpt_path_records().unwrap();
+            let (mut signed, mut worst_weight, mut worst_contribution) = (0.0, 0f64, 0f64);
+            for r in &records {
+                assert_eq!((r.s, r.t, r.vertices.len()), (s, t, k as usize));
+                let vertices = r
+                    .vertices
+                    .iter()
+                    .map(|v| {
+                        let [b1, b2] = v.barycentrics.map(f64::from);
+                        surface_vertex(scene, &pdfs, v.triangle as usize, b1, b2)
+                    })
+                    .collect();
+                let path = FullPath { vertices, camera };
+                let explicit = path.explicit_weights()[s as usize].1;
+                let gpu = r.weight as f64;
+                assert!(
+                    (gpu - explicit).abs() <= 2e-3 + 1e-2 * explicit,
+                    "{name} ({s}, {t}): the kernel's weight {gpu} is not the power heuristic's \
+                     {explicit} ({path:?})"
+                );
+                signed += gpu - explicit;
+                worst_weight = worst_weight.max((gpu - explicit).abs());
+                // The unweighted contribution, red channel, where the path carries light
+                // and grazes no surface (there the kernels' offset ray origins change the
+                // cosines, by up to a few percent at |cos| 1e-3).
+                let cpu = path.contribution(s as usize).x;
+                if gpu > 1e-3 && cpu > 0.0 && path.min_cos() > 0.02 {
+                    let ratio = r.contribution[0] as f64 / gpu / cpu;
+                    assert!(
+                        (ratio - 1.0).abs() <= 1e-2,
+                        "{name} ({s}, {t}): the kernel's contribution / weight is {ratio} times \
+                         f / p ({path:?})"
+                    );
+                    worst_contribution = worst_contribution.max((ratio - 1.0).abs());
+                }
+            }
+            let mean = signed / records.len().max(1) as f64;
+            println!(
+                "{name} ({s}, {t}): {} paths, weight gpu - explicit: mean {mean:+.1e}, worst \
+                 {worst_weight:.1e}; contribution worst relative {worst_contribution:.1e}",
+                records.len()
+            );
+            // Rounding is unbiased: no drift of the weights of many paths.
+            assert!(
+                mean.abs() <= 1e-4,
+                "{name} ({s}, {t}): weights off by {mean} on average"
+            );
+            checked += records.len();
+        }
+    }
+    assert!(checked > 2_000, "{name}: only {checked} paths recorded");
+}
+
+/// The Cornell box (one-sided Lambert).
+#[test]
+fn gpu_weights_and_contributions_match_the_cpu_reference_cornell_box() {
+    check_gpu_weights("cornell-box", &pathregen::scene::cornell_box());
+}
+
+/// The cove study scene: a light hidden in a cove, most paths long and indirect.
+#[test]
+fn gpu_weights_and_contributions_match_the_cpu_reference_cove() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/study/cove.gltf");
+    check_gpu_weights("cove", &pathregen::scene::load_gltf(&path).unwrap());
+}

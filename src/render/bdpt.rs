@@ -84,6 +84,14 @@ pub(super) fn check_settings(
             "BDPT strategy (s, 0) does not exist with a pinhole camera: t is at least 1".into(),
         ));
     }
+    if settings
+        .bdpt_debug
+        .is_some_and(|d| d.record_paths && d.strategy.is_none())
+    {
+        return Err(RenderError::Settings(
+            "recording BDPT paths needs a strategy (s, t) to record".into(),
+        ));
+    }
     if settings.reuse_primary {
         return Err(RenderError::Settings(
             "primary-hit reuse is a path tracing variant; BDPT takes every sample from the pool"
@@ -93,20 +101,30 @@ pub(super) fn check_settings(
     Ok(())
 }
 
+/// Slots of one job's path record (debug, [`PathRecord`]): the header, y_0 of the
+/// job's light subpath, the eye subpath's z_1 .. z_lm, then the path's x_0 .. x_{lm-1}.
+fn record_slots(lm: u32) -> u64 {
+    2 + 2 * lm as u64
+}
+
 /// Vertex slots per light subpath: y_1 .. y_{lm-1}.
 fn vertex_stride(lm: u32) -> u64 {
     lm.saturating_sub(1).max(1) as u64
 }
 
 /// The most light subpaths (so the most jobs) one batch may have.
-pub(super) fn max_light_paths(info: &DeviceInfo, lm: u32) -> u64 {
+pub(super) fn max_light_paths(info: &DeviceInfo, settings: &RenderSettings, lm: u32) -> u64 {
     let bytes = if info.is_cpu {
         CPU_LIGHT_VERTEX_BYTES
     } else {
         GPU_LIGHT_VERTEX_BYTES
     }
     .min(info.max_storage_buffer_range - std::mem::size_of::<BdptParams>() as u64);
-    let per_path = vertex_stride(lm) * std::mem::size_of::<LightVertex>() as u64;
+    let records = match settings.bdpt_debug.is_some_and(|d| d.record_paths) {
+        true => record_slots(lm),
+        false => 0,
+    };
+    let per_path = (vertex_stride(lm) + records) * std::mem::size_of::<LightVertex>() as u64;
     (bytes / per_path).max(crate::render::shared::WORKGROUP_SIZE as u64)
 }
 
@@ -134,6 +152,7 @@ pub(super) struct LightSubpaths<'r> {
     vertices: Buffer,
     splat: Buffer,
     _states: Buffer,
+    params: BdptParams,
     lm: u32,
     /// Light subpaths traced so far (all of them splatted): the light-tracing
     /// estimator's sample count.
@@ -161,12 +180,16 @@ impl<'r> LightSubpaths<'r> {
         let close = cached(&cells[1], || {
             kernels::bdpt_trace_light_paths(ctx, false, features)
         })?;
-        let vertex_bytes =
-            plan.slots * vertex_stride(plan.lm) * std::mem::size_of::<LightVertex>() as u64;
+        let params = params(settings, &plan);
+        let slots = plan.slots * (vertex_stride(plan.lm) + params.record_slots as u64);
+        let vertex_bytes = slots * std::mem::size_of::<LightVertex>() as u64;
         let header = std::mem::size_of::<BdptParams>() as u64;
         check_fits(ctx, "light subpath vertices", header + vertex_bytes)?;
         let vertices = ctx.create_buffer("light vertices", header + vertex_bytes)?;
-        ctx.upload(&vertices, 0, bytemuck::bytes_of(&params(settings, plan.lm)))?;
+        if params.record_slots > 0 {
+            ctx.fill_buffer(&vertices, 0)?;
+        }
+        ctx.upload(&vertices, 0, bytemuck::bytes_of(&params))?;
         let states = ctx.create_buffer(
             "light subpath states",
             plan.lanes * std::mem::size_of::<SubpathState>() as u64,
@@ -196,6 +219,7 @@ impl<'r> LightSubpaths<'r> {
             vertices,
             splat,
             _states: states,
+            params,
             lm: plan.lm,
             traced: 0,
             pixels: plan.pixels,
@@ -220,6 +244,39 @@ impl<'r> LightSubpaths<'r> {
         self.traced += paths;
     }
 
+    /// The recorded paths (debug, `BdptDebug::record_paths`), one per job slot at most.
+    pub(super) fn path_records(&self, ctx: &Context) -> Result<Vec<PathRecord>, RenderError> {
+        let (base, slots) = (
+            self.params.record_base as usize,
+            self.params.record_slots as usize,
+        );
+        if slots == 0 {
+            return Ok(Vec::new());
+        }
+        let header = std::mem::size_of::<BdptParams>() as u64;
+        let bytes = ctx.download_bytes(&self.vertices)?;
+        let vertices: Vec<LightVertex> = bytemuck::pod_collect_to_vec(&bytes[header as usize..]);
+        let first = 2 + self.lm as usize;
+        Ok(vertices[base..]
+            .chunks_exact(slots)
+            .filter(|r| r[0].path_vertices > 0)
+            .map(|r| PathRecord {
+                s: r[0].triangle,
+                t: r[0]._pad,
+                weight: r[0].b1,
+                contribution: r[0].position,
+                vertices: r[first..first + r[0].path_vertices as usize]
+                    .iter()
+                    .map(|v| RecordedVertex {
+                        triangle: v.triangle,
+                        position: v.position,
+                        barycentrics: [v.b1, v.b2],
+                    })
+                    .collect(),
+            })
+            .collect())
+    }
+
     /// Per pixel, the light-tracing estimate: the splat sums times pixels / light
     /// subpaths (each splat carries the whole image's importance, docs/bdpt.md).
     pub(super) fn splat_means(&self, ctx: &Context) -> Result<Vec<[f64; 3]>, RenderError> {
@@ -233,12 +290,46 @@ impl<'r> LightSubpaths<'r> {
     }
 }
 
+/// A path that strategy (s, t) made, as recorded for tests (`BdptDebug::record_paths`):
+/// x_0 (on an emitter) .. x_{k-1}, the camera being x_k (the notation of docs/bdpt.md),
+/// and the MIS weight the kernel gave it.
+///
+/// On the GPU a record is `record_slots` [`LightVertex`] slots per job after the light
+/// vertices: slot 0 the header (`path_vertices` = k, 0 while empty; `triangle` = s,
+/// `_pad` = t, `b1` = the weight, `position` = the contribution), slot 1 the y_0 of the job's light subpath, slots
+/// 2 .. 2 + lm the eye subpath's z_1 .. z_lm (as it goes), then x_0 .. x_{k-1}
+/// (`position`, `triangle` in scene order, `b1`, `b2`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PathRecord {
+    pub s: u32,
+    pub t: u32,
+    pub weight: f32,
+    /// The MIS-weighted contribution to the pixel's estimate (light tracing's before
+    /// its pixels / light subpaths scale).
+    pub contribution: [f32; 3],
+    pub vertices: Vec<RecordedVertex>,
+}
+
+/// A surface point of a [`PathRecord`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RecordedVertex {
+    /// Scene-order triangle index.
+    pub triangle: u32,
+    pub position: [f32; 3],
+    pub barycentrics: [f32; 2],
+}
+
 /// The header of LIGHT_VERTICES.
-fn params(settings: &RenderSettings, lm: u32) -> BdptParams {
+fn params(settings: &RenderSettings, plan: &LightPlan) -> BdptParams {
     let debug = settings.bdpt_debug.unwrap_or_default();
     let (s, t) = debug.strategy.unwrap_or((0, 0));
+    let stride = vertex_stride(plan.lm);
+    let (record_base, record_slots) = match debug.record_paths {
+        true => (plan.slots * stride, record_slots(plan.lm)),
+        false => (0, 0),
+    };
     BdptParams {
-        vertex_stride: vertex_stride(lm) as u32,
+        vertex_stride: stride as u32,
         strategy_s: s,
         strategy_t: t,
         path_length: debug.path_length.unwrap_or(0),
@@ -247,6 +338,8 @@ fn params(settings: &RenderSettings, lm: u32) -> BdptParams {
         } else {
             0
         },
-        _pad: [0; 3],
+        record_base: record_base as u32,
+        record_slots: record_slots as u32,
+        _pad: 0,
     }
 }

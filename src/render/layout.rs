@@ -452,7 +452,12 @@ pub struct BdptParams {
     pub path_length: u32,
     /// `shared::bdpt_flag` bits.
     pub flags: u32,
-    pub _pad: [u32; 3],
+    /// Debug (`BdptDebug::record_paths`): the slot of LIGHT_VERTICES where the path
+    /// records start (after every light vertex), and the slots of one job's record
+    /// (0: not recording). See `bdpt::PathRecord`.
+    pub record_base: u32,
+    pub record_slots: u32,
+    pub _pad: u32,
 }
 
 /// One pixel of the BDPT splat film (binding SPLAT_FILM): each channel a 64-bit

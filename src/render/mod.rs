@@ -25,6 +25,7 @@ mod settings;
 pub mod shared;
 mod stats;
 
+pub use bdpt::{PathRecord, RecordedVertex};
 pub use cut::{cut_depth, CutDepth};
 pub use filter::{Filter, FilterSettings, Filtered, Guides};
 pub use path_tracer::{PassOutcome, Session};

@@ -219,7 +219,7 @@ impl<'r, 'c> Session<'r, 'c> {
         };
         // BDPT: one light subpath per job, whose vertices must fit.
         if is_bdpt {
-            slot_cap = slot_cap.min(bdpt::max_light_paths(info, cut.lm));
+            slot_cap = slot_cap.min(bdpt::max_light_paths(info, settings, cut.lm));
         }
         // BDPT PR: lanes enough to take several jobs each from its smaller pool.
         let lane_cap = if is_bdpt && regenerates {
@@ -594,6 +594,14 @@ impl<'r, 'c> Session<'r, 'c> {
             }
         }
         Ok((sums, counts))
+    }
+
+    /// BDPT's recorded paths (debug, `BdptDebug::record_paths`); empty otherwise.
+    pub fn bdpt_path_records(&self) -> Result<Vec<super::bdpt::PathRecord>, RenderError> {
+        match &self.light {
+            Some(l) => l.path_records(self.renderer.ctx),
+            None => Ok(Vec::new()),
+        }
     }
 
     /// The sample indices this session has rendered: `first_sample ..` its end.

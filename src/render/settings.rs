@@ -69,6 +69,10 @@ pub struct BdptDebug {
     pub path_length: Option<u32>,
     /// Every contribution counts with MIS weight 1.
     pub unweighted: bool,
+    /// Record, per pixel sample, the first path the filtered `strategy` made, with the
+    /// MIS weight the kernel gave it (`Session::bdpt_path_records`), so that tests can
+    /// check the kernels' weights path by path against the explicit power heuristic.
+    pub record_paths: bool,
 }
 
 /// What to render.

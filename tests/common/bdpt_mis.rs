@@ -28,6 +28,9 @@ pub struct SurfaceVertex {
     /// not emit).
     pub light_pdf_area: f64,
     pub double_sided: bool,
+    /// Lambert albedo (base colour x COLOR_0) and emitted radiance.
+    pub albedo: DVec3,
+    pub emission: DVec3,
 }
 
 /// The pinhole: origin, unit forward, the image plane's area at unit distance.
@@ -185,6 +188,44 @@ impl FullPath {
         pl[..s].iter().product::<f64>() * pe[s..].iter().product::<f64>()
     }
 
+    /// The smallest |cos| of any segment at any surface vertex: near 0 a segment
+    /// grazes a surface, and a ray origin offset from the surface (as the kernels
+    /// offset theirs) changes that cosine by a large fraction.
+    pub fn min_cos(&self) -> f64 {
+        let k = self.length();
+        (0..k)
+            .flat_map(|i| {
+                [
+                    self.cos_at(i, i + 1),
+                    if i > 0 { self.cos_at(i, i - 1) } else { 1.0 },
+                ]
+            })
+            .fold(1.0, f64::min)
+    }
+
+    /// The path's measurement contribution over strategy s's pdf, f / p_{s,t}, per
+    /// channel: the emitted radiance of x_0, Lambert's albedo / pi at x_1 .. x_{k-1},
+    /// the geometry terms of the segments and, toward the pinhole, its importance
+    /// (the camera ray's solid-angle pdf) times |cos| / d^2 at x_{k-1}, in the same
+    /// measure as `eye_pdfs` (what an eye sample's weight 1 / pdf cancels).
+    pub fn contribution(&self, s: usize) -> DVec3 {
+        let k = self.length();
+        let mut f = self.vertices[0].emission;
+        for v in &self.vertices[1..] {
+            f *= v.albedo * FRAC_1_PI;
+        }
+        for i in 0..k {
+            let (w, d2) = self.dir(i, i + 1);
+            let g = if i + 1 < k {
+                self.cos_at(i, i + 1) * self.vertices[i + 1].geometric_normal.dot(w).abs() / d2
+            } else {
+                self.camera.pdf_solid_angle(-w) * self.cos_at(i, i + 1) / d2
+            };
+            f *= g;
+        }
+        f / self.strategy_pdf(s)
+    }
+
     /// The power heuristic written out: w_{s,t} for every kept s (index s - first).
     pub fn explicit_weights(&self) -> Vec<(usize, f64)> {
         let p2: Vec<(usize, f64)> = self
@@ -334,7 +375,9 @@ pub fn surface_vertex(
         m.metallic == 0.0 && m.specular == 0.0 && m.transmission == 0.0 && !m.double_sided,
         "the reference is for one-sided Lambert materials"
     );
-    let albedo = (m.base_color * tri.colors[0]).as_dvec3();
+    // COLOR_0 interpolated as glsl/surface.glsl does.
+    let [c0, c1, c2] = tri.colors.map(|c| c.as_dvec3());
+    let albedo = m.base_color.as_dvec3() * (c0 * b0 + c1 * b1 + c2 * b2);
     SurfaceVertex {
         position: v0 * b0 + v1 * b1 + v2 * b2,
         geometric_normal: ng,
@@ -342,6 +385,8 @@ pub fn surface_vertex(
         q: albedo.max_element().clamp(0.0, 1.0),
         light_pdf_area: light_pdf_area[index],
         double_sided: m.double_sided,
+        albedo,
+        emission: m.emission.as_dvec3(),
     }
 }
 
