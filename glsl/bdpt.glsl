@@ -16,6 +16,10 @@
 #ifndef BDPT_GLSL
 #define BDPT_GLSL
 
+// Solid dielectrics (KHR_materials_volume) refract, and absorb inside (surface.glsl), as
+// in trace_paths: closed meshes wound outward, one medium at a time (no nesting),
+// cameras and emitters outside every solid.
+#define TRACKS_MEDIA
 #include "bsdf.glsl"
 #include "surface.glsl"
 
@@ -109,6 +113,68 @@ Surface light_vertex_surface(LightVertex v) {
     return surface_at(h, v.arrival);
 }
 
+// A ray origin at s, offset to the side that direction w leaves into (behind the
+// surface for transmission).
+vec3 offset_toward(Surface s, vec3 w) {
+    return offset_ray_origin(s.position, dot(w, s.geometric_normal) < 0.0 ? -s.geometric_normal : s.geometric_normal);
+}
+
+// The solid (a material index) that a segment leaving s along w runs through, or
+// 0xffffffff: inside s's own solid when w points against its outward (wound) normal.
+uint medium_entered(Surface s, vec3 w) {
+    if (HAS_TRANSMISSION && !s.thin_walled) {
+        vec3 outward = s.entering ? s.geometric_normal : -s.geometric_normal;
+        if (dot(w, outward) < 0.0) {
+            return s.material;
+        }
+    }
+    return 0xffffffffu;
+}
+
+// Beer-Lambert over `dist` inside solid `medium` (KHR_materials_volume:
+// attenuationColor^(t / attenuationDistance) = exp(-sigma_a t)); 1 outside.
+vec3 medium_transmittance(uint medium, float dist) {
+    return HAS_TRANSMISSION && medium != 0xffffffffu ? exp(-materials[medium].absorption * dist) : vec3(1.0);
+}
+
+// Subpath state flags: the solid the next segment runs through (PATH_IN_MEDIUM, the
+// material above PATH_MEDIUM_SHIFT), as trace_paths keeps it.
+uint path_medium(uint flags) {
+    return (flags & PATH_IN_MEDIUM) != 0u ? flags >> PATH_MEDIUM_SHIFT : 0xffffffffu;
+}
+
+uint with_medium(uint flags, uint medium) {
+    flags &= ~(PATH_IN_MEDIUM | (0xffffu << PATH_MEDIUM_SHIFT));
+    return medium <= 0xffffu ? flags | PATH_IN_MEDIUM | (medium << PATH_MEDIUM_SHIFT) : flags;
+}
+
+// The MIS quantities after a scattering at a vertex (Georgiev 2012; docs/bdpt.md):
+// forward and reverse pdfs (solid angle, times the continuation probability) and the
+// |cos| (geometric normal) of the arrival and departure directions. For a delta
+// sample, pdf_fwd and pdf_rev are the probabilities of its lobe in the two directions,
+// and the strategies that would join the subpaths at this vertex (which cannot end on
+// a delta lobe) drop out: d_vcm 0, d_vc carried through the ratio of the two Dirac
+// densities per projected solid angle, (n_in / n_out)^2 for a refraction from the
+// arrival side's ior n_in to the departure side's n_out (by the etendue, n^2 dsigma is
+// conserved), 1 for a mirror or a thin pane.
+void mis_scatter(inout float d_vcm, inout float d_vc, bool delta, float pdf_fwd, float pdf_rev,
+                 float cos_in, float cos_out, float delta_measure) {
+    if (delta) {
+        d_vc *= mis(cos_in * delta_measure * pdf_rev / pdf_fwd);
+        d_vcm = 0.0;
+    } else {
+        d_vc = mis(cos_out / pdf_fwd) * (d_vc * mis(pdf_rev) + d_vcm);
+        d_vcm = mis(1.0 / pdf_fwd);
+    }
+}
+
+// (n_in / n_out)^2 of a delta sample from w_in's side to w_out's: 1 / eta^2 through a
+// solid dielectric's surface, 1 otherwise.
+float delta_measure_ratio(Surface s, vec3 w_in, vec3 w_out) {
+    BsdfFrame f = bsdf_frame(s, w_in);
+    return f.solid && dot(w_out, f.ng) < 0.0 ? 1.0 / (f.eta * f.eta) : 1.0;
+}
+
 // Russian roulette's continuation probability at a vertex (as trace_paths plays it).
 float continuation_probability(Surface s) {
     return bsdf_albedo_max(s);
@@ -125,6 +191,24 @@ vec3 adjoint_bsdf_cos(Surface s, vec3 w_light, vec3 w_out) {
         return vec3(0.0);
     }
     return bsdf_eval_cos(s, w_out, w_light) * (abs(dot(s.geometric_normal, w_out)) / cos_light_g);
+}
+
+// The adjoint of a delta sample (a light subpath meeting a smooth mirror, pane or
+// refraction): bsdf_sample(s, w_light) returned the radiance weight for light flowing
+// w_out -> w_light; importance flows the other way. Refraction's radiance scale
+// 1 / eta^2 (eta = n(w_out side) / n(w_light side)) is undone (pbrt-v4
+// TransportMode::Importance), and shading normals are corrected as for every adjoint
+// (Veach §5.3). Returns the weight per unit lobe probability (f cos / pdf).
+vec3 adjoint_delta_weight(Surface s, vec3 w_light, vec3 w_out, vec3 weight) {
+    float cos_light_g = abs(dot(s.geometric_normal, w_light));
+    float cos_out_s = abs(dot(s.shading_normal, w_out));
+    if (!(cos_light_g > 0.0) || !(cos_out_s > 0.0)) {
+        return vec3(0.0);
+    }
+    BsdfFrame f = bsdf_frame(s, w_light);
+    float scale = f.solid && dot(w_out, f.ng) < 0.0 ? f.eta * f.eta : 1.0;
+    return weight * scale * (abs(dot(s.shading_normal, w_light)) * abs(dot(s.geometric_normal, w_out))
+        / (cos_light_g * cos_out_s));
 }
 
 #endif

@@ -107,9 +107,9 @@ vec3 next_event(inout SubpathState s, Surface surf, vec3 wo, float q, uint t) {
     vec2 u;
     u.x = random_float(s.rng);
     u.y = random_float(s.rng);
-    vec3 origin = offset_ray_origin(surf.position, surf.geometric_normal);
     Light light = lights[pick_light(u_pick)];
-    LightSample ls = sample_light_point(origin, light, u);
+    LightSample ls = sample_light_point(surf.position, light, u);
+    vec3 origin = offset_toward(surf, ls.position - surf.position);
     vec3 d = ls.position - origin;
     float dist2 = dot(d, d);
     if (!(ls.pdf_area > 0.0) || !(dist2 > 0.0) || all(equal(ls.radiance, vec3(0.0)))) {
@@ -161,7 +161,6 @@ vec3 connect_to_light_subpath(inout SubpathState s, Surface surf, vec3 wo, float
     uint path = min(uint(random_float(s.rng) * float(jobs)), jobs - 1u);
     uint count = min(light_vertices[light_vertex_index(path, 1u)].path_vertices, last);
     vec3 sum = vec3(0.0);
-    vec3 origin = offset_ray_origin(surf.position, surf.geometric_normal);
     for (uint i = 1u; i <= count; i++) {
         LightVertex v = light_vertices[light_vertex_index(path, i)];
         vec3 d = v.position - surf.position;
@@ -192,12 +191,15 @@ vec3 connect_to_light_subpath(inout SubpathState s, Surface surf, vec3 wo, float
         float w_light_side = mis(eye_pdf_area) * (v.d_vcm + v.d_vc * mis(light_rev));
         float w_eye_side = mis(light_pdf_area) * (s.d_vcm + s.d_vc * mis(eye_rev));
         float w = strategy_weight(i + 1u, depth + 1u, 1.0 / (w_light_side + 1.0 + w_eye_side));
-        vec3 c = f_z * f_y * v.throughput * (w / dist2);
+        // (Through a solid, the segment is attenuated.)
+        vec3 c = f_z * f_y * v.throughput * medium_transmittance(medium_entered(surf, w_zy), dist)
+            * (w / dist2);
         bool recorded = wants_record(s.job, i + 1u, depth + 1u);
         if (!recorded && (!(w > 0.0) || all(equal(c, vec3(0.0))))) {
             continue;
         }
         shadow_rays += 1u;
+        vec3 origin = offset_toward(surf, w_zy);
         if (trace_any(origin, w_zy, length(v.position - origin) * (1.0 - 1e-4))) {
             continue;
         }
@@ -228,6 +230,7 @@ void trace_bounce(inout SubpathState s) {
         end_path(s);
         return;
     }
+    s.throughput *= medium_transmittance(path_medium(s.flags), h.t);
     Surface surf = surface_at(h, s.ray_direction);
     if (surf.back_of_one_sided) {
         end_path(s);
@@ -271,23 +274,24 @@ void trace_bounce(inout SubpathState s) {
         end_path(s);
         return;
     }
-    vec2 u;
+    vec3 u;
     u.x = random_float(s.rng);
     u.y = random_float(s.rng);
+    u.z = random_float(s.rng);
     vec3 wi;
     float pdf;
-    vec3 weight = bsdf_sample(surf, wo, u, wi, pdf);
+    bool delta;
+    vec3 weight = bsdf_sample(surf, wo, u, wi, pdf, delta);
     if (!(pdf > 0.0)) {
         end_path(s);
         return;
     }
-    float pdf_fwd = pdf * q;
-    float pdf_rev = bsdf_pdf(surf, wi, wo) * q;
-    float cos_out = abs(dot(surf.geometric_normal, wi));
-    s.d_vc = mis(cos_out / pdf_fwd) * (s.d_vc * mis(pdf_rev) + s.d_vcm);
-    s.d_vcm = mis(1.0 / pdf_fwd);
+    float pdf_rev = delta ? bsdf_delta_lobe_probability(surf, wi, wo) : bsdf_pdf(surf, wi, wo);
+    mis_scatter(s.d_vcm, s.d_vc, delta, pdf * q, pdf_rev * q, cos_in, abs(dot(surf.geometric_normal, wi)),
+                delta ? delta_measure_ratio(surf, wo, wi) : 1.0);
     s.throughput *= weight / q;
-    s.ray_origin = offset_ray_origin(surf.position, surf.geometric_normal);
+    s.flags = with_medium(s.flags, medium_entered(surf, wi));
+    s.ray_origin = offset_toward(surf, wi);
     s.ray_direction = wi;
 }
 

@@ -95,7 +95,7 @@ void connect_to_camera(SubpathState s, Surface surf, vec3 w_light, uint i) {
     if (!recorded && (any(isnan(value)) || any(isinf(value)) || all(equal(value, vec3(0.0))))) {
         return;
     }
-    vec3 origin = offset_ray_origin(surf.position, surf.geometric_normal);
+    vec3 origin = offset_toward(surf, w_camera);
     shadow_rays += 1u;
     if (trace_any(origin, w_camera, length(frame.camera_origin - origin) * (1.0 - 1e-4))) {
         return;
@@ -153,6 +153,7 @@ void start_light_path(inout SubpathState s, uint job) {
     }
     s.throughput = e.radiance * (cos_light / emission_pdf);
     s.ray_origin = offset_ray_origin(e.position, e.normal);
+    s.flags = with_medium(s.flags, 0xffffffffu);  // emitters are outside every solid
     s.ray_direction = e.direction;
     s.d_vcm = mis(e.pdf_area / emission_pdf);
     s.d_vc = mis(cos_light / emission_pdf);
@@ -167,6 +168,7 @@ void trace_light_bounce(inout SubpathState s) {
         end_light_path(s);
         return;
     }
+    s.throughput *= medium_transmittance(path_medium(s.flags), h.t);
     Surface surf = surface_at(h, s.ray_direction);
     if (surf.back_of_one_sided) {
         end_light_path(s);
@@ -204,22 +206,22 @@ void trace_light_bounce(inout SubpathState s) {
         end_light_path(s);
         return;
     }
-    vec2 u = vec2(random_float(s.rng), random_float(s.rng));
+    vec3 u = vec3(random_float(s.rng), random_float(s.rng), random_float(s.rng));
     vec3 w_out;
     float pdf;
-    bsdf_sample(surf, w_light, u, w_out, pdf);
-    vec3 f = adjoint_bsdf_cos(surf, w_light, w_out);
+    bool delta;
+    vec3 weight = bsdf_sample(surf, w_light, u, w_out, pdf, delta);
+    vec3 f = delta ? adjoint_delta_weight(surf, w_light, w_out, weight) * pdf : adjoint_bsdf_cos(surf, w_light, w_out);
     if (!(pdf > 0.0) || all(equal(f, vec3(0.0)))) {
         end_light_path(s);
         return;
     }
-    float pdf_fwd = pdf * q;
-    float pdf_rev = bsdf_pdf(surf, w_out, w_light) * q;
-    float cos_out = abs(dot(surf.geometric_normal, w_out));
-    s.d_vc = mis(cos_out / pdf_fwd) * (s.d_vc * mis(pdf_rev) + s.d_vcm);
-    s.d_vcm = mis(1.0 / pdf_fwd);
-    s.throughput *= f / pdf_fwd;
-    s.ray_origin = offset_ray_origin(surf.position, surf.geometric_normal);
+    float pdf_rev = delta ? bsdf_delta_lobe_probability(surf, w_out, w_light) : bsdf_pdf(surf, w_out, w_light);
+    mis_scatter(s.d_vcm, s.d_vc, delta, pdf * q, pdf_rev * q, cos_in, abs(dot(surf.geometric_normal, w_out)),
+                delta ? delta_measure_ratio(surf, w_light, w_out) : 1.0);
+    s.throughput *= f / (pdf * q);
+    s.flags = with_medium(s.flags, medium_entered(surf, w_out));
+    s.ray_origin = offset_toward(surf, w_out);
     s.ray_direction = w_out;
 }
 

@@ -258,15 +258,18 @@ vec3 lobe_probabilities(Surface s, BsdfFrame f, vec3 wo) {
     float m = HAS_SPECULAR ? s.metallic : 0.0;
     float t = HAS_TRANSMISSION ? s.transmission : 0.0;
     vec3 fd = layer_fresnel(s, f, abs(wo.z));
-    float base = (1.0 - m) * (1.0 - s.specular * max3(fd));
-    float diffuse = base * (1.0 - t) * mean3(s.albedo);
+    // Inside a solid beyond the critical angle F(wo) is 1, yet the diffuse base's
+    // 1 - F is taken at the half vector of wo and wi (gltf_eval_cos), below 1 for
+    // some wi; and a rough solid's microfacets may refract where its mean surface
+    // reflects totally. Those lobes keep a probability, or BSDF sampling would miss
+    // light they carry.
+    float f_keep = HAS_TRANSMISSION && f.solid ? min(max3(fd), 0.9) : max3(fd);
+    float diffuse = (1.0 - m) * (1.0 - s.specular * f_keep) * (1.0 - t) * mean3(s.albedo);
     float reflection = 0.0;
     float transmission = 0.0;
     if (wo.z > 0.0) {
         reflection = (1.0 - m) * s.specular * mean3(fd) + m * mean3(schlick_fresnel(s.albedo, wo.z));
-        // A rough solid's microfacets may refract where its mean surface reflects
-        // totally: its transmission keeps a probability.
-        float ft = HAS_TRANSMISSION && f.solid && !f.delta ? min(max3(fd), 0.9) : max3(fd);
+        float ft = HAS_TRANSMISSION && f.solid && !f.delta ? f_keep : max3(fd);
         transmission = (1.0 - m) * (1.0 - s.specular * ft) * t * mean3(s.albedo);
     }
     float sum = diffuse + reflection + transmission;
@@ -473,6 +476,19 @@ vec3 bsdf_sample(Surface s, vec3 wo, vec3 u, out vec3 wi, out float pdf, out boo
         return vec3(0.0);
     }
     return gltf_eval_cos(s, f, wol, wl) / pdf;
+}
+
+// The probability with which bsdf_sample(s, wo) picks the delta lobe that turns wo
+// into wi (the mirror if wi is on wo's side, the pane or refraction if behind): what a
+// delta vertex contributes to a path's pdf in the direction wo -> wi (BDPT's MIS: the
+// Dirac factors of both directions cancel in their ratio).
+float bsdf_delta_lobe_probability(Surface s, vec3 wo, vec3 wi) {
+    if (bsdf_is_lambert(s)) {
+        return 0.0;
+    }
+    BsdfFrame f = bsdf_frame(s, wo);
+    vec3 p = lobe_probabilities(s, f, to_local(f, wo));
+    return dot(wi, f.ng) < 0.0 ? p.z : p.y;
 }
 
 // The two-number form: u.x picks the lobe and, rescaled within the lobe's interval,

@@ -211,27 +211,5 @@ fn cameras_and_settings_bdpt_cannot_render_are_refused() {
         .err()
         .expect("environment refused");
     assert!(err.to_string().contains("emissive triangles only"), "{err}");
-    // A perfect mirror (delta lobe) is refused rather than lost.
-    let mut mirror = pathregen::scene::cornell_box();
-    mirror.materials[1].metallic = 1.0;
-    mirror.materials[1].roughness = 0.0;
-    let mirror_renderer = Renderer::new(&ctx, &mirror).unwrap();
-    let err = mirror_renderer
-        .session(&base, &mirror.camera)
-        .err()
-        .expect("delta surfaces refused");
-    assert!(err.to_string().contains("perfectly smooth"), "{err}");
-    // So is solid glass, whose refraction and absorption BDPT does not track.
-    let mut glass = pathregen::scene::cornell_box();
-    glass.materials[1].transmission = 1.0;
-    glass.materials[1].specular = 1.0;
-    glass.materials[1].roughness = 0.3;
-    glass.materials[1].thin_walled = false;
-    let glass_renderer = Renderer::new(&ctx, &glass).unwrap();
-    let err = glass_renderer
-        .session(&base, &glass.camera)
-        .err()
-        .expect("solid glass refused");
-    assert!(err.to_string().contains("does not track media"), "{err}");
     common::assert_clean(&ctx);
 }

@@ -887,3 +887,49 @@ fn bsdf_is_reciprocal_and_lambert_is_unchanged() {
     }
     common::assert_clean(&ctx);
 }
+
+/// BSDF sampling reaches every direction that carries light: wherever
+/// f(wo, wi) |cos| > 0 the pdf of sampling wi is > 0 (else path tracing, which finds
+/// those directions by sampling alone where light sampling is blocked, loses their
+/// light: inside a solid beyond the critical angle, where F(wo) = 1 but the diffuse
+/// base's 1 - F, taken at the half vector, is not 0 for every wi). Every case of the
+/// chi-square test, and partly transmissive solids, smooth and rough, seen from inside
+/// at 75 degrees.
+#[test]
+fn the_pdf_is_positive_wherever_the_bsdf_is() {
+    let ctx = common::gpu();
+    let dirs = sphere_directions(4096);
+    let mut all = cases();
+    for roughness in [0.0, 0.3] {
+        all.push(Case {
+            name: if roughness == 0.0 {
+                "partly transmissive smooth solid, leaving at 75deg"
+            } else {
+                "partly transmissive rough solid, leaving at 75deg"
+            },
+            base_color: [1.0, 1.0, 1.0],
+            transmission: 0.6,
+            roughness,
+            theta_o: 75.0,
+            transmit_axis: true,
+            volume: bsdf_probe::LEAVING,
+            ..BASE
+        });
+    }
+    for case in all {
+        let answers = probe(&ctx, case.params(0, 0), &dirs);
+        let mut carrying = 0;
+        for (d, a) in dirs.iter().zip(&answers) {
+            let f = a[1].max(a[2]).max(a[3]);
+            if f > 1e-6 {
+                carrying += 1;
+                assert!(
+                    a[0] > 0.0,
+                    "{}: f cos {f} but pdf 0 toward {d:?}",
+                    case.name
+                );
+            }
+        }
+        assert!(carrying > 0, "{}: f is 0 everywhere", case.name);
+    }
+}

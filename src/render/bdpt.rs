@@ -31,33 +31,13 @@ const GPU_LIGHT_VERTEX_BYTES: u64 = 1 << 30;
 
 /// BDPT handles what the path tracer does except a thin lens or an orthographic
 /// camera (light tracing needs the pinhole's importance and raster projection),
-/// primary-hit reuse, emitters other than emissive triangles (light subpaths start on
-/// triangles only; punctual lights and the environment are path tracing's), and
-/// perfectly smooth (delta) surfaces.
+/// primary-hit reuse and emitters other than emissive triangles (light subpaths start on
+/// triangles only; punctual lights and the environment are path tracing's).
 pub(super) fn check_settings(
     settings: &RenderSettings,
     camera: &Camera,
     features: crate::scene::ShadingFeatures,
-    delta_surfaces: bool,
-    solid_dielectrics: bool,
 ) -> Result<(), RenderError> {
-    if solid_dielectrics {
-        return Err(RenderError::Settings(
-            "BDPT does not track media: this scene has solid glass (KHR_materials_volume), \
-             which it would render thin-walled; render it with --mode pr or no"
-                .into(),
-        ));
-    }
-    if delta_surfaces {
-        // Connections cannot end on a delta vertex and the MIS bookkeeping of the
-        // kernels has no delta case yet: such paths would be lost, a bias.
-        return Err(RenderError::Settings(
-            "BDPT does not handle perfectly smooth mirrors or glass yet (a material with \
-             roughness below 0.0316 and a specular, metallic or transmissive lobe); render \
-             it with --mode pr or no"
-                .into(),
-        ));
-    }
     if features.punctual_lights || features.environment {
         return Err(RenderError::Settings(
             "BDPT starts light subpaths on emissive triangles only: this scene has punctual \

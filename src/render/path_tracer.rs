@@ -183,13 +183,7 @@ impl<'r, 'c> Session<'r, 'c> {
         }
         let is_bdpt = settings.mode.is_bdpt();
         if is_bdpt {
-            bdpt::check_settings(
-                settings,
-                camera,
-                renderer.features,
-                renderer.delta_surfaces,
-                renderer.solid_dielectrics,
-            )?;
+            bdpt::check_settings(settings, camera, renderer.features)?;
         }
         let cut = renderer.cut_depth(settings.c)?;
         let pixels = w as u64 * h as u64;

@@ -30,11 +30,6 @@ pub struct Renderer<'c> {
     scene_scale: f32,
     /// The features the kernels are specialized to (the scene's, or more).
     pub features: ShadingFeatures,
-    /// Some material's factors make a perfectly smooth (delta) lobe.
-    pub delta_surfaces: bool,
-    /// Some material is a solid dielectric (KHR_materials_volume): refraction and
-    /// absorption inside, which only path tracing tracks.
-    pub solid_dielectrics: bool,
     /// Bytes of the BVH nodes, triangles and shading records on the GPU.
     scene_bytes: u64,
     /// Pipelines, built on first use and shared by every session (lavapipe compiles
@@ -284,8 +279,6 @@ impl<'c> Renderer<'c> {
             light_count: emitters.lights.len() as u32,
             scene_scale: scene.extent(),
             features,
-            delta_surfaces: scene.materials.iter().any(|m| m.has_delta_lobe()),
-            solid_dielectrics: scene.materials.iter().any(|m| m.is_volume()),
             scene_bytes,
             kernels: KernelCache::default(),
         })
