@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes the three study scenes (cove, bright-room, ceiling-lamp) as glTF 2.0 files
+"""Writes the study scenes (cove, bright-room, ceiling-lamp, caustic) as glTF 2.0 files
 next to this script. Deterministic: same output bytes on every run.
 
 Licence: CC0 1.0 (public domain dedication); own work, written for pathregen.
@@ -122,7 +122,8 @@ def look_at_quaternion(eye, target, up=(0.0, 1.0, 0.0)):
 # glTF writer
 # ----------------------------------------------------------------------------
 def write_gltf(path, objects, materials, camera):
-    """objects: [(name, material_name, [faces])]; materials: {name: (albedo_rgb, emission_rgb|None)}
+    """objects: [(name, material_name, [faces] or ("mesh", positions, normals, indices))];
+    materials: {name: (albedo_rgb, emission_rgb|None) or a glTF material dict};
     camera: dict(eye, target, yfov_deg)."""
     blob = bytearray()
     views, accessors, meshes, nodes, mats = [], [], [], [], []
@@ -138,6 +139,10 @@ def write_gltf(path, objects, materials, camera):
 
     def material(name):
         if name in mat_index:
+            return mat_index[name]
+        if isinstance(materials[name], dict):
+            mats.append(dict(name=name, **materials[name]))
+            mat_index[name] = len(mats) - 1
             return mat_index[name]
         albedo, emit = materials[name]
         m = {"name": name,
@@ -157,7 +162,7 @@ def write_gltf(path, objects, materials, camera):
 
     ntri = 0
     for name, mat, faces in objects:
-        p, n, f = mesh_arrays(faces)
+        p, n, f = faces[1:] if isinstance(faces, tuple) else mesh_arrays(faces)
         ntri += len(f) // 3
         pv = add_view(p.astype("<f4").tobytes(), 34962)
         accessors.append({"bufferView": pv, "componentType": 5126, "count": len(p), "type": "VEC3",
@@ -174,9 +179,7 @@ def write_gltf(path, objects, materials, camera):
     nodes.append({"name": "camera", "camera": 0,
                   "translation": [float(c) for c in camera["eye"]],
                   "rotation": look_at_quaternion(camera["eye"], camera["target"])})
-    ext_used = ["KHR_materials_specular"]
-    if any("KHR_materials_emissive_strength" in m["extensions"] for m in mats):
-        ext_used.insert(0, "KHR_materials_emissive_strength")
+    ext_used = sorted({e for m in mats for e in m.get("extensions", {})})
     doc = {
         "asset": {"version": "2.0", "generator": "pathregen scenes/study/make_scenes.py",
                   "copyright": "CC0 1.0 (public domain), pathregen contributors"},
@@ -327,7 +330,70 @@ def ceiling_lamp():
 
 LAMP_RADIANCE = 40.0
 
-SCENES = {"cove": cove, "bright-room": bright_room, "ceiling-lamp": ceiling_lamp}
+# ----------------------------------------------------------------------------
+# scene 4: caustic -- a 4 x 3 x 4 m room lit by a 0.3 x 0.3 m light under the ceiling,
+# facing down; a smooth solid glass sphere (r 0.35 m, ior 1.5, KHR_materials_volume)
+# floats with its centre 0.7 m above the floor, where it focuses the light into a bright
+# spot about 9 cm wide (a ball lens: f = n r / (2 (n - 1)) from its centre). The light
+# reaches that spot only through two refractions: light sampling cannot find it, and
+# path tracing finds it only when a BSDF sample from the floor happens to refract to the
+# light (an LSSDE path).
+# ----------------------------------------------------------------------------
+def uv_sphere(centre, radius, rings=32, segments=64):
+    """Outward-wound UV sphere with smooth per-vertex normals."""
+    pos, nrm = [], []
+    for i in range(rings + 1):
+        th = math.pi * i / rings
+        for j in range(segments + 1):
+            ph = 2 * math.pi * j / segments
+            n = np.array([math.sin(th) * math.cos(ph), math.cos(th), math.sin(th) * math.sin(ph)])
+            pos.append(np.asarray(centre, float) + radius * n)
+            nrm.append(n)
+    idx = []
+    for i in range(rings):
+        for j in range(segments):
+            a = i * (segments + 1) + j
+            b = a + segments + 1
+            # counter-clockwise seen from outside
+            if i > 0:
+                idx += [a, a + 1, b]
+            if i < rings - 1:
+                idx += [a + 1, b + 1, b]
+    return ("mesh", clean(pos), clean(nrm), np.array(idx, np.uint32))
+
+
+def caustic():
+    W, H, D = 2.0, 3.0, 2.0
+    room = box_faces((-W, 0, -D), (W, H, D), inward=True)
+    s = 0.15
+    light = [face((-s, 2.95, -s), [2 * s, 0, 0], [0, 0, 2 * s])]   # normal -y
+    objects = [
+        ("floor", "floor", [room["-y"]]),
+        ("ceiling", "ceiling", [room["+y"]]),
+        ("walls", "wall", [room["-x"], room["+x"], room["-z"], room["+z"]]),
+        ("glass-sphere", "glass", uv_sphere((0.0, 0.7, 0.0), 0.35)),
+        ("light", "light", light),
+    ]
+    glass = {
+        "pbrMetallicRoughness": {"baseColorFactor": [1.0, 1.0, 1.0, 1.0],
+                                 "metallicFactor": 0.0, "roughnessFactor": 0.0},
+        "extensions": {"KHR_materials_transmission": {"transmissionFactor": 1.0},
+                       "KHR_materials_volume": {"thicknessFactor": 0.7},
+                       "KHR_materials_ior": {"ior": 1.5}},
+    }
+    materials = {
+        "floor": ((0.7, 0.68, 0.65), None),
+        "ceiling": ((0.75, 0.75, 0.75), None),
+        "wall": ((0.6, 0.62, 0.65), None),
+        "glass": glass,
+        "light": ((0.8, 0.8, 0.8), (40.0, 38.0, 34.0)),
+    }
+    camera = dict(eye=(1.3, 1.4, 1.9), target=(0.0, 0.3, 0.0), yfov_deg=55.0)
+    return objects, materials, camera
+
+
+SCENES = {"cove": cove, "bright-room": bright_room, "ceiling-lamp": ceiling_lamp,
+          "caustic": caustic}
 
 
 def main():
