@@ -491,26 +491,4 @@ float bsdf_delta_lobe_probability(Surface s, vec3 wo, vec3 wi) {
     return dot(wi, f.ng) < 0.0 ? p.z : p.y;
 }
 
-// The two-number form: u.x picks the lobe and, rescaled within the lobe's interval,
-// samples the direction with u.y. A delta sample comes back with pdf and weight 0
-// (callers that follow mirrors and panes use the form with the flag).
-vec3 bsdf_sample(Surface s, vec3 wo, vec2 u, out vec3 wi, out float pdf) {
-    vec3 u3 = vec3(u, 0.0);
-    if (!bsdf_is_lambert(s)) {
-        BsdfFrame f = bsdf_frame(s, wo);
-        vec3 p = lobe_probabilities(s, f, to_local(f, wo));
-        int lobe = pick_lobe(p, u.x);
-        float lo = lobe == 0 ? 0.0 : (lobe == 1 ? p.x : p.x + p.y);
-        float width = lobe == 0 ? p.x : (lobe == 1 ? p.y : p.z);
-        u3 = vec3(width > 0.0 ? clamp((u.x - lo) / width, 0.0, 0.99999994) : 0.0, u.y, u.x);
-    }
-    bool delta;
-    vec3 weight = bsdf_sample(s, wo, u3, wi, pdf, delta);
-    if (delta) {
-        pdf = 0.0;
-        return vec3(0.0);
-    }
-    return weight;
-}
-
 #endif
