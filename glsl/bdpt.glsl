@@ -87,6 +87,14 @@ LightVertex record_light_vertex(uint path, uint i) {
     return record_point(v.position, v.triangle, vec2(v.b1, v.b2));
 }
 
+// The record's x_0 .. x_i: y_0 .. y_i of light subpath `path`.
+void record_light_subpath(uint job, uint path, uint i) {
+    light_vertices[record_path_slot(job, 0u)] = light_vertices[record_slot(path, 1u)];
+    for (uint j = 1u; j <= i; j++) {
+        light_vertices[record_path_slot(job, j)] = record_light_vertex(path, j);
+    }
+}
+
 // Whether job's record is still empty and (s, t) is the strategy being recorded.
 bool wants_record(uint job, uint s, uint t) {
     return recording_paths() && s == bdpt.strategy_s && t == bdpt.strategy_t

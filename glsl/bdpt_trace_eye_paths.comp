@@ -204,10 +204,7 @@ vec3 connect_to_light_subpath(inout SubpathState s, Surface surf, vec3 wo, float
             continue;
         }
         if (recorded) {
-            light_vertices[record_path_slot(s.job, 0u)] = light_vertices[record_slot(path, 1u)];
-            for (uint j = 1u; j <= i; j++) {
-                light_vertices[record_path_slot(s.job, j)] = record_light_vertex(path, j);
-            }
+            record_light_subpath(s.job, path, i);
             record_eye_vertices(s.job, i + 1u, depth);
             finish_record(s.job, i + 1u, depth + 1u, i + 1u + depth, w, s.throughput * c);
         }

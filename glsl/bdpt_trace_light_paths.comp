@@ -101,10 +101,7 @@ void connect_to_camera(SubpathState s, Surface surf, vec3 w_light, uint i) {
         return;
     }
     if (recorded) {
-        light_vertices[record_path_slot(s.job, 0u)] = light_vertices[record_slot(s.job, 1u)];
-        for (uint j = 1u; j <= i; j++) {
-            light_vertices[record_path_slot(s.job, j)] = record_light_vertex(s.job, j);
-        }
+        record_light_subpath(s.job, s.job, i);
         finish_record(s.job, i + 1u, 1u, i + 1u, w, value);
     }
     if (!(w > 0.0) || any(isnan(value)) || any(isinf(value))) {

@@ -81,10 +81,14 @@ pub(super) fn check_settings(
     Ok(())
 }
 
-/// Slots of one job's path record (debug, [`PathRecord`]): the header, y_0 of the
-/// job's light subpath, the eye subpath's z_1 .. z_lm, then the path's x_0 .. x_{lm-1}.
-fn record_slots(lm: u32) -> u64 {
-    2 + 2 * lm as u64
+/// Slots of one job's path record (debug, [`PathRecord`]; 0 unless recording): the
+/// header, y_0 of the job's light subpath, the eye subpath's z_1 .. z_lm, then the
+/// path's x_0 .. x_{lm-1}.
+fn record_slots(settings: &RenderSettings, lm: u32) -> u64 {
+    match settings.bdpt_debug.is_some_and(|d| d.record_paths) {
+        true => 2 + 2 * lm as u64,
+        false => 0,
+    }
 }
 
 /// Vertex slots per light subpath: y_1 .. y_{lm-1}.
@@ -100,11 +104,8 @@ pub(super) fn max_light_paths(info: &DeviceInfo, settings: &RenderSettings, lm: 
         GPU_LIGHT_VERTEX_BYTES
     }
     .min(info.max_storage_buffer_range - std::mem::size_of::<BdptParams>() as u64);
-    let records = match settings.bdpt_debug.is_some_and(|d| d.record_paths) {
-        true => record_slots(lm),
-        false => 0,
-    };
-    let per_path = (vertex_stride(lm) + records) * std::mem::size_of::<LightVertex>() as u64;
+    let per_path = (vertex_stride(lm) + record_slots(settings, lm))
+        * std::mem::size_of::<LightVertex>() as u64;
     (bytes / per_path).max(crate::render::shared::WORKGROUP_SIZE as u64)
 }
 
@@ -276,8 +277,9 @@ impl<'r> LightSubpaths<'r> {
 ///
 /// On the GPU a record is `record_slots` [`LightVertex`] slots per job after the light
 /// vertices: slot 0 the header (`path_vertices` = k, 0 while empty; `triangle` = s,
-/// `_pad` = t, `b1` = the weight, `position` = the contribution), slot 1 the y_0 of the job's light subpath, slots
-/// 2 .. 2 + lm the eye subpath's z_1 .. z_lm (as it goes), then x_0 .. x_{k-1}
+/// `_pad` = t, `b1` = the weight, `position` = the contribution), slot 1 the y_0 of
+/// the job's light subpath, slots 2 .. 2 + lm the eye subpath's z_1 .. z_lm (as it
+/// goes), then x_0 .. x_{k-1}
 /// (`position`, `triangle` in scene order, `b1`, `b2`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PathRecord {
@@ -304,10 +306,8 @@ fn params(settings: &RenderSettings, plan: &LightPlan) -> BdptParams {
     let debug = settings.bdpt_debug.unwrap_or_default();
     let (s, t) = debug.strategy.unwrap_or((0, 0));
     let stride = vertex_stride(plan.lm);
-    let (record_base, record_slots) = match debug.record_paths {
-        true => (plan.slots * stride, record_slots(plan.lm)),
-        false => (0, 0),
-    };
+    let records = record_slots(settings, plan.lm);
+    let record_base = if records > 0 { plan.slots * stride } else { 0 };
     BdptParams {
         vertex_stride: stride as u32,
         strategy_s: s,
@@ -319,7 +319,7 @@ fn params(settings: &RenderSettings, plan: &LightPlan) -> BdptParams {
             0
         },
         record_base: record_base as u32,
-        record_slots: record_slots as u32,
+        record_slots: records as u32,
         _pad: 0,
     }
 }
