@@ -20,6 +20,18 @@ fn main() {
     let out_dir = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
     println!("cargo:rerun-if-changed=src/render/shared.rs");
     println!("cargo:rerun-if-changed=glsl");
+    // Kernel A/B experiments (scripts/gpu/): extra `NAME=VALUE` defines, comma-separated,
+    // e.g. PATHREGEN_GLSL_DEFINES=BVH_SHARED_STACK=8 for one binary of a comparison.
+    println!("cargo:rerun-if-env-changed=PATHREGEN_GLSL_DEFINES");
+    let experiment = std::env::var("PATHREGEN_GLSL_DEFINES").unwrap_or_default();
+    let experiment: Vec<(String, String)> = experiment
+        .split(',')
+        .filter(|d| !d.trim().is_empty())
+        .map(|d| match d.split_once('=') {
+            Some((k, v)) => (k.trim().to_string(), v.trim().to_string()),
+            None => (d.trim().to_string(), "1".to_string()),
+        })
+        .collect();
 
     let compiler = match shaderc::Compiler::new() {
         Ok(c) => c,
@@ -51,6 +63,9 @@ fn main() {
         }
         for d in *defines {
             options.add_macro_definition(d, Some("1"));
+        }
+        for (k, v) in &experiment {
+            options.add_macro_definition(k, Some(v));
         }
         let root = manifest.clone();
         let seen = included.clone();
