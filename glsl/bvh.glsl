@@ -10,7 +10,7 @@
 
 #define BVH_STACK_SIZE 32
 #ifndef BVH_DECODE
-#define BVH_DECODE 1
+#define BVH_DECODE 0
 #endif
 #ifndef BVH_SHARED_STACK
 #define BVH_SHARED_STACK 0
@@ -21,12 +21,8 @@
 shared uvec2 bvh_shared_stack[BVH_SHARED_STACK * WORKGROUP_SIZE];
 #endif
 
-struct TriangleHit {
-    float t;
-    uint triangle;  // BVH order; 0xffffffff on a miss
-    float b1;       // barycentric weight of v1
-    float b2;       // barycentric weight of v2
-};
+// TriangleHit (layout.glsl): t, the BVH-order triangle (0xffffffff on a miss), and
+// the barycentric weights b1, b2 of v1, v2.
 
 // Per-ray constants of the watertight test (§3 of Woop et al.).
 struct WatertightRay {
@@ -152,7 +148,7 @@ uint intersect_node(uint node, vec3 origin, vec3 inv_dir, uint oct_inv4, float t
         uint inner_mask = (is_inner >> 4u) * 0xffu;
         uint bit_index4 = (meta ^ (oct_inv4 & inner_mask)) & 0x1f1f1f1fu;
         uint child_bits4 = (meta >> 5u) & 0x07070707u;
-#if BVH_DECODE == 0
+#if BVH_DECODE == 0 || BVH_DECODE == 3
         uint lo_x = half_ == 0u ? n2.x : n2.y;
         uint hi_x = half_ == 0u ? n2.z : n2.w;
         uint lo_y = half_ == 0u ? n3.x : n3.y;
@@ -167,9 +163,14 @@ uint intersect_node(uint node, vec3 origin, vec3 inv_dir, uint oct_inv4, float t
         uvec3 far_words = uvec3(near_x[half_ + 2u], near_y[half_ + 2u], near_z[half_ + 2u]);
 #endif
         for (uint i = 0u; i < 4u; i++) {
+#if BVH_DECODE == 0 || BVH_DECODE == 3
 #if BVH_DECODE == 0
             vec3 q_lo = vec3(extract_byte(lo_x, i), extract_byte(lo_y, i), extract_byte(lo_z, i));
             vec3 q_hi = vec3(extract_byte(hi_x, i), extract_byte(hi_y, i), extract_byte(hi_z, i));
+#else
+            vec3 q_lo = vec3(byte_as_float(lo_x, i), byte_as_float(lo_y, i), byte_as_float(lo_z, i));
+            vec3 q_hi = vec3(byte_as_float(hi_x, i), byte_as_float(hi_y, i), byte_as_float(hi_z, i));
+#endif
             vec3 q_near = vec3(inv_dir.x < 0.0 ? q_hi.x : q_lo.x, inv_dir.y < 0.0 ? q_hi.y : q_lo.y,
                                inv_dir.z < 0.0 ? q_hi.z : q_lo.z);
             vec3 q_far = vec3(inv_dir.x < 0.0 ? q_lo.x : q_hi.x, inv_dir.y < 0.0 ? q_lo.y : q_hi.y,

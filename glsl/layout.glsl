@@ -180,6 +180,21 @@ struct Hit {
     vec3 albedo;
 };
 
+struct TriangleHit {
+    float t;
+    uint triangle;  // BVH order; 0xffffffff on a miss
+    float b1;       // barycentric weight of v1
+    float b2;       // barycentric weight of v2
+};
+
+struct ShadowRay {
+    vec3 origin;
+    float tmax;
+    vec3 direction;
+    uint slot;
+    vec3 contribution;
+};
+
 struct FilmPixel {
     dvec3 radiance_sum;
     double paths;

@@ -167,6 +167,9 @@ pub enum ModeArg {
     /// Bidirectional path tracing without regeneration.
     #[value(name = "bdpt-no")]
     BdptNo,
+    /// Path tracing as a wavefront of stage kernels with queues (Laine et al. 2013);
+    /// regeneration is the queue refill.
+    Wavefront,
 }
 
 impl From<ModeArg> for pathregen::render::Mode {
@@ -176,6 +179,7 @@ impl From<ModeArg> for pathregen::render::Mode {
             ModeArg::No => pathregen::render::Mode::No,
             ModeArg::Bdpt => pathregen::render::Mode::Bdpt,
             ModeArg::BdptNo => pathregen::render::Mode::BdptNo,
+            ModeArg::Wavefront => pathregen::render::Mode::Wavefront,
         }
     }
 }

@@ -263,6 +263,7 @@ pub fn run(a: RenderArgs) -> Result<i32> {
             format!(", Tr {}, restarts reuse the primary hit", settings.tr)
         }
         Mode::Pr => format!(", Tr {}, restarts take the next sample", settings.tr),
+        Mode::Wavefront => ", stage kernels, ended paths refilled from the pool".into(),
     };
     eprintln!(
         "mode {}, rho_S {:.4}, c {}, lm {}{variant}{}",
@@ -583,8 +584,20 @@ fn print_summary(session: &Session, settings: &RenderSettings) {
     let s = session.stats();
     println!("samples per pixel: {}", s.samples_per_pixel);
     println!("passes:            {}", s.passes);
-    if settings.mode.regenerates() {
+    if settings.mode.regenerates() && !settings.mode.is_wavefront() {
         println!("Tr:                {}", settings.tr);
+    }
+    if s.waves > 0 {
+        let stages: Vec<String> = s
+            .stage_utilizations()
+            .iter()
+            .map(|(name, u)| format!("{name} {:.1}%", 100.0 * u))
+            .collect();
+        println!(
+            "waves:             {} (lanes active: {})",
+            s.waves,
+            stages.join(", ")
+        );
     }
     println!(
         "rays:              {} camera, {} extension, {} shadow ({} total)",

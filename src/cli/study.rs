@@ -101,7 +101,9 @@ impl Setting {
 
     fn name(&self) -> String {
         match self.mode {
-            Mode::No | Mode::BdptNo => format!("{} c={}", self.mode_name(), self.c),
+            Mode::No | Mode::BdptNo | Mode::Wavefront => {
+                format!("{} c={}", self.mode_name(), self.c)
+            }
             Mode::Pr | Mode::Bdpt => {
                 format!("{} c={} tr={}", self.mode_name(), self.c, self.tr)
             }
@@ -116,7 +118,10 @@ impl Setting {
             "pr-reuse" => (Mode::Pr, true),
             "bdpt" => (Mode::Bdpt, false),
             "bdpt-no" => (Mode::BdptNo, false),
-            m => bail!("--setting {spec}: unknown mode '{m}' (no, pr, pr-reuse, bdpt, bdpt-no)"),
+            "wavefront" => (Mode::Wavefront, false),
+            m => bail!(
+                "--setting {spec}: unknown mode '{m}' (no, pr, pr-reuse, bdpt, bdpt-no, wavefront)"
+            ),
         };
         let mut s = Setting {
             mode,

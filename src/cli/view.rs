@@ -549,6 +549,7 @@ impl Viewer<'_, '_> {
             (Mode::Pr, true) => "PR reuse-primary",
             (Mode::Bdpt, _) => "BDPT",
             (Mode::BdptNo, _) => "BDPT NO",
+            (Mode::Wavefront, _) => "wavefront",
         };
         let filter = match (&self.filter, self.filter_on) {
             (None, _) => "unavailable",
@@ -597,7 +598,8 @@ impl Viewer<'_, '_> {
                 let (mode, reuse) = match (self.settings.mode, self.settings.reuse_primary) {
                     (Mode::No, _) => (Mode::Pr, false),
                     (Mode::Pr, false) => (Mode::Pr, true),
-                    (Mode::Pr, true) => (Mode::BdptNo, false),
+                    (Mode::Pr, true) => (Mode::Wavefront, false),
+                    (Mode::Wavefront, _) => (Mode::BdptNo, false),
                     (Mode::BdptNo, _) => (Mode::Bdpt, false),
                     (Mode::Bdpt, _) => (Mode::No, false),
                 };

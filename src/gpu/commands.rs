@@ -35,10 +35,39 @@ pub struct Recorder<'a> {
     dispatches: Vec<String>,
 }
 
+/// A dispatch's workgroup count: given, or read by the GPU from a buffer.
+enum Workgroups<'a> {
+    Direct(u32),
+    Indirect(&'a Buffer, u64),
+}
+
 impl Recorder<'_> {
     /// Dispatches `groups` workgroups of `kernel`, then a barrier so the next command
     /// sees its writes.
     pub fn dispatch(&mut self, kernel: &Kernel, group: &BindGroup, push: &[u8], groups: u32) {
+        self.dispatch_with(kernel, group, push, Workgroups::Direct(groups));
+    }
+
+    /// Dispatches `kernel` with the workgroup count (x, y, z) that earlier commands wrote
+    /// at byte `offset` of `args` (vkCmdDispatchIndirect), then a barrier.
+    pub fn dispatch_indirect(
+        &mut self,
+        kernel: &Kernel,
+        group: &BindGroup,
+        push: &[u8],
+        args: &Buffer,
+        offset: u64,
+    ) {
+        self.dispatch_with(kernel, group, push, Workgroups::Indirect(args, offset));
+    }
+
+    fn dispatch_with(
+        &mut self,
+        kernel: &Kernel,
+        group: &BindGroup,
+        push: &[u8],
+        groups: Workgroups,
+    ) {
         let d = &self.ctx.shared.device;
         debug_assert!(push.len() as u32 == kernel.push_constant_size);
         self.dispatches.push(kernel.name().to_string());
@@ -76,8 +105,12 @@ impl Recorder<'_> {
                     push,
                 );
             }
-            if groups > 0 {
-                d.cmd_dispatch(self.cb, groups, 1, 1);
+            match groups {
+                Workgroups::Direct(0) => {}
+                Workgroups::Direct(n) => d.cmd_dispatch(self.cb, n, 1, 1),
+                Workgroups::Indirect(args, offset) => {
+                    d.cmd_dispatch_indirect(self.cb, args.raw, offset)
+                }
             }
         }
         self.barrier();
@@ -95,7 +128,20 @@ impl Recorder<'_> {
         self.barrier();
     }
 
-    /// Makes all earlier writes visible to later compute and transfer commands.
+    /// Fills `bytes` bytes of `buffer` from byte `offset` with the 32-bit `value`.
+    pub fn fill_range(&mut self, buffer: &Buffer, offset: u64, bytes: u64, value: u32) {
+        // SAFETY: recording; the buffer outlives the submission.
+        unsafe {
+            self.ctx
+                .shared
+                .device
+                .cmd_fill_buffer(self.cb, buffer.raw, offset, bytes, value)
+        };
+        self.barrier();
+    }
+
+    /// Makes all earlier writes visible to later compute, transfer and indirect-dispatch
+    /// commands.
     pub fn barrier(&mut self) {
         let barrier = vk::MemoryBarrier::default()
             .src_access_mask(vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::TRANSFER_WRITE)
@@ -103,7 +149,8 @@ impl Recorder<'_> {
                 vk::AccessFlags::SHADER_READ
                     | vk::AccessFlags::SHADER_WRITE
                     | vk::AccessFlags::TRANSFER_READ
-                    | vk::AccessFlags::TRANSFER_WRITE,
+                    | vk::AccessFlags::TRANSFER_WRITE
+                    | vk::AccessFlags::INDIRECT_COMMAND_READ,
             );
         let stages = vk::PipelineStageFlags::COMPUTE_SHADER | vk::PipelineStageFlags::TRANSFER;
         // SAFETY: recording a pipeline barrier has no resource lifetime requirements.
@@ -111,7 +158,7 @@ impl Recorder<'_> {
             self.ctx.shared.device.cmd_pipeline_barrier(
                 self.cb,
                 stages,
-                stages,
+                stages | vk::PipelineStageFlags::DRAW_INDIRECT,
                 vk::DependencyFlags::empty(),
                 &[barrier],
                 &[],

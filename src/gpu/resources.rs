@@ -46,7 +46,8 @@ impl Context {
     pub fn create_buffer(&self, name: &str, size: u64) -> GpuResult<Buffer> {
         let usage = vk::BufferUsageFlags::STORAGE_BUFFER
             | vk::BufferUsageFlags::TRANSFER_SRC
-            | vk::BufferUsageFlags::TRANSFER_DST;
+            | vk::BufferUsageFlags::TRANSFER_DST
+            | vk::BufferUsageFlags::INDIRECT_BUFFER;
         self.allocate(
             name,
             size.max(4),

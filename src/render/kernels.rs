@@ -16,6 +16,7 @@ pub const BDPT_TRACE_LIGHT_PATHS: &[u8] = spirv!("bdpt_trace_light_paths");
 pub const BDPT_TRACE_EYE_PATHS: &[u8] = spirv!("bdpt_trace_eye_paths");
 pub const BDPT_TRACE_EYE_PATHS_PROFILE: &[u8] = spirv!("bdpt_trace_eye_paths_profile");
 pub const ACCUMULATE_FILM: &[u8] = spirv!("accumulate_film");
+pub const WAVEFRONT: &[u8] = spirv!("wavefront");
 pub const TRACE_RAYS: &[u8] = spirv!("trace_rays");
 pub const PRIMARY_AOV: &[u8] = spirv!("primary_aov");
 pub const LAYOUT_PROBE: &[u8] = spirv!("layout_probe");
@@ -146,6 +147,36 @@ pub fn bdpt_trace_eye_paths(
         profile,
         features,
     )
+}
+
+/// One stage of the wavefront path tracer (`wave::GENERATE` .. `wave::ROTATE`, the
+/// specialization constant STAGE = 0). Every stage has the same bindings, so one
+/// descriptor set serves them all.
+pub fn wavefront_stage(ctx: &Context, stage: u32, features: u32) -> GpuResult<Kernel> {
+    use super::shared::wave;
+    let name = match stage {
+        wave::GENERATE => "wave_generate",
+        wave::EXTEND => "wave_extend",
+        wave::SHADE => "wave_shade",
+        wave::SHADOW => "wave_shadow",
+        wave::REFILL => "wave_refill",
+        wave::ARGS => "wave_args",
+        _ => "wave_rotate",
+    };
+    let mut bindings = SCENE.to_vec();
+    bindings.extend([
+        b::PUNCTUAL_LIGHTS,
+        b::ENVIRONMENT_MAP,
+        b::ENVIRONMENT_TABLES,
+        b::SAMPLE_RESULTS,
+        b::SAMPLE_POOL,
+        b::COUNTERS,
+        b::PATH_STATES,
+        b::WAVE_QUEUES,
+        b::WAVE_HITS,
+        b::WAVE_SHADOW_RAYS,
+    ]);
+    Kernel::new(ctx, name, WAVEFRONT, &bindings, PUSH, &[stage, features])
 }
 
 pub fn accumulate_film(ctx: &Context) -> GpuResult<Kernel> {

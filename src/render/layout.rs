@@ -302,6 +302,32 @@ pub struct Hit {
     pub albedo: [f32; 3],
 }
 
+/// A traced segment's end for the wavefront's shade stage (binding WAVE_HITS): bvh.glsl's
+/// `TriangleHit`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct TriangleHit {
+    pub t: f32,
+    /// BVH-order triangle index, `u32::MAX` on a miss.
+    pub triangle: u32,
+    /// Barycentric weights of v1 and v2.
+    pub b1: f32,
+    pub b2: f32,
+}
+
+/// A next-event shadow ray queued by the wavefront's shade stage (binding
+/// WAVE_SHADOW_RAYS): if nothing blocks it before `tmax`, `contribution` (throughput
+/// included) is added to the radiance of the path in `slot`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct ShadowRay {
+    pub origin: [f32; 3],
+    pub tmax: f32,
+    pub direction: [f32; 3],
+    pub slot: u32,
+    pub contribution: [f32; 3],
+}
+
 /// One pixel of the accumulation film: radiance sums and the number of paths, in f64
 /// so long progressive runs do not drift (binding FILM).
 #[repr(C)]
@@ -517,6 +543,9 @@ const _: () = {
     assert!(size_of::<BounceCounters>() == 12);
     assert!(size_of::<Ray>() == 32);
     assert!(size_of::<Hit>() == 32);
+    assert!(size_of::<TriangleHit>() == 16);
+    assert!(size_of::<ShadowRay>() == 44);
+    assert!(offset_of!(ShadowRay, slot) == 28);
     assert!(size_of::<FilmPixel>() == 32);
     assert!(size_of::<FilterGuide>() == 32);
     assert!(offset_of!(FilterGuide, albedo) == 16);

@@ -24,6 +24,7 @@ mod settings;
 /// Numbers shared with GLSL (binding slots, workgroup size); build.rs reads this file.
 pub mod shared;
 mod stats;
+mod wavefront;
 
 pub use bdpt::{PathRecord, RecordedVertex};
 pub use cut::{cut_depth, CutDepth};

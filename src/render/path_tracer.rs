@@ -16,6 +16,7 @@ use super::shared::{
     WORKGROUP_SIZE,
 };
 use super::stats::{ProfileData, RenderStats, Scope};
+use super::wavefront::{self, Wavefront};
 use super::{Mode, Normalization, RenderError, RenderSettings};
 use crate::gpu::{BindGroup, Buffer, Context, Kernel, Readback};
 use crate::output::Image;
@@ -37,6 +38,10 @@ const CPU_LANES_NO: u64 = 1 << 15;
 /// 256x256: 3.85 against 3.33 Mrays/s). 32768 lanes keep dispatches at 8 bounces, so
 /// every lane draws from the pool.
 const CPU_LANES_PR: u64 = 1 << 15;
+/// Path slots of the wavefront: Laine et al. (2013) keep about a million paths in
+/// flight on a GPU, so that every stage's queue fills the device.
+const GPU_LANES_WAVEFRONT: u64 = 1 << 20;
+const CPU_LANES_WAVEFRONT: u64 = 1 << 15;
 /// Sample results of one batch (16 bytes each): a PR batch holds about Tr / la samples
 /// per lane, so its regeneration phase lasts about Tr bounces.
 const GPU_SLOTS: u64 = 1 << 23;
@@ -73,8 +78,8 @@ pub struct Session<'r, 'c> {
     renderer: &'r Renderer<'c>,
     settings: RenderSettings,
     pub cut: CutDepth,
-    /// The eye paths (path tracing's only paths).
-    eye: Tracer<'r>,
+    /// The eye paths (path tracing's only paths) of the megakernels, or the wavefront.
+    eye: EyePaths<'r>,
     /// BDPT: the light subpaths, traced before each batch's eye paths.
     light: Option<LightSubpaths<'r>>,
     dispatcher: Dispatcher<'r, 'c>,
@@ -92,6 +97,12 @@ pub struct Session<'r, 'c> {
     /// Under reuse: a lane's paths share one pixel sample; write their mean.
     lane_mean: bool,
     started: Instant,
+}
+
+/// How eye paths are traced: by the megakernels' phases, or by the wavefront's stages.
+enum EyePaths<'r> {
+    Phases(Tracer<'r>),
+    Waves(Wavefront<'r>),
 }
 
 /// The dispatches of one kind of path (eye paths, or BDPT light subpaths): its
@@ -176,12 +187,20 @@ impl<'r, 'c> Session<'r, 'c> {
         let info = ctx.info();
         let (w, h) = (settings.width, settings.height);
         check_image_size(ctx, w, h, std::mem::size_of::<FilmPixel>() as u64)?;
-        if settings.mode.regenerates() && settings.tr == 0 {
+        if settings.mode.regenerates() && !settings.mode.is_wavefront() && settings.tr == 0 {
             return Err(RenderError::Settings(
                 "Tr 0: the regeneration phase needs at least one bounce".into(),
             ));
         }
         let is_bdpt = settings.mode.is_bdpt();
+        let is_wavefront = settings.mode.is_wavefront();
+        if is_wavefront && settings.profile {
+            return Err(RenderError::Settings(
+                "per-bounce profiling counts the megakernels' lanes (NO, PR, BDPT); the \
+                 wavefront reports lane utilization per stage in its statistics"
+                    .into(),
+            ));
+        }
         if is_bdpt {
             bdpt::check_settings(settings, camera, renderer.features)?;
         }
@@ -198,6 +217,14 @@ impl<'r, 'c> Session<'r, 'c> {
         let regenerates = settings.mode.regenerates();
         let max_lanes = (info.max_workgroup_count_x as u64 * WORKGROUP_SIZE as u64).min(1 << 22);
         let lane_cap = match (info.is_cpu, regenerates && !reuse) {
+            _ if is_wavefront => {
+                let lanes = if info.is_cpu {
+                    CPU_LANES_WAVEFRONT
+                } else {
+                    GPU_LANES_WAVEFRONT
+                };
+                lanes.min(wavefront::max_lanes(ctx))
+            }
             (true, true) => CPU_LANES_PR,
             (true, false) => CPU_LANES_NO,
             (false, true) => GPU_LANES_PR,
@@ -238,6 +265,8 @@ impl<'r, 'c> Session<'r, 'c> {
         let film_bytes = pixels * std::mem::size_of::<FilmPixel>() as u64;
         let light_bytes = if is_bdpt {
             bdpt::buffer_bytes(slot_cap, lane_cap, pixels, cut.lm)
+        } else if is_wavefront {
+            wavefront::buffer_bytes(lane_cap)
         } else {
             0
         };
@@ -282,7 +311,9 @@ impl<'r, 'c> Session<'r, 'c> {
         let cache = &renderer.kernels;
         let features = super::renderer::feature_bits(renderer.features);
         let profiled = settings.profile;
-        let (regenerate, close) = if is_bdpt {
+        let (regenerate, close) = if is_wavefront {
+            (None, None)
+        } else if is_bdpt {
             let cells = if profiled {
                 &cache.bdpt_eye_paths_profiled
             } else {
@@ -297,7 +328,7 @@ impl<'r, 'c> Session<'r, 'c> {
             let close = cached(&cells[1], || {
                 kernels::bdpt_trace_eye_paths(ctx, false, profiled, features)
             })?;
-            (regenerate, close)
+            (regenerate, Some(close))
         } else {
             let (regenerate_cell, close_cell) = if profiled {
                 (
@@ -316,7 +347,7 @@ impl<'r, 'c> Session<'r, 'c> {
             let close = cached(close_cell, || {
                 kernels::trace_paths(ctx, false, profiled, features)
             })?;
-            (regenerate, close)
+            (regenerate, Some(close))
         };
         let accumulate = cached(&cache.accumulate_film, || kernels::accumulate_film(ctx))?;
         let stall = if settings.debug_stall {
@@ -350,14 +381,17 @@ impl<'r, 'c> Session<'r, 'c> {
         if let Some(l) = &light {
             bindings.push((b::LIGHT_VERTICES, l.vertices()));
         }
-        let eye = Tracer::new(
-            ctx,
-            regenerate,
-            close,
-            &bindings,
-            (Scope::Regeneration, Scope::Closing),
-            true,
-        )?;
+        let eye = match close {
+            Some(close) => EyePaths::Phases(Tracer::new(
+                ctx,
+                regenerate,
+                close,
+                &bindings,
+                (Scope::Regeneration, Scope::Closing),
+                true,
+            )?),
+            None => EyePaths::Waves(Wavefront::new(renderer, lane_cap, &bindings)?),
+        };
         let group_accumulate = ctx.bind_group(
             accumulate,
             &[(b::SAMPLE_RESULTS, &results), (b::FILM, &film)],
@@ -556,7 +590,10 @@ impl<'r, 'c> Session<'r, 'c> {
             reuse_bounces: self.reuse.then_some(reuse_bounces),
             lane_mean: self.lane_mean,
         };
-        self.dispatcher.run_phases(&self.eye, batch, &plan, cancel)
+        match &self.eye {
+            EyePaths::Phases(eye) => self.dispatcher.run_phases(eye, batch, &plan, cancel),
+            EyePaths::Waves(waves) => self.dispatcher.run_waves(waves, batch, cancel),
+        }
     }
 
     /// The image so far: per pixel, the radiance sum of its samples over their number
@@ -775,14 +812,24 @@ impl Dispatcher<'_, '_> {
         })?;
         // Scopes come back in recording order: the trace dispatch, then the
         // accumulation if recorded.
-        let scopes = [scope, Scope::Accumulate];
-        for (&kind, (_, ms)) in scopes.iter().zip(&timings.scopes) {
+        self.add_timings(&[scope, Scope::Accumulate], &timings);
+        self.take_counters();
+        Ok(tracer.pool_readback.read::<u32>()[0])
+    }
+
+    /// Adds the GPU times of a submission's scopes, `kinds` in recording order.
+    fn add_timings(&mut self, kinds: &[Scope], timings: &crate::gpu::Timings) {
+        for (&kind, (_, ms)) in kinds.iter().zip(&timings.scopes) {
             self.stats.add_ms(kind, *ms);
             if kind != Scope::Accumulate {
                 self.stats.dispatches += 1;
                 self.stats.max_dispatch_ms = self.stats.max_dispatch_ms.max(*ms);
             }
         }
+    }
+
+    /// Adds the counters (and profiling counters) a submission read back.
+    fn take_counters(&mut self) {
         let c: Counters = self.counters_readback.read::<Counters>()[0];
         self.stats.camera_rays += c.camera_rays as u64;
         self.stats.extension_rays += c.extension_rays as u64;
@@ -814,6 +861,54 @@ impl Dispatcher<'_, '_> {
                 *lanes += words[phases + k] as u64;
             }
         }
-        Ok(tracer.pool_readback.read::<u32>()[0])
+    }
+
+    /// One batch through the wavefront: its start and waves, a submission of
+    /// `Wavefront::waves_per_submit` at a time until no path is left, then the
+    /// accumulation into the film. A cancel lands between submissions.
+    fn run_waves(
+        &mut self,
+        waves: &Wavefront,
+        batch: DispatchParams,
+        cancel: &dyn Fn() -> bool,
+    ) -> Result<PassOutcome, RenderError> {
+        let per = Wavefront::waves_per_submit();
+        let mut first = 0u32;
+        loop {
+            if cancel() {
+                return Ok(PassOutcome::Cancelled);
+            }
+            let counters = (&self.counters, &self.counters_readback);
+            let mut kinds = Vec::new();
+            let timings = self.ctx.submit(|rec| {
+                rec.fill(counters.0, 0);
+                kinds = waves.record_waves(rec, &batch, first == 0, first, per);
+                rec.read_back(counters.0, counters.1);
+                Ok(())
+            })?;
+            self.add_timings(&kinds, &timings);
+            self.take_counters();
+            first += per;
+            if waves.finish_if_done(&mut self.stats) {
+                break;
+            }
+        }
+        let (counters, counters_rb) = (&self.counters, &self.counters_readback);
+        let (acc_kernel, group_acc) = (self.accumulate, &self.group_accumulate);
+        let timings = self.ctx.submit(|rec| {
+            rec.fill(counters, 0);
+            rec.timed(Scope::Accumulate.name(), |rec| {
+                rec.dispatch(
+                    acc_kernel,
+                    group_acc,
+                    bytemuck::bytes_of(&batch),
+                    groups(batch.pixel_count as u64),
+                )
+            });
+            rec.read_back(counters, counters_rb);
+            Ok(())
+        })?;
+        self.add_timings(&[Scope::Accumulate], &timings);
+        Ok(PassOutcome::Completed)
     }
 }

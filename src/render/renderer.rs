@@ -71,6 +71,8 @@ pub(super) struct KernelCache {
     pub(super) bdpt_light_paths: [OnceCell<Kernel>; 2],
     pub(super) bdpt_eye_paths: [OnceCell<Kernel>; 2],
     pub(super) bdpt_eye_paths_profiled: [OnceCell<Kernel>; 2],
+    /// The wavefront's stage kernels, indexed by `wave::GENERATE` .. `wave::ROTATE`.
+    pub(super) wavefront: [OnceCell<Kernel>; super::shared::wave::STAGES as usize],
     trace_closest: OnceCell<Kernel>,
     trace_any: OnceCell<Kernel>,
     primary_aov: OnceCell<Kernel>,

@@ -18,10 +18,19 @@ pub enum Mode {
     Bdpt,
     /// Bidirectional path tracing without regeneration (each lane one subpath).
     BdptNo,
+    /// Path tracing as a wavefront (Laine, Karras, Aila 2013): one kernel per stage,
+    /// queues compacted by subgroup ballots, regeneration as queue refill.
+    Wavefront,
 }
 
 impl Mode {
-    pub const ALL: [Mode; 4] = [Mode::No, Mode::Pr, Mode::BdptNo, Mode::Bdpt];
+    pub const ALL: [Mode; 5] = [
+        Mode::No,
+        Mode::Pr,
+        Mode::BdptNo,
+        Mode::Bdpt,
+        Mode::Wavefront,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -29,12 +38,19 @@ impl Mode {
             Mode::Pr => "pr",
             Mode::Bdpt => "bdpt",
             Mode::BdptNo => "bdpt-no",
+            Mode::Wavefront => "wavefront",
         }
     }
 
-    /// Whether lanes whose path ended take the next job (§3.1).
+    /// Whether lanes whose path ended take the next job (§3.1): in the regeneration
+    /// phase of a megakernel, or in the wavefront's refill stage.
     pub fn regenerates(self) -> bool {
-        matches!(self, Mode::Pr | Mode::Bdpt)
+        matches!(self, Mode::Pr | Mode::Bdpt | Mode::Wavefront)
+    }
+
+    /// Whether the integrator runs as a wavefront of stage kernels (no Tr, no phases).
+    pub fn is_wavefront(self) -> bool {
+        self == Mode::Wavefront
     }
 
     /// Whether this is bidirectional path tracing.
@@ -45,7 +61,7 @@ impl Mode {
     /// The same integrator without regeneration (the baseline of its Table 1 row).
     pub fn without_regeneration(self) -> Mode {
         match self {
-            Mode::No | Mode::Pr => Mode::No,
+            Mode::No | Mode::Pr | Mode::Wavefront => Mode::No,
             Mode::Bdpt | Mode::BdptNo => Mode::BdptNo,
         }
     }
@@ -54,6 +70,7 @@ impl Mode {
     pub fn with_regeneration(self) -> Mode {
         match self {
             Mode::No | Mode::Pr => Mode::Pr,
+            Mode::Wavefront => Mode::Wavefront,
             Mode::Bdpt | Mode::BdptNo => Mode::Bdpt,
         }
     }

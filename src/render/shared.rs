@@ -62,7 +62,41 @@ pub mod binding {
     pub const TRIANGLE_UVS: u32 = 26;
     /// The context's host-visible debug words (crash marker, stall release).
     pub const DEBUG_CONTROL: u32 = 27;
+    /// The wavefront's queues (`wave` header, then the path slots of two extend queues
+    /// and the refill queue), its hits and its shadow rays.
+    pub const WAVE_QUEUES: u32 = 28;
+    pub const WAVE_HITS: u32 = 29;
+    pub const WAVE_SHADOW_RAYS: u32 = 30;
 }
+
+/// The wavefront path tracer (glsl/wavefront.comp): its stages (specialization
+/// constant 0) and the words of the WAVE_QUEUES header.
+pub mod wave {
+    pub const GENERATE: u32 = 0;
+    pub const EXTEND: u32 = 1;
+    pub const SHADE: u32 = 2;
+    pub const SHADOW: u32 = 3;
+    pub const REFILL: u32 = 4;
+    /// Sizes the shadow and refill dispatches after the shade stage.
+    pub const ARGS: u32 = 5;
+    /// The next wave's queue becomes the current one.
+    pub const ROTATE: u32 = 6;
+    pub const STAGES: u32 = 7;
+    /// Header words: queue lengths, then the indirect dispatch arguments (x, y, z).
+    pub const EXTEND_COUNT: u32 = 0;
+    pub const NEXT_COUNT: u32 = 1;
+    pub const SHADOW_COUNT: u32 = 2;
+    pub const REFILL_COUNT: u32 = 3;
+    pub const EXTEND_ARGS: u32 = 4;
+    /// Waves that found work (counted by the rotate after each).
+    pub const WAVES_RUN: u32 = 7;
+    pub const SHADOW_ARGS: u32 = 8;
+    pub const REFILL_ARGS: u32 = 12;
+    /// (active, launched) lanes of stage k at words LANES + 2k (lane utilization).
+    pub const LANES: u32 = 16;
+    pub const HEADER_WORDS: u32 = 32;
+}
+const _: () = assert!(wave::LANES + 2 * wave::STAGES <= wave::HEADER_WORDS);
 
 /// Bits of `DispatchParams::flags`.
 pub mod dispatch_flag {
@@ -262,6 +296,26 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("BINDING_SPLAT_FILM", binding::SPLAT_FILM),
     ("BINDING_TRIANGLE_UVS", binding::TRIANGLE_UVS),
     ("BINDING_DEBUG_CONTROL", binding::DEBUG_CONTROL),
+    ("BINDING_WAVE_QUEUES", binding::WAVE_QUEUES),
+    ("BINDING_WAVE_HITS", binding::WAVE_HITS),
+    ("BINDING_WAVE_SHADOW_RAYS", binding::WAVE_SHADOW_RAYS),
+    ("WAVE_GENERATE", wave::GENERATE),
+    ("WAVE_EXTEND", wave::EXTEND),
+    ("WAVE_SHADE", wave::SHADE),
+    ("WAVE_SHADOW", wave::SHADOW),
+    ("WAVE_REFILL", wave::REFILL),
+    ("WAVE_ARGS", wave::ARGS),
+    ("WAVE_ROTATE", wave::ROTATE),
+    ("WAVE_EXTEND_COUNT", wave::EXTEND_COUNT),
+    ("WAVE_NEXT_COUNT", wave::NEXT_COUNT),
+    ("WAVE_SHADOW_COUNT", wave::SHADOW_COUNT),
+    ("WAVE_REFILL_COUNT", wave::REFILL_COUNT),
+    ("WAVE_EXTEND_ARGS", wave::EXTEND_ARGS),
+    ("WAVE_WAVES_RUN", wave::WAVES_RUN),
+    ("WAVE_SHADOW_ARGS", wave::SHADOW_ARGS),
+    ("WAVE_REFILL_ARGS", wave::REFILL_ARGS),
+    ("WAVE_LANES", wave::LANES),
+    ("WAVE_HEADER_WORDS", wave::HEADER_WORDS),
     ("DISPATCH_START_PATHS", dispatch_flag::START_PATHS),
     ("DISPATCH_FINISH_BATCH", dispatch_flag::FINISH_BATCH),
     ("DISPATCH_LANE_MEAN", dispatch_flag::LANE_MEAN),
@@ -331,6 +385,7 @@ pub const KERNEL_SOURCES: &[(&str, &str, &[&str])] = &[
         &["PROFILE"],
     ),
     ("accumulate_film", "accumulate_film.comp", &[]),
+    ("wavefront", "wavefront.comp", &[]),
     ("trace_rays", "trace_rays.comp", &[]),
     ("primary_aov", "primary_aov.comp", &[]),
     ("bilateral_filter", "bilateral_filter.comp", &[]),

@@ -16,15 +16,33 @@ pub enum Scope {
     LightRegeneration,
     /// BDPT light subpaths, without regeneration (their closing phase, and BDPT NO).
     LightClosing,
+    /// The wavefront's stages (glsl/wavefront.comp): camera paths started for a batch,
+    WaveGenerate,
+    /// closest-hit rays of the queued paths,
+    WaveExtend,
+    /// shading, NEE and BSDF sampling,
+    WaveShade,
+    /// shadow rays,
+    WaveShadow,
+    /// ended paths written and their slots refilled from the pool (§3.1),
+    WaveRefill,
+    /// and the one-lane queue bookkeeping between them.
+    WaveQueues,
 }
 
 impl Scope {
-    pub const ALL: [Scope; 5] = [
+    pub const ALL: [Scope; 11] = [
         Scope::Regeneration,
         Scope::Closing,
         Scope::Accumulate,
         Scope::LightRegeneration,
         Scope::LightClosing,
+        Scope::WaveGenerate,
+        Scope::WaveExtend,
+        Scope::WaveShade,
+        Scope::WaveShadow,
+        Scope::WaveRefill,
+        Scope::WaveQueues,
     ];
 
     pub fn name(self) -> &'static str {
@@ -34,6 +52,12 @@ impl Scope {
             Scope::Accumulate => "accumulate",
             Scope::LightRegeneration => "light regeneration",
             Scope::LightClosing => "light closing",
+            Scope::WaveGenerate => "wave generate",
+            Scope::WaveExtend => "wave extend",
+            Scope::WaveShade => "wave shade",
+            Scope::WaveShadow => "wave shadow",
+            Scope::WaveRefill => "wave refill",
+            Scope::WaveQueues => "wave queues",
         }
     }
 
@@ -63,7 +87,16 @@ pub struct RenderStats {
     pub dispatches: u64,
     pub max_dispatch_ms: f64,
     pub wall: Duration,
+    /// The wavefront: (active, launched) lanes of each stage, indexed by `wave::GENERATE`
+    /// .. `wave::REFILL` (shared.rs); zero for the megakernels.
+    pub stage_lanes: [[u64; 2]; WAVE_STAGES],
+    /// The wavefront: waves run.
+    pub waves: u64,
 }
+
+/// Stages of the wavefront that run on many lanes (generate, extend, shade, shadow,
+/// refill).
+pub const WAVE_STAGES: usize = super::shared::wave::ARGS as usize;
 
 impl RenderStats {
     pub fn rays(&self) -> u64 {
@@ -107,6 +140,35 @@ impl RenderStats {
             0.0
         }
     }
+    /// Active over launched lanes of one wavefront stage (`wave::EXTEND` ..); None if it
+    /// never ran.
+    pub fn stage_utilization(&self, stage: u32) -> Option<f64> {
+        let [active, launched] = *self.stage_lanes.get(stage as usize)?;
+        (launched > 0).then(|| active as f64 / launched as f64)
+    }
+
+    /// (stage name, active over launched lanes) of the wavefront's stages that ran.
+    pub fn stage_utilizations(&self) -> Vec<(&'static str, f64)> {
+        use super::shared::wave;
+        [
+            ("generate", wave::GENERATE),
+            ("extend", wave::EXTEND),
+            ("shade", wave::SHADE),
+            ("shadow", wave::SHADOW),
+            ("refill", wave::REFILL),
+        ]
+        .into_iter()
+        .filter_map(|(name, stage)| Some((name, self.stage_utilization(stage)?)))
+        .collect()
+    }
+
+    /// Active over launched lanes of all the wavefront's stages together.
+    pub fn wave_utilization(&self) -> Option<f64> {
+        let active: u64 = self.stage_lanes.iter().map(|l| l[0]).sum();
+        let launched: u64 = self.stage_lanes.iter().map(|l| l[1]).sum();
+        (launched > 0).then(|| active as f64 / launched as f64)
+    }
+
     pub(super) fn add_ms(&mut self, scope: Scope, ms: f64) {
         self.scope_ms[scope as usize] += ms;
     }

@@ -119,6 +119,13 @@ pub fn integrators() -> Vec<(&'static str, RenderSettings)> {
                 ..Default::default()
             },
         ),
+        (
+            "wavefront",
+            RenderSettings {
+                mode: Mode::Wavefront,
+                ..Default::default()
+            },
+        ),
     ]
 }
 

@@ -1,0 +1,269 @@
+// Path tracing as a wavefront (Laine, Karras, Aila 2013, "Megakernels Considered
+// Harmful"): the path tracer of path_tracing.glsl cut into one kernel per stage, the
+// path state kept in memory between them, and queues of path slots compacted by
+// subgroup ballots and prefix sums. Path regeneration (§3.1) is the queue refill: the
+// slot of a path that ended takes the pool's next job, so the queues stay full until
+// the pool is empty. The estimator is path tracing's: each job's random stream is
+// seeded by its pixel and sample alone and consumed in the same order, so a job's
+// radiance is the megakernel's (trace_paths.comp) whichever slot and wave ran it.
+//
+// One wave (src/render/wavefront.rs records it; `dispatch.bounce_base` is its index):
+//   extend  trace each queued path's ray (closest hit) into WAVE_HITS;
+//   shade   shade the hit (emission, the lm cut, NEE, BSDF sampling, RR): a live path
+//           joins the next wave's queue, an ended one the refill queue, and NEE's
+//           shadow ray the shadow queue;
+//   args    size the shadow and refill dispatches (indirect);
+//   shadow  trace each shadow ray (any hit) and add its contribution if unoccluded;
+//   refill  write each ended path's radiance to its job's slot, then start the pool's
+//           next job in that path slot and queue it for the next wave;
+//   rotate  the next wave's queue becomes the current one; size extend and shade.
+// A batch begins with generate (as wave -1: lane i starts job i) and a rotate.
+#version 460
+#extension GL_KHR_shader_subgroup_basic : require
+#extension GL_KHR_shader_subgroup_ballot : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
+
+#define TRACKS_MEDIA
+#include "path_tracing.glsl"
+
+layout(local_size_x = WORKGROUP_SIZE) in;
+layout(constant_id = 0) const uint STAGE = WAVE_EXTEND;
+
+// The header (shared.rs `wave`), then two extend queues of lane_count path slots each
+// (wave w reads queue w & 1 and fills the other) and the refill queue.
+layout(scalar, set = 0, binding = BINDING_WAVE_QUEUES) buffer WaveQueues { uint queues[]; };
+layout(scalar, set = 0, binding = BINDING_WAVE_HITS) buffer WaveHits { TriangleHit wave_hits[]; };
+layout(scalar, set = 0, binding = BINDING_WAVE_SHADOW_RAYS) buffer WaveShadowRays { ShadowRay shadow_queue[]; };
+
+uint wave_index() {
+    return dispatch.bounce_base;
+}
+
+uint extend_queue(uint wave) {
+    return WAVE_HEADER_WORDS + (wave & 1u) * dispatch.lane_count;
+}
+
+uint refill_queue() {
+    return WAVE_HEADER_WORDS + 2u * dispatch.lane_count;
+}
+
+// Appends one entry per lane that `wants` to the queue whose length is header word
+// `count_word`: one atomic per subgroup, each lane's place by the ballot's prefix count.
+// Called in uniform control flow by the whole subgroup.
+uint append(uint count_word, bool wants) {
+    uvec4 ballot = subgroupBallot(wants);
+    uint n = subgroupBallotBitCount(ballot);
+    uint base = 0u;
+    if (subgroupElect() && n > 0u) {
+        base = atomicAdd(queues[count_word], n);
+    }
+    return subgroupBroadcastFirst(base) + subgroupBallotExclusiveBitCount(ballot);
+}
+
+// The pool's next jobs for the lanes that want one, by the same compaction.
+uint take_jobs(bool wants) {
+    uvec4 ballot = subgroupBallot(wants);
+    uint n = subgroupBallotBitCount(ballot);
+    uint base = 0u;
+    if (subgroupElect() && n > 0u) {
+        base = atomicAdd(next_job, n);
+    }
+    return subgroupBroadcastFirst(base) + subgroupBallotExclusiveBitCount(ballot);
+}
+
+// Lane utilization of this stage: active and launched lanes, per subgroup.
+void count_lanes(bool busy) {
+    uint active_lanes = subgroupBallotBitCount(subgroupBallot(busy));
+    uint launched = subgroupBallotBitCount(subgroupBallot(true));
+    if (subgroupElect()) {
+        atomicAdd(queues[WAVE_LANES + 2u * STAGE], active_lanes);
+        atomicAdd(queues[WAVE_LANES + 2u * STAGE + 1u], launched);
+    }
+}
+
+// The shade stage's shadow ray, queued once the whole subgroup has shaded.
+bool pending_shadow = false;
+ShadowRay pending_ray;
+
+void resolve_next_event(inout PathState s, NextEvent e) {
+    pending_shadow = true;
+    pending_ray.origin = e.origin;
+    pending_ray.tmax = e.tmax;
+    pending_ray.direction = e.direction;
+    pending_ray.contribution = s.throughput * e.contribution;
+}
+
+// The path's radiance is written by the refill stage, after its last shadow ray.
+void end_path(inout PathState s) {
+    s.flags &= ~PATH_ALIVE;
+}
+
+uint groups_for(uint n) {
+    return (n + WORKGROUP_SIZE - 1u) / WORKGROUP_SIZE;
+}
+
+void write_args(uint word, uint n) {
+    queues[word] = groups_for(n);
+    queues[word + 1u] = 1u;
+    queues[word + 2u] = 1u;
+}
+
+uint paths = 0u;
+uint segments = 0u;
+uint restarts = 0u;
+
+void flush_counters() {
+    uvec4 a = subgroupAdd(uvec4(camera_rays, extension_rays, shadow_rays, paths));
+    uvec4 b = subgroupAdd(uvec4(segments, restarts, nonfinite_paths, 0u));
+    if (subgroupElect()) {
+        if (a.x != 0u) atomicAdd(counters.camera_rays, a.x);
+        if (a.y != 0u) atomicAdd(counters.extension_rays, a.y);
+        if (a.z != 0u) atomicAdd(counters.shadow_rays, a.z);
+        if (a.w != 0u) atomicAdd(counters.paths_completed, a.w);
+        if (b.x != 0u) atomicAdd(counters.path_segments, b.x);
+        if (b.y != 0u) atomicAdd(counters.restarts, b.y);
+        if (b.z != 0u) atomicAdd(counters.nonfinite_paths, b.z);
+    }
+}
+
+void generate() {
+    uint lane = gl_GlobalInvocationID.x;
+    bool starts = lane < min(dispatch.lane_count, job_count());
+    PathState s;
+    if (starts) {
+        s.paths_completed = 0u;
+        s.segments_completed = 0u;
+        s.restarts = 0u;
+        s.flags = 0u;
+        s.primary_origin = vec3(0.0);
+        s.primary_direction = vec3(0.0);
+        s.primary_t = 0.0;
+        s.primary_u = 0.0;
+        s.primary_v = 0.0;
+        s.primary_triangle = 0u;
+        start_job(s, lane);  // the host starts the pool's counter past the lanes
+        path_states[lane] = s;
+    }
+    uint at = append(WAVE_NEXT_COUNT, starts);
+    if (starts) {
+        queues[extend_queue(wave_index() + 1u) + at] = lane;
+    }
+    count_lanes(starts);
+}
+
+void extend() {
+    uint i = gl_GlobalInvocationID.x;
+    bool busy = i < queues[WAVE_EXTEND_COUNT];
+    if (busy) {
+        uint slot = queues[extend_queue(wave_index()) + i];
+        wave_hits[slot] = trace_closest(path_states[slot].ray_origin, path_states[slot].ray_direction, INFINITY);
+    }
+    count_lanes(busy);
+}
+
+void shade() {
+    uint i = gl_GlobalInvocationID.x;
+    bool busy = i < queues[WAVE_EXTEND_COUNT];
+    uint slot = 0u;
+    bool alive = false;
+    if (busy) {
+        slot = queues[extend_queue(wave_index()) + i];
+        PathState s = path_states[slot];
+        shade_traced(s, wave_hits[slot]);
+        alive = (s.flags & PATH_ALIVE) != 0u;
+        path_states[slot] = s;
+    }
+    uint next_at = append(WAVE_NEXT_COUNT, busy && alive);
+    if (busy && alive) {
+        queues[extend_queue(wave_index() + 1u) + next_at] = slot;
+    }
+    uint refill_at = append(WAVE_REFILL_COUNT, busy && !alive);
+    if (busy && !alive) {
+        queues[refill_queue() + refill_at] = slot;
+    }
+    uint shadow_at = append(WAVE_SHADOW_COUNT, pending_shadow);
+    if (pending_shadow) {
+        pending_ray.slot = slot;
+        shadow_queue[shadow_at] = pending_ray;
+    }
+    count_lanes(busy);
+}
+
+void shadow() {
+    uint i = gl_GlobalInvocationID.x;
+    bool busy = i < queues[WAVE_SHADOW_COUNT];
+    if (busy) {
+        ShadowRay r = shadow_queue[i];
+        // A path has at most one shadow ray a wave: no other lane writes its state.
+        if (!trace_any(r.origin, r.direction, r.tmax)) {
+            path_states[r.slot].path_radiance += r.contribution;
+        }
+    }
+    count_lanes(busy);
+}
+
+void refill() {
+    uint i = gl_GlobalInvocationID.x;
+    bool busy = i < queues[WAVE_REFILL_COUNT];
+    uint slot = 0u;
+    PathState s;
+    if (busy) {
+        slot = queues[refill_queue() + i];
+        s = path_states[slot];
+        sample_results[s.job] = SampleResult(finite_radiance(s.path_radiance), 1u);
+        paths += 1u;
+        segments += s.depth;
+        s.paths_completed += 1u;
+        s.segments_completed += s.depth;
+    }
+    // §3.1: the slot starts the pool's next job at once.
+    uint job = take_jobs(busy);
+    bool restarts_path = busy && job < job_count();
+    if (restarts_path) {
+        restarts += 1u;
+        s.restarts += 1u;
+        start_job(s, job);
+    }
+    if (busy) {
+        path_states[slot] = s;
+    }
+    uint at = append(WAVE_NEXT_COUNT, restarts_path);
+    if (restarts_path) {
+        queues[extend_queue(wave_index() + 1u) + at] = slot;
+    }
+    count_lanes(busy);
+}
+
+void main() {
+    if (STAGE == WAVE_ARGS || STAGE == WAVE_ROTATE) {
+        if (gl_GlobalInvocationID.x == 0u) {
+            if (STAGE == WAVE_ARGS) {
+                write_args(WAVE_SHADOW_ARGS, queues[WAVE_SHADOW_COUNT]);
+                write_args(WAVE_REFILL_ARGS, queues[WAVE_REFILL_COUNT]);
+            } else {
+                uint n = queues[WAVE_NEXT_COUNT];
+                queues[WAVE_EXTEND_COUNT] = n;
+                queues[WAVE_NEXT_COUNT] = 0u;
+                queues[WAVE_SHADOW_COUNT] = 0u;
+                queues[WAVE_REFILL_COUNT] = 0u;
+                write_args(WAVE_EXTEND_ARGS, n);
+                if (n != 0u) {
+                    queues[WAVE_WAVES_RUN] += 1u;  // the coming wave has work
+                }
+            }
+        }
+        return;
+    }
+    if (STAGE == WAVE_GENERATE) {
+        generate();
+    } else if (STAGE == WAVE_EXTEND) {
+        extend();
+    } else if (STAGE == WAVE_SHADE) {
+        shade();
+    } else if (STAGE == WAVE_SHADOW) {
+        shadow();
+    } else {
+        refill();
+    }
+    flush_counters();
+}

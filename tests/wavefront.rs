@@ -1,0 +1,122 @@
+//! The wavefront (Laine, Karras and Aila 2013) renders path tracing's estimator under
+//! another schedule: each job's random stream is seeded by its pixel and sample alone
+//! and consumed in the same order as in the megakernel, so PR (restarts from the pool)
+//! and the wavefront give every pixel the same samples whichever slot and wave ran
+//! them. Their ray counts agree exactly and their images to float rounding (the stage
+//! kernels are compiled apart from the megakernel, so contraction may differ). The
+//! generic tests (furnace, references, NaN, determinism) run it too, through
+//! `common::integrators()`.
+
+mod common;
+
+use glam::Vec3;
+use pathregen::render::{Mode, RenderSettings, Renderer};
+use pathregen::scene::{Environment, Scene};
+
+fn settings(mode: Mode) -> RenderSettings {
+    RenderSettings {
+        mode,
+        width: 32,
+        height: 32,
+        c: 1e-4,
+        seed: 7,
+        ..Default::default()
+    }
+}
+
+/// PR and the wavefront on `scene`: the same rays and paths, and every pixel within
+/// 1e-4 relative (plus 1e-6 absolute) of the other.
+fn wavefront_matches_pr(what: &str, scene: &Scene, spp: u32) {
+    let ctx = common::gpu();
+    let renderer = Renderer::new(&ctx, scene).unwrap();
+    let (pr, pr_stats) = renderer
+        .render(&settings(Mode::Pr), &scene.camera, spp)
+        .unwrap();
+    let (wf, wf_stats) = renderer
+        .render(&settings(Mode::Wavefront), &scene.camera, spp)
+        .unwrap();
+    common::assert_clean(&ctx);
+    assert_eq!(wf_stats.samples_per_pixel, spp, "{what}: spp");
+    assert_eq!(
+        (
+            wf_stats.camera_rays,
+            wf_stats.extension_rays,
+            wf_stats.shadow_rays,
+            wf_stats.paths_completed,
+            wf_stats.path_segments
+        ),
+        (
+            pr_stats.camera_rays,
+            pr_stats.extension_rays,
+            pr_stats.shadow_rays,
+            pr_stats.paths_completed,
+            pr_stats.path_segments
+        ),
+        "{what}: rays and paths of the wavefront against PR"
+    );
+    assert!(pr.mean().iter().all(|&m| m > 0.0), "{what}: a black image");
+    let mut worst = 0f64;
+    for (a, b) in wf.pixels.iter().zip(&pr.pixels) {
+        for c in 0..3 {
+            let (a, b) = (a[c] as f64, b[c] as f64);
+            worst = worst.max((a - b).abs() / (1e-6 + 1e-4 * b.abs()));
+        }
+    }
+    assert!(
+        worst <= 1.0,
+        "{what}: a pixel differs by {worst:.2}x the tolerance"
+    );
+}
+
+#[test]
+fn the_wavefront_renders_path_tracing_s_samples_on_the_cornell_box() {
+    wavefront_matches_pr("Cornell box", &pathregen::scene::cornell_box(), 16);
+}
+
+/// Solid glass (delta refraction, Beer-Lambert inside: the medium rides in the path
+/// flags through the queues) under a small light.
+#[test]
+fn the_wavefront_renders_path_tracing_s_samples_through_solid_glass() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/study/caustic.gltf");
+    let scene = pathregen::scene::load_gltf(&path).unwrap();
+    wavefront_matches_pr("caustic", &scene, 16);
+}
+
+/// NEE toward a constant environment (MIS-weighted, its shadow rays unbounded) and
+/// escaped paths.
+#[test]
+fn the_wavefront_renders_path_tracing_s_samples_under_an_environment() {
+    let mut scene = pathregen::scene::cornell_box();
+    // Open the box toward the camera's back: drop the ceiling so the sky lights it.
+    scene.triangles.remove(5);
+    scene.triangles.remove(4);
+    scene.set_environment(Some(Environment::Constant(Vec3::new(0.3, 0.4, 0.5))));
+    wavefront_matches_pr("open box under a sky", &scene, 16);
+}
+
+/// Every stage's dispatch is sized by the GPU to its queue (indirect dispatch of the
+/// ballot-compacted queue): past the 63-lane tail of each dispatch no lane idles. A
+/// dispatch sized for all slots would leave most lanes idle once paths thin out.
+#[test]
+fn every_stage_runs_only_as_many_lanes_as_its_queue_holds() {
+    let scene = pathregen::scene::cornell_box();
+    let ctx = common::gpu();
+    let renderer = Renderer::new(&ctx, &scene).unwrap();
+    let s = RenderSettings {
+        width: 64,
+        height: 64,
+        ..settings(Mode::Wavefront)
+    };
+    let (_, stats) = renderer.render(&s, &scene.camera, 8).unwrap();
+    common::assert_clean(&ctx);
+    assert!(stats.waves > 0);
+    let stages = stats.stage_utilizations();
+    assert_eq!(stages.len(), 5, "{stages:?}");
+    for (name, u) in stages {
+        assert!(
+            u > 0.95 && u <= 1.0,
+            "{name}: {:.1}% of lanes active",
+            100.0 * u
+        );
+    }
+}
