@@ -32,6 +32,8 @@ layout(scalar, set = 0, binding = BINDING_PROBE_IN) readonly buffer ProbeIn {
     LightVertex light_vertex;
     BdptParams bdpt;
     SplatPixel splat;
+    TriangleHit triangle_hit;
+    ShadowRay shadow_ray;
 } probe;
 layout(scalar, set = 0, binding = BINDING_PROBE_OUT) writeonly buffer ProbeOut { uint words[]; };
 
@@ -130,4 +132,9 @@ void main() {
 
     for (int c = 0; c < 3; c++) { U(probe.splat.fraction[c]); }
     for (int c = 0; c < 3; c++) { U(probe.splat.whole[c]); }
+
+    F(probe.triangle_hit.t); U(probe.triangle_hit.triangle); F(probe.triangle_hit.b1); F(probe.triangle_hit.b2);
+
+    V(probe.shadow_ray.origin); F(probe.shadow_ray.tmax); V(probe.shadow_ray.direction); U(probe.shadow_ray.slot);
+    V(probe.shadow_ray.contribution);
 }

@@ -39,6 +39,8 @@ fn every_field_of_every_struct_round_trips_through_the_gpu() {
         size_of::<LightVertex>(),
         size_of::<BdptParams>(),
         size_of::<SplatPixel>(),
+        size_of::<TriangleHit>(),
+        size_of::<ShadowRay>(),
     ];
     let words: usize = sizes.iter().sum::<usize>() / 4;
     // Sentinel i is the bit pattern of the float 1 + i: distinct, and a normal number,
@@ -91,6 +93,8 @@ fn every_field_of_every_struct_round_trips_through_the_gpu() {
         "LightVertex",
         "BdptParams",
         "SplatPixel",
+        "TriangleHit",
+        "ShadowRay",
     ];
     for (name, size) in names.iter().zip(sizes) {
         for w in offset..offset + size / 4 {
