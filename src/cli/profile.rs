@@ -295,6 +295,13 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
         "| scene | variant | rho_S | la (NO) | la (PR) | lm | NO Mrays/s | PR Mrays/s | S = PR/NO | NO util. | PR util. | PR regen. util. | NO ms/spp | PR ms/spp |".into(),
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|".into(),
     ];
+    if !bdpt {
+        // The wavefront (Laine et al. 2013) beside them: the same samples as PR.
+        md[2].push_str(
+            " wavefront Mrays/s | WF/PR | WF util. (extend, shade, shadow, refill) | WF ms/spp |",
+        );
+        md[3].push_str("---|---|---|---|");
+    }
     for (preset, sargs) in presets {
         let base = load_scene(&sargs)?;
         let rho_base = base.mean_reflectance();
@@ -338,8 +345,36 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
             let regen_cell =
                 pr_regen_util.map_or("-".to_string(), |u| format!("{:.1}%", u * 100.0));
             let s = pr.mrays_per_s() / no.mrays_per_s().max(1e-12);
+            let wavefront = if bdpt {
+                None
+            } else {
+                let settings = RenderSettings {
+                    mode: Mode::Wavefront,
+                    width: a.width,
+                    height: a.height,
+                    c: t.c,
+                    ..Default::default()
+                };
+                renderer.render(&settings, &scene.camera, 1)?;
+                Some(renderer.render(&settings, &scene.camera, a.spp)?.1)
+            };
+            let wf_cells = wavefront.as_ref().map_or(String::new(), |wf| {
+                let stages: Vec<String> = wf
+                    .stage_utilizations()
+                    .iter()
+                    .filter(|(name, _)| *name != "generate")
+                    .map(|(_, u)| format!("{:.1}%", 100.0 * u))
+                    .collect();
+                format!(
+                    " {:.2} | {:.2} | {} | {:.1} |",
+                    wf.mrays_per_s(),
+                    wf.mrays_per_s() / pr.mrays_per_s().max(1e-12),
+                    stages.join(", "),
+                    wf.trace_ms() / a.spp as f64
+                )
+            });
             md.push(format!(
-                "| {} | {} | {:.3} | {:.2} | {:.2} | {} | {:.2} | {:.2} | {:.2} | {:.0}% | {:.0}% | {} | {:.1} | {:.1} |",
+                "| {} | {} | {:.3} | {:.2} | {:.2} | {} | {:.2} | {:.2} | {:.2} | {:.0}% | {:.0}% | {} | {:.1} | {:.1} |{wf_cells}",
                 preset.name,
                 variant,
                 renderer.rho_s,
@@ -361,6 +396,13 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
                 "no": {"mrays_per_s": no.mrays_per_s(), "rays": no.rays(), "shadow_rays": no.shadow_rays, "gpu_ms": no.trace_ms(), "paths": no.paths_completed, "utilization": no_util},
                 "pr": {"mrays_per_s": pr.mrays_per_s(), "rays": pr.rays(), "shadow_rays": pr.shadow_rays, "gpu_ms": pr.trace_ms(), "paths": pr.paths_completed, "utilization": pr_util, "regeneration_utilization": pr_regen_util},
                 "speedup": s,
+                "wavefront": wavefront.as_ref().map(|wf| json!({
+                    "mrays_per_s": wf.mrays_per_s(), "rays": wf.rays(), "gpu_ms": wf.trace_ms(),
+                    "paths": wf.paths_completed, "waves": wf.waves,
+                    "utilization": wf.wave_utilization(),
+                    "stage_utilization": wf.stage_utilizations().into_iter().collect::<std::collections::BTreeMap<_, _>>(),
+                    "stage_ms": wf.gpu_ms().into_iter().collect::<std::collections::BTreeMap<_, _>>(),
+                })),
             }));
         }
     }
@@ -373,6 +415,16 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
          adjusted spp for similar quality and compared throughput, as the S column does."
             .into(),
     );
+    if !bdpt {
+        md.push(String::new());
+        md.push(
+            "The wavefront (`--mode wavefront`, Laine, Karras and Aila 2013) renders PR's samples \
+             (regeneration as the refill of its queues) with one kernel per stage; WF util. is \
+             active over launched lanes per stage, its queues compacted by subgroup ballots and \
+             each dispatch sized to its queue on the GPU."
+                .into(),
+        );
+    }
     let doc = json!({
         "device": info.name, "driver": info.driver, "subgroup_size": info.subgroup_size,
         "width": a.width, "height": a.height, "spp": a.spp, "c": t.c, "tr": t.tr, "reuse_primary": t.reuse_primary,

@@ -20,9 +20,9 @@ pub struct StudyArgs {
     pub scene: SceneArgs,
     #[command(flatten)]
     pub reference: ReferenceArgs,
-    /// A setting MODE[:c=X][:tr=N], MODE one of no, pr, pr-reuse, bdpt, bdpt-no; repeat
-    /// the flag. Default: no, pr and pr-reuse at c 0.1, 0.01, 1e-3, 1e-4 (Tr 100),
-    /// bdpt-no and bdpt at the default c, and the PR modes at Tr 10, 30, 300 (the
+    /// A setting MODE[:c=X][:tr=N], MODE one of no, pr, pr-reuse, bdpt, bdpt-no,
+    /// wavefront; repeat the flag. Default: no, pr and pr-reuse at c 0.1, 0.01, 1e-3,
+    /// 1e-4 (Tr 100), bdpt-no, bdpt and wavefront at the default c, and the PR modes at Tr 10, 30, 300 (the
     /// default c). The baseline is NO at the default c.
     #[arg(long = "setting")]
     pub settings: Vec<String>,
@@ -161,8 +161,9 @@ impl Setting {
                 });
             }
         }
-        // Bidirectional path tracing (§3.4), with and without regeneration.
-        for mode in [Mode::BdptNo, Mode::Bdpt] {
+        // Bidirectional path tracing (§3.4), with and without regeneration, and the
+        // wavefront (PR's samples, one kernel per stage).
+        for mode in [Mode::BdptNo, Mode::Bdpt, Mode::Wavefront] {
             v.push(Setting {
                 mode,
                 reuse_primary: false,
