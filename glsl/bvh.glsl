@@ -9,17 +9,6 @@
 #include "scene.glsl"
 
 #define BVH_STACK_SIZE 32
-#ifndef BVH_DECODE
-#define BVH_DECODE 0
-#endif
-#ifndef BVH_SHARED_STACK
-#define BVH_SHARED_STACK 0
-#endif
-#if BVH_SHARED_STACK > 0
-// The top BVH_SHARED_STACK entries of each lane's stack live in shared memory, lane-major
-// so a warp's pushes touch consecutive words; deeper entries spill to the local array.
-shared uvec2 bvh_shared_stack[BVH_SHARED_STACK * WORKGROUP_SIZE];
-#endif
 
 // TriangleHit (layout.glsl): t, the BVH-order triangle (0xffffffff on a miss), and
 // the barycentric weights b1, b2 of v1, v2.
@@ -112,12 +101,6 @@ uint extract_byte(uint word, uint i) {
     return (word >> (i * 8u)) & 0xffu;
 }
 
-// Byte i of `word` as a float, exactly: 2^23 + b has b as its low mantissa bits
-// (an integer op and a subtraction instead of a slower int-to-float conversion).
-float byte_as_float(uint word, uint i) {
-    return uintBitsToFloat(0x4B000000u | extract_byte(word, i)) - 8388608.0;
-}
-
 // Intersects the ray with the eight children of a node; returns obvhs's hit mask: bits
 // 24..31 internal children by traversal priority, bits 0..23 leaf triangles.
 uint intersect_node(uint node, vec3 origin, vec3 inv_dir, uint oct_inv4, float tmin, float tmax, out uint child_base,
@@ -134,12 +117,6 @@ uint intersect_node(uint node, vec3 origin, vec3 inv_dir, uint oct_inv4, float t
     primitive_base = n1.y;
     vec3 scaled_inv_dir = extent * inv_dir;
     vec3 scaled_origin = (p - origin) * inv_dir;
-    // The near and far planes per axis follow the ray's direction signs: pick the lo or
-    // hi quantized words once per node instead of per child and axis.
-    bvec3 negative = lessThan(inv_dir, vec3(0.0));
-    uvec4 near_x = negative.x ? n2.zwxy : n2;  // .xy near, .zw far (children 0-3, 4-7)
-    uvec4 near_y = negative.y ? n3.zwxy : n3;
-    uvec4 near_z = negative.z ? n4.zwxy : n4;
 
     uint hit_mask = 0u;
     for (uint half_ = 0u; half_ < 2u; half_++) {
@@ -148,39 +125,19 @@ uint intersect_node(uint node, vec3 origin, vec3 inv_dir, uint oct_inv4, float t
         uint inner_mask = (is_inner >> 4u) * 0xffu;
         uint bit_index4 = (meta ^ (oct_inv4 & inner_mask)) & 0x1f1f1f1fu;
         uint child_bits4 = (meta >> 5u) & 0x07070707u;
-#if BVH_DECODE == 0 || BVH_DECODE == 3
         uint lo_x = half_ == 0u ? n2.x : n2.y;
         uint hi_x = half_ == 0u ? n2.z : n2.w;
         uint lo_y = half_ == 0u ? n3.x : n3.y;
         uint hi_y = half_ == 0u ? n3.z : n3.w;
         uint lo_z = half_ == 0u ? n4.x : n4.y;
         uint hi_z = half_ == 0u ? n4.z : n4.w;
-#elif BVH_DECODE == 2
-        uvec3 near_words = half_ == 0u ? uvec3(near_x.x, near_y.x, near_z.x) : uvec3(near_x.y, near_y.y, near_z.y);
-        uvec3 far_words = half_ == 0u ? uvec3(near_x.z, near_y.z, near_z.z) : uvec3(near_x.w, near_y.w, near_z.w);
-#else
-        uvec3 near_words = uvec3(near_x[half_], near_y[half_], near_z[half_]);
-        uvec3 far_words = uvec3(near_x[half_ + 2u], near_y[half_ + 2u], near_z[half_ + 2u]);
-#endif
         for (uint i = 0u; i < 4u; i++) {
-#if BVH_DECODE == 0 || BVH_DECODE == 3
-#if BVH_DECODE == 0
             vec3 q_lo = vec3(extract_byte(lo_x, i), extract_byte(lo_y, i), extract_byte(lo_z, i));
             vec3 q_hi = vec3(extract_byte(hi_x, i), extract_byte(hi_y, i), extract_byte(hi_z, i));
-#else
-            vec3 q_lo = vec3(byte_as_float(lo_x, i), byte_as_float(lo_y, i), byte_as_float(lo_z, i));
-            vec3 q_hi = vec3(byte_as_float(hi_x, i), byte_as_float(hi_y, i), byte_as_float(hi_z, i));
-#endif
             vec3 q_near = vec3(inv_dir.x < 0.0 ? q_hi.x : q_lo.x, inv_dir.y < 0.0 ? q_hi.y : q_lo.y,
                                inv_dir.z < 0.0 ? q_hi.z : q_lo.z);
             vec3 q_far = vec3(inv_dir.x < 0.0 ? q_lo.x : q_hi.x, inv_dir.y < 0.0 ? q_lo.y : q_hi.y,
                               inv_dir.z < 0.0 ? q_lo.z : q_hi.z);
-#else
-            vec3 q_near = vec3(byte_as_float(near_words.x, i), byte_as_float(near_words.y, i),
-                               byte_as_float(near_words.z, i));
-            vec3 q_far = vec3(byte_as_float(far_words.x, i), byte_as_float(far_words.y, i),
-                              byte_as_float(far_words.z, i));
-#endif
             vec3 t_near = q_near * scaled_inv_dir + scaled_origin;
             vec3 t_far = q_far * scaled_inv_dir + scaled_origin;
             float t0 = max(max(t_near.x, t_near.y), max(t_near.z, tmin));
@@ -241,16 +198,7 @@ TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool 
             uint child_index_base = current_group.x;
             current_group.y &= ~(1u << child_offset);
             if ((current_group.y & 0xff000000u) != 0u && sp < BVH_STACK_SIZE) {
-#if BVH_SHARED_STACK > 0
-                if (sp < BVH_SHARED_STACK) {
-                    bvh_shared_stack[sp * WORKGROUP_SIZE + gl_LocalInvocationIndex] = current_group;
-                } else {
-                    stack[sp] = current_group;
-                }
-                sp++;
-#else
                 stack[sp++] = current_group;
-#endif
             }
             uint slot = (child_offset - 24u) ^ (oct_inv4 & 0xffu);
             uint relative = uint(bitCount(hits_imask & ~(0xffffffffu << slot)));
@@ -266,12 +214,7 @@ TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool 
             if (sp == 0u) {
                 break;
             }
-#if BVH_SHARED_STACK > 0
-            --sp;
-            current_group = sp < BVH_SHARED_STACK ? bvh_shared_stack[sp * WORKGROUP_SIZE + gl_LocalInvocationIndex] : stack[sp];
-#else
             current_group = stack[--sp];
-#endif
         }
     }
     return hit;
