@@ -13,7 +13,6 @@
 #include "surface.glsl"
 
 layout(push_constant) uniform Push { DispatchParams dispatch; };
-layout(scalar, set = 0, binding = BINDING_PATH_STATES) buffer PathStates { PathState path_states[]; };
 layout(scalar, set = 0, binding = BINDING_SAMPLE_RESULTS) writeonly buffer SampleResults { SampleResult sample_results[]; };
 // Next job to hand out; the host sets it to the lane count before a batch.
 layout(scalar, set = 0, binding = BINDING_SAMPLE_POOL) buffer SamplePool { uint next_job; };

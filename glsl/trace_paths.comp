@@ -37,6 +37,7 @@
 
 layout(local_size_x = WORKGROUP_SIZE) in;
 layout(constant_id = 0) const bool ALLOW_REGENERATION = false;
+layout(scalar, set = 0, binding = BINDING_PATH_STATES) buffer PathStates { PathState path_states[]; };
 
 #ifdef PROFILE
 layout(scalar, set = 0, binding = BINDING_PROFILE_COUNTERS) buffer ProfileCounters {

@@ -34,6 +34,52 @@ layout(constant_id = 0) const uint STAGE = WAVE_EXTEND;
 layout(scalar, set = 0, binding = BINDING_WAVE_QUEUES) buffer WaveQueues { uint queues[]; };
 layout(scalar, set = 0, binding = BINDING_WAVE_HITS) buffer WaveHits { TriangleHit wave_hits[]; };
 layout(scalar, set = 0, binding = BINDING_WAVE_SHADOW_RAYS) buffer WaveShadowRays { ShadowRay shadow_queue[]; };
+// Path states as a structure of arrays: group g of slot i at [g * lane_count + i], so a
+// subgroup's loads of one group are contiguous (shared.rs wave::STATE_GROUPS). The
+// megakernel's AoS PathState would cost a 132-byte-strided access per word.
+layout(scalar, set = 0, binding = BINDING_WAVE_STATES) buffer WaveStates { uvec4 wave_states[]; };
+
+uint state_word(uint group, uint slot) {
+    return group * dispatch.lane_count + slot;
+}
+
+PathState load_state(uint slot) {
+    uvec4 g0 = wave_states[state_word(0u, slot)];
+    uvec4 g1 = wave_states[state_word(1u, slot)];
+    uvec4 g2 = wave_states[state_word(2u, slot)];
+    uvec4 g3 = wave_states[state_word(3u, slot)];
+    uvec4 g4 = wave_states[state_word(4u, slot)];
+    PathState s;
+    s.ray_origin = uintBitsToFloat(g0.xyz);
+    s.bsdf_pdf = uintBitsToFloat(g0.w);
+    s.ray_direction = uintBitsToFloat(g1.xyz);
+    s.rng = g1.w;
+    s.throughput = uintBitsToFloat(g2.xyz);
+    s.depth = g2.w;
+    s.path_radiance = uintBitsToFloat(g3.xyz);
+    s.flags = g3.w;
+    s.job = g4.x;
+    s.paths_completed = g4.y;
+    s.segments_completed = g4.z;
+    s.restarts = g4.w;
+    // Only the megakernel's primary-hit reuse (§3.2) needs these.
+    s.lane_radiance = vec3(0.0);
+    s.primary_origin = vec3(0.0);
+    s.primary_direction = vec3(0.0);
+    s.primary_t = 0.0;
+    s.primary_u = 0.0;
+    s.primary_v = 0.0;
+    s.primary_triangle = 0u;
+    return s;
+}
+
+void store_state(uint slot, PathState s) {
+    wave_states[state_word(0u, slot)] = uvec4(floatBitsToUint(s.ray_origin), floatBitsToUint(s.bsdf_pdf));
+    wave_states[state_word(1u, slot)] = uvec4(floatBitsToUint(s.ray_direction), s.rng);
+    wave_states[state_word(2u, slot)] = uvec4(floatBitsToUint(s.throughput), s.depth);
+    wave_states[state_word(3u, slot)] = uvec4(floatBitsToUint(s.path_radiance), s.flags);
+    wave_states[state_word(4u, slot)] = uvec4(s.job, s.paths_completed, s.segments_completed, s.restarts);
+}
 
 uint wave_index() {
     return dispatch.bounce_base;
@@ -142,7 +188,7 @@ void generate() {
         s.primary_v = 0.0;
         s.primary_triangle = 0u;
         start_job(s, lane);  // the host starts the pool's counter past the lanes
-        path_states[lane] = s;
+        store_state(lane, s);
     }
     uint at = append(WAVE_NEXT_COUNT, starts);
     if (starts) {
@@ -156,7 +202,9 @@ void extend() {
     bool busy = i < queues[WAVE_EXTEND_COUNT];
     if (busy) {
         uint slot = queues[extend_queue(wave_index()) + i];
-        wave_hits[slot] = trace_closest(path_states[slot].ray_origin, path_states[slot].ray_direction, INFINITY);
+        vec3 origin = uintBitsToFloat(wave_states[state_word(0u, slot)].xyz);
+        vec3 direction = uintBitsToFloat(wave_states[state_word(1u, slot)].xyz);
+        wave_hits[slot] = trace_closest(origin, direction, INFINITY);
     }
     count_lanes(busy);
 }
@@ -168,10 +216,10 @@ void shade() {
     bool alive = false;
     if (busy) {
         slot = queues[extend_queue(wave_index()) + i];
-        PathState s = path_states[slot];
+        PathState s = load_state(slot);
         shade_traced(s, wave_hits[slot]);
         alive = (s.flags & PATH_ALIVE) != 0u;
-        path_states[slot] = s;
+        store_state(slot, s);
     }
     uint next_at = append(WAVE_NEXT_COUNT, busy && alive);
     if (busy && alive) {
@@ -196,7 +244,8 @@ void shadow() {
         ShadowRay r = shadow_queue[i];
         // A path has at most one shadow ray a wave: no other lane writes its state.
         if (!trace_any(r.origin, r.direction, r.tmax)) {
-            path_states[r.slot].path_radiance += r.contribution;
+            uint at = state_word(3u, r.slot);
+            wave_states[at].xyz = floatBitsToUint(uintBitsToFloat(wave_states[at].xyz) + r.contribution);
         }
     }
     count_lanes(busy);
@@ -209,7 +258,7 @@ void refill() {
     PathState s;
     if (busy) {
         slot = queues[refill_queue() + i];
-        s = path_states[slot];
+        s = load_state(slot);
         sample_results[s.job] = SampleResult(finite_radiance(s.path_radiance), 1u);
         paths += 1u;
         segments += s.depth;
@@ -225,7 +274,7 @@ void refill() {
         start_job(s, job);
     }
     if (busy) {
-        path_states[slot] = s;
+        store_state(slot, s);
     }
     uint at = append(WAVE_NEXT_COUNT, restarts_path);
     if (restarts_path) {

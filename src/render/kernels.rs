@@ -171,7 +171,7 @@ pub fn wavefront_stage(ctx: &Context, stage: u32, features: u32) -> GpuResult<Ke
         b::SAMPLE_RESULTS,
         b::SAMPLE_POOL,
         b::COUNTERS,
-        b::PATH_STATES,
+        b::WAVE_STATES,
         b::WAVE_QUEUES,
         b::WAVE_HITS,
         b::WAVE_SHADOW_RAYS,

@@ -256,11 +256,13 @@ impl<'r, 'c> Session<'r, 'c> {
             .min(pixels * u32::MAX as u64 / pixels.max(1))
             .max(lane_cap);
         let state_size = if is_bdpt {
-            std::mem::size_of::<SubpathState>()
+            std::mem::size_of::<SubpathState>() as u64
+        } else if is_wavefront {
+            wavefront::STATE_BYTES
         } else {
-            std::mem::size_of::<PathState>()
+            std::mem::size_of::<PathState>() as u64
         };
-        let state_bytes = lane_cap * state_size as u64;
+        let state_bytes = lane_cap * state_size;
         let slot_bytes = slot_cap * std::mem::size_of::<SampleResult>() as u64;
         let film_bytes = pixels * std::mem::size_of::<FilmPixel>() as u64;
         let light_bytes = if is_bdpt {
@@ -372,7 +374,12 @@ impl<'r, 'c> Session<'r, 'c> {
             None
         };
         let mut bindings = renderer.scene_bindings(&frame);
-        bindings.push((b::PATH_STATES, &states));
+        let state_binding = if is_wavefront {
+            b::WAVE_STATES
+        } else {
+            b::PATH_STATES
+        };
+        bindings.push((state_binding, &states));
         bindings.push((b::SAMPLE_RESULTS, &results));
         bindings.push((b::COUNTERS, &counters));
         if let Some((p, _)) = &profile {

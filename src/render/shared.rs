@@ -67,6 +67,8 @@ pub mod binding {
     pub const WAVE_QUEUES: u32 = 28;
     pub const WAVE_HITS: u32 = 29;
     pub const WAVE_SHADOW_RAYS: u32 = 30;
+    /// The wavefront's path states, structure of arrays (`wave::STATE_GROUPS`).
+    pub const WAVE_STATES: u32 = 31;
 }
 
 /// The wavefront path tracer (glsl/wavefront.comp): its stages (specialization
@@ -95,6 +97,11 @@ pub mod wave {
     /// (active, launched) lanes of stage k at words LANES + 2k (lane utilization).
     pub const LANES: u32 = 16;
     pub const HEADER_WORDS: u32 = 32;
+    /// Path state of one slot as this many 16-byte groups, group g of every slot
+    /// together (structure of arrays, so a warp's loads coalesce): origin and bsdf_pdf;
+    /// direction and rng; throughput and depth; radiance and flags; job,
+    /// paths_completed, segments_completed, restarts (glsl/wavefront.comp).
+    pub const STATE_GROUPS: u32 = 5;
 }
 const _: () = assert!(wave::LANES + 2 * wave::STAGES <= wave::HEADER_WORDS);
 
@@ -299,6 +306,8 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("BINDING_WAVE_QUEUES", binding::WAVE_QUEUES),
     ("BINDING_WAVE_HITS", binding::WAVE_HITS),
     ("BINDING_WAVE_SHADOW_RAYS", binding::WAVE_SHADOW_RAYS),
+    ("BINDING_WAVE_STATES", binding::WAVE_STATES),
+    ("WAVE_STATE_GROUPS", wave::STATE_GROUPS),
     ("WAVE_GENERATE", wave::GENERATE),
     ("WAVE_EXTEND", wave::EXTEND),
     ("WAVE_SHADE", wave::SHADE),

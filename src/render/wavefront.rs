@@ -21,7 +21,10 @@ use crate::gpu::{BindGroup, Buffer, Context, Kernel, Readback, Recorder};
 /// timed dispatches, so 16 waves stay within the timestamp pool (128 scopes).
 const WAVES_PER_SUBMIT: u32 = 16;
 
-/// Bytes of the wavefront's own buffers for `lanes` path slots.
+/// Bytes of one slot's path state (structure of arrays, `wave::STATE_GROUPS`).
+pub(super) const STATE_BYTES: u64 = wave::STATE_GROUPS as u64 * 16;
+
+/// Bytes of the wavefront's own buffers for `lanes` path slots (its path states apart).
 pub(super) fn buffer_bytes(lanes: u64) -> u64 {
     let queue_words = wave::HEADER_WORDS as u64 + 3 * lanes;
     queue_words * 4
