@@ -801,14 +801,7 @@ impl Dispatcher<'_, '_> {
                 )
             });
             if accumulate {
-                rec.timed(Scope::Accumulate.name(), |rec| {
-                    rec.dispatch(
-                        acc_kernel,
-                        group_acc,
-                        bytemuck::bytes_of(&push),
-                        groups(push.pixel_count as u64),
-                    )
-                });
+                record_accumulate(rec, acc_kernel, group_acc, &push);
             }
             rec.read_back(counters, counters_rb);
             rec.read_back(pool, pool_rb);
@@ -904,18 +897,28 @@ impl Dispatcher<'_, '_> {
         let (acc_kernel, group_acc) = (self.accumulate, &self.group_accumulate);
         let timings = self.ctx.submit(|rec| {
             rec.fill(counters, 0);
-            rec.timed(Scope::Accumulate.name(), |rec| {
-                rec.dispatch(
-                    acc_kernel,
-                    group_acc,
-                    bytemuck::bytes_of(&batch),
-                    groups(batch.pixel_count as u64),
-                )
-            });
+            record_accumulate(rec, acc_kernel, group_acc, &batch);
             rec.read_back(counters, counters_rb);
             Ok(())
         })?;
         self.add_timings(&[Scope::Accumulate], &timings);
         Ok(PassOutcome::Completed)
     }
+}
+
+/// Records the accumulation of a batch's sample results into the film, timed.
+fn record_accumulate(
+    rec: &mut crate::gpu::Recorder,
+    kernel: &Kernel,
+    group: &BindGroup,
+    batch: &DispatchParams,
+) {
+    rec.timed(Scope::Accumulate.name(), |rec| {
+        rec.dispatch(
+            kernel,
+            group,
+            bytemuck::bytes_of(batch),
+            groups(batch.pixel_count as u64),
+        )
+    });
 }
