@@ -385,6 +385,8 @@ fn keys_cycle_the_integrator_scale_c_save_and_quit() {
     xdotool(&x, &["key", "m"]);
     title("| PR reuse-primary c 0.001 |");
     xdotool(&x, &["key", "m"]);
+    title("| wavefront c 0.001 |");
+    xdotool(&x, &["key", "m"]);
     title("| BDPT NO c 0.001 |");
     xdotool(&x, &["key", "m"]);
     title("| BDPT c 0.001 |");
