@@ -1,5 +1,8 @@
 //! Compiles every kernel under glsl/ to SPIR-V with shaderc.
 //!
+//! The source's extension names its stage, as glslang's does: `.comp` compute, `.rgen`
+//! / `.rmiss` / `.rchit` ray generation, miss and closest hit (the driver-rt peer).
+//!
 //! `#include "x"` resolves relative to the including file; errors read
 //! `glsl/file.comp:LINE: message`; every kernel is compiled before the build fails so all
 //! errors show at once; cargo re-runs this when any included file changes.
@@ -41,6 +44,12 @@ fn main() {
     for (name, source, defines) in shared::KERNEL_SOURCES {
         let rel = format!("glsl/{source}");
         let path = manifest.join(&rel);
+        let Some(kind) = shader_kind(source) else {
+            errors.push(format!(
+                "{rel}: unknown shader stage (expected .comp, .rgen, .rmiss or .rchit)"
+            ));
+            continue;
+        };
         println!("cargo:rerun-if-changed={rel}");
         let text = match std::fs::read_to_string(&path) {
             Ok(t) => t,
@@ -81,13 +90,7 @@ fn main() {
                 content,
             })
         });
-        let result = compiler.compile_into_spirv(
-            &text,
-            shaderc::ShaderKind::Compute,
-            &rel,
-            "main",
-            Some(&options),
-        );
+        let result = compiler.compile_into_spirv(&text, kind, &rel, "main", Some(&options));
         for f in included.borrow().iter() {
             println!("cargo:rerun-if-changed={f}");
         }
@@ -115,6 +118,17 @@ fn main() {
             errors.len(),
             errors.join("\n")
         );
+    }
+}
+
+/// The stage of a GLSL source, from its extension (glslang's convention).
+fn shader_kind(source: &str) -> Option<shaderc::ShaderKind> {
+    match Path::new(source).extension()?.to_str()? {
+        "comp" => Some(shaderc::ShaderKind::Compute),
+        "rgen" => Some(shaderc::ShaderKind::RayGeneration),
+        "rmiss" => Some(shaderc::ShaderKind::Miss),
+        "rchit" => Some(shaderc::ShaderKind::ClosestHit),
+        _ => None,
     }
 }
 

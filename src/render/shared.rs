@@ -67,6 +67,11 @@ pub mod binding {
     pub const WAVE_QUEUES: u32 = 28;
     pub const WAVE_HITS: u32 = 29;
     pub const WAVE_SHADOW_RAYS: u32 = 30;
+    /// The driver-rt benchmark peer (`render::rt_peer`): the driver's top-level
+    /// acceleration structure over the scene's triangles.
+    pub const ACCELERATION_STRUCTURE: u32 = 31;
+    /// The driver-rt peer: the scene-order index of each BVH-order triangle (`u32`).
+    pub const TRIANGLE_SOURCE: u32 = 32;
 }
 
 /// The wavefront path tracer (glsl/wavefront.comp): its stages (specialization
@@ -316,6 +321,11 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("WAVE_REFILL_ARGS", wave::REFILL_ARGS),
     ("WAVE_LANES", wave::LANES),
     ("WAVE_HEADER_WORDS", wave::HEADER_WORDS),
+    (
+        "BINDING_ACCELERATION_STRUCTURE",
+        binding::ACCELERATION_STRUCTURE,
+    ),
+    ("BINDING_TRIANGLE_SOURCE", binding::TRIANGLE_SOURCE),
     ("DISPATCH_START_PATHS", dispatch_flag::START_PATHS),
     ("DISPATCH_FINISH_BATCH", dispatch_flag::FINISH_BATCH),
     ("DISPATCH_LANE_MEAN", dispatch_flag::LANE_MEAN),
@@ -373,7 +383,10 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
 
 /// Kernels that build.rs compiles: (SPIR-V name, GLSL source under glsl/, extra defines).
 /// Profiling variants are the same source with `PROFILE` defined, so the measured code
-/// is the shipped code.
+/// is the shipped code. The source's extension is its shader stage (glslang's
+/// convention): `.comp` compute; `.rgen`, `.rmiss`, `.rchit` the ray generation, miss
+/// and closest-hit stages of the driver-rt benchmark peer (GL_EXT_ray_tracing), which
+/// only a device offering VK_KHR_ray_tracing_pipeline ever loads.
 pub const KERNEL_SOURCES: &[(&str, &str, &[&str])] = &[
     ("trace_paths", "trace_paths.comp", &[]),
     ("trace_paths_profile", "trace_paths.comp", &["PROFILE"]),
@@ -392,4 +405,7 @@ pub const KERNEL_SOURCES: &[(&str, &str, &[&str])] = &[
     ("layout_probe", "layout_probe.comp", &[]),
     ("debug_stall", "debug_stall.comp", &[]),
     ("bsdf_probe", "bsdf_probe.comp", &[]),
+    ("driver_rt_trace_rays", "driver_rt_trace_rays.rgen", &[]),
+    ("driver_rt_miss", "driver_rt_miss.rmiss", &[]),
+    ("driver_rt_closest_hit", "driver_rt_closest_hit.rchit", &[]),
 ];
