@@ -405,13 +405,18 @@ pub fn open_gpu_with(
     kernel_statistics: bool,
     timeout_s: Option<f64>,
 ) -> Result<Context> {
-    let ctx = Context::new(&GpuOptions {
+    open_gpu_options(&GpuOptions {
         device: device.clone(),
         validation: None,
         kernel_statistics,
         timeout: timeout_s.map(std::time::Duration::from_secs_f64),
+        ..Default::default()
     })
-    .context("cannot open a Vulkan device")?;
+}
+
+/// Opens the device `options` describe and prints what it is.
+pub fn open_gpu_options(options: &GpuOptions) -> Result<Context> {
+    let ctx = Context::new(options).context("cannot open a Vulkan device")?;
     eprintln!("device: {}", ctx.info());
     Ok(ctx)
 }

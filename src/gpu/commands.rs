@@ -24,8 +24,8 @@ impl Timings {
 
 /// Records commands into the context's command buffer for one submission.
 pub struct Recorder<'a> {
-    ctx: &'a Context,
-    cb: vk::CommandBuffer,
+    pub(super) ctx: &'a Context,
+    pub(super) cb: vk::CommandBuffer,
     scopes: Vec<(String, u32)>,
     next_query: u32,
     /// A scope found the timestamp pool full: the submission fails rather than report
@@ -42,6 +42,23 @@ enum Workgroups<'a> {
 }
 
 impl Recorder<'_> {
+    /// Counts a dispatch (compute or ray tracing) named `name` and has the GPU write its
+    /// crash marker once the commands before it have finished. The caller records a
+    /// barrier covering its own stage next.
+    pub(super) fn mark_dispatch(&mut self, name: &str) {
+        self.dispatches.push(name.to_string());
+        // SAFETY: recording; the marker buffer lives as long as the context.
+        unsafe {
+            self.ctx.shared.device.cmd_fill_buffer(
+                self.cb,
+                self.ctx.markers.buffer.raw,
+                0,
+                4,
+                self.dispatches.len() as u32,
+            )
+        };
+    }
+
     /// Dispatches `groups` workgroups of `kernel`, then a barrier so the next command
     /// sees its writes.
     pub fn dispatch(&mut self, kernel: &Kernel, group: &BindGroup, push: &[u8], groups: u32) {
@@ -70,19 +87,9 @@ impl Recorder<'_> {
     ) {
         let d = &self.ctx.shared.device;
         debug_assert!(push.len() as u32 == kernel.push_constant_size);
-        self.dispatches.push(kernel.name().to_string());
         // The crash marker: once the commands before have finished (the barrier after
         // each), the GPU writes this dispatch's index before starting it.
-        // SAFETY: recording; the marker buffer lives as long as the context.
-        unsafe {
-            d.cmd_fill_buffer(
-                self.cb,
-                self.ctx.markers.buffer.raw,
-                0,
-                4,
-                self.dispatches.len() as u32,
-            )
-        };
+        self.mark_dispatch(kernel.name());
         self.barrier();
         // SAFETY: the command buffer is recording; kernel and group outlive the
         // submission, which is waited on before `submit` returns.

@@ -2,6 +2,7 @@
 //! Headless by default; [`Context::with_display`] adds the surface and swapchain
 //! extensions a window needs (see `present.rs`).
 
+use super::ray_tracing::{self, RayTracingSupport};
 use super::{GpuError, GpuResult, VkCall};
 use ash::vk;
 use raw_window_handle::RawDisplayHandle;
@@ -23,6 +24,12 @@ pub struct GpuOptions {
     /// The watchdog: a submission that has not finished after this long fails with
     /// `GpuError::Timeout` naming the dispatch the GPU reached (None: wait forever).
     pub timeout: Option<std::time::Duration>,
+    /// Enable the driver's own ray tracing (VK_KHR_acceleration_structure,
+    /// VK_KHR_ray_tracing_pipeline, VK_KHR_deferred_host_operations and
+    /// bufferDeviceAddress) where the device offers all of it, for the driver-rt
+    /// benchmark peer; `Context::ray_tracing_support` says whether it was. Off, or on a
+    /// device that lacks any of it, the device is opened exactly as without this.
+    pub ray_tracing: bool,
 }
 
 /// What the renderer and the reports need to know of the device.
@@ -71,6 +78,8 @@ pub(crate) struct Shared {
     /// VK_KHR_pipeline_executable_properties, when the device has it: kernels are
     /// built with CAPTURE_STATISTICS so `Kernel::statistics` can read them.
     pub pipeline_executables: Option<ash::khr::pipeline_executable_properties::Device>,
+    /// The driver's ray tracing, when requested and offered (`GpuOptions::ray_tracing`).
+    pub ray_tracing: Option<super::ray_tracing::RayTracingDevice>,
 }
 
 impl Shared {
@@ -136,6 +145,7 @@ pub struct Context {
     /// A submission timed out and may still run: later submissions fail at once and
     /// drop leaves the device to the process exit.
     pub(crate) poisoned: std::cell::Cell<bool>,
+    pub(crate) ray_tracing_support: RayTracingSupport,
     info: DeviceInfo,
 }
 
@@ -298,10 +308,33 @@ impl Context {
         if executable_stats {
             device_extensions.push(ash::khr::pipeline_executable_properties::NAME.as_ptr());
         }
+        // The driver's ray tracing only when asked for and wholly offered; otherwise
+        // nothing of it is enabled.
+        let ray_tracing_offer = if options.ray_tracing {
+            ray_tracing::query_offer(&instance, physical)
+        } else {
+            Err(String::new())
+        };
+        let ray_tracing_support = match &ray_tracing_offer {
+            Ok(_) => RayTracingSupport::Enabled,
+            Err(_) if !options.ray_tracing => RayTracingSupport::NotRequested,
+            Err(missing) => RayTracingSupport::NotOffered {
+                missing: missing.clone(),
+            },
+        };
+        let ray_tracing_on = ray_tracing_offer.is_ok();
+        if ray_tracing_on {
+            device_extensions.extend(ray_tracing::EXTENSIONS.iter().map(|e| e.as_ptr()));
+        }
         let features = vk::PhysicalDeviceFeatures::default().shader_float64(true);
         let mut features12 = vk::PhysicalDeviceVulkan12Features::default()
             .scalar_block_layout(true)
-            .host_query_reset(true);
+            .host_query_reset(true)
+            .buffer_device_address(ray_tracing_on);
+        let mut accel_features = vk::PhysicalDeviceAccelerationStructureFeaturesKHR::default()
+            .acceleration_structure(true);
+        let mut pipeline_features =
+            vk::PhysicalDeviceRayTracingPipelineFeaturesKHR::default().ray_tracing_pipeline(true);
         let mut executable_features =
             vk::PhysicalDevicePipelineExecutablePropertiesFeaturesKHR::default()
                 .pipeline_executable_info(true);
@@ -312,6 +345,11 @@ impl Context {
             .push_next(&mut features12);
         if executable_stats {
             device_info = device_info.push_next(&mut executable_features);
+        }
+        if ray_tracing_on {
+            device_info = device_info
+                .push_next(&mut accel_features)
+                .push_next(&mut pipeline_features);
         }
         // SAFETY: features were checked above; create info lives across the call.
         let device = unsafe { instance.create_device(physical, &device_info, None) }
@@ -335,6 +373,13 @@ impl Context {
             validation.then(|| ash::ext::debug_utils::Device::new(&instance, &device));
         let pipeline_executables = executable_stats
             .then(|| ash::khr::pipeline_executable_properties::Device::new(&instance, &device));
+        let ray_tracing = ray_tracing_offer
+            .ok()
+            .map(|limits| ray_tracing::RayTracingDevice {
+                accel: ash::khr::acceleration_structure::Device::new(&instance, &device),
+                pipeline: ash::khr::ray_tracing_pipeline::Device::new(&instance, &device),
+                limits,
+            });
         let shared = Arc::new(Shared {
             entry,
             instance,
@@ -346,6 +391,7 @@ impl Context {
             descriptor_pool,
             messages,
             pipeline_executables,
+            ray_tracing,
         });
         let d = &shared.device;
         // SAFETY: the device is alive and these objects are destroyed in Context::drop.
@@ -398,6 +444,7 @@ impl Context {
             physical,
             queue_family: family,
             presentable: display.is_some(),
+            ray_tracing_support,
             info,
         })
     }

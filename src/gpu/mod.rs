@@ -1,16 +1,22 @@
 //! The Vulkan layer: instance, device, buffers, compute kernels, descriptor sets,
-//! submissions, timestamp queries and presenting to a window, on raw ash. Nothing here
+//! submissions, timestamp queries and presenting to a window, on raw ash; and, for the
+//! driver-rt benchmark peer only, the driver's ray tracing (`ray_tracing.rs`). Nothing here
 //! knows light transport; `render` describes its dispatches through these types and never touches ash.
 
 mod commands;
 mod context;
 mod present;
+mod ray_tracing;
 mod resources;
 mod stats;
 
 pub use commands::{Recorder, Timings};
 pub use context::{Context, DeviceInfo, GpuOptions};
 pub use present::{PresentOutcome, Presenter, WindowHandles};
+pub use ray_tracing::{
+    RayTracingBindGroup, RayTracingKernel, RayTracingLimits, RayTracingShaders, RayTracingSupport,
+    TriangleAccel,
+};
 pub use resources::{BindGroup, Buffer, Kernel, Readback};
 pub use stats::KernelExecutable;
 

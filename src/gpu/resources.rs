@@ -19,6 +19,13 @@ impl Buffer {
     pub fn size(&self) -> u64 {
         self.size
     }
+    /// The buffer's device address; only for buffers made by `allocate_addressable`.
+    pub(crate) fn device_address(&self) -> vk::DeviceAddress {
+        let info = vk::BufferDeviceAddressInfo::default().buffer(self.raw);
+        // SAFETY: the buffer is alive and was created with SHADER_DEVICE_ADDRESS on a
+        // device with bufferDeviceAddress enabled (allocate_addressable's contract).
+        unsafe { self.shared.device.get_buffer_device_address(&info) }
+    }
     pub fn name(&self) -> &str {
         &self.name
     }
@@ -104,6 +111,43 @@ fn allocate(
     usage: vk::BufferUsageFlags,
     wanted: vk::MemoryPropertyFlags,
 ) -> GpuResult<Buffer> {
+    allocate_with_flags(
+        shared,
+        name,
+        size,
+        usage,
+        wanted,
+        vk::MemoryAllocateFlags::empty(),
+    )
+}
+
+/// A device-local buffer whose device address can be taken (`Buffer::device_address`):
+/// `usage` plus SHADER_DEVICE_ADDRESS, its memory allocated with the DEVICE_ADDRESS
+/// flag. Only for a device opened with bufferDeviceAddress (the driver's ray tracing).
+pub(crate) fn allocate_addressable(
+    shared: &Arc<Shared>,
+    name: &str,
+    size: u64,
+    usage: vk::BufferUsageFlags,
+) -> GpuResult<Buffer> {
+    allocate_with_flags(
+        shared,
+        name,
+        size.max(4),
+        usage | vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS,
+        vk::MemoryPropertyFlags::DEVICE_LOCAL,
+        vk::MemoryAllocateFlags::DEVICE_ADDRESS,
+    )
+}
+
+fn allocate_with_flags(
+    shared: &Arc<Shared>,
+    name: &str,
+    size: u64,
+    usage: vk::BufferUsageFlags,
+    wanted: vk::MemoryPropertyFlags,
+    allocate_flags: vk::MemoryAllocateFlags,
+) -> GpuResult<Buffer> {
     let d = &shared.device;
     let info = vk::BufferCreateInfo::default()
         .size(size)
@@ -133,9 +177,13 @@ fn allocate(
                 bytes: size,
             });
         };
-        let alloc = vk::MemoryAllocateInfo::default()
+        let mut flags_info = vk::MemoryAllocateFlagsInfo::default().flags(allocate_flags);
+        let mut alloc = vk::MemoryAllocateInfo::default()
             .allocation_size(req.size)
             .memory_type_index(ty);
+        if !allocate_flags.is_empty() {
+            alloc = alloc.push_next(&mut flags_info);
+        }
         let memory = match d.allocate_memory(&alloc, None) {
             Ok(m) => m,
             Err(_) => {
