@@ -2,7 +2,7 @@
 
 use super::layout::{DispatchParams, FilterDispatchParams};
 use super::shared::binding as b;
-use crate::gpu::{Context, GpuResult, Kernel};
+use crate::gpu::{Context, GpuResult, Kernel, RayTracingKernel, RayTracingShaders};
 
 macro_rules! spirv {
     ($name:literal) => {
@@ -23,6 +23,9 @@ pub const LAYOUT_PROBE: &[u8] = spirv!("layout_probe");
 pub const DEBUG_STALL: &[u8] = spirv!("debug_stall");
 pub const BSDF_PROBE: &[u8] = spirv!("bsdf_probe");
 pub const BILATERAL_FILTER: &[u8] = spirv!("bilateral_filter");
+pub const DRIVER_RT_TRACE_RAYS: &[u8] = spirv!("driver_rt_trace_rays");
+pub const DRIVER_RT_MISS: &[u8] = spirv!("driver_rt_miss");
+pub const DRIVER_RT_CLOSEST_HIT: &[u8] = spirv!("driver_rt_closest_hit");
 
 const PUSH: u32 = std::mem::size_of::<DispatchParams>() as u32;
 const SCENE: [u32; 9] = [
@@ -205,6 +208,24 @@ pub fn trace_rays(ctx: &Context, any_hit: bool, features: u32) -> GpuResult<Kern
         &bindings,
         PUSH,
         &[any_hit as u32, features],
+    )
+}
+
+/// The driver-rt peer of `trace_rays` (closest hit): the driver's ray-tracing pipeline
+/// over its acceleration structure, reading RAYS and writing HITS as `trace_rays` does.
+/// Only on a context with the driver's ray tracing enabled.
+pub fn driver_rt_trace_rays(ctx: &Context) -> GpuResult<RayTracingKernel> {
+    RayTracingKernel::new(
+        ctx,
+        "driver_rt_trace_rays (closest hit)",
+        RayTracingShaders {
+            ray_generation: DRIVER_RT_TRACE_RAYS,
+            miss: DRIVER_RT_MISS,
+            closest_hit: DRIVER_RT_CLOSEST_HIT,
+        },
+        b::ACCELERATION_STRUCTURE,
+        &[b::RAYS, b::HITS, b::TRIANGLES, b::TRIANGLE_SOURCE],
+        PUSH,
     )
 }
 
