@@ -1,16 +1,18 @@
 //! `pathregen bench`: BVH build time, closest-hit throughput for primary and random rays
 //! (at least 8M rays a dispatch, repeated: min and median), NO vs PR at equal spp and
 //! at equal time, the kernels' register statistics, and a scaling run over generated
-//! scenes of 1k to 10M triangles (measured, never asserted).
+//! scenes of 1k to 10M triangles (measured, never asserted); with `--peer driver-rt`,
+//! the same primary and random rays traced by the driver's own ray tracing beside ours.
 
 use super::presets::{self, Preset};
-use super::{load_scene, open_gpu_with, SceneArgs};
+use super::{load_scene, open_gpu_options, SceneArgs};
 use anyhow::Result;
-use clap::Args;
+use clap::{Args, ValueEnum};
 use glam::Vec3;
+use pathregen::gpu::{Context, GpuOptions, RayTracingSupport};
 use pathregen::output::Image;
-use pathregen::render::layout::Ray;
-use pathregen::render::{Mode, RenderSettings, Renderer};
+use pathregen::render::layout::{Hit, Ray};
+use pathregen::render::{HitAgreement, Mode, RenderSettings, Renderer, RtPeer};
 use pathregen::scene::{Scene, SceneBvh, ShadingFeatures};
 use serde_json::json;
 use std::path::PathBuf;
@@ -84,6 +86,19 @@ pub struct BenchArgs {
     /// and memory, random-ray and PR throughput.
     #[arg(long, value_delimiter = ',', value_name = "COUNTS", value_parser = parse_count)]
     pub scaling: Option<Vec<usize>>,
+    /// Also trace the same primary and random rays with a peer, in the same process,
+    /// and report its Grays/s beside ours: `driver-rt`, the driver's own ray tracing
+    /// (VK_KHR_ray_tracing_pipeline over its acceleration structure of the same
+    /// triangles). Where the device does not offer it, the bench says so and goes on.
+    #[arg(long, value_enum, value_name = "PEER")]
+    pub peer: Option<PeerArg>,
+}
+
+/// A traversal measured beside ours.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PeerArg {
+    /// The driver's ray tracing (VK_KHR_acceleration_structure + ray_tracing_pipeline).
+    DriverRt,
 }
 
 fn parse_count(s: &str) -> Result<usize, String> {
@@ -109,16 +124,26 @@ fn min_median(ms: &[f64]) -> (f64, f64) {
     (v[0], median)
 }
 
-/// Traversal throughput of `rays`, traced `repeats` times in one dispatch each.
-fn time_rays(renderer: &Renderer, rays: &[Ray], repeats: usize) -> Result<serde_json::Value> {
+/// Traversal throughput of `rays`, traced `repeats` times in one dispatch each, and
+/// the hits.
+fn time_rays(
+    renderer: &Renderer,
+    rays: &[Ray],
+    repeats: usize,
+) -> Result<(serde_json::Value, Vec<Hit>)> {
     let _ = renderer.trace_rays(&rays[..rays.len().min(4096)], false)?; // build the pipeline
-    let (_, ms) = renderer.trace_rays_repeated(rays, false, repeats)?;
-    let (min, median) = min_median(&ms);
-    let mrays = |ms: f64| rays.len() as f64 / (ms * 1e3);
-    Ok(json!({
-        "rays": rays.len(), "ms": ms, "min_ms": min, "median_ms": median,
+    let (hits, ms) = renderer.trace_rays_repeated(rays, false, repeats)?;
+    Ok((rays_json(rays.len(), &ms), hits))
+}
+
+/// Min, median and Mrays/s of `rays` traced in each of the dispatches that took `ms`.
+fn rays_json(rays: usize, ms: &[f64]) -> serde_json::Value {
+    let (min, median) = min_median(ms);
+    let mrays = |ms: f64| rays as f64 / (ms * 1e3);
+    json!({
+        "rays": rays, "ms": ms, "min_ms": min, "median_ms": median,
         "mrays_per_s_best": mrays(min), "mrays_per_s_median": mrays(median),
-    }))
+    })
 }
 
 /// "best / median" Mrays/s of a [`time_rays`] result.
@@ -227,10 +252,23 @@ pub fn run(b: BenchArgs) -> Result<i32> {
     if let Some(p) = &b.json {
         pathregen::output::check_writable(p)?;
     }
-    let ctx = open_gpu_with(&a.device, b.kernel_stats, None)?;
+    let ctx = open_gpu_options(&GpuOptions {
+        device: a.device.clone(),
+        kernel_statistics: b.kernel_stats,
+        ray_tracing: b.peer == Some(PeerArg::DriverRt),
+        ..Default::default()
+    })?;
     let info = ctx.info().clone();
     if let Some(counts) = &b.scaling {
+        if b.peer.is_some() {
+            eprintln!("notice: --peer is measured on the shared scenes, not with --scaling");
+        }
         return run_scaling(&b, &ctx, counts);
+    }
+    // The driver-rt peer: said once whether the device offers it; never fails the bench.
+    let peer_status = b.peer.map(|_| driver_rt_status(&ctx));
+    if let Some(status) = &peer_status {
+        eprintln!("{status}");
     }
     let reference_path = shared.join("reference/cornell-box/cornell-box-16k.exr");
     let reference = if presets.iter().any(|(p, _)| p.name == "cornell-box") {
@@ -246,6 +284,8 @@ pub fn run(b: BenchArgs) -> Result<i32> {
     };
     let mut results = Vec::new();
     let mut lines = Vec::new();
+    let mut peer_rows = Vec::new();
+    let mut peer_checks = Vec::new();
     lines.push(format!(
         "device: {} ({}), subgroup {}; {}x{}",
         info.name, info.driver, info.subgroup_size, a.width, a.height
@@ -262,8 +302,55 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         let renderer = Renderer::with_bvh(&ctx, &scene, &bvh)?;
         let (w, h) = (a.width, a.height);
         let n = b.rays.max(1);
-        let primary = time_rays(&renderer, &primary_rays(&scene, w, h, n)?, b.repeats)?;
-        let random = time_rays(&renderer, &random_rays(&scene, n), b.repeats)?;
+        let peer_on = *ctx.ray_tracing_support() == RayTracingSupport::Enabled;
+        // With the peer, the rays and our hits are kept for it to trace the same rays.
+        let rays = primary_rays(&scene, w, h, n)?;
+        let (primary, hits) = time_rays(&renderer, &rays, b.repeats)?;
+        let primary_kept = peer_on.then_some((rays, hits));
+        let rays = random_rays(&scene, n);
+        let (random, hits) = time_rays(&renderer, &rays, b.repeats)?;
+        let random_kept = peer_on.then_some((rays, hits));
+        let driver_rt = match (&primary_kept, &random_kept) {
+            (Some(p), Some(r)) => {
+                let traced = [
+                    TracedSet {
+                        name: "primary",
+                        rays: &p.0,
+                        hits: &p.1,
+                        ours: &primary,
+                    },
+                    TracedSet {
+                        name: "random",
+                        rays: &r.0,
+                        hits: &r.1,
+                        ours: &random,
+                    },
+                ];
+                let result = measure_driver_rt(&ctx, &bvh, &traced, b.repeats);
+                let (row, checks, value) =
+                    driver_rt_report(preset.name, &scene, renderer.features, result);
+                peer_rows.push(row);
+                peer_checks.extend(checks);
+                // With PATHREGEN_VALIDATION=1, what the layers said of the peer's run.
+                let messages = ctx.take_validation_messages();
+                if !messages.is_empty() {
+                    peer_checks.push(format!(
+                        "{} driver-rt: {} validation messages, the first: {}",
+                        preset.name,
+                        messages.len(),
+                        messages
+                            .iter()
+                            .take(3)
+                            .map(|m| m.chars().take(400).collect::<String>())
+                            .collect::<Vec<_>>()
+                            .join(" || ")
+                    ));
+                }
+                value
+            }
+            _ => serde_json::Value::Null,
+        };
+        drop((primary_kept, random_kept));
         let stats = if b.kernel_stats {
             kernel_stats(preset.name, &renderer)?
         } else {
@@ -357,14 +444,39 @@ pub fn run(b: BenchArgs) -> Result<i32> {
             "scene": preset.name, "triangles": scene.triangles.len(), "bvh_nodes": bvh.stats.nodes,
             "bvh_build_ms": bvh.stats.build_time.as_secs_f64() * 1e3,
             "shading": renderer.features.to_string(),
-            "primary": primary, "random": random, "kernel_statistics": stats, "all_features": all_features,
+            "primary": primary, "random": random, "driver_rt": driver_rt,
+            "kernel_statistics": stats, "all_features": all_features,
             "no": mode_json(no), "pr": mode_json(pr), "equal_time": equal_time, "rho_s": renderer.rho_s,
         }));
+    }
+    if let Some(status) = &peer_status {
+        lines.push(String::new());
+        lines.push(status.clone());
+        if !peer_rows.is_empty() {
+            lines.push(
+                "| scene | tris | driver BLAS build ms | driver BLAS MiB | primary Grays/s ours | \
+                 primary Grays/s driver | primary ours/driver | random Grays/s ours | \
+                 random Grays/s driver | random ours/driver |"
+                    .into(),
+            );
+            lines.push("|---|---|---|---|---|---|---|---|---|---|".into());
+            lines.append(&mut peer_rows);
+            lines.push(
+                "(Grays/s at the fastest / the median dispatch; ours/driver > 1: ours is faster)"
+                    .into(),
+            );
+            lines.append(&mut peer_checks);
+        }
     }
     let doc = json!({
         "device": info.name, "driver": info.driver, "subgroup_size": info.subgroup_size,
         "width": a.width, "height": a.height, "spp": a.spp, "equal_time_seconds": b.time,
         "rays_per_dispatch": b.rays, "repeats": b.repeats,
+        "peer": b.peer.map(|_| json!({
+            "name": "driver-rt",
+            "offered": *ctx.ray_tracing_support() == RayTracingSupport::Enabled,
+            "status": peer_status,
+        })),
         "command": std::env::args().collect::<Vec<_>>().join(" "), "scenes": results,
     });
     if let Some(p) = &b.json {
@@ -374,6 +486,173 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         println!("{l}");
     }
     Ok(0)
+}
+
+/// One line saying whether the device offers the driver-rt peer.
+fn driver_rt_status(ctx: &Context) -> String {
+    let name = &ctx.info().name;
+    match ctx.ray_tracing_support() {
+        RayTracingSupport::Enabled => format!(
+            "driver-rt peer: {name} (VK_KHR_ray_tracing_pipeline over the driver's own \
+             acceleration structure of the same triangles, same rays, same timing)"
+        ),
+        RayTracingSupport::NotOffered { missing } => {
+            format!("driver-rt peer: not offered by {name} (missing {missing}); not measured")
+        }
+        RayTracingSupport::NotRequested => {
+            format!("driver-rt peer: not offered by {name} (not requested); not measured")
+        }
+    }
+}
+
+/// What the peer measured on one scene: its build, and per ray set (primary, random)
+/// our timings, the driver's, and their hits' agreement.
+struct DriverRtResult {
+    build: pathregen::render::PeerBuild,
+    sets: Vec<DriverRtSet>,
+}
+
+struct DriverRtSet {
+    name: &'static str,
+    ours: serde_json::Value,
+    driver: serde_json::Value,
+    agreement: HitAgreement,
+}
+
+/// Our rays of one set, their hits and our timings, for the peer to trace again.
+struct TracedSet<'a> {
+    name: &'static str,
+    rays: &'a [Ray],
+    hits: &'a [Hit],
+    ours: &'a serde_json::Value,
+}
+
+/// The driver-rt peer on one scene: builds the driver's acceleration structure of the
+/// BVH's triangles and traces each ray set as `time_rays` does (a warm-up, then
+/// `repeats` dispatches of all its rays).
+fn measure_driver_rt(
+    ctx: &Context,
+    bvh: &SceneBvh,
+    traced: &[TracedSet<'_>],
+    repeats: usize,
+) -> Result<Option<DriverRtResult>> {
+    let Some(peer) = RtPeer::new(ctx, bvh)? else {
+        return Ok(None);
+    };
+    let mut sets = Vec::new();
+    for t in traced {
+        let _ = peer.trace(&t.rays[..t.rays.len().min(4096)], 1)?; // as time_rays warms up
+        let (hits, ms) = peer.trace(t.rays, repeats)?;
+        sets.push(DriverRtSet {
+            name: t.name,
+            ours: t.ours.clone(),
+            driver: rays_json(t.rays.len(), &ms),
+            agreement: HitAgreement::of(t.hits, &hits),
+        });
+    }
+    Ok(Some(DriverRtResult {
+        build: peer.build(),
+        sets,
+    }))
+}
+
+/// The peer's table row, its agreement lines and its JSON; a failure is reported in
+/// all three, and the bench goes on.
+fn driver_rt_report(
+    scene_name: &str,
+    scene: &Scene,
+    features: ShadingFeatures,
+    result: Result<Option<DriverRtResult>>,
+) -> (String, Vec<String>, serde_json::Value) {
+    let tris = scene.triangles.len();
+    let failed = |msg: String| {
+        (
+            format!("| {scene_name} | {tris} | {msg} | | | | | | | |"),
+            vec![format!("{scene_name} driver-rt: {msg}")],
+            json!({"error": msg}),
+        )
+    };
+    let r = match result {
+        Ok(Some(r)) => r,
+        Ok(None) => return failed("the context has no driver ray tracing".into()),
+        Err(e) => {
+            let msg = format!("failed: {e:#}");
+            eprintln!("driver-rt peer on {scene_name} {msg}");
+            return failed(msg);
+        }
+    };
+    let grays = |v: &serde_json::Value, key: &str| v[key].as_f64().unwrap_or(0.0) * 1e-3;
+    let mut row = format!(
+        "| {scene_name} | {tris} | {:.2} | {:.1} |",
+        r.build.blas_build_ms,
+        r.build.blas_bytes as f64 / 1048576.0
+    );
+    let mut checks = Vec::new();
+    let mut sets = serde_json::Map::new();
+    for set in &r.sets {
+        let (ours_best, ours_median) = (
+            grays(&set.ours, "mrays_per_s_best"),
+            grays(&set.ours, "mrays_per_s_median"),
+        );
+        let (driver_best, driver_median) = (
+            grays(&set.driver, "mrays_per_s_best"),
+            grays(&set.driver, "mrays_per_s_median"),
+        );
+        let ratio = |a: f64, b: f64| a / b.max(1e-12);
+        row += &format!(
+            " {ours_best:.3} / {ours_median:.3} | {driver_best:.3} / {driver_median:.3} | {:.2} / {:.2} |",
+            ratio(ours_best, driver_best),
+            ratio(ours_median, driver_median)
+        );
+        let a = &set.agreement;
+        checks.push(format!(
+            "{scene_name} driver-rt check, {} rays: hit/miss agree on {:.4} % of {} \
+             (both hit {}: same triangle {:.4} %, same t {:.4} %){}",
+            set.name,
+            100.0 * a.hit_miss_fraction(),
+            a.rays,
+            a.both_hit,
+            100.0 * a.same_triangle_fraction(),
+            100.0 * a.same_distance_fraction(),
+            if a.unwritten > 0 {
+                format!("; {} records never written", a.unwritten)
+            } else {
+                String::new()
+            }
+        ));
+        let mut driver = set.driver.clone();
+        driver["grays_per_s_best"] = json!(driver_best);
+        driver["grays_per_s_median"] = json!(driver_median);
+        sets.insert(
+            set.name.to_string(),
+            json!({
+                "driver": driver,
+                "ours_grays_per_s_best": ours_best, "ours_grays_per_s_median": ours_median,
+                "ours_over_driver_best": ratio(ours_best, driver_best),
+                "ours_over_driver_median": ratio(ours_median, driver_median),
+                "agreement": {
+                    "rays": a.rays, "hit_miss": a.hit_miss, "both_hit": a.both_hit,
+                    "same_triangle": a.same_triangle, "same_distance": a.same_distance,
+                    "unwritten": a.unwritten, "hit_miss_fraction": a.hit_miss_fraction(),
+                },
+            }),
+        );
+    }
+    if features.alpha {
+        checks.push(format!(
+            "{scene_name} driver-rt: the scene has alpha-tested triangles, which our \
+             traversal lets rays pass and the driver's opaque geometry does not: expect \
+             disagreement there"
+        ));
+    }
+    let value = json!({
+        "triangles": r.build.triangles,
+        "blas_build_ms": r.build.blas_build_ms, "tlas_build_ms": r.build.tlas_build_ms,
+        "blas_bytes": r.build.blas_bytes, "tlas_bytes": r.build.tlas_bytes,
+        "build_flags": "PREFER_FAST_TRACE, no compaction",
+        "sets": sets,
+    });
+    (row, checks, value)
 }
 
 /// NO or PR at `spp` after a one-pass warm-up.
@@ -427,7 +706,7 @@ fn run_scaling(b: &BenchArgs, ctx: &pathregen::gpu::Context, counts: &[usize]) -
             kernel_stats(&scene.name, &renderer)?; // the same kernels for every size
         }
         let mib = renderer.scene_bytes() as f64 / 1048576.0;
-        let random = time_rays(&renderer, &random_rays(&scene, b.rays.max(1)), b.repeats)?;
+        let (random, _) = time_rays(&renderer, &random_rays(&scene, b.rays.max(1)), b.repeats)?;
         let pr = measure_mode(&renderer, &scene, Mode::Pr, a.width, a.height, a.spp)?;
         let mpaths = pr.paths_completed as f64 / (pr.trace_ms() * 1e3).max(1e-12);
         lines.push(format!(
@@ -458,4 +737,75 @@ fn run_scaling(b: &BenchArgs, ctx: &pathregen::gpu::Context, counts: &[usize]) -
         println!("{l}");
     }
     Ok(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn timings(mrays_best: f64, mrays_median: f64) -> serde_json::Value {
+        json!({"rays": 1000, "mrays_per_s_best": mrays_best, "mrays_per_s_median": mrays_median})
+    }
+
+    #[test]
+    fn the_driver_rt_row_puts_ours_beside_the_driver_with_the_ratio() {
+        let scene = pathregen::scene::cornell_box();
+        let agreement = HitAgreement {
+            rays: 1000,
+            hit_miss: 999,
+            both_hit: 900,
+            same_triangle: 899,
+            same_distance: 900,
+            unwritten: 0,
+        };
+        let set = |name, ours, driver| DriverRtSet {
+            name,
+            ours,
+            driver,
+            agreement,
+        };
+        let result = DriverRtResult {
+            build: pathregen::render::PeerBuild {
+                triangles: scene.triangles.len(),
+                blas_build_ms: 1.5,
+                tlas_build_ms: 0.1,
+                blas_bytes: 2 << 20,
+                tlas_bytes: 4096,
+            },
+            sets: vec![
+                set("primary", timings(3000.0, 2900.0), timings(1500.0, 1450.0)),
+                set("random", timings(1000.0, 900.0), timings(2000.0, 1800.0)),
+            ],
+        };
+        let (row, checks, value) = driver_rt_report(
+            "cornell-box",
+            &scene,
+            ShadingFeatures::of(&scene),
+            Ok(Some(result)),
+        );
+        assert_eq!(row.matches('|').count(), 11, "{row}");
+        assert!(
+            row.contains("| 3.000 / 2.900 | 1.500 / 1.450 | 2.00 / 2.00 |"),
+            "{row}"
+        );
+        assert!(
+            row.contains("| 1.000 / 0.900 | 2.000 / 1.800 | 0.50 / 0.50 |"),
+            "{row}"
+        );
+        assert!(row.contains("| 1.50 | 2.0 |"), "{row}");
+        assert_eq!(checks.len(), 2);
+        assert!(checks[0].contains("99.9000 % of 1000"), "{}", checks[0]);
+        assert_eq!(value["sets"]["random"]["ours_over_driver_best"], 0.5);
+        assert_eq!(value["sets"]["primary"]["driver"]["grays_per_s_best"], 1.5);
+
+        let (row, checks, value) = driver_rt_report(
+            "cornell-box",
+            &scene,
+            ShadingFeatures::of(&scene),
+            Err(anyhow::anyhow!("vkCreateRayTracingPipelinesKHR failed")),
+        );
+        assert_eq!(row.matches('|').count(), 11, "{row}");
+        assert!(checks[0].contains("failed: vkCreate"), "{checks:?}");
+        assert!(value["error"].as_str().unwrap().contains("failed"));
+    }
 }
