@@ -151,3 +151,58 @@ fn bench_scaling_reports_every_repeat_and_the_kernel_statistics() {
     let o = run_in(&d, &["bench", "--scaling", "lots"]);
     assert_fails(&o, "--scaling lots", "not a triangle count");
 }
+
+/// `bench --peer driver-rt` where the device lacks the driver's ray tracing (lavapipe):
+/// it says so, in the output and the JSON, and measures the rest as without the peer.
+#[test]
+fn bench_with_the_driver_rt_peer_says_when_the_device_lacks_it_and_goes_on() {
+    let Some(scenes) = common::shared("scenes") else {
+        return;
+    };
+    let shared = scenes.parent().unwrap().to_str().unwrap().to_string();
+    let d = tmp("measure-driver-rt");
+    let o = run_in(
+        &d,
+        &[
+            "bench",
+            "--shared",
+            &shared,
+            "--scenes",
+            "cornell-box",
+            "--peer",
+            "driver-rt",
+            "--rays",
+            "4096",
+            "--repeats",
+            "2",
+            "--width",
+            "16",
+            "--height",
+            "16",
+            "--spp",
+            "1",
+            "--time",
+            "0.1",
+            "--json",
+            "b.json",
+        ],
+    );
+    assert_ok(&o, "bench --peer driver-rt");
+    let out = stdout(&o);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("b.json")).unwrap()).unwrap();
+    let scene = &v["scenes"][0];
+    assert_eq!(scene["primary"]["rays"], 4096, "{scene}");
+    if v["peer"]["offered"] == false {
+        assert!(out.contains("driver-rt peer: not offered by"), "{out}");
+        assert!(scene["driver_rt"].is_null(), "{scene}");
+    } else {
+        // A device with the driver's ray tracing: the peer's row and checks.
+        assert!(out.contains("primary ours/driver"), "{out}");
+        assert!(out.contains("driver-rt check, primary rays"), "{out}");
+        let sets = &scene["driver_rt"]["sets"];
+        assert_eq!(sets["random"]["driver"]["ms"].as_array().unwrap().len(), 2);
+    }
+    let o = run_in(&d, &["bench", "--peer", "rtx"]);
+    assert_fails(&o, "--peer rtx", "driver-rt");
+}
