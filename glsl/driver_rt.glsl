@@ -1,7 +1,7 @@
 // The driver-rt benchmark peer (src/render/rt_peer.rs): the payload its stages share.
-// The peer traces the very rays of `trace_rays.comp` (the same RAYS buffer) through the
-// driver's own acceleration structure and writes the same HITS records, so the bench
-// compares two traversals of one workload, hit for hit.
+// The peer traces the very rays of `trace_rays.comp` (the same array at binding RAYS)
+// through the driver's own acceleration structure and writes the same HITS records, so
+// the bench compares two traversals of one workload, hit for hit.
 #ifndef DRIVER_RT_GLSL
 #define DRIVER_RT_GLSL
 
