@@ -1,0 +1,31 @@
+#!/bin/bash
+# One call: the driver-rt peer (scripts/gpu/driver-rt-peer.sh, validation run first), the
+# wavefront's path state AoS (.gpu/binz/pr-aos.gz, built at 4a31bf3) against SoA (this
+# binary) in alternating rounds, and Fig. 4 for Sponza (1 s and 10 s, raw and filtered).
+# Carried: .gl (with vulkan-validationlayers), .gpu, target/release/pathregen.
+bash scripts/gpu/driver-rt-peer.sh > $OUT/peer-summary.txt 2>&1
+for f in .gl/*.deb; do dpkg -x $f / >/dev/null 2>&1; done; ldconfig
+B=$PWD/target/release/pathregen; S=$PWD/.gpu
+$B devices > /dev/null 2>&1 || export VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
+gunzip -c $S/binz/pr-aos.gz > /tmp/pr-aos; chmod +x /tmp/pr-aos
+R=$OUT/r; mkdir -p $R; cd $R
+CB="$S/scenes/cornell-box/cornell-box.gltf"
+SIB="$S/scenes/sibenik/sibenik-lit.gltf --camera-pos=-17,-11,0 --camera-target=10,-9,0 --fov 70"
+SPO="$S/scenes/sponza-dabrovic/sponza-dabrovic-skylight.gltf --camera-pos=-13,3,0 --camera-target=10,5,0 --fov 70"
+for r in 1 2; do for v in /tmp/pr-aos $B; do for sc in cornell sibenik sponza; do
+  case $sc in cornell) A="$CB";; sibenik) A="$SIB";; sponza) A="$SPO";; esac
+  for m in pr wavefront; do
+    echo "$(basename $v) $r $sc $m $(timeout 30 $v render $A --mode $m --width 1024 --height 1024 --spp 16 --no-png -o /tmp/x.exr 2>/dev/null | grep -E 'Mrays|^waves' | tr -s ' ' | tr '\n' ' ')" >> wavefront-ab.txt
+  done; done; done; done
+timeout 30 $B render $SPO --width 1280 --height 720 --time 10 --filter --preview-dir fig4-sponza -o fig4-sponza-10s.exr > fig4-sponza.txt 2>&1
+timeout 20 $B render $SPO --width 1280 --height 720 --time 1 --filter -o fig4-sponza-1s.exr > fig4-sponza-1s.txt 2>&1
+timeout 30 $B render $SIB --width 1280 --height 720 --time 10 --filter --preview-dir fig4-sibenik -o /tmp/s.exr > fig4-sibenik.txt 2>&1
+mkdir -p fig4; mv fig4-sponza-*.png fig4/; cp fig4-sponza/0001-* fig4-sibenik/0001-* fig4/ 2>/dev/null; cp fig4-sponza/0003-* fig4-sibenik/0003-* fig4/ 2>/dev/null
+ls fig4-sponza fig4-sibenik > fig4/previews.txt; cp fig4-sponza.txt fig4-sponza-1s.txt fig4-sibenik.txt fig4/
+rm -rf fig4-sponza fig4-sibenik *.exr
+cd $OUT; tar czf r.tar.gz r; tar czf peer.tar.gz bench-driver-rt.* validation.md rt-peer-test.txt devices.txt nvidia-smi.txt 2>/dev/null
+cat peer-summary.txt | cut -c1-400 | tail -40
+echo "=== wavefront AoS vs SoA (1024x1024, 16 spp)"; cat r/wavefront-ab.txt
+echo "=== fig4"; grep -E "samples per pixel|Mrays|previews" r/fig4/*.txt; cat r/fig4/previews.txt | head -20; du -sh r.tar.gz
+# What comes back is 8 files at most: keep the two tarballs and the summary.
+rm -rf r; rm -f bench-driver-rt.* validation.md rt-peer-test.txt devices.txt nvidia-smi.txt
