@@ -18,7 +18,7 @@ pub struct ProfileArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
     /// Integrator: pr (path regeneration), no (the baseline), bdpt (bidirectional with
-    /// regeneration) or bdpt-no.
+    /// regeneration) or bdpt-no (the megakernels: per-bounce counters need them).
     #[arg(long, value_enum, default_value_t = ModeArg::Pr)]
     pub mode: ModeArg,
     /// Image width in pixels.

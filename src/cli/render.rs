@@ -50,7 +50,7 @@ pub struct RenderArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
     /// Integrator: pr (path regeneration), no (the baseline), bdpt (bidirectional with
-    /// regeneration) or bdpt-no.
+    /// regeneration), bdpt-no, or wavefront (PR's samples by stage kernels and queues).
     #[arg(long, value_enum, default_value_t = ModeArg::Pr)]
     pub mode: ModeArg,
     /// Samples per pixel: completed paths per pixel, in every mode [default: 64, or
