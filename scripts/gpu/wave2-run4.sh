@@ -3,16 +3,24 @@
 # wavefront's path state AoS (.gpu/binz/pr-aos.gz, built at 4a31bf3) against SoA (this
 # binary) in alternating rounds, and Fig. 4 for Sponza (1 s and 10 s, raw and filtered).
 # Carried: .gl (with vulkan-validationlayers), .gpu, target/release/pathregen.
-bash scripts/gpu/driver-rt-peer.sh > $OUT/peer-summary.txt 2>&1
 for f in .gl/*.deb; do dpkg -x $f / >/dev/null 2>&1; done; ldconfig
 B=$PWD/target/release/pathregen; S=$PWD/.gpu
 $B devices > /dev/null 2>&1 || export VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
+# The driver-rt peer (as scripts/gpu/driver-rt-peer.sh, with shorter limits): validation first.
+( cd $OUT; $B devices > devices.txt 2>&1
+  PATHREGEN_VALIDATION=1 timeout 60 $B bench --shared $S --peer driver-rt --scenes cornell-box,sibenik \
+    --rays 262144 --repeats 2 --width 64 --height 64 --spp 1 --time 0.2 > validation.md 2>&1
+  timeout 60 $S/bin/rt_peer-test --nocapture > rt-peer-test.txt 2>&1
+  timeout 150 $B bench --shared $S --peer driver-rt --scenes cornell-box,sibenik,sponza-dabrovic --time 0.5 --spp 2 \
+    --json bench-driver-rt.json > bench-driver-rt.md 2> bench-driver-rt.err
+  { echo "=== validation"; grep -E "driver-rt|rror" validation.md | cut -c1-500 | head -20; echo "=== rt_peer test"; tail -5 rt-peer-test.txt;
+    echo "=== stderr"; tail -5 bench-driver-rt.err; echo "=== bench"; cat bench-driver-rt.md; } > peer-summary.txt )
 gunzip -c $S/binz/pr-aos.gz > /tmp/pr-aos; chmod +x /tmp/pr-aos
 R=$OUT/r; mkdir -p $R; cd $R
 CB="$S/scenes/cornell-box/cornell-box.gltf"
 SIB="$S/scenes/sibenik/sibenik-lit.gltf --camera-pos=-17,-11,0 --camera-target=10,-9,0 --fov 70"
 SPO="$S/scenes/sponza-dabrovic/sponza-dabrovic-skylight.gltf --camera-pos=-13,3,0 --camera-target=10,5,0 --fov 70"
-for r in 1 2; do for v in /tmp/pr-aos $B; do for sc in cornell sibenik sponza; do
+for r in 1; do for v in /tmp/pr-aos $B; do for sc in cornell sibenik sponza; do
   case $sc in cornell) A="$CB";; sibenik) A="$SIB";; sponza) A="$SPO";; esac
   for m in pr wavefront; do
     echo "$(basename $v) $r $sc $m $(timeout 30 $v render $A --mode $m --width 1024 --height 1024 --spp 16 --no-png -o /tmp/x.exr 2>/dev/null | grep -E 'Mrays|^waves' | tr -s ' ' | tr '\n' ' ')" >> wavefront-ab.txt
