@@ -85,33 +85,21 @@ impl Recorder<'_> {
         push: &[u8],
         groups: Workgroups,
     ) {
-        let d = &self.ctx.shared.device;
         debug_assert!(push.len() as u32 == kernel.push_constant_size);
         // The crash marker: once the commands before have finished (the barrier after
         // each), the GPU writes this dispatch's index before starting it.
         self.mark_dispatch(kernel.name());
         self.barrier();
+        self.bind(
+            vk::PipelineBindPoint::COMPUTE,
+            vk::ShaderStageFlags::COMPUTE,
+            (kernel.raw, kernel.layout, group.raw),
+            push,
+        );
+        let d = &self.ctx.shared.device;
         // SAFETY: the command buffer is recording; kernel and group outlive the
         // submission, which is waited on before `submit` returns.
         unsafe {
-            d.cmd_bind_pipeline(self.cb, vk::PipelineBindPoint::COMPUTE, kernel.raw);
-            d.cmd_bind_descriptor_sets(
-                self.cb,
-                vk::PipelineBindPoint::COMPUTE,
-                kernel.layout,
-                0,
-                &[group.raw],
-                &[],
-            );
-            if !push.is_empty() {
-                d.cmd_push_constants(
-                    self.cb,
-                    kernel.layout,
-                    vk::ShaderStageFlags::COMPUTE,
-                    0,
-                    push,
-                );
-            }
             match groups {
                 Workgroups::Direct(0) => {}
                 Workgroups::Direct(n) => d.cmd_dispatch(self.cb, n, 1, 1),
@@ -121,6 +109,26 @@ impl Recorder<'_> {
             }
         }
         self.barrier();
+    }
+
+    /// Binds a pipeline, its one descriptor set and its push constants (for `stages`).
+    pub(super) fn bind(
+        &mut self,
+        point: vk::PipelineBindPoint,
+        stages: vk::ShaderStageFlags,
+        (pipeline, layout, set): (vk::Pipeline, vk::PipelineLayout, vk::DescriptorSet),
+        push: &[u8],
+    ) {
+        let d = &self.ctx.shared.device;
+        // SAFETY: recording; the caller's pipeline, layout and set outlive the
+        // submission, which is waited on before `submit` returns.
+        unsafe {
+            d.cmd_bind_pipeline(self.cb, point, pipeline);
+            d.cmd_bind_descriptor_sets(self.cb, point, layout, 0, &[set], &[]);
+            if !push.is_empty() {
+                d.cmd_push_constants(self.cb, layout, stages, 0, push);
+            }
+        }
     }
 
     /// Fills `buffer` with the 32-bit `value`.

@@ -592,32 +592,12 @@ impl RayTracingKernel {
         ];
         // SAFETY: device alive; every object is destroyed in Drop or below on error.
         unsafe {
-            let set_layout = d
-                .create_descriptor_set_layout(
-                    &vk::DescriptorSetLayoutCreateInfo::default().bindings(&layout_bindings),
-                    None,
-                )
-                .call("vkCreateDescriptorSetLayout")?;
-            let ranges = [vk::PushConstantRange {
-                stage_flags: vk::ShaderStageFlags::RAYGEN_KHR,
-                offset: 0,
-                size: push_constant_size,
-            }];
-            let set_layouts = [set_layout];
-            let mut layout_info = vk::PipelineLayoutCreateInfo::default().set_layouts(&set_layouts);
-            if push_constant_size > 0 {
-                layout_info = layout_info.push_constant_ranges(&ranges);
-            }
-            let layout = match d.create_pipeline_layout(&layout_info, None) {
-                Ok(l) => l,
-                Err(e) => {
-                    d.destroy_descriptor_set_layout(set_layout, None);
-                    return Err(GpuError::Vulkan {
-                        call: "vkCreatePipelineLayout",
-                        result: e,
-                    });
-                }
-            };
+            let (set_layout, layout) = super::resources::create_layouts(
+                d,
+                &layout_bindings,
+                vk::ShaderStageFlags::RAYGEN_KHR,
+                push_constant_size,
+            )?;
             let destroy_layouts = || {
                 d.destroy_pipeline_layout(layout, None);
                 d.destroy_descriptor_set_layout(set_layout, None);
@@ -829,14 +809,13 @@ impl Drop for RayTracingKernel {
     fn drop(&mut self) {
         // SAFETY: no submission using this pipeline is in flight (all are waited on).
         unsafe {
-            self.shared.device.destroy_pipeline(self.raw, None);
-            self.shared
-                .device
-                .destroy_pipeline_layout(self.layout, None);
-            self.shared
-                .device
-                .destroy_descriptor_set_layout(self.set_layout, None);
-        }
+            super::resources::destroy_pipeline(
+                &self.shared.device,
+                self.raw,
+                self.layout,
+                self.set_layout,
+            )
+        };
     }
 }
 
@@ -1021,29 +1000,16 @@ impl Recorder<'_> {
             | vk::AccessFlags::TRANSFER_WRITE;
         self.mark_dispatch(kernel.name());
         self.memory_barrier(all, writes, all, reads_writes);
-        let d = &self.ctx.shared.device;
         let [raygen, miss, hit, callable] = &kernel.regions;
+        self.bind(
+            vk::PipelineBindPoint::RAY_TRACING_KHR,
+            vk::ShaderStageFlags::RAYGEN_KHR,
+            (kernel.raw, kernel.layout, group.raw),
+            push,
+        );
         // SAFETY: recording; the pipeline, its table and the set outlive the
         // submission, which is waited on before `submit` returns.
         unsafe {
-            d.cmd_bind_pipeline(self.cb, vk::PipelineBindPoint::RAY_TRACING_KHR, kernel.raw);
-            d.cmd_bind_descriptor_sets(
-                self.cb,
-                vk::PipelineBindPoint::RAY_TRACING_KHR,
-                kernel.layout,
-                0,
-                &[group.raw],
-                &[],
-            );
-            if !push.is_empty() {
-                d.cmd_push_constants(
-                    self.cb,
-                    kernel.layout,
-                    vk::ShaderStageFlags::RAYGEN_KHR,
-                    0,
-                    push,
-                );
-            }
             if width > 0 && height > 0 {
                 rt.pipeline
                     .cmd_trace_rays(self.cb, raygen, miss, hit, callable, width, height, 1);

@@ -272,25 +272,12 @@ impl Kernel {
             let module = d
                 .create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&words), None)
                 .call("vkCreateShaderModule")?;
-            let set_layout = d
-                .create_descriptor_set_layout(
-                    &vk::DescriptorSetLayoutCreateInfo::default().bindings(&layout_bindings),
-                    None,
-                )
-                .call("vkCreateDescriptorSetLayout")?;
-            let ranges = [vk::PushConstantRange {
-                stage_flags: vk::ShaderStageFlags::COMPUTE,
-                offset: 0,
-                size: push_constant_size,
-            }];
-            let set_layouts = [set_layout];
-            let mut layout_info = vk::PipelineLayoutCreateInfo::default().set_layouts(&set_layouts);
-            if push_constant_size > 0 {
-                layout_info = layout_info.push_constant_ranges(&ranges);
-            }
-            let layout = d
-                .create_pipeline_layout(&layout_info, None)
-                .call("vkCreatePipelineLayout")?;
+            let (set_layout, layout) = create_layouts(
+                d,
+                &layout_bindings,
+                vk::ShaderStageFlags::COMPUTE,
+                push_constant_size,
+            )?;
             let entries: Vec<_> = (0..specialization.len() as u32)
                 .map(|i| vk::SpecializationMapEntry {
                     constant_id: i,
@@ -348,15 +335,70 @@ impl Kernel {
 impl Drop for Kernel {
     fn drop(&mut self) {
         // SAFETY: no submission using this pipeline is in flight (all are waited on).
-        unsafe {
-            self.shared.device.destroy_pipeline(self.raw, None);
-            self.shared
-                .device
-                .destroy_pipeline_layout(self.layout, None);
-            self.shared
-                .device
-                .destroy_descriptor_set_layout(self.set_layout, None);
+        unsafe { destroy_pipeline(&self.shared.device, self.raw, self.layout, self.set_layout) };
+    }
+}
+
+/// The descriptor-set layout of `bindings`, and a pipeline layout of that one set with
+/// `push_constant_size` bytes of push constants for `stages` (none if 0). Nothing is
+/// left behind on an error.
+///
+/// # Safety
+/// `device` must be alive.
+pub(super) unsafe fn create_layouts(
+    device: &ash::Device,
+    bindings: &[vk::DescriptorSetLayoutBinding],
+    stages: vk::ShaderStageFlags,
+    push_constant_size: u32,
+) -> GpuResult<(vk::DescriptorSetLayout, vk::PipelineLayout)> {
+    // SAFETY: the device is alive (the caller's guarantee); the set layout is destroyed
+    // again if the pipeline layout cannot be made.
+    unsafe {
+        let set_layout = device
+            .create_descriptor_set_layout(
+                &vk::DescriptorSetLayoutCreateInfo::default().bindings(bindings),
+                None,
+            )
+            .call("vkCreateDescriptorSetLayout")?;
+        let ranges = [vk::PushConstantRange {
+            stage_flags: stages,
+            offset: 0,
+            size: push_constant_size,
+        }];
+        let set_layouts = [set_layout];
+        let mut info = vk::PipelineLayoutCreateInfo::default().set_layouts(&set_layouts);
+        if push_constant_size > 0 {
+            info = info.push_constant_ranges(&ranges);
         }
+        match device.create_pipeline_layout(&info, None) {
+            Ok(layout) => Ok((set_layout, layout)),
+            Err(result) => {
+                device.destroy_descriptor_set_layout(set_layout, None);
+                Err(GpuError::Vulkan {
+                    call: "vkCreatePipelineLayout",
+                    result,
+                })
+            }
+        }
+    }
+}
+
+/// Destroys a pipeline with its pipeline and descriptor-set layouts (compute or ray
+/// tracing).
+///
+/// # Safety
+/// No submission using them may be in flight.
+pub(super) unsafe fn destroy_pipeline(
+    device: &ash::Device,
+    pipeline: vk::Pipeline,
+    layout: vk::PipelineLayout,
+    set_layout: vk::DescriptorSetLayout,
+) {
+    // SAFETY: the caller guarantees nothing in flight uses them.
+    unsafe {
+        device.destroy_pipeline(pipeline, None);
+        device.destroy_pipeline_layout(layout, None);
+        device.destroy_descriptor_set_layout(set_layout, None);
     }
 }
 

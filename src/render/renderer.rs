@@ -121,15 +121,7 @@ impl<'c> Renderer<'c> {
         }
         let emitters = EmitterTables::new(scene, &slot_of);
         let light_pdf_area = &emitters.light_pdf_area;
-        let triangles: Vec<Triangle> = bvh
-            .positions
-            .iter()
-            .map(|p| Triangle {
-                v0: p[0].into(),
-                v1: p[1].into(),
-                v2: p[2].into(),
-            })
-            .collect();
+        let triangles = gpu_triangles(bvh);
         let shading: Vec<TriangleShading> = bvh
             .order
             .iter()
@@ -615,6 +607,18 @@ pub(super) fn feature_bits(f: ShadingFeatures) -> u32 {
     .iter()
     .filter(|(on, _)| *on)
     .fold(0, |bits, (_, bit)| bits | bit)
+}
+
+/// The BVH-order triangles as the GPU reads them (binding TRIANGLES).
+pub(super) fn gpu_triangles(bvh: &crate::scene::SceneBvh) -> Vec<Triangle> {
+    bvh.positions
+        .iter()
+        .map(|p| Triangle {
+            v0: p[0].into(),
+            v1: p[1].into(),
+            v2: p[2].into(),
+        })
+        .collect()
 }
 
 pub(super) fn groups(lanes: u64) -> u32 {

@@ -10,7 +10,7 @@
 
 use super::kernels;
 use super::layout::{DispatchParams, Hit, Ray, Triangle, SENTINEL};
-use super::renderer::check_fits;
+use super::renderer::{check_fits, gpu_triangles};
 use super::shared::binding as b;
 use super::RenderError;
 use crate::gpu::{Buffer, Context, RayTracingKernel, RayTracingSupport, TriangleAccel};
@@ -54,15 +54,7 @@ impl<'c> RtPeer<'c> {
                 u32::MAX / 3
             )));
         }
-        let triangles: Vec<Triangle> = bvh
-            .positions
-            .iter()
-            .map(|p| Triangle {
-                v0: p[0].into(),
-                v1: p[1].into(),
-                v2: p[2].into(),
-            })
-            .collect();
+        let triangles = gpu_triangles(bvh);
         check_fits(
             ctx,
             "the driver-rt triangles",
