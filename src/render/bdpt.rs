@@ -221,6 +221,11 @@ impl<'r> LightSubpaths<'r> {
         self.lm.saturating_sub(1)
     }
 
+    /// Light subpaths counted in the light-tracing normalization.
+    pub(super) fn traced(&self) -> u64 {
+        self.traced
+    }
+
     pub(super) fn add_traced(&mut self, paths: u64) {
         self.traced += paths;
     }

@@ -582,13 +582,14 @@ impl<'r, 'c> Session<'r, 'c> {
                 reuse_bounces: None,
                 lane_mean: false,
             };
-            if self
-                .dispatcher
-                .run_phases(light.tracer(), batch, &plan, cancel)?
-                == PassOutcome::Cancelled
-            {
+            // Light subpaths splat their t = 1 strategy into the film as they go, so
+            // their phase is never cut short: a cancel lands before it or in the eye
+            // paths, whose unfinished batch is dropped whole.
+            if cancel() {
                 return Ok(PassOutcome::Cancelled);
             }
+            self.dispatcher
+                .run_phases(light.tracer(), batch, &plan, &|| false)?;
             light.add_traced(jobs);
         }
         let plan = PhasePlan {
@@ -632,6 +633,12 @@ impl<'r, 'c> Session<'r, 'c> {
             }
         }
         Ok((sums, counts))
+    }
+
+    /// BDPT: the light subpaths that light tracing's splats are normalized by (every one
+    /// whose splats are in the image, and no other); None for path tracing.
+    pub fn light_subpaths_traced(&self) -> Option<u64> {
+        self.light.as_ref().map(|l| l.traced())
     }
 
     /// BDPT's recorded paths (debug, `BdptDebug::record_paths`); empty otherwise.
