@@ -834,18 +834,8 @@ impl RayTracingBindGroup {
         accel: &TriangleAccel,
         buffers: &[(u32, &Buffer)],
     ) -> GpuResult<Self> {
-        let missing: Vec<u32> = kernel
-            .bindings
-            .iter()
-            .copied()
-            .filter(|b| !buffers.iter().any(|(slot, _)| slot == b))
-            .collect();
-        if !missing.is_empty() {
-            return Err(GpuError::UnboundBindings {
-                kernel: kernel.name().to_string(),
-                missing,
-            });
-        }
+        let infos =
+            super::resources::storage_buffer_infos(kernel.name(), &kernel.bindings, buffers)?;
         let shared = kernel.shared.clone();
         let d = &shared.device;
         let sizes = [
@@ -884,33 +874,7 @@ impl RayTracingBindGroup {
                     });
                 }
             };
-            let infos: Vec<[vk::DescriptorBufferInfo; 1]> = kernel
-                .bindings
-                .iter()
-                .map(|b| {
-                    let buffer = buffers
-                        .iter()
-                        .find(|(slot, _)| slot == b)
-                        .map_or(vk::Buffer::null(), |(_, buf)| buf.raw);
-                    [vk::DescriptorBufferInfo {
-                        buffer,
-                        offset: 0,
-                        range: vk::WHOLE_SIZE,
-                    }]
-                })
-                .collect();
-            let mut writes: Vec<_> = kernel
-                .bindings
-                .iter()
-                .zip(&infos)
-                .map(|(&b, info)| {
-                    vk::WriteDescriptorSet::default()
-                        .dst_set(raw)
-                        .dst_binding(b)
-                        .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
-                        .buffer_info(info)
-                })
-                .collect();
+            let mut writes = super::resources::storage_buffer_writes(raw, &kernel.bindings, &infos);
             let structures = [accel.tlas.raw];
             let mut accel_write = vk::WriteDescriptorSetAccelerationStructureKHR::default()
                 .acceleration_structures(&structures);

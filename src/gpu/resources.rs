@@ -383,6 +383,66 @@ pub(super) unsafe fn create_layouts(
     }
 }
 
+/// The buffer of each of a kernel's `bindings`, in their order, from `buffers` (slot,
+/// buffer); an error naming the slots no buffer was given for.
+pub(super) fn storage_buffer_infos(
+    kernel: &str,
+    bindings: &[u32],
+    buffers: &[(u32, &Buffer)],
+) -> GpuResult<Vec<[vk::DescriptorBufferInfo; 1]>> {
+    let found: Vec<Option<vk::Buffer>> = bindings
+        .iter()
+        .map(|b| {
+            buffers
+                .iter()
+                .find(|(slot, _)| slot == b)
+                .map(|(_, buf)| buf.raw)
+        })
+        .collect();
+    let missing: Vec<u32> = bindings
+        .iter()
+        .zip(&found)
+        .filter(|(_, f)| f.is_none())
+        .map(|(b, _)| *b)
+        .collect();
+    if !missing.is_empty() {
+        return Err(GpuError::UnboundBindings {
+            kernel: kernel.to_string(),
+            missing,
+        });
+    }
+    Ok(found
+        .into_iter()
+        .flatten()
+        .map(|buffer| {
+            [vk::DescriptorBufferInfo {
+                buffer,
+                offset: 0,
+                range: vk::WHOLE_SIZE,
+            }]
+        })
+        .collect())
+}
+
+/// The writes of [`storage_buffer_infos`] into descriptor set `set`.
+pub(super) fn storage_buffer_writes<'a>(
+    set: vk::DescriptorSet,
+    bindings: &[u32],
+    infos: &'a [[vk::DescriptorBufferInfo; 1]],
+) -> Vec<vk::WriteDescriptorSet<'a>> {
+    bindings
+        .iter()
+        .zip(infos)
+        .map(|(&b, info)| {
+            vk::WriteDescriptorSet::default()
+                .dst_set(set)
+                .dst_binding(b)
+                .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                .buffer_info(info)
+        })
+        .collect()
+}
+
 /// Destroys a pipeline with its pipeline and descriptor-set layouts (compute or ray
 /// tracing).
 ///
@@ -422,51 +482,17 @@ impl Context {
             )
         }
         .call("vkAllocateDescriptorSets")?[0];
-        let infos: Vec<[vk::DescriptorBufferInfo; 1]> = kernel
-            .bindings
-            .iter()
-            .map(|b| {
-                let buffer = buffers
-                    .iter()
-                    .find(|(slot, _)| slot == b)
-                    .map(|(_, buf)| buf.raw)
-                    .unwrap_or(vk::Buffer::null());
-                [vk::DescriptorBufferInfo {
-                    buffer,
-                    offset: 0,
-                    range: vk::WHOLE_SIZE,
-                }]
-            })
-            .collect();
-        let missing: Vec<u32> = kernel
-            .bindings
-            .iter()
-            .zip(&infos)
-            .filter(|(_, i)| i[0].buffer == vk::Buffer::null())
-            .map(|(b, _)| *b)
-            .collect();
-        if !missing.is_empty() {
-            // SAFETY: the set was just allocated from this pool and is unused.
-            unsafe {
-                let _ = d.free_descriptor_sets(self.shared.descriptor_pool, &[raw]);
+        let infos = match storage_buffer_infos(kernel.name(), &kernel.bindings, buffers) {
+            Ok(infos) => infos,
+            Err(e) => {
+                // SAFETY: the set was just allocated from this pool and is unused.
+                unsafe {
+                    let _ = d.free_descriptor_sets(self.shared.descriptor_pool, &[raw]);
+                }
+                return Err(e);
             }
-            return Err(GpuError::UnboundBindings {
-                kernel: kernel.name().to_string(),
-                missing,
-            });
-        }
-        let writes: Vec<_> = kernel
-            .bindings
-            .iter()
-            .zip(&infos)
-            .map(|(&b, info)| {
-                vk::WriteDescriptorSet::default()
-                    .dst_set(raw)
-                    .dst_binding(b)
-                    .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
-                    .buffer_info(info)
-            })
-            .collect();
+        };
+        let writes = storage_buffer_writes(raw, &kernel.bindings, &infos);
         // SAFETY: every write refers to a live buffer and to this set.
         unsafe { d.update_descriptor_sets(&writes, &[]) };
         self.shared.set_name(raw, kernel.name());
