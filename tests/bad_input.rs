@@ -1,15 +1,15 @@
 //! Bad input, each its own test: the message names the file or flag and the problem, the
 //! exit code is non-zero, nothing panics, and no output file appears.
 
+mod common;
+
 use base64::Engine as _;
+use common::Scratch;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pathregen-bad-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn dir(name: &str) -> Scratch {
+    Scratch::new(&format!("bad-{name}"))
 }
 
 fn render(scene: &Path, out_dir: &Path) -> Output {

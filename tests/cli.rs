@@ -1,7 +1,9 @@
 //! The command line as a user meets it: the default render, outputs written whole,
 //! bad flags and files rejected with a message naming them and a non-zero exit.
 
-use std::path::PathBuf;
+mod common;
+
+use common::Scratch;
 use std::process::Command;
 
 fn bin() -> Command {
@@ -10,11 +12,8 @@ fn bin() -> Command {
     c
 }
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pathregen-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn tmp(name: &str) -> Scratch {
+    Scratch::new(&format!("cli-{name}"))
 }
 
 #[test]

@@ -5,12 +5,13 @@
 //! raw image it would have written anyway.
 
 mod common;
+use common::Scratch;
 
 use pathregen::output::Image;
 use pathregen::render::layout::FilterGuide;
 use pathregen::render::shared::guide_class;
 use pathregen::render::{Filter, FilterSettings, Guides, Mode, RenderSettings, Renderer};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 fn guide(normal: [f32; 3], depth: f32, albedo: f32, class: u32) -> FilterGuide {
@@ -381,11 +382,8 @@ fn bin() -> Command {
     c
 }
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pathregen-filter-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn tmp(name: &str) -> Scratch {
+    Scratch::new(&format!("filter-{name}"))
 }
 
 fn render(args: &[&str], out: &Path) -> String {

@@ -13,6 +13,7 @@
 //! are compared with the formula averaged over the same footprint.
 
 mod common;
+use common::Scratch;
 
 use common::gltf::Gltf;
 use glam::Vec3;
@@ -23,21 +24,20 @@ use pathregen::scene::{
 };
 use serde_json::json;
 use std::f64::consts::PI;
-use std::path::PathBuf;
 
 const RHO: [f32; 3] = [0.6, 0.4, 0.8];
 const SIZE: u32 = 32;
 
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pathregen-lights-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn dir(name: &str) -> Scratch {
+    Scratch::new(&format!("lights-{name}"))
 }
 
 /// The plane [-1, 1]² at y = 0 facing +Y, with `lights` (KHR_lights_punctual light
 /// objects) on nodes (translation, rotation), as a glTF file.
-fn plane_gltf(name: &str, lights: &[(serde_json::Value, [f32; 3], [f32; 4])]) -> PathBuf {
+fn plane_gltf(
+    name: &str,
+    lights: &[(serde_json::Value, [f32; 3], [f32; 4])],
+) -> common::ScratchFile {
     let mut g = Gltf::new();
     let pos = g.vec3(&[
         [-1.0, 0.0, -1.0],
@@ -67,7 +67,9 @@ fn plane_gltf(name: &str, lights: &[(serde_json::Value, [f32; 3], [f32; 4])]) ->
             .push(json!("KHR_lights_punctual"));
         g.json["extensions"] = json!({"KHR_lights_punctual": {"lights": defs}});
     }
-    g.write(&dir(name), &format!("{name}.gltf"))
+    let d = dir(name);
+    let path = g.write(&d, &format!("{name}.gltf"));
+    common::ScratchFile::new(d, path)
 }
 
 /// Looks straight down at the plane; the image is exactly [-1, 1]² (x right, z down).
@@ -402,7 +404,7 @@ fn the_no_light_warning_goes_with_a_background_and_stays_without() {
     let d = path.parent().unwrap();
     let run = |extra: &[&str]| {
         let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_pathregen"));
-        c.arg("render").arg(&path);
+        c.arg("render").arg(&*path);
         c.args(["--width", "8", "--height", "8", "--spp", "1", "-o"]);
         c.arg(d.join("out.exr"));
         c.args(extra);

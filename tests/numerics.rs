@@ -21,8 +21,8 @@ fn small(mode: Mode) -> RenderSettings {
 }
 
 /// The shared Cornell box glTF with all its nodes under a parent of the given uniform
-/// scale and translation, written to a temporary file.
-fn wrapped_cornell(scale: f64, translation: [f64; 3]) -> Option<std::path::PathBuf> {
+/// scale and translation, loaded through a temporary file (removed again).
+fn wrapped_cornell(scale: f64, translation: [f64; 3]) -> Option<pathregen::scene::Scene> {
     let src = common::shared("scenes/cornell-box/cornell-box.gltf")?;
     let mut v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(src).unwrap()).unwrap();
@@ -38,7 +38,9 @@ fn wrapped_cornell(scale: f64, translation: [f64; 3]) -> Option<std::path::PathB
         translation[0]
     ));
     std::fs::write(&path, serde_json::to_string(&v).unwrap()).unwrap();
-    Some(path)
+    let scene = pathregen::scene::load_gltf(&path);
+    let _ = std::fs::remove_file(&path);
+    Some(scene.unwrap())
 }
 
 /// Compares two renders made with the same seeds: channel means agree within 4 sigma of
@@ -79,11 +81,10 @@ fn batches(renderer: &Renderer, scene: &Scene, s: &RenderSettings) -> (Image, [(
 
 #[test]
 fn scaled_and_translated_cornell_boxes_render_like_the_unit_one() {
-    let Some(unit_path) = wrapped_cornell(1.0, [0.0; 3]) else {
+    let Some(unit) = wrapped_cornell(1.0, [0.0; 3]) else {
         return;
     };
     let ctx = common::gpu();
-    let unit = pathregen::scene::load_gltf(&unit_path).unwrap();
     let unit_renderer = Renderer::new(&ctx, &unit).unwrap();
     for mode in [Mode::No, Mode::Pr] {
         let reference = batches(&unit_renderer, &unit, &small(mode));
@@ -96,8 +97,7 @@ fn scaled_and_translated_cornell_boxes_render_like_the_unit_one() {
             (1.0, [1e5, -1e5, 1e5]),
         ];
         for (scale, t) in cases {
-            let path = wrapped_cornell(scale, t).unwrap();
-            let scene = pathregen::scene::load_gltf(&path).unwrap();
+            let scene = wrapped_cornell(scale, t).unwrap();
             let renderer = Renderer::new(&ctx, &scene).unwrap();
             let got = batches(&renderer, &scene, &small(mode));
             assert_same_statistics(
@@ -105,7 +105,6 @@ fn scaled_and_translated_cornell_boxes_render_like_the_unit_one() {
                 &reference,
                 &got,
             );
-            let _ = std::fs::remove_file(path);
         }
     }
     common::assert_clean(&ctx);

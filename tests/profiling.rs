@@ -126,8 +126,7 @@ fn subgroup_counters_are_consistent() {
 
 #[test]
 fn profile_json_has_every_key_and_charts() {
-    let dir = std::env::temp_dir().join(format!("pathregen-profile-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::Scratch::new("profile");
     for mode in ["pr", "no"] {
         let json = dir.join(format!("{mode}.json"));
         let o = std::process::Command::new(env!("CARGO_BIN_EXE_pathregen"))

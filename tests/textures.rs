@@ -4,18 +4,16 @@
 //! within the noise of independent renders.
 
 mod common;
+use common::Scratch;
 
 use common::gltf::{png, quad, Gltf, NO_ROTATION};
 use pathregen::output::Image;
 use pathregen::render::{Mode, RenderSettings, Renderer};
 use pathregen::scene::{load_gltf, srgb_to_linear, Scene};
 use serde_json::{json, Value};
-use std::path::PathBuf;
 
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pathregen-textures-{name}"));
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn dir(name: &str) -> Scratch {
+    Scratch::new(&format!("textures-{name}"))
 }
 
 fn nearest(wrap_s: u32, wrap_t: u32) -> Value {
@@ -48,7 +46,8 @@ fn unit_square(g: &mut Gltf, material: usize, uv1: Option<[[f32; 2]; 4]>) {
 }
 
 fn load(g: Gltf, name: &str) -> Scene {
-    let p = g.write(&dir(name), &format!("{name}.gltf"));
+    let d = dir(name);
+    let p = g.write(&d, &format!("{name}.gltf"));
     load_gltf(&p).unwrap_or_else(|e| panic!("{e}"))
 }
 

@@ -161,9 +161,7 @@ fn an_absorbing_slab_transmits_the_beer_lambert_and_fresnel_series() {
 fn khr_materials_volume_is_loaded_and_thickness_zero_is_thin_walled() {
     use common::gltf::Gltf;
     use serde_json::json;
-    let d = std::env::temp_dir().join(format!("pathregen-volume-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
+    let d = common::Scratch::new("volume");
     let mut g = Gltf::new();
     let pos = g.vec3(&[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]);
     let idx = g.indices(&[0, 1, 2]);

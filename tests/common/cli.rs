@@ -1,6 +1,6 @@
 //! Running the `pathregen` binary as a user would: exit code, messages, files written.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
 /// The binary with validation layers on.
@@ -11,11 +11,8 @@ pub fn bin() -> Command {
 }
 
 /// A fresh, empty temporary folder for one test.
-pub fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pathregen-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+pub fn tmp(name: &str) -> super::Scratch {
+    super::Scratch::new(&format!("cli-{name}"))
 }
 
 /// Runs the binary with `args`.

@@ -6,7 +6,64 @@ pub mod cli;
 pub mod gltf;
 
 use pathregen::gpu::{Context, GpuOptions};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+
+/// A fresh, empty scratch folder of one test (`pathregen-NAME-PID` in the temporary
+/// folder), removed with everything in it when the value is dropped.
+pub struct Scratch(PathBuf);
+
+impl Scratch {
+    pub fn new(name: &str) -> Scratch {
+        let d = std::env::temp_dir().join(format!("pathregen-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        Scratch(d)
+    }
+}
+
+impl std::ops::Deref for Scratch {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for Scratch {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+/// A file in its own [`Scratch`] folder, which lives as long as the value.
+pub struct ScratchFile {
+    _dir: Scratch,
+    path: PathBuf,
+}
+
+impl ScratchFile {
+    pub fn new(dir: Scratch, path: PathBuf) -> ScratchFile {
+        ScratchFile { _dir: dir, path }
+    }
+}
+
+impl std::ops::Deref for ScratchFile {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl AsRef<Path> for ScratchFile {
+    fn as_ref(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
 
 /// A Vulkan context with validation layers on. Call [`assert_clean`] at the end: any
 /// validation message fails the test.
