@@ -10,6 +10,14 @@
 
 #define BVH_STACK_SIZE 32
 
+// Experiment (build.rs PATHREGEN_GLSL_DEFINES=BVH_POSTPONE_TRIANGLES=P): triangle
+// postponing (Ylitie et al. 2017 §4): a lane with triangles to test while fewer than
+// P% of its subgroup's active lanes have any pushes them and goes on with its nodes,
+// so that the subgroup tests triangles together. Off by default (not measured better).
+#ifdef BVH_POSTPONE_TRIANGLES
+#extension GL_KHR_shader_subgroup_ballot : require
+#endif
+
 // TriangleHit (layout.glsl): t, the BVH-order triangle (0xffffffff on a miss), and
 // the barycentric weights b1, b2 of v1, v2.
 
@@ -173,6 +181,17 @@ TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool 
     uvec2 current_group = uvec2(0u, 0x80000000u);
     uvec2 primitive_group = uvec2(0u);
     while (true) {
+#ifdef BVH_POSTPONE_TRIANGLES
+        // A pushed triangle group has no node bits (0xff000000), as no pushed node group
+        // lacks them.
+        uint active_lanes = subgroupBallotBitCount(subgroupBallot(true));
+        uint testing_lanes = subgroupBallotBitCount(subgroupBallot(primitive_group.y != 0u));
+        if (primitive_group.y != 0u && (current_group.y & 0xff000000u) != 0u && sp < BVH_STACK_SIZE
+            && testing_lanes * 100u < active_lanes * uint(BVH_POSTPONE_TRIANGLES)) {
+            stack[sp++] = primitive_group;
+            primitive_group = uvec2(0u);
+        }
+#endif
         while (primitive_group.y != 0u) {
             uint local = uint(findMSB(primitive_group.y));
             primitive_group.y &= ~(1u << local);
@@ -215,6 +234,12 @@ TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool 
                 break;
             }
             current_group = stack[--sp];
+#ifdef BVH_POSTPONE_TRIANGLES
+            if ((current_group.y & 0xff000000u) == 0u) {
+                primitive_group = current_group;
+                current_group = uvec2(0u);
+            }
+#endif
         }
     }
     return hit;
