@@ -13,7 +13,8 @@
 // Experiment (build.rs PATHREGEN_GLSL_DEFINES=BVH_POSTPONE_TRIANGLES=P): triangle
 // postponing (Ylitie et al. 2017 §4): a lane with triangles to test while fewer than
 // P% of its subgroup's active lanes have any pushes them and goes on with its nodes,
-// so that the subgroup tests triangles together. Off by default (not measured better).
+// so that the subgroup tests triangles together. Off: 4-18% slower on an H200 except
+// Sponza's primary rays (2x), and it halves the megakernels (docs/results/gpu/h200-wave2).
 #ifdef BVH_POSTPONE_TRIANGLES
 #extension GL_KHR_shader_subgroup_ballot : require
 #endif
