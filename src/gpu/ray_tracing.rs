@@ -564,16 +564,7 @@ impl RayTracingKernel {
         let rt = ctx.ray_tracing_device()?;
         let sbt = sbt_layout(&rt.limits)?;
         let d = &ctx.shared.device;
-        let mut layout_bindings: Vec<_> = bindings
-            .iter()
-            .map(|&b| {
-                vk::DescriptorSetLayoutBinding::default()
-                    .binding(b)
-                    .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
-                    .descriptor_count(1)
-                    .stage_flags(RT_STAGES)
-            })
-            .collect();
+        let mut layout_bindings = super::resources::storage_buffer_bindings(bindings, RT_STAGES);
         layout_bindings.push(
             vk::DescriptorSetLayoutBinding::default()
                 .binding(accel_binding)

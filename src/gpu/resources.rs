@@ -257,16 +257,7 @@ impl Kernel {
         let words = ash::util::read_spv(&mut std::io::Cursor::new(spirv))
             .map_err(|_| GpuError::InvalidSpirv(name.to_string()))?;
         let d = &ctx.shared.device;
-        let layout_bindings: Vec<_> = bindings
-            .iter()
-            .map(|&b| {
-                vk::DescriptorSetLayoutBinding::default()
-                    .binding(b)
-                    .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
-                    .descriptor_count(1)
-                    .stage_flags(vk::ShaderStageFlags::COMPUTE)
-            })
-            .collect();
+        let layout_bindings = storage_buffer_bindings(bindings, vk::ShaderStageFlags::COMPUTE);
         // SAFETY: device alive; every object is destroyed in Drop (or below on error).
         unsafe {
             let module = d
@@ -422,6 +413,23 @@ pub(super) fn storage_buffer_infos(
             }]
         })
         .collect())
+}
+
+/// One storage-buffer layout binding per slot of `bindings`, seen by `stages`.
+pub(super) fn storage_buffer_bindings(
+    bindings: &[u32],
+    stages: vk::ShaderStageFlags,
+) -> Vec<vk::DescriptorSetLayoutBinding<'static>> {
+    bindings
+        .iter()
+        .map(|&b| {
+            vk::DescriptorSetLayoutBinding::default()
+                .binding(b)
+                .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                .descriptor_count(1)
+                .stage_flags(stages)
+        })
+        .collect()
 }
 
 /// The writes of [`storage_buffer_infos`] into descriptor set `set`.
