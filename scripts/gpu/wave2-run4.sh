@@ -16,15 +16,9 @@ $B devices > /dev/null 2>&1 || export VK_DRIVER_FILES=/usr/local/nvidia/share/vu
   { echo "=== validation"; grep -E "driver-rt|rror" validation.md | cut -c1-500 | head -20; echo "=== rt_peer test"; tail -5 rt-peer-test.txt;
     echo "=== stderr"; tail -5 bench-driver-rt.err; echo "=== bench"; cat bench-driver-rt.md; } > peer-summary.txt )
 gunzip -c $S/binz/pr-aos.gz > /tmp/pr-aos; chmod +x /tmp/pr-aos
-R=$OUT/r; mkdir -p $R; cd $R
-CB="$S/scenes/cornell-box/cornell-box.gltf"
-SIB="$S/scenes/sibenik/sibenik-lit.gltf --camera-pos=-17,-11,0 --camera-target=10,-9,0 --fov 70"
-SPO="$S/scenes/sponza-dabrovic/sponza-dabrovic-skylight.gltf --camera-pos=-13,3,0 --camera-target=10,5,0 --fov 70"
-for r in 1; do for v in /tmp/pr-aos $B; do for sc in cornell sibenik sponza; do
-  case $sc in cornell) A="$CB";; sibenik) A="$SIB";; sponza) A="$SPO";; esac
-  for m in pr wavefront; do
-    echo "$(basename $v) $r $sc $m $(timeout 30 $v render $A --mode $m --width 1024 --height 1024 --spp 16 --no-png -o /tmp/x.exr 2>/dev/null | grep -E 'Mrays|^waves' | tr -s ' ' | tr '\n' ' ')" >> wavefront-ab.txt
-  done; done; done; done
+HERE=$(realpath "$(dirname "$0")"); R=$OUT/r; mkdir -p $R; cd $R
+. "$HERE/wavefront-ab.sh"
+wavefront_round 1 /tmp/pr-aos $B
 timeout 30 $B render $SPO --width 1280 --height 720 --time 10 --filter --preview-dir fig4-sponza -o fig4-sponza-10s.exr > fig4-sponza.txt 2>&1
 timeout 20 $B render $SPO --width 1280 --height 720 --time 1 --filter -o fig4-sponza-1s.exr > fig4-sponza-1s.txt 2>&1
 timeout 30 $B render $SIB --width 1280 --height 720 --time 10 --filter --preview-dir fig4-sibenik -o /tmp/s.exr > fig4-sibenik.txt 2>&1

@@ -34,6 +34,12 @@ impl AsRef<Path> for Scratch {
     }
 }
 
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
 /// A file in its own [`Scratch`] folder, which lives as long as the value.
 pub struct ScratchFile {
     _dir: Scratch,
@@ -56,12 +62,6 @@ impl std::ops::Deref for ScratchFile {
 impl AsRef<Path> for ScratchFile {
     fn as_ref(&self) -> &Path {
         &self.path
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
     }
 }
 
