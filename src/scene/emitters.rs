@@ -727,6 +727,7 @@ mod tests {
         std::fs::write(&p, b"x").unwrap();
         let e = EnvironmentMap::load(&p).unwrap_err().to_string();
         assert!(e.contains("sky.png") && e.contains(".exr or .hdr"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]
@@ -746,5 +747,6 @@ mod tests {
             "{}",
             m.texels[3]
         );
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }
