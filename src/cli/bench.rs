@@ -205,6 +205,48 @@ fn random_rays(scene: &Scene, n: usize) -> Vec<Ray> {
         .collect()
 }
 
+/// `n` diffuse bounce rays, the set published CWBVH figures measure (Ylitie et al. 2017
+/// §5, after Aila and Laine 2009): from where the primary `rays` hit (`hits`, in turn,
+/// skipping misses), cosine-distributed about the geometric normal on the side the
+/// camera sees. Origins are lifted off the surface by 1e-5 of the scene's diagonal.
+/// Empty when no primary ray hits.
+fn diffuse_rays(scene: &Scene, rays: &[Ray], hits: &[Hit], n: usize) -> Vec<Ray> {
+    let (lo, hi) = scene.bounds();
+    let lift = 1e-5 * (hi - lo).length();
+    let surfaces: Vec<(Vec3, Vec3)> = rays
+        .iter()
+        .zip(hits)
+        .filter(|(_, h)| h.triangle != u32::MAX && h.t.is_finite())
+        .filter_map(|(r, h)| {
+            let d = Vec3::from(r.direction);
+            let ng = Vec3::from(h.normal);
+            let n = if ng.dot(d) > 0.0 { -ng } else { ng };
+            n.is_normalized()
+                .then(|| (Vec3::from(r.origin) + h.t * d + lift * n, n))
+        })
+        .collect();
+    if surfaces.is_empty() {
+        return Vec::new();
+    }
+    let mut rng = Lcg(2);
+    (0..n)
+        .map(|i| {
+            let (origin, n) = surfaces[i % surfaces.len()];
+            let (t, b) = n.any_orthonormal_pair();
+            let (u1, u2) = (rng.next(), rng.next());
+            let r = u1.sqrt();
+            let phi = std::f32::consts::TAU * u2;
+            let d = r * phi.cos() * t + r * phi.sin() * b + (1.0 - u1).max(0.0).sqrt() * n;
+            Ray {
+                origin: origin.into(),
+                tmin: 0.0,
+                direction: d.normalize().into(),
+                tmax: f32::INFINITY,
+            }
+        })
+        .collect()
+}
+
 /// Prints the kernels' driver statistics and returns them as JSON.
 fn kernel_stats(scene: &str, renderer: &Renderer) -> Result<serde_json::Value> {
     let mut out = Vec::new();
@@ -294,8 +336,8 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         "traversal: {} rays a dispatch, {} repeats (Mrays/s at the fastest / the median)",
         b.rays, b.repeats
     ));
-    lines.push("| scene | tris | shading | BVH ms | primary Mrays/s | random Mrays/s | NO Mrays/s | PR Mrays/s | PR/NO | NO regen/close ms | PR regen/close ms | equal-time RMSE NO / PR |".into());
-    lines.push("|---|---|---|---|---|---|---|---|---|---|---|---|".into());
+    lines.push("| scene | tris | shading | BVH ms | primary Mrays/s | diffuse Mrays/s | random Mrays/s | NO Mrays/s | PR Mrays/s | PR/NO | NO regen/close ms | PR regen/close ms | equal-time RMSE NO / PR |".into());
+    lines.push("|---|---|---|---|---|---|---|---|---|---|---|---|---|".into());
     for (preset, sargs) in presets {
         let scene = load_scene(&sargs)?;
         let bvh = SceneBvh::build(&scene);
@@ -303,29 +345,42 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         let (w, h) = (a.width, a.height);
         let n = b.rays.max(1);
         let peer_on = *ctx.ray_tracing_support() == RayTracingSupport::Enabled;
-        // With the peer, the rays and our hits are kept for it to trace the same rays.
+        // With the peer, each set's rays and our hits are kept for it to trace the same.
         let rays = primary_rays(&scene, w, h, n)?;
         let (primary, hits) = time_rays(&renderer, &rays, b.repeats)?;
+        let diffuse_set = diffuse_rays(&scene, &rays, &hits, n);
         let primary_kept = peer_on.then_some((rays, hits));
+        let (diffuse, diffuse_kept) = if diffuse_set.is_empty() {
+            (serde_json::Value::Null, None)
+        } else {
+            let (v, hits) = time_rays(&renderer, &diffuse_set, b.repeats)?;
+            (v, peer_on.then_some((diffuse_set, hits)))
+        };
         let rays = random_rays(&scene, n);
         let (random, hits) = time_rays(&renderer, &rays, b.repeats)?;
         let random_kept = peer_on.then_some((rays, hits));
         let driver_rt = match (&primary_kept, &random_kept) {
             (Some(p), Some(r)) => {
-                let traced = [
-                    TracedSet {
-                        name: "primary",
-                        rays: &p.0,
-                        hits: &p.1,
-                        ours: &primary,
-                    },
-                    TracedSet {
-                        name: "random",
-                        rays: &r.0,
-                        hits: &r.1,
-                        ours: &random,
-                    },
-                ];
+                let mut traced = vec![TracedSet {
+                    name: "primary",
+                    rays: &p.0,
+                    hits: &p.1,
+                    ours: &primary,
+                }];
+                if let Some(d) = &diffuse_kept {
+                    traced.push(TracedSet {
+                        name: "diffuse",
+                        rays: &d.0,
+                        hits: &d.1,
+                        ours: &diffuse,
+                    });
+                }
+                traced.push(TracedSet {
+                    name: "random",
+                    rays: &r.0,
+                    hits: &r.1,
+                    ours: &random,
+                });
                 let result = measure_driver_rt(&ctx, &bvh, &traced, b.repeats);
                 let (row, checks, value) =
                     driver_rt_report(preset.name, &scene, renderer.features, result);
@@ -350,7 +405,7 @@ pub fn run(b: BenchArgs) -> Result<i32> {
             }
             _ => serde_json::Value::Null,
         };
-        drop((primary_kept, random_kept));
+        drop((primary_kept, diffuse_kept, random_kept));
         let stats = if b.kernel_stats {
             kernel_stats(preset.name, &renderer)?
         } else {
@@ -416,12 +471,17 @@ pub fn run(b: BenchArgs) -> Result<i32> {
             "-".into()
         };
         lines.push(format!(
-            "| {} | {} | {} | {:.1} | {} | {} | {:.2} | {:.2} | {:.2} | {:.1} / {:.1} | {:.1} / {:.1} | {} |",
+            "| {} | {} | {} | {:.1} | {} | {} | {} | {:.2} | {:.2} | {:.2} | {:.1} / {:.1} | {:.1} / {:.1} | {} |",
             preset.name,
             scene.triangles.len(),
             renderer.features,
             bvh.stats.build_time.as_secs_f64() * 1e3,
             rays_cell(&primary),
+            if diffuse.is_null() {
+                "-".into()
+            } else {
+                rays_cell(&diffuse)
+            },
             rays_cell(&random),
             no.mrays_per_s(),
             pr.mrays_per_s(),
@@ -444,7 +504,7 @@ pub fn run(b: BenchArgs) -> Result<i32> {
             "scene": preset.name, "triangles": scene.triangles.len(), "bvh_nodes": bvh.stats.nodes,
             "bvh_build_ms": bvh.stats.build_time.as_secs_f64() * 1e3,
             "shading": renderer.features.to_string(),
-            "primary": primary, "random": random, "driver_rt": driver_rt,
+            "primary": primary, "diffuse": diffuse, "random": random, "driver_rt": driver_rt,
             "kernel_statistics": stats, "all_features": all_features,
             "no": mode_json(no), "pr": mode_json(pr), "equal_time": equal_time, "rho_s": renderer.rho_s,
         }));
@@ -455,11 +515,12 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         if !peer_rows.is_empty() {
             lines.push(
                 "| scene | tris | driver BLAS build ms | driver BLAS MiB | primary Grays/s ours | \
-                 primary Grays/s driver | primary ours/driver | random Grays/s ours | \
+                 primary Grays/s driver | primary ours/driver | diffuse Grays/s ours | \
+                 diffuse Grays/s driver | diffuse ours/driver | random Grays/s ours | \
                  random Grays/s driver | random ours/driver |"
                     .into(),
             );
-            lines.push("|---|---|---|---|---|---|---|---|---|---|".into());
+            lines.push("|---|---|---|---|---|---|---|---|---|---|---|---|---|".into());
             lines.append(&mut peer_rows);
             lines.push(
                 "(Grays/s at the fastest / the median dispatch; ours/driver > 1: ours is faster)"
@@ -504,6 +565,9 @@ fn driver_rt_status(ctx: &Context) -> String {
         }
     }
 }
+
+/// The ray sets of the peer's table, in its column order.
+const PEER_SETS: [&str; 3] = ["primary", "diffuse", "random"];
 
 /// What the peer measured on one scene: its build, and per ray set (primary, random)
 /// our timings, the driver's, and their hits' agreement.
@@ -567,7 +631,7 @@ fn driver_rt_report(
     let tris = scene.triangles.len();
     let failed = |msg: String| {
         (
-            format!("| {scene_name} | {tris} | {msg} | | | | | | | |"),
+            format!("| {scene_name} | {tris} | {msg} | | | | | | | | | | |"),
             vec![format!("{scene_name} driver-rt: {msg}")],
             json!({"error": msg}),
         )
@@ -589,7 +653,11 @@ fn driver_rt_report(
     );
     let mut checks = Vec::new();
     let mut sets = serde_json::Map::new();
-    for set in &r.sets {
+    for name in PEER_SETS {
+        let Some(set) = r.sets.iter().find(|s| s.name == name) else {
+            row += " - | - | - |";
+            continue;
+        };
         let (ours_best, ours_median) = (
             grays(&set.ours, "mrays_per_s_best"),
             grays(&set.ours, "mrays_per_s_median"),
@@ -783,7 +851,8 @@ mod tests {
             ShadingFeatures::of(&scene),
             Ok(Some(result)),
         );
-        assert_eq!(row.matches('|').count(), 11, "{row}");
+        assert_eq!(row.matches('|').count(), 14, "{row}");
+        assert!(row.contains("2.00 / 2.00 | - | - | - | 1.000"), "{row}");
         assert!(
             row.contains("| 3.000 / 2.900 | 1.500 / 1.450 | 2.00 / 2.00 |"),
             "{row}"
@@ -804,8 +873,56 @@ mod tests {
             ShadingFeatures::of(&scene),
             Err(anyhow::anyhow!("vkCreateRayTracingPipelinesKHR failed")),
         );
-        assert_eq!(row.matches('|').count(), 11, "{row}");
+        assert_eq!(row.matches('|').count(), 14, "{row}");
         assert!(checks[0].contains("failed: vkCreate"), "{checks:?}");
         assert!(value["error"].as_str().unwrap().contains("failed"));
+    }
+
+    #[test]
+    fn diffuse_rays_leave_the_seen_side_of_each_hit_cosine_distributed() {
+        let scene = pathregen::scene::cornell_box();
+        let ray = |o: [f32; 3], d: [f32; 3]| Ray {
+            origin: o,
+            tmin: 0.0,
+            direction: d,
+            tmax: f32::INFINITY,
+        };
+        let hit = |t: f32, normal: [f32; 3]| Hit {
+            t,
+            triangle: 7,
+            normal,
+            albedo: [0.0; 3],
+        };
+        // Two hits, one seen from behind its normal, and a miss that must be skipped.
+        let rays = [
+            ray([0.0, 0.0, 5.0], [0.0, 0.0, -1.0]),
+            ray([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]),
+            ray([0.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
+        ];
+        let mut miss = hit(f32::INFINITY, [0.0; 3]);
+        miss.triangle = u32::MAX;
+        let hits = [hit(2.0, [0.0, 0.0, 1.0]), hit(3.0, [1.0, 0.0, 0.0]), miss];
+        let n = 20000;
+        let out = diffuse_rays(&scene, &rays, &hits, n);
+        assert_eq!(out.len(), n);
+        let facing = [Vec3::Z, -Vec3::X];
+        let mut mean_cos = [0.0f64; 2];
+        for (i, r) in out.iter().enumerate() {
+            let (o, d) = (Vec3::from(r.origin), Vec3::from(r.direction));
+            let k = i % 2;
+            let at = [Vec3::new(0.0, 0.0, 3.0), Vec3::new(3.0, 0.0, 0.0)][k];
+            assert!((o - at).length() < 1e-3, "{o} not at {at}");
+            assert!(((o - at).dot(facing[k])) > 0.0, "origin not lifted");
+            assert!((d.length() - 1.0).abs() < 1e-5);
+            let c = d.dot(facing[k]);
+            assert!(c >= 0.0, "direction {d} below the seen side");
+            mean_cos[k] += c as f64 / (n / 2) as f64;
+        }
+        // E[cos] = 2/3 under a cosine distribution; sd of cos is sqrt(1/18) ~ 0.236.
+        let tol = 5.0 * 0.236 / ((n / 2) as f64).sqrt();
+        for m in mean_cos {
+            assert!((m - 2.0 / 3.0).abs() < tol, "mean cosine {m}");
+        }
+        assert!(diffuse_rays(&scene, &rays[2..], &hits[2..], 10).is_empty());
     }
 }
