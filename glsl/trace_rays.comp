@@ -23,7 +23,7 @@ void main() {
         out_hit.albedo = vec3(0.0);
         if (h.triangle != 0xffffffffu) {
             Triangle tri = triangles[h.triangle];
-            out_hit.normal = normalize(cross(tri.v1 - tri.v0, tri.v2 - tri.v0));
+            out_hit.normal = normalize(cross(tri.v1.xyz - tri.v0.xyz, tri.v2.xyz - tri.v0.xyz));
         }
         hits[dispatch.lane_offset + i] = out_hit;
     }

@@ -219,7 +219,8 @@ impl Context {
 
     /// Builds the driver's acceleration structure of `triangle_count` triangles whose
     /// vertices `vertices` holds as three consecutive R32G32B32_SFLOAT positions per
-    /// triangle, in order, without an index buffer (a buffer of
+    /// triangle, `vertex_stride` bytes apart (12 or more, a multiple of 4), in order,
+    /// without an index buffer (a buffer of
     /// [`Self::create_accel_input_with`]): a bottom level of one opaque geometry, built
     /// PREFER_FAST_TRACE on the GPU, under a top level of one identity instance. The
     /// primitive index a hit reports is the triangle's place in `vertices`.
@@ -228,14 +229,24 @@ impl Context {
         name: &str,
         vertices: &Buffer,
         triangle_count: u32,
+        vertex_stride: u64,
     ) -> GpuResult<TriangleAccel> {
         let rt = self.ray_tracing_device()?;
-        if triangle_count == 0 || vertices.size() < triangle_count as u64 * 36 {
+        if vertex_stride < 12 || vertex_stride % 4 != 0 {
+            return Err(GpuError::MissingFeature {
+                device: self.info().name.clone(),
+                feature: format!(
+                    "a vertex stride of {vertex_stride} bytes (12 or more, a multiple of 4)"
+                ),
+            });
+        }
+        let triangle_bytes = 3 * vertex_stride;
+        if triangle_count == 0 || vertices.size() < triangle_count as u64 * triangle_bytes {
             return Err(GpuError::MissingFeature {
                 device: self.info().name.clone(),
                 feature: format!(
                     "an acceleration structure of {triangle_count} triangles from '{}' \
-                     ({} bytes): at least one triangle, 36 bytes each",
+                     ({} bytes): at least one triangle, {triangle_bytes} bytes each",
                     vertices.name(),
                     vertices.size()
                 ),
@@ -246,7 +257,7 @@ impl Context {
             .vertex_data(vk::DeviceOrHostAddressConstKHR {
                 device_address: vertices.device_address(),
             })
-            .vertex_stride(12)
+            .vertex_stride(vertex_stride)
             .max_vertex(triangle_count * 3 - 1)
             .index_type(vk::IndexType::NONE_KHR);
         let blas_geometry = [vk::AccelerationStructureGeometryKHR::default()

@@ -62,7 +62,12 @@ impl<'c> RtPeer<'c> {
         )?;
         let triangles = ctx.create_accel_input_with("driver-rt triangles", &triangles)?;
         let sources = ctx.create_buffer_with("driver-rt triangle sources", &bvh.order)?;
-        let accel = ctx.build_triangle_accel("driver-rt scene", &triangles, count as u32)?;
+        let accel = ctx.build_triangle_accel(
+            "driver-rt scene",
+            &triangles,
+            count as u32,
+            (std::mem::size_of::<Triangle>() / 3) as u64,
+        )?;
         let kernel = kernels::driver_rt_trace_rays(ctx)?;
         Ok(Some(Self {
             ctx,
