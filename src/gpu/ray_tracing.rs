@@ -232,7 +232,7 @@ impl Context {
         vertex_stride: u64,
     ) -> GpuResult<TriangleAccel> {
         let rt = self.ray_tracing_device()?;
-        if vertex_stride < 12 || vertex_stride % 4 != 0 {
+        if vertex_stride < 12 || !vertex_stride.is_multiple_of(4) {
             return Err(GpuError::MissingFeature {
                 device: self.info().name.clone(),
                 feature: format!(
