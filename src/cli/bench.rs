@@ -12,7 +12,7 @@ use glam::Vec3;
 use pathregen::gpu::{Context, GpuOptions, RayTracingSupport};
 use pathregen::output::Image;
 use pathregen::render::layout::{Hit, Ray};
-use pathregen::render::{HitAgreement, Mode, RenderSettings, Renderer, RtPeer};
+use pathregen::render::{HitAgreement, Mode, RenderSettings, Renderer, RtPeer, TraceLaunch};
 use pathregen::scene::{Scene, SceneBvh, ShadingFeatures};
 use serde_json::json;
 use std::path::PathBuf;
@@ -92,6 +92,11 @@ pub struct BenchArgs {
     /// triangles). Where the device does not offer it, the bench says so and goes on.
     #[arg(long, value_enum, value_name = "PEER")]
     pub peer: Option<PeerArg>,
+    /// Also trace each ray set with persistent threads: this many lanes in all, each
+    /// subgroup fetching its next rays from a global counter (Aila and Laine 2009), and
+    /// report it beside one lane per ray.
+    #[arg(long, value_name = "LANES", value_parser = clap::value_parser!(u32).range(1..))]
+    pub persistent_lanes: Option<u32>,
 }
 
 /// A traversal measured beside ours.
@@ -131,8 +136,19 @@ fn time_rays(
     rays: &[Ray],
     repeats: usize,
 ) -> Result<(serde_json::Value, Vec<Hit>)> {
-    let _ = renderer.trace_rays(&rays[..rays.len().min(4096)], false)?; // build the pipeline
-    let (hits, ms) = renderer.trace_rays_repeated(rays, false, repeats)?;
+    time_rays_launched(renderer, rays, repeats, TraceLaunch::LanePerRay)
+}
+
+/// As [`time_rays`], launched as `launch` says.
+fn time_rays_launched(
+    renderer: &Renderer,
+    rays: &[Ray],
+    repeats: usize,
+    launch: TraceLaunch,
+) -> Result<(serde_json::Value, Vec<Hit>)> {
+    let warm = &rays[..rays.len().min(4096)];
+    let _ = renderer.trace_rays_repeated(warm, false, 1, launch)?; // build the pipeline
+    let (hits, ms) = renderer.trace_rays_repeated(rays, false, repeats, launch)?;
     Ok((rays_json(rays.len(), &ms), hits))
 }
 
@@ -328,6 +344,7 @@ pub fn run(b: BenchArgs) -> Result<i32> {
     let mut lines = Vec::new();
     let mut peer_rows = Vec::new();
     let mut peer_checks = Vec::new();
+    let mut persistent_lines = Vec::new();
     lines.push(format!(
         "device: {} ({}), subgroup {}; {}x{}",
         info.name, info.driver, info.subgroup_size, a.width, a.height
@@ -346,19 +363,63 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         let n = b.rays.max(1);
         let peer_on = *ctx.ray_tracing_support() == RayTracingSupport::Enabled;
         // With the peer, each set's rays and our hits are kept for it to trace the same.
+        // Persistent threads on the same rays, when asked: (set, ours, persistent).
+        let mut persistent = Vec::new();
+        // Each entry also counts the records that differ from one lane per ray's.
+        let mut persistent_of =
+            |name: &str, rays: &[Ray], base: &serde_json::Value, hits: &[Hit]| -> Result<()> {
+                if let Some(lanes) = b.persistent_lanes {
+                    let launch = TraceLaunch::Persistent { lanes };
+                    let (mut v, mine) = time_rays_launched(&renderer, rays, b.repeats, launch)?;
+                    let a = HitAgreement::of(hits, &mine);
+                    v["against_one_lane_per_ray"] = json!({
+                        "rays": a.rays, "hit_miss": a.hit_miss, "both_hit": a.both_hit,
+                        "same_triangle": a.same_triangle, "unwritten": a.unwritten,
+                    });
+                    persistent.push((name.to_string(), base.clone(), v));
+                }
+                Ok(())
+            };
         let rays = primary_rays(&scene, w, h, n)?;
         let (primary, hits) = time_rays(&renderer, &rays, b.repeats)?;
+        persistent_of("primary", &rays, &primary, &hits)?;
         let diffuse_set = diffuse_rays(&scene, &rays, &hits, n);
         let primary_kept = peer_on.then_some((rays, hits));
         let (diffuse, diffuse_kept) = if diffuse_set.is_empty() {
             (serde_json::Value::Null, None)
         } else {
             let (v, hits) = time_rays(&renderer, &diffuse_set, b.repeats)?;
+            persistent_of("diffuse", &diffuse_set, &v, &hits)?;
             (v, peer_on.then_some((diffuse_set, hits)))
         };
         let rays = random_rays(&scene, n);
         let (random, hits) = time_rays(&renderer, &rays, b.repeats)?;
+        persistent_of("random", &rays, &random, &hits)?;
         let random_kept = peer_on.then_some((rays, hits));
+        for (set, base, v) in &persistent {
+            persistent_lines.push(format!(
+                "| {} | {set} | {} | {} | {:.3} | {} | {} |",
+                preset.name,
+                rays_cell(base),
+                rays_cell(v),
+                v["mrays_per_s_best"].as_f64().unwrap_or(0.0)
+                    / base["mrays_per_s_best"].as_f64().unwrap_or(0.0).max(1e-12),
+                {
+                    let a = &v["against_one_lane_per_ray"];
+                    let n = |k: &str| a[k].as_u64().unwrap_or(0);
+                    n("rays") - n("hit_miss")
+                },
+                {
+                    let a = &v["against_one_lane_per_ray"];
+                    let n = |k: &str| a[k].as_u64().unwrap_or(0);
+                    n("both_hit") - n("same_triangle")
+                }
+            ));
+        }
+        let persistent_json: Vec<_> = persistent
+            .iter()
+            .map(|(set, _, v)| json!({"set": set, "lanes": b.persistent_lanes, "timing": v}))
+            .collect();
         let driver_rt = match (&primary_kept, &random_kept) {
             (Some(p), Some(r)) => {
                 let mut traced = vec![TracedSet {
@@ -505,9 +566,19 @@ pub fn run(b: BenchArgs) -> Result<i32> {
             "bvh_build_ms": bvh.stats.build_time.as_secs_f64() * 1e3,
             "shading": renderer.features.to_string(),
             "primary": primary, "diffuse": diffuse, "random": random, "driver_rt": driver_rt,
+            "persistent": persistent_json,
             "kernel_statistics": stats, "all_features": all_features,
             "no": mode_json(no), "pr": mode_json(pr), "equal_time": equal_time, "rho_s": renderer.rho_s,
         }));
+    }
+    if let Some(lanes) = b.persistent_lanes {
+        lines.push(String::new());
+        lines.push(format!(
+            "persistent threads, {lanes} lanes with dynamic ray fetch, against one lane per ray (Mrays/s best / median):"
+        ));
+        lines.push("| scene | rays | one lane per ray | persistent | persistent / one lane (best) | hit or miss differs | other triangle |".into());
+        lines.push("|---|---|---|---|---|---|---|".into());
+        lines.append(&mut persistent_lines);
     }
     if let Some(status) = &peer_status {
         lines.push(String::new());

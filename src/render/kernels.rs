@@ -193,13 +193,19 @@ pub fn accumulate_film(ctx: &Context) -> GpuResult<Kernel> {
     )
 }
 
-pub fn trace_rays(ctx: &Context, any_hit: bool, features: u32) -> GpuResult<Kernel> {
+pub fn trace_rays(
+    ctx: &Context,
+    any_hit: bool,
+    dynamic_fetch: bool,
+    features: u32,
+) -> GpuResult<Kernel> {
     let mut bindings = SCENE.to_vec();
-    bindings.extend([b::RAYS, b::HITS]);
-    let name = if any_hit {
-        "trace_rays (any hit)"
-    } else {
-        "trace_rays (closest hit)"
+    bindings.extend([b::RAYS, b::HITS, b::RAY_FETCH]);
+    let name = match (any_hit, dynamic_fetch) {
+        (true, false) => "trace_rays (any hit)",
+        (false, false) => "trace_rays (closest hit)",
+        (true, true) => "trace_rays (any hit, dynamic fetch)",
+        (false, true) => "trace_rays (closest hit, dynamic fetch)",
     };
     Kernel::new(
         ctx,
@@ -207,7 +213,7 @@ pub fn trace_rays(ctx: &Context, any_hit: bool, features: u32) -> GpuResult<Kern
         TRACE_RAYS,
         &bindings,
         PUSH,
-        &[any_hit as u32, features],
+        &[any_hit as u32, features, dynamic_fetch as u32],
     )
 }
 

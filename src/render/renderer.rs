@@ -73,8 +73,10 @@ pub(super) struct KernelCache {
     pub(super) bdpt_eye_paths_profiled: [OnceCell<Kernel>; 2],
     /// The wavefront's stage kernels, indexed by `wave::GENERATE` .. `wave::ROTATE`.
     pub(super) wavefront: [OnceCell<Kernel>; super::shared::wave::STAGES as usize],
+    /// `trace_rays`: closest hit, any hit, closest hit with dynamic fetch.
     trace_closest: OnceCell<Kernel>,
     trace_any: OnceCell<Kernel>,
+    trace_closest_dynamic: OnceCell<Kernel>,
     primary_aov: OnceCell<Kernel>,
     pub(super) debug_stall: OnceCell<Kernel>,
 }
@@ -388,8 +390,13 @@ impl<'c> Renderer<'c> {
             cached(&c.close_paths, || {
                 kernels::trace_paths(ctx, false, false, f)
             })?,
-            cached(&c.trace_closest, || kernels::trace_rays(ctx, false, f))?,
-            cached(&c.trace_any, || kernels::trace_rays(ctx, true, f))?,
+            cached(&c.trace_closest, || {
+                kernels::trace_rays(ctx, false, false, f)
+            })?,
+            cached(&c.trace_any, || kernels::trace_rays(ctx, true, false, f))?,
+            cached(&c.trace_closest_dynamic, || {
+                kernels::trace_rays(ctx, false, true, f)
+            })?,
         ];
         let mut out = Vec::new();
         for k in list {
@@ -400,7 +407,7 @@ impl<'c> Renderer<'c> {
 
     /// Traces `rays` (closest or any hit) and returns the hits and the GPU milliseconds.
     pub fn trace_rays(&self, rays: &[Ray], any_hit: bool) -> Result<(Vec<Hit>, f64), RenderError> {
-        let (hits, ms) = self.trace_rays_repeated(rays, any_hit, 1)?;
+        let (hits, ms) = self.trace_rays_repeated(rays, any_hit, 1, TraceLaunch::LanePerRay)?;
         Ok((hits, ms[0]))
     }
 
@@ -411,15 +418,23 @@ impl<'c> Renderer<'c> {
         rays: &[Ray],
         any_hit: bool,
         repeats: usize,
+        launch: TraceLaunch,
     ) -> Result<(Vec<Hit>, Vec<f64>), RenderError> {
         let ctx = self.ctx;
-        let cell = if any_hit {
-            &self.kernels.trace_any
-        } else {
-            &self.kernels.trace_closest
+        let f = feature_bits(self.features);
+        let dynamic = matches!(launch, TraceLaunch::Persistent { .. });
+        let (cell, kernel_any_hit) = match (any_hit, dynamic) {
+            (true, false) => (&self.kernels.trace_any, true),
+            (false, false) => (&self.kernels.trace_closest, false),
+            (false, true) => (&self.kernels.trace_closest_dynamic, false),
+            (true, true) => {
+                return Err(RenderError::Settings(
+                    "dynamic ray fetch is measured for closest hits only".into(),
+                ))
+            }
         };
         let kernel = cached(cell, || {
-            kernels::trace_rays(ctx, any_hit, feature_bits(self.features))
+            kernels::trace_rays(ctx, kernel_any_hit, dynamic, f)
         })?;
         let frame = ctx.create_buffer_with(
             "frame",
@@ -432,11 +447,17 @@ impl<'c> Renderer<'c> {
         let ray_buf = ctx.create_buffer_with("rays", rays)?;
         let hits = ctx.create_buffer("hits", (rays.len() * std::mem::size_of::<Hit>()) as u64)?;
         ctx.fill_buffer(&hits, super::layout::SENTINEL)?;
+        let next_ray = ctx.create_buffer("ray fetch", 4)?;
         let mut bindings = self.scene_bindings(&frame);
         bindings.push((b::RAYS, &ray_buf));
         bindings.push((b::HITS, &hits));
+        bindings.push((b::RAY_FETCH, &next_ray));
         let group = ctx.bind_group(kernel, &bindings)?;
         let max_lanes = ctx.info().max_workgroup_count_x as u64 * WORKGROUP_SIZE as u64;
+        let lanes = match launch {
+            TraceLaunch::LanePerRay => rays.len() as u64,
+            TraceLaunch::Persistent { lanes } => lanes.max(1) as u64,
+        };
         let push = DispatchParams {
             lane_count: rays.len() as u32,
             ..Default::default()
@@ -444,12 +465,13 @@ impl<'c> Renderer<'c> {
         let mut ms = Vec::new();
         for _ in 0..repeats.max(1) {
             let t = ctx.submit(|rec| {
+                rec.fill(&next_ray, 0);
                 rec.timed(kernel.name(), |rec| {
                     rec.dispatch(
                         kernel,
                         &group,
                         bytemuck::bytes_of(&push),
-                        groups((rays.len() as u64).min(max_lanes)),
+                        groups(lanes.min(rays.len() as u64).min(max_lanes)),
                     )
                 });
                 Ok(())
@@ -607,6 +629,16 @@ pub(super) fn feature_bits(f: ShadingFeatures) -> u32 {
     .iter()
     .filter(|(on, _)| *on)
     .fold(0, |bits, (_, bit)| bits | bit)
+}
+
+/// How `Renderer::trace_rays_repeated` spreads rays over lanes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TraceLaunch {
+    /// One lane per ray (grid-stride past the workgroup-count limit).
+    LanePerRay,
+    /// Persistent threads: `lanes` lanes, each subgroup fetching the next rays from a
+    /// global counter as it finishes (Aila and Laine 2009 §4). Closest hit only.
+    Persistent { lanes: u32 },
 }
 
 /// The BVH-order triangles as the GPU reads them (binding TRIANGLES).

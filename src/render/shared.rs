@@ -74,6 +74,8 @@ pub mod binding {
     pub const ACCELERATION_STRUCTURE: u32 = 32;
     /// The driver-rt peer: the scene-order index of each BVH-order triangle (`u32`).
     pub const TRIANGLE_SOURCE: u32 = 33;
+    /// `trace_rays` with dynamic fetch: the next unclaimed ray (one `u32`).
+    pub const RAY_FETCH: u32 = 34;
 }
 
 /// The wavefront path tracer (glsl/wavefront.comp): its stages (specialization
@@ -294,6 +296,7 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("BINDING_PROFILE_COUNTERS", binding::PROFILE_COUNTERS),
     ("BINDING_RAYS", binding::RAYS),
     ("BINDING_HITS", binding::HITS),
+    ("BINDING_RAY_FETCH", binding::RAY_FETCH),
     ("BINDING_PROBE_IN", binding::PROBE_IN),
     ("BINDING_PROBE_OUT", binding::PROBE_OUT),
     ("BINDING_FILTER_INPUT", binding::FILTER_INPUT),
