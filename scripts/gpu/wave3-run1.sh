@@ -1,35 +1,42 @@
 #!/bin/bash
-# One call (#13, session 7): 48-byte triangle records (this binary) against the 36-byte
-# ones (.gpu/binz/t36.gz, built one commit before), alternating in rounds on one card,
-# on primary, diffuse and random rays; then the driver-rt peer with the diffuse set, the
-# rt_peer test, both binaries' kernel statistics, and persistent threads with dynamic ray
-# fetch at three launch sizes against one lane per ray (same process).
+# One call (#13, session 7): 48-byte triangle records (this binary, t48) against the
+# 36-byte ones (.gpu/binz/t36.gz, built at bc574d1), alternating in rounds on one card,
+# on primary, diffuse and random rays; persistent threads with dynamic ray fetch against
+# one lane per ray (same process); the driver-rt peer with the diffuse set; kernel
+# statistics; the rt_peer test. Most important first, so a cut-short call still reports.
+# Summaries land in $OUT as they come; full outputs in $OUT/wave3-run1.tar.gz at the end.
 #   bash scripts/gpu/wave3-run1.sh          carry: .gl, .gpu, target/release/pathregen
 for f in .gl/*.deb; do dpkg -x $f / >/dev/null 2>&1; done; ldconfig
-S=$PWD/.gpu; mkdir -p /tmp/bin; cp target/release/pathregen /tmp/bin/t48
+S=$PWD/.gpu; mkdir -p /tmp/bin /tmp/w; cp target/release/pathregen /tmp/bin/t48
 gunzip -c $S/binz/t36.gz > /tmp/bin/t36; chmod +x /tmp/bin/t36
 /tmp/bin/t48 devices > /dev/null 2>&1 || export VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
-cd $OUT; /tmp/bin/t48 devices > devices.txt 2>&1; nvidia-smi >> devices.txt 2>&1; head -3 devices.txt
+/tmp/bin/t48 devices > $OUT/devices.txt 2>&1; nvidia-smi -L >> $OUT/devices.txt 2>&1; head -3 $OUT/devices.txt
+SC=cornell-box,sibenik,sponza-dabrovic
+ab_round() {
+  for v in t36 t48; do
+    timeout 90 /tmp/bin/$v bench --shared $S --scenes $SC --time 0.5 --spp 2 --json /tmp/w/bench-$v-$1.json > /tmp/w/bench-$v-$1.md 2>/dev/null
+    grep '^| [cs]' /tmp/w/bench-$v-$1.md | cut -d'|' -f2,6,7,8,9,10 | tr -s ' ' | sed "s|^|$v $1 |" >> $OUT/ab.txt
+  done
+}
+persistent() {
+  timeout 90 /tmp/bin/t48 bench --shared $S --scenes $SC --time 0.3 --spp 1 --persistent-lanes $1 --json /tmp/w/persistent-$1.json > /tmp/w/persistent-$1.md 2>/dev/null
+  grep -A12 "^persistent threads" /tmp/w/persistent-$1.md | grep '^| [cs]' | sed "s|^|$1 |" >> $OUT/persistent.txt
+}
+ab_round 1
+persistent 135168
+timeout 120 /tmp/bin/t48 bench --shared $S --scenes $SC --time 0.3 --spp 2 --peer driver-rt --json /tmp/w/peer.json > /tmp/w/peer.md 2>&1
+grep -E "^\| (cornell|sib|spo)|check|driver-rt" /tmp/w/peer.md | cut -c1-260 > $OUT/peer.txt
+ab_round 2
 for v in t36 t48; do
   timeout 40 /tmp/bin/$v bench --shared $S --scenes sibenik --time 0.3 --spp 2 --kernel-stats 2>/dev/null \
-    | grep -E "trace_rays|regenerate_paths" | sed "s|^|$v: |" >> kernel-stats.txt
+    | grep -E "trace_rays|regenerate_paths" | sed "s|^|$v: |" >> $OUT/kernel-stats.txt
 done
-for r in 1 2 3; do
-  for v in t36 t48; do
-    timeout 90 /tmp/bin/$v bench --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --time 0.5 --spp 2 --json bench-$v-$r.json > bench-$v-$r.md 2>/dev/null
-    grep '^| [cs]' bench-$v-$r.md | cut -d'|' -f2,6,7,8,9,10 | tr -s ' ' | sed "s|^|$v $r |" >> ab.txt
-  done
-done
-for L in 67584 135168 270336; do
-  timeout 90 /tmp/bin/t48 bench --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --time 0.3 --spp 1 --persistent-lanes $L --json persistent-$L.json > persistent-$L.md 2>/dev/null
-  grep -A12 "^persistent threads" persistent-$L.md | grep '^| [cs]' | sed "s|^|$L |" >> persistent.txt
-done
-timeout 120 /tmp/bin/t48 bench --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --time 0.3 --spp 2 --peer driver-rt --json peer.json > peer.md 2>&1
-timeout 60 $S/bin/rt_peer-test > rt_peer-test.txt 2>&1; echo "rt_peer test rc $?" >> rt_peer-test.txt
-tar czf wave3-run1.tar.gz *.md *.json *.txt
-echo "=== kernel stats"; cut -c1-150 kernel-stats.txt
-echo "=== peer"; grep -E "^\| (cornell|sib|spo)|check" peer.md | cut -c1-220
-tail -2 rt_peer-test.txt
-echo "=== persistent (lanes | scene | set | one lane per ray | persistent | ratio | hit/miss differs | other triangle)"; cat persistent.txt
-echo "=== A/B (binary round | scene | primary | diffuse | random | NO | PR)"; cat ab.txt
-ls | grep -v "tar.gz$" | xargs rm -f
+timeout 60 $S/bin/rt_peer-test > /tmp/w/rt_peer-test.txt 2>&1; echo "rt_peer test rc $?" >> /tmp/w/rt_peer-test.txt
+tail -3 /tmp/w/rt_peer-test.txt >> $OUT/peer.txt
+persistent 270336
+persistent 67584
+cd /tmp/w && tar czf $OUT/wave3-run1.tar.gz *
+echo "=== kernel stats"; cut -c1-150 $OUT/kernel-stats.txt
+echo "=== peer"; cat $OUT/peer.txt
+echo "=== persistent (lanes | scene | set | one lane per ray | persistent | ratio | hit/miss differs | other triangle)"; cat $OUT/persistent.txt
+echo "=== A/B (binary round | scene | primary | diffuse | random | NO | PR)"; cat $OUT/ab.txt
