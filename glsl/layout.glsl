@@ -35,12 +35,10 @@ struct DispatchParams {
     uint sample_count;
 };
 
-// A vertex is a vec4 (w unused, 0) so that each is one aligned 16-byte load in
-// traversal's triangle tests (the 48-byte records of Ylitie et al. 2017 §3.3).
 struct Triangle {
-    vec4 v0;
-    vec4 v1;
-    vec4 v2;
+    vec3 v0;
+    vec3 v1;
+    vec3 v2;
 };
 
 struct TriangleShading {

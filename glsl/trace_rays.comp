@@ -24,7 +24,7 @@ void trace_one(uint i) {
     out_hit.albedo = vec3(0.0);
     if (h.triangle != 0xffffffffu) {
         Triangle tri = triangles[h.triangle];
-        out_hit.normal = normalize(cross(tri.v1.xyz - tri.v0.xyz, tri.v2.xyz - tri.v0.xyz));
+        out_hit.normal = normalize(cross(tri.v1 - tri.v0, tri.v2 - tri.v0));
     }
     hits[dispatch.lane_offset + i] = out_hit;
 }
