@@ -53,9 +53,9 @@ WatertightRay make_watertight_ray(vec3 origin, vec3 direction) {
 // Hit distance in (tmin, tmax) or -1. `precise` keeps the edge functions free of
 // fused multiply-adds, so neighbours evaluate a shared edge to exactly opposite values.
 float intersect_triangle(WatertightRay r, Triangle tri, float tmin, float tmax, out float b1, out float b2) {
-    precise vec3 a = tri.v0 - r.origin;
-    precise vec3 b = tri.v1 - r.origin;
-    precise vec3 c = tri.v2 - r.origin;
+    precise vec3 a = tri.v0.xyz - r.origin;
+    precise vec3 b = tri.v1.xyz - r.origin;
+    precise vec3 c = tri.v2.xyz - r.origin;
     precise float ax = a[r.kx] - r.shear.x * a[r.kz];
     precise float ay = a[r.ky] - r.shear.y * a[r.kz];
     precise float bx = b[r.kx] - r.shear.x * b[r.kz];

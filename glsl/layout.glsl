@@ -35,10 +35,13 @@ struct DispatchParams {
     uint sample_count;
 };
 
+// A vertex is a vec4 (w unused, 0) so that each is one aligned 16-byte load in
+// traversal's triangle tests (48-byte records, as Ylitie et al. 2017 use): 3-6% more
+// rays/s on an H100 than 36-byte ones (docs/results/gpu/h100-wave3).
 struct Triangle {
-    vec3 v0;
-    vec3 v1;
-    vec3 v2;
+    vec4 v0;
+    vec4 v1;
+    vec4 v2;
 };
 
 struct TriangleShading {

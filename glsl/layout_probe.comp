@@ -41,6 +41,7 @@ uint k = 0u;
 void U(uint x) { words[k++] = x; }
 void F(float x) { U(floatBitsToUint(x)); }
 void V(vec3 v) { F(v.x); F(v.y); F(v.z); }
+void V4(vec4 v) { V(v.xyz); F(v.w); }
 void D(double d) { uvec2 w = unpackDouble2x32(d); U(w.x); U(w.y); }
 
 void main() {
@@ -55,7 +56,7 @@ void main() {
     U(probe.dispatch.bounce_count); U(probe.dispatch.flags); U(probe.dispatch.pixel_offset);
     U(probe.dispatch.pixel_count); U(probe.dispatch.sample_base); U(probe.dispatch.sample_count);
 
-    V(probe.triangle.v0); V(probe.triangle.v1); V(probe.triangle.v2);
+    V4(probe.triangle.v0); V4(probe.triangle.v1); V4(probe.triangle.v2);
 
     V(probe.shading.n0); V(probe.shading.n1); V(probe.shading.n2);
     U(probe.shading.material); F(probe.shading.light_pdf_area); U(probe.shading.source_index);

@@ -50,11 +50,11 @@ uint pick_light(float u) {
 // unit normal (0 if degenerate) and the area pdf of picking it (0 if degenerate).
 vec3 light_triangle_point(Light light, vec2 b, out vec3 normal, out float pdf_area) {
     Triangle lt = triangles[light.index];
-    vec3 n = cross(lt.v1 - lt.v0, lt.v2 - lt.v0);
+    vec3 n = cross(lt.v1.xyz - lt.v0.xyz, lt.v2.xyz - lt.v0.xyz);
     float len = length(n);
     normal = len > 0.0 ? n / len : vec3(0.0);
     pdf_area = len > 0.0 ? light.pick_probability / light.area : 0.0;
-    return lt.v0 * (1.0 - b.x - b.y) + lt.v1 * b.x + lt.v2 * b.y;
+    return lt.v0.xyz * (1.0 - b.x - b.y) + lt.v1.xyz * b.x + lt.v2.xyz * b.y;
 }
 
 LightSample sample_light_point(vec3 from, Light light, vec2 u) {

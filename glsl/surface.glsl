@@ -47,7 +47,7 @@ struct Surface {
 // The geometric normal as wound (not normalized).
 vec3 triangle_normal(uint triangle_index) {
     Triangle tri = triangles[triangle_index];
-    return cross(tri.v1 - tri.v0, tri.v2 - tri.v0);
+    return cross(tri.v1.xyz - tri.v0.xyz, tri.v2.xyz - tri.v0.xyz);
 }
 
 // Whether a ray along `ray_dir` sees the black back of a one-sided triangle.
@@ -93,8 +93,8 @@ Surface surface_at(TriangleHit h, vec3 ray_dir) {
     Material mat = materials[sh.material];
     Surface s;
     float b0 = 1.0 - h.b1 - h.b2;
-    s.position = tri.v0 * b0 + tri.v1 * h.b1 + tri.v2 * h.b2;
-    vec3 ng = normalize(cross(tri.v1 - tri.v0, tri.v2 - tri.v0));
+    s.position = tri.v0.xyz * b0 + tri.v1.xyz * h.b1 + tri.v2.xyz * h.b2;
+    vec3 ng = normalize(cross(tri.v1.xyz - tri.v0.xyz, tri.v2.xyz - tri.v0.xyz));
     vec3 ns = sh.n0 * b0 + sh.n1 * h.b1 + sh.n2 * h.b2;
     float ns_len = length(ns);
     ns = ns_len > 0.0 ? ns / ns_len : ng;

@@ -24,17 +24,17 @@ void trace_one(uint i) {
     out_hit.albedo = vec3(0.0);
     if (h.triangle != 0xffffffffu) {
         Triangle tri = triangles[h.triangle];
-        out_hit.normal = normalize(cross(tri.v1 - tri.v0, tri.v2 - tri.v0));
+        out_hit.normal = normalize(cross(tri.v1.xyz - tri.v0.xyz, tri.v2.xyz - tri.v0.xyz));
     }
     hits[dispatch.lane_offset + i] = out_hit;
 }
 
 void main() {
     if (DYNAMIC_FETCH) {
-        // One atomic per ray. Benchmark only: on llvmpipe 22.3 this launch returns a
-        // miss for some 1 in 2 000 rays that one lane per ray hits (on a 100k-triangle
-        // scene; the rays are read right; shuffling the rays instead changes nothing),
-        // so `bench` reports how many records differ beside its speed. Cause not found.
+        // One atomic per ray. Benchmark only: slower than one lane per ray on an H100
+        // except for diffuse rays (docs/results/gpu/h100-wave3), where its hits agree
+        // exactly; on llvmpipe 22.3 it returns a miss for some 1 in 2 000 rays that one
+        // lane per ray hits (cause not found), so `bench` reports the disagreement.
         while (true) {
             uint i = atomicAdd(next_ray, 1u);
             if (i >= dispatch.lane_count) {

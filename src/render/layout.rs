@@ -64,9 +64,10 @@ pub struct DispatchParams {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
 pub struct Triangle {
-    pub v0: [f32; 3],
-    pub v1: [f32; 3],
-    pub v2: [f32; 3],
+    /// Vertices as (x, y, z, 0): w pads each to 16 bytes, one aligned load on the GPU.
+    pub v0: [f32; 4],
+    pub v1: [f32; 4],
+    pub v2: [f32; 4],
 }
 
 /// What shading needs of a triangle, in BVH primitive order (binding TRIANGLE_SHADING).
@@ -514,7 +515,7 @@ const _: () = {
     assert!(offset_of!(FrameParams, lanes_per_pass) == 84);
     assert!(offset_of!(FrameParams, projection) == 88);
     assert!(size_of::<DispatchParams>() == 36);
-    assert!(size_of::<Triangle>() == 36);
+    assert!(size_of::<Triangle>() == 48);
     assert!(size_of::<TriangleShading>() == 84);
     assert!(offset_of!(TriangleShading, material) == 36);
     assert!(offset_of!(TriangleShading, c0) == 48);

@@ -646,9 +646,9 @@ pub(super) fn gpu_triangles(bvh: &crate::scene::SceneBvh) -> Vec<Triangle> {
     bvh.positions
         .iter()
         .map(|p| Triangle {
-            v0: p[0].into(),
-            v1: p[1].into(),
-            v2: p[2].into(),
+            v0: p[0].extend(0.0).into(),
+            v1: p[1].extend(0.0).into(),
+            v2: p[2].extend(0.0).into(),
         })
         .collect()
 }
