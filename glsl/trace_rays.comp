@@ -5,7 +5,7 @@
 
 layout(local_size_x = WORKGROUP_SIZE) in;
 layout(constant_id = 0) const bool ANY_HIT = false;
-// Persistent threads with dynamic ray fetch (Aila and Laine 2009 §4): a launch of about
+// Persistent threads with dynamic ray fetch (Aila and Laine 2009): a launch of about
 // as many lanes as the GPU holds at once, each lane claiming the next ray from a global
 // counter when it is done with its last, rather than one lane per ray.
 layout(constant_id = 2) const bool DYNAMIC_FETCH = false;

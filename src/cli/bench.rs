@@ -93,7 +93,7 @@ pub struct BenchArgs {
     #[arg(long, value_enum, value_name = "PEER")]
     pub peer: Option<PeerArg>,
     /// Also trace each ray set with persistent threads: this many lanes in all, each
-    /// subgroup fetching its next rays from a global counter (Aila and Laine 2009), and
+    /// lane fetching its next ray from a global counter (Aila and Laine 2009), and
     /// report it beside one lane per ray.
     #[arg(long, value_name = "LANES", value_parser = clap::value_parser!(u32).range(1..))]
     pub persistent_lanes: Option<u32>,
@@ -221,8 +221,8 @@ fn random_rays(scene: &Scene, n: usize) -> Vec<Ray> {
         .collect()
 }
 
-/// `n` diffuse bounce rays, the set published CWBVH figures measure (Ylitie et al. 2017
-/// §5, after Aila and Laine 2009): from where the primary `rays` hit (`hits`, in turn,
+/// `n` diffuse bounce rays, the set published CWBVH figures measure (Ylitie et al. 2017,
+/// after Aila and Laine 2009): from where the primary `rays` hit (`hits`, in turn,
 /// skipping misses), cosine-distributed about the geometric normal on the side the
 /// camera sees. Origins are lifted off the surface by 1e-5 of the scene's diagonal.
 /// Empty when no primary ray hits.
@@ -397,6 +397,8 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         persistent_of("random", &rays, &random, &hits)?;
         let random_kept = peer_on.then_some((rays, hits));
         for (set, base, v) in &persistent {
+            let agreement = &v["against_one_lane_per_ray"];
+            let n = |k: &str| agreement[k].as_u64().unwrap_or(0);
             persistent_lines.push(format!(
                 "| {} | {set} | {} | {} | {:.3} | {} | {} |",
                 preset.name,
@@ -404,16 +406,8 @@ pub fn run(b: BenchArgs) -> Result<i32> {
                 rays_cell(v),
                 v["mrays_per_s_best"].as_f64().unwrap_or(0.0)
                     / base["mrays_per_s_best"].as_f64().unwrap_or(0.0).max(1e-12),
-                {
-                    let a = &v["against_one_lane_per_ray"];
-                    let n = |k: &str| a[k].as_u64().unwrap_or(0);
-                    n("rays") - n("hit_miss")
-                },
-                {
-                    let a = &v["against_one_lane_per_ray"];
-                    let n = |k: &str| a[k].as_u64().unwrap_or(0);
-                    n("both_hit") - n("same_triangle")
-                }
+                n("rays") - n("hit_miss"),
+                n("both_hit") - n("same_triangle")
             ));
         }
         let persistent_json: Vec<_> = persistent

@@ -636,8 +636,8 @@ pub(super) fn feature_bits(f: ShadingFeatures) -> u32 {
 pub enum TraceLaunch {
     /// One lane per ray (grid-stride past the workgroup-count limit).
     LanePerRay,
-    /// Persistent threads: `lanes` lanes, each subgroup fetching the next rays from a
-    /// global counter as it finishes (Aila and Laine 2009 §4). Closest hit only.
+    /// Persistent threads: `lanes` lanes, each fetching its next ray from a global
+    /// counter as it finishes (Aila and Laine 2009). Closest hit only.
     Persistent { lanes: u32 },
 }
 
