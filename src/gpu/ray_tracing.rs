@@ -232,21 +232,18 @@ impl Context {
         vertex_stride: u64,
     ) -> GpuResult<TriangleAccel> {
         let rt = self.ray_tracing_device()?;
-        if vertex_stride < 12 || !vertex_stride.is_multiple_of(4) {
-            return Err(GpuError::MissingFeature {
-                device: self.info().name.clone(),
-                feature: format!(
-                    "a vertex stride of {vertex_stride} bytes (12 or more, a multiple of 4)"
-                ),
-            });
-        }
         let triangle_bytes = 3 * vertex_stride;
-        if triangle_count == 0 || vertices.size() < triangle_count as u64 * triangle_bytes {
+        let stride_ok = vertex_stride >= 12 && vertex_stride.is_multiple_of(4);
+        if !stride_ok
+            || triangle_count == 0
+            || vertices.size() < triangle_count as u64 * triangle_bytes
+        {
             return Err(GpuError::MissingFeature {
                 device: self.info().name.clone(),
                 feature: format!(
                     "an acceleration structure of {triangle_count} triangles from '{}' \
-                     ({} bytes): at least one triangle, {triangle_bytes} bytes each",
+                     ({} bytes): at least one triangle, {triangle_bytes} bytes each \
+                     (vertex stride {vertex_stride}: 12 or more, a multiple of 4)",
                     vertices.name(),
                     vertices.size()
                 ),
