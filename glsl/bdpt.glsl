@@ -127,6 +127,18 @@ vec3 offset_toward(Surface s, vec3 w) {
     return offset_ray_origin(s.position, dot(w, s.geometric_normal) < 0.0 ? -s.geometric_normal : s.geometric_normal);
 }
 
+// Whether the segment from a ray origin (already offset off its surface) to a point is
+// free, the point's own surface excepted. The ray aims from the origin itself: aimed
+// along the direction between the unoffset vertices, it would pass the point at the
+// offset's distance and, where the point's surface faces the origin's (two walls a short
+// way apart), cross that surface before the 1e-4 margin ends it, so that connections
+// across a narrow gap read as occluded.
+bool segment_unoccluded(vec3 origin, vec3 target) {
+    vec3 d = target - origin;
+    float dist = length(d);
+    return dist > 0.0 && !trace_any(origin, d / dist, dist * (1.0 - 1e-4));
+}
+
 // The solid (a material index) that a segment leaving s along w runs through, or
 // 0xffffffff: inside s's own solid when w points against its outward (wound) normal.
 uint medium_entered(Surface s, vec3 w) {

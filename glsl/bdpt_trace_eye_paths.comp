@@ -199,8 +199,7 @@ vec3 connect_to_light_subpath(inout SubpathState s, Surface surf, vec3 wo, float
             continue;
         }
         shadow_rays += 1u;
-        vec3 origin = offset_toward(surf, w_zy);
-        if (trace_any(origin, w_zy, length(v.position - origin) * (1.0 - 1e-4))) {
+        if (!segment_unoccluded(offset_toward(surf, w_zy), v.position)) {
             continue;
         }
         if (recorded) {

@@ -95,9 +95,8 @@ void connect_to_camera(SubpathState s, Surface surf, vec3 w_light, uint i) {
     if (!recorded && (any(isnan(value)) || any(isinf(value)) || all(equal(value, vec3(0.0))))) {
         return;
     }
-    vec3 origin = offset_toward(surf, w_camera);
     shadow_rays += 1u;
-    if (trace_any(origin, w_camera, length(frame.camera_origin - origin) * (1.0 - 1e-4))) {
+    if (!segment_unoccluded(offset_toward(surf, w_camera), frame.camera_origin)) {
         return;
     }
     if (recorded) {

@@ -100,6 +100,134 @@ fn every_strategy_of_a_path_length_converges_to_the_same_image() {
     common::assert_clean(&ctx);
 }
 
+/// A closed slot 4 x 4 m wide and 5 cm high, seen from inside, lit by a small patch on
+/// its ceiling; the camera looks up at the ceiling beside the patch, so that its
+/// length-3 light comes from the lit floor across the slot's height. Every connection
+/// across it must find the segment free. Aimed along the direction between the unoffset
+/// vertices, the connection's shadow ray passed the light vertex at the origin offset's
+/// distance (9e-5 m here) behind the floor, and the tmax margin of 1e-4 of the length
+/// did not reach back: every (2, 2) connection between the two faces but the steepest
+/// read as occluded, which left BDPT 0.2-0.3% dark on the cove and 1.6% dark where the
+/// cove's corner fills the view (docs/bdpt.md).
+fn slot() -> pathregen::scene::Scene {
+    use glam::Vec3;
+    use pathregen::scene::{Camera, Material, Projection, Scene, SceneTriangle};
+    let (w, h) = (2.0, 0.025);
+    let wall = Material::diffuse("wall", Vec3::new(0.7, 0.6, 0.5));
+    let light = Material {
+        emission: Vec3::splat(2.0),
+        ..Material::diffuse("light", Vec3::ZERO)
+    };
+    // (corner, u, v, material): u x v points into the slot.
+    let faces = [
+        (
+            Vec3::new(-w, -h, -w),
+            Vec3::Z * 2.0 * w,
+            Vec3::X * 2.0 * w,
+            0,
+        ), // floor
+        (
+            Vec3::new(-w, h, -w),
+            Vec3::X * 2.0 * w,
+            Vec3::Z * 2.0 * w,
+            0,
+        ), // ceiling
+        (
+            Vec3::new(-w, -h, -w),
+            Vec3::X * 2.0 * w,
+            Vec3::Y * 2.0 * h,
+            0,
+        ), // back
+        (
+            Vec3::new(-w, -h, w),
+            Vec3::Y * 2.0 * h,
+            Vec3::X * 2.0 * w,
+            0,
+        ), // front
+        (
+            Vec3::new(-w, -h, -w),
+            Vec3::Y * 2.0 * h,
+            Vec3::Z * 2.0 * w,
+            0,
+        ), // left end
+        (
+            Vec3::new(w, -h, -w),
+            Vec3::Z * 2.0 * w,
+            Vec3::Y * 2.0 * h,
+            0,
+        ), // right end
+        // The light: a 20 cm patch 1 mm under the ceiling, facing down.
+        (
+            Vec3::new(-0.1, h - 1e-3, -0.1),
+            Vec3::X * 0.2,
+            Vec3::Z * 0.2,
+            1,
+        ),
+    ];
+    let mut triangles = Vec::new();
+    for (o, u, v, material) in faces {
+        let n = u.cross(v).normalize();
+        for [a, b, c] in [[o, o + u, o + u + v], [o, o + u + v, o + v]] {
+            triangles.push(SceneTriangle {
+                positions: [a, b, c],
+                normals: [n; 3],
+                colors: [Vec3::ONE; 3],
+                material,
+            });
+        }
+    }
+    let camera = Camera {
+        position: Vec3::new(0.2, 0.0, 0.0),
+        target: Vec3::new(0.2, 1.0, 0.0),
+        up: Vec3::X,
+        yfov: 0.6,
+        aperture_radius: 0.0,
+        focus_distance: 1.0,
+        projection: Projection::Perspective,
+    };
+    Scene::new("slot", triangles, vec![wall, light], Some(camera))
+}
+
+#[test]
+fn connections_across_a_narrow_gap_are_not_occluded() {
+    let ctx = common::gpu();
+    let scene = slot();
+    let renderer = Renderer::new(&ctx, &scene).unwrap();
+    let render = |debug: BdptDebug| -> Batches {
+        common::render_batches(&renderer, &settings(debug), &scene.camera, 16, 6)
+    };
+    let nee = render(BdptDebug {
+        strategy: Some((1, 3)),
+        unweighted: true,
+        ..Default::default()
+    });
+    assert!(nee.1[0].0 > 0.0, "length 3 carries light");
+    for (what, debug) in [
+        (
+            "(2, 2) unweighted",
+            BdptDebug {
+                strategy: Some((2, 2)),
+                unweighted: true,
+                ..Default::default()
+            },
+        ),
+        (
+            "all MIS-weighted",
+            BdptDebug {
+                path_length: Some(3),
+                ..Default::default()
+            },
+        ),
+    ] {
+        assert_agree(
+            &format!("slot, k 3: {what} vs (1, 3) unweighted"),
+            &render(debug),
+            &nee,
+        );
+    }
+    common::assert_clean(&ctx);
+}
+
 /// The MIS-weighted strategies of each length add up to the full render, and strategy
 /// images are never NaN (a weight of 0/0 would be).
 #[test]
