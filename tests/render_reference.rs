@@ -9,7 +9,8 @@
 //! scene, concentrated at the light's edges (docs/estimator.md), below the noise of this
 //! test; its 16x16 blocks get a 3% allowance for it.
 //!
-//! BDPT, with and without regeneration, against the same reference and against PR.
+//! BDPT, with and without regeneration, against the same reference and against PR,
+//! and BDPT against the Mitsuba references of the study scenes (scenes/study).
 
 mod common;
 
@@ -37,7 +38,7 @@ fn check_against(
     reference: &Image,
     three_sigma: bool,
 ) {
-    let reference = reference.downsample(reference.width / SIZE);
+    let reference = reference.downsample(reference.width / mean_img.width);
     let ref_mean = reference.mean();
     for c in 0..3 {
         let (m, err) = channels[c];
@@ -174,6 +175,50 @@ fn bdpt_matches_the_mitsuba_reference_and_path_tracing() {
             common::render_batches(&renderer, &settings(mode), &scene.camera, 64, 8);
         check_against(name, &img, &ch, &images, &reference, true);
         assert_means_agree(&format!("{name} vs PT"), &ch, &pt_ch);
+    }
+    common::assert_clean(&ctx);
+}
+
+/// BDPT (with regeneration) against the Mitsuba references of the study scenes
+/// (scenes/study/reference, the mean of two independent halves): a light in a ceiling,
+/// a bright room of long paths, and the cove lit only indirectly, whose connections
+/// cross narrow gaps (docs/bdpt.md). Mean bias within 3 sigma and 1%, 16x16 blocks
+/// within the noise.
+#[test]
+fn bdpt_matches_the_study_scenes_mitsuba_references() {
+    let ctx = common::gpu();
+    let study = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/study");
+    for (name, spp) in [("bright-room", 64), ("cove", 32), ("ceiling-lamp", 160)] {
+        let scene = pathregen::scene::load_gltf(&study.join(format!("{name}.gltf"))).unwrap();
+        assert!(
+            scene.camera_from_scene,
+            "{name}: the study scenes have a camera"
+        );
+        let halves = ["a", "b"].map(|h| {
+            Image::read_exr(&study.join(format!("reference/{name}-{h}.exr")))
+                .expect("reading a study reference")
+        });
+        let mut reference = halves[0].clone();
+        for (p, q) in reference.pixels.iter_mut().zip(&halves[1].pixels) {
+            for c in 0..3 {
+                p[c] = 0.5 * (p[c] + q[c]);
+            }
+        }
+        let renderer = Renderer::new(&ctx, &scene).unwrap();
+        let settings = RenderSettings {
+            width: 32,
+            height: 32,
+            ..settings(Mode::Bdpt)
+        };
+        let (img, ch, images) = common::render_batches(&renderer, &settings, &scene.camera, spp, 8);
+        check_against(
+            &format!("BDPT, {name}"),
+            &img,
+            &ch,
+            &images,
+            &reference,
+            true,
+        );
     }
     common::assert_clean(&ctx);
 }
