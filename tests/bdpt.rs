@@ -111,51 +111,23 @@ fn every_strategy_of_a_path_length_converges_to_the_same_image() {
 /// cove's corner fills the view (docs/bdpt.md).
 fn slot() -> pathregen::scene::Scene {
     use glam::Vec3;
-    use pathregen::scene::{Camera, Material, Projection, Scene, SceneTriangle};
+    use pathregen::scene::{Camera, Material, Projection, Scene};
     let (w, h) = (2.0, 0.025);
     let wall = Material::diffuse("wall", Vec3::new(0.7, 0.6, 0.5));
     let light = Material {
         emission: Vec3::splat(2.0),
         ..Material::diffuse("light", Vec3::ZERO)
     };
+    let (x, y, z) = (Vec3::X * 2.0 * w, Vec3::Y * 2.0 * h, Vec3::Z * 2.0 * w);
+    let lo = Vec3::new(-w, -h, -w);
     // (corner, u, v, material): u x v points into the slot.
     let faces = [
-        (
-            Vec3::new(-w, -h, -w),
-            Vec3::Z * 2.0 * w,
-            Vec3::X * 2.0 * w,
-            0,
-        ), // floor
-        (
-            Vec3::new(-w, h, -w),
-            Vec3::X * 2.0 * w,
-            Vec3::Z * 2.0 * w,
-            0,
-        ), // ceiling
-        (
-            Vec3::new(-w, -h, -w),
-            Vec3::X * 2.0 * w,
-            Vec3::Y * 2.0 * h,
-            0,
-        ), // back
-        (
-            Vec3::new(-w, -h, w),
-            Vec3::Y * 2.0 * h,
-            Vec3::X * 2.0 * w,
-            0,
-        ), // front
-        (
-            Vec3::new(-w, -h, -w),
-            Vec3::Y * 2.0 * h,
-            Vec3::Z * 2.0 * w,
-            0,
-        ), // left end
-        (
-            Vec3::new(w, -h, -w),
-            Vec3::Z * 2.0 * w,
-            Vec3::Y * 2.0 * h,
-            0,
-        ), // right end
+        (lo, z, x, 0),     // floor
+        (lo + y, x, z, 0), // ceiling
+        (lo, x, y, 0),     // back
+        (lo + z, y, x, 0), // front
+        (lo, y, z, 0),     // left end
+        (lo + x, z, y, 0), // right end
         // The light: a 20 cm patch 1 mm under the ceiling, facing down.
         (
             Vec3::new(-0.1, h - 1e-3, -0.1),
@@ -164,18 +136,10 @@ fn slot() -> pathregen::scene::Scene {
             1,
         ),
     ];
-    let mut triangles = Vec::new();
-    for (o, u, v, material) in faces {
-        let n = u.cross(v).normalize();
-        for [a, b, c] in [[o, o + u, o + u + v], [o, o + u + v, o + v]] {
-            triangles.push(SceneTriangle {
-                positions: [a, b, c],
-                normals: [n; 3],
-                colors: [Vec3::ONE; 3],
-                material,
-            });
-        }
-    }
+    let triangles = faces
+        .into_iter()
+        .flat_map(|(o, u, v, material)| common::parallelogram(o, u, v, material))
+        .collect();
     let camera = Camera {
         position: Vec3::new(0.2, 0.0, 0.0),
         target: Vec3::new(0.2, 1.0, 0.0),

@@ -27,14 +27,8 @@ fn box_triangles(lo: Vec3, hi: Vec3, material: u32) -> Vec<SceneTriangle> {
     let centre = (lo + hi) * 0.5;
     let mut tris = Vec::new();
     for (o, u, v) in faces {
-        let n = u.cross(v).normalize();
-        for [a, b, c] in [[o, o + u, o + u + v], [o, o + u + v, o + v]] {
-            let t = SceneTriangle {
-                positions: [a, b, c],
-                normals: [n; 3],
-                colors: [Vec3::ONE; 3],
-                material,
-            };
+        for t in common::parallelogram(o, u, v, material) {
+            let [a, b, c] = t.positions;
             assert!(t.geometric_normal().dot((a + b + c) / 3.0 - centre) > 0.0);
             tris.push(t);
         }

@@ -206,6 +206,19 @@ pub fn with_integrator(base: &RenderSettings, integrator: &RenderSettings) -> Re
     }
 }
 
+/// The two triangles of the parallelogram o, o + u, o + u + v, o + v, facing u x v (flat
+/// normals, white vertex colours).
+#[allow(dead_code)]
+pub fn parallelogram(o: Vec3, u: Vec3, v: Vec3, material: u32) -> [SceneTriangle; 2] {
+    let n = u.cross(v).normalize();
+    [[o, o + u, o + u + v], [o, o + u + v, o + v]].map(|positions| SceneTriangle {
+        positions,
+        normals: [n; 3],
+        colors: [Vec3::ONE; 3],
+        material,
+    })
+}
+
 /// A closed cube [-1,1]^3 seen from inside: every face emits `le` and reflects with
 /// albedo `rho` (one-sided, front faces pointing inwards). Radiance is Le / (1 - rho)
 /// everywhere; cut at lm segments it is Le (1 - rho^lm) / (1 - rho).
@@ -227,15 +240,7 @@ pub fn furnace(rho: f32, le: f32) -> Scene {
         (Vec3::new(1.0, -1.0, -1.0), Vec3::Z * 2.0, Vec3::Y * 2.0),  // right, -x
     ];
     for (o, u, v) in faces {
-        let n = u.cross(v).normalize();
-        for [a, b, c] in [[o, o + u, o + u + v], [o, o + u + v, o + v]] {
-            tris.push(SceneTriangle {
-                positions: [a, b, c],
-                normals: [n; 3],
-                colors: [Vec3::ONE; 3],
-                material: 0,
-            });
-        }
+        tris.extend(parallelogram(o, u, v, 0));
     }
     for t in &tris {
         assert!(
