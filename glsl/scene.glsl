@@ -16,7 +16,8 @@ const bool HAS_PUNCTUAL_LIGHTS = (SCENE_FEATURES & FEATURE_PUNCTUAL_LIGHTS) != 0
 const bool HAS_TRANSMISSION = (SCENE_FEATURES & FEATURE_TRANSMISSION) != 0u;
 const bool HAS_ENVIRONMENT = (SCENE_FEATURES & FEATURE_ENVIRONMENT) != 0u;
 
-layout(scalar, set = 0, binding = BINDING_FRAME) readonly buffer FrameBuffer { FrameParams frame; };
+// A uniform block (src/gpu/resources.rs uniform_block): every invocation reads it alike.
+layout(scalar, set = 0, binding = BINDING_FRAME) uniform FrameBuffer { FrameParams frame; };
 // CwBvhNode (obvhs, 80 bytes) read as five uvec4.
 layout(scalar, set = 0, binding = BINDING_BVH_NODES) readonly buffer BvhNodes { uvec4 bvh_nodes[]; };
 layout(scalar, set = 0, binding = BINDING_TRIANGLES) readonly buffer Triangles { Triangle triangles[]; };

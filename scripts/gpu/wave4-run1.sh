@@ -1,12 +1,16 @@
 #!/bin/bash
-# One call (#13, session 8), this binary only: the rt_peer test and the driver-rt peer at
-# 48-byte triangles (their first run on a GPU), the whole bench (NO and PR included) for
-# the goals, and Sponza's primary rays in separate processes with the GPU's clocks beside
-# each, to see whether their 2x swing between processes follows the clocks. Summaries
-# land in $OUT as they come; full outputs in $OUT/wave4-run1.tar.gz at the end.
-#   bash scripts/gpu/wave4-run1.sh     carry: .gl, .gpu, target/release/pathregen
+# One call (#13, session 8): the rt_peer test and the driver-rt peer at 48-byte triangles
+# (their first run on a GPU); this binary ("head", FRAME a uniform block) against
+# .gpu/binz/$V.gz (the same code with FRAME a storage buffer), alternating, on the whole
+# bench (NO and PR included); then Sponza's and Sibenik's rays in separate processes
+# with the GPU's clocks beside each, to see whether Sponza's 2x swing between processes
+# follows the clocks. Summaries land in $OUT as they come; full outputs in
+# $OUT/wave4-run1.tar.gz at the end.
+#   V=ssbo-frame bash scripts/gpu/wave4-run1.sh     carry: .gl, .gpu, target/release/pathregen
 for f in .gl/*.deb; do dpkg -x $f / >/dev/null 2>&1; done; ldconfig
-S=$PWD/.gpu; mkdir -p /tmp/w; B=$PWD/target/release/pathregen
+V=${V:-ssbo-frame}
+S=$PWD/.gpu; mkdir -p /tmp/w /tmp/bin; B=$PWD/target/release/pathregen; cp $B /tmp/bin/head
+gunzip -c $S/binz/$V.gz > /tmp/bin/$V; chmod +x /tmp/bin/$V
 $B devices > /dev/null 2>&1 || export VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
 $B devices > $OUT/devices.txt 2>&1; nvidia-smi -L >> $OUT/devices.txt 2>&1; head -3 $OUT/devices.txt
 clocks() { nvidia-smi --query-gpu=clocks.sm,clocks.mem,temperature.gpu,power.draw,pstate --format=csv,noheader 2>&1 | head -1; }
@@ -15,6 +19,14 @@ tail -3 /tmp/w/rt_peer-test.txt > $OUT/rt_peer.txt
 echo "clocks before: $(clocks)" > $OUT/peer.txt
 timeout 150 $B bench --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --time 0.5 --spp 2 --peer driver-rt --kernel-stats --json /tmp/w/peer.json > /tmp/w/peer.md 2>&1
 grep -E "^\| (cornell|sib|spo)|check|driver-rt|trace_rays|regenerate_paths" /tmp/w/peer.md | cut -c1-260 >> $OUT/peer.txt
+ab_round() {
+  for v in head $V; do
+    timeout 100 /tmp/bin/$v bench --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --time 0.5 --spp 2 --json /tmp/w/ab-$v-$1.json > /tmp/w/ab-$v-$1.md 2>/dev/null
+    grep -E '^\| (cornell|sib|spo)' /tmp/w/ab-$v-$1.md | cut -d'|' -f2,6-10 | tr -s ' ' | sed "s|^|$v $1 |" >> $OUT/ab.txt
+  done
+}
+ab_round 1
+ab_round 2
 # Sponza alone, then Sibenik alone, in separate processes (15 repeats of each set).
 for i in 1 2 3 4; do
   for sc in sponza-dabrovic sibenik; do
@@ -26,5 +38,6 @@ done
 cp /tmp/w/peer.md $OUT/peer.md
 cd /tmp/w && tar czf $OUT/wave4-run1.tar.gz *
 echo "=== rt_peer"; cat $OUT/rt_peer.txt
+echo "=== A/B (binary round | scene | primary | diffuse | random | NO | PR)"; cat $OUT/ab.txt
 echo "=== swing (round scene | sm MHz, mem MHz, temp, power, pstate | bench row)"; cat $OUT/swing.txt
 echo "=== peer"; cat $OUT/peer.txt

@@ -17,7 +17,7 @@ pub use ray_tracing::{
     RayTracingBindGroup, RayTracingKernel, RayTracingLimits, RayTracingShaders, RayTracingSupport,
     TriangleAccel,
 };
-pub use resources::{BindGroup, Buffer, Kernel, Readback};
+pub use resources::{uniform_block, BindGroup, Buffer, Kernel, Readback};
 pub use stats::KernelExecutable;
 
 use ash::vk;

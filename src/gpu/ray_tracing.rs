@@ -572,7 +572,7 @@ impl RayTracingKernel {
         let rt = ctx.ray_tracing_device()?;
         let sbt = sbt_layout(&rt.limits)?;
         let d = &ctx.shared.device;
-        let mut layout_bindings = super::resources::storage_buffer_bindings(bindings, RT_STAGES);
+        let mut layout_bindings = super::resources::buffer_bindings(bindings, RT_STAGES);
         layout_bindings.push(
             vk::DescriptorSetLayoutBinding::default()
                 .binding(accel_binding)
@@ -833,8 +833,7 @@ impl RayTracingBindGroup {
         accel: &TriangleAccel,
         buffers: &[(u32, &Buffer)],
     ) -> GpuResult<Self> {
-        let infos =
-            super::resources::storage_buffer_infos(kernel.name(), &kernel.bindings, buffers)?;
+        let infos = super::resources::buffer_infos(kernel.name(), &kernel.bindings, buffers)?;
         let shared = kernel.shared.clone();
         let d = &shared.device;
         let sizes = [
@@ -873,7 +872,7 @@ impl RayTracingBindGroup {
                     });
                 }
             };
-            let mut writes = super::resources::storage_buffer_writes(raw, &kernel.bindings, &infos);
+            let mut writes = super::resources::buffer_writes(raw, &kernel.bindings, &infos);
             let structures = [accel.tlas.raw];
             let mut accel_write = vk::WriteDescriptorSetAccelerationStructureKHR::default()
                 .acceleration_structures(&structures);

@@ -52,6 +52,7 @@ impl Context {
     /// A storage buffer of `size` bytes (at least 4), device-local where possible.
     pub fn create_buffer(&self, name: &str, size: u64) -> GpuResult<Buffer> {
         let usage = vk::BufferUsageFlags::STORAGE_BUFFER
+            | vk::BufferUsageFlags::UNIFORM_BUFFER
             | vk::BufferUsageFlags::TRANSFER_SRC
             | vk::BufferUsageFlags::TRANSFER_DST
             | vk::BufferUsageFlags::INDIRECT_BUFFER;
@@ -230,8 +231,29 @@ impl Context {
     }
 }
 
-/// A compute pipeline with its descriptor-set layout (set 0, storage buffers only) and
-/// push-constant range.
+/// Marks a binding slot, in a kernel's list of bindings, as a uniform block rather than
+/// a storage buffer: for small read-only data every invocation reads alike (per-frame
+/// parameters). A GPU reads it through its constant cache; llvmpipe loads a uniform
+/// block's word once for its 8 lanes, where it loads a storage buffer lane by lane, and
+/// that made a Cornell-box render 15% slower (docs/results/lavapipe/cpu-peer). Buffers
+/// are bound to the plain slot.
+pub const fn uniform_block(slot: u32) -> u32 {
+    slot | UNIFORM_BLOCK
+}
+
+const UNIFORM_BLOCK: u32 = 1 << 31;
+
+/// The slot and descriptor type of an entry of a kernel's bindings (see [`uniform_block`]).
+fn slot_and_type(binding: u32) -> (u32, vk::DescriptorType) {
+    if binding & UNIFORM_BLOCK != 0 {
+        (binding & !UNIFORM_BLOCK, vk::DescriptorType::UNIFORM_BUFFER)
+    } else {
+        (binding, vk::DescriptorType::STORAGE_BUFFER)
+    }
+}
+
+/// A compute pipeline with its descriptor-set layout (set 0: storage buffers, and uniform
+/// blocks where marked by [`uniform_block`]) and push-constant range.
 pub struct Kernel {
     pub(crate) shared: Arc<Shared>,
     pub(crate) raw: vk::Pipeline,
@@ -243,7 +265,8 @@ pub struct Kernel {
 }
 
 impl Kernel {
-    /// Builds `spirv` (entry point `main`) with storage buffers at `bindings`,
+    /// Builds `spirv` (entry point `main`) with buffers at `bindings` (storage buffers, or
+    /// uniform blocks where marked by [`uniform_block`]),
     /// `push_constant_size` bytes of push constants and 32-bit specialization constants
     /// `specialization[i]` for constant_id i.
     pub fn new(
@@ -257,7 +280,7 @@ impl Kernel {
         let words = ash::util::read_spv(&mut std::io::Cursor::new(spirv))
             .map_err(|_| GpuError::InvalidSpirv(name.to_string()))?;
         let d = &ctx.shared.device;
-        let layout_bindings = storage_buffer_bindings(bindings, vk::ShaderStageFlags::COMPUTE);
+        let layout_bindings = buffer_bindings(bindings, vk::ShaderStageFlags::COMPUTE);
         // SAFETY: device alive; every object is destroyed in Drop (or below on error).
         unsafe {
             let module = d
@@ -376,12 +399,13 @@ pub(super) unsafe fn create_layouts(
 
 /// The buffer of each of a kernel's `bindings`, in their order, from `buffers` (slot,
 /// buffer); an error naming the slots no buffer was given for.
-pub(super) fn storage_buffer_infos(
+pub(super) fn buffer_infos(
     kernel: &str,
     bindings: &[u32],
     buffers: &[(u32, &Buffer)],
 ) -> GpuResult<Vec<[vk::DescriptorBufferInfo; 1]>> {
-    let found: Vec<Option<vk::Buffer>> = bindings
+    let slots: Vec<u32> = bindings.iter().map(|&b| slot_and_type(b).0).collect();
+    let found: Vec<Option<vk::Buffer>> = slots
         .iter()
         .map(|b| {
             buffers
@@ -390,7 +414,7 @@ pub(super) fn storage_buffer_infos(
                 .map(|(_, buf)| buf.raw)
         })
         .collect();
-    let missing: Vec<u32> = bindings
+    let missing: Vec<u32> = slots
         .iter()
         .zip(&found)
         .filter(|(_, f)| f.is_none())
@@ -415,25 +439,27 @@ pub(super) fn storage_buffer_infos(
         .collect())
 }
 
-/// One storage-buffer layout binding per slot of `bindings`, seen by `stages`.
-pub(super) fn storage_buffer_bindings(
+/// One layout binding per entry of `bindings` (a storage buffer, or a uniform block where
+/// marked by [`uniform_block`]), seen by `stages`.
+pub(super) fn buffer_bindings(
     bindings: &[u32],
     stages: vk::ShaderStageFlags,
 ) -> Vec<vk::DescriptorSetLayoutBinding<'static>> {
     bindings
         .iter()
         .map(|&b| {
+            let (slot, ty) = slot_and_type(b);
             vk::DescriptorSetLayoutBinding::default()
-                .binding(b)
-                .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                .binding(slot)
+                .descriptor_type(ty)
                 .descriptor_count(1)
                 .stage_flags(stages)
         })
         .collect()
 }
 
-/// The writes of [`storage_buffer_infos`] into descriptor set `set`.
-pub(super) fn storage_buffer_writes<'a>(
+/// The writes of [`buffer_infos`] into descriptor set `set`.
+pub(super) fn buffer_writes<'a>(
     set: vk::DescriptorSet,
     bindings: &[u32],
     infos: &'a [[vk::DescriptorBufferInfo; 1]],
@@ -442,10 +468,11 @@ pub(super) fn storage_buffer_writes<'a>(
         .iter()
         .zip(infos)
         .map(|(&b, info)| {
+            let (slot, ty) = slot_and_type(b);
             vk::WriteDescriptorSet::default()
                 .dst_set(set)
-                .dst_binding(b)
-                .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                .dst_binding(slot)
+                .descriptor_type(ty)
                 .buffer_info(info)
         })
         .collect()
@@ -490,7 +517,7 @@ impl Context {
             )
         }
         .call("vkAllocateDescriptorSets")?[0];
-        let infos = match storage_buffer_infos(kernel.name(), &kernel.bindings, buffers) {
+        let infos = match buffer_infos(kernel.name(), &kernel.bindings, buffers) {
             Ok(infos) => infos,
             Err(e) => {
                 // SAFETY: the set was just allocated from this pool and is unused.
@@ -500,7 +527,7 @@ impl Context {
                 return Err(e);
             }
         };
-        let writes = storage_buffer_writes(raw, &kernel.bindings, &infos);
+        let writes = buffer_writes(raw, &kernel.bindings, &infos);
         // SAFETY: every write refers to a live buffer and to this set.
         unsafe { d.update_descriptor_sets(&writes, &[]) };
         self.shared.set_name(raw, kernel.name());

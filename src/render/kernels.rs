@@ -2,7 +2,7 @@
 
 use super::layout::{DispatchParams, FilterDispatchParams};
 use super::shared::binding as b;
-use crate::gpu::{Context, GpuResult, Kernel, RayTracingKernel, RayTracingShaders};
+use crate::gpu::{uniform_block, Context, GpuResult, Kernel, RayTracingKernel, RayTracingShaders};
 
 macro_rules! spirv {
     ($name:literal) => {
@@ -29,7 +29,7 @@ pub const DRIVER_RT_CLOSEST_HIT: &[u8] = spirv!("driver_rt_closest_hit");
 
 const PUSH: u32 = std::mem::size_of::<DispatchParams>() as u32;
 const SCENE: [u32; 9] = [
-    b::FRAME,
+    uniform_block(b::FRAME),
     b::BVH_NODES,
     b::TRIANGLES,
     b::TRIANGLE_SHADING,
