@@ -49,7 +49,8 @@ pub(crate) struct Staging {
 }
 
 impl Context {
-    /// A storage buffer of `size` bytes (at least 4), device-local where possible.
+    /// A buffer of `size` bytes (at least 4), device-local where possible, usable as a
+    /// storage buffer or a uniform block.
     pub fn create_buffer(&self, name: &str, size: u64) -> GpuResult<Buffer> {
         let usage = vk::BufferUsageFlags::STORAGE_BUFFER
             | vk::BufferUsageFlags::UNIFORM_BUFFER
@@ -234,9 +235,9 @@ impl Context {
 /// Marks a binding slot, in a kernel's list of bindings, as a uniform block rather than
 /// a storage buffer: for small read-only data every invocation reads alike (per-frame
 /// parameters). A GPU reads it through its constant cache; llvmpipe loads a uniform
-/// block's word once for its 8 lanes, where it loads a storage buffer lane by lane, and
-/// that made a Cornell-box render 15% slower (docs/results/lavapipe/cpu-peer). Buffers
-/// are bound to the plain slot.
+/// block's word once for its 8 lanes, where it loads a storage buffer lane by lane (the
+/// frame parameters as a storage buffer cost PR 13% more time on the Cornell box,
+/// docs/results/lavapipe/cpu-peer). Buffers are bound to the plain slot.
 pub const fn uniform_block(slot: u32) -> u32 {
     slot | UNIFORM_BLOCK
 }
