@@ -583,3 +583,33 @@ impl Readback {
         bytemuck::pod_collect_to_vec(&bytes[..k * std::mem::size_of::<T>()])
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_uniform_block_keeps_its_slot_and_changes_only_the_descriptor_type() {
+        for slot in [0, 1, 24, 40] {
+            assert_eq!(
+                slot_and_type(slot),
+                (slot, vk::DescriptorType::STORAGE_BUFFER)
+            );
+            assert_eq!(
+                slot_and_type(uniform_block(slot)),
+                (slot, vk::DescriptorType::UNIFORM_BUFFER)
+            );
+        }
+        let layout = buffer_bindings(&[uniform_block(0), 1], vk::ShaderStageFlags::COMPUTE);
+        assert_eq!(
+            layout
+                .iter()
+                .map(|b| (b.binding, b.descriptor_type))
+                .collect::<Vec<_>>(),
+            [
+                (0, vk::DescriptorType::UNIFORM_BUFFER),
+                (1, vk::DescriptorType::STORAGE_BUFFER)
+            ]
+        );
+    }
+}
