@@ -836,16 +836,20 @@ impl RayTracingBindGroup {
         let infos = super::resources::buffer_infos(kernel.name(), &kernel.bindings, buffers)?;
         let shared = kernel.shared.clone();
         let d = &shared.device;
-        let sizes = [
-            vk::DescriptorPoolSize {
-                ty: vk::DescriptorType::STORAGE_BUFFER,
-                descriptor_count: kernel.bindings.len().max(1) as u32,
-            },
-            vk::DescriptorPoolSize {
-                ty: vk::DescriptorType::ACCELERATION_STRUCTURE_KHR,
-                descriptor_count: 1,
-            },
-        ];
+        // A pool of exactly this set: its buffers by descriptor type, and the structure.
+        let mut sizes = vec![vk::DescriptorPoolSize {
+            ty: vk::DescriptorType::ACCELERATION_STRUCTURE_KHR,
+            descriptor_count: 1,
+        }];
+        for binding in super::resources::buffer_bindings(&kernel.bindings, RT_STAGES) {
+            match sizes.iter_mut().find(|p| p.ty == binding.descriptor_type) {
+                Some(p) => p.descriptor_count += 1,
+                None => sizes.push(vk::DescriptorPoolSize {
+                    ty: binding.descriptor_type,
+                    descriptor_count: 1,
+                }),
+            }
+        }
         // SAFETY: device alive; the pool (and the set with it) is destroyed in Drop or
         // below on error.
         unsafe {
