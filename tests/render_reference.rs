@@ -198,12 +198,9 @@ fn bdpt_matches_the_study_scenes_mitsuba_references() {
             Image::read_exr(&study.join(format!("reference/{name}-{h}.exr")))
                 .expect("reading a study reference")
         });
-        let mut reference = halves[0].clone();
-        for (p, q) in reference.pixels.iter_mut().zip(&halves[1].pixels) {
-            for c in 0..3 {
-                p[c] = 0.5 * (p[c] + q[c]);
-            }
-        }
+        let reference = pathregen::study::Reference::from_halves(&halves[0], &halves[1])
+            .expect("the halves of a study reference have one size")
+            .image;
         let renderer = Renderer::new(&ctx, &scene).unwrap();
         let settings = RenderSettings {
             width: 32,
