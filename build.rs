@@ -41,7 +41,17 @@ fn main() {
         Err(e) => panic!("shaderc could not start ({e}); run scripts/install-deps.sh"),
     };
     let mut errors = Vec::new();
-    for (name, source, defines) in shared::KERNEL_SOURCES {
+    // Every kernel, and the texel-read variant of each scene kernel.
+    let mut kernels: Vec<(String, &str, Vec<&str>)> = Vec::new();
+    for &(name, source, defines) in shared::KERNEL_SOURCES {
+        kernels.push((name.to_string(), source, defines.to_vec()));
+        if shared::TEXEL_READ_KERNELS.contains(&name) {
+            let mut texel = defines.to_vec();
+            texel.push(shared::TEXEL_READS_DEFINE);
+            kernels.push((format!("{name}_texel"), source, texel));
+        }
+    }
+    for (name, source, defines) in &kernels {
         let rel = format!("glsl/{source}");
         let path = manifest.join(&rel);
         let Some(kind) = shader_kind(source) else {
@@ -70,7 +80,7 @@ fn main() {
         for (k, v) in shared::GLSL_DEFINES {
             options.add_macro_definition(k, Some(&v.to_string()));
         }
-        for d in *defines {
+        for d in defines {
             options.add_macro_definition(d, Some("1"));
         }
         for (k, v) in &experiment {

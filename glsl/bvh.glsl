@@ -114,11 +114,11 @@ uint extract_byte(uint word, uint i) {
 // 24..31 internal children by traversal priority, bits 0..23 leaf triangles.
 uint intersect_node(uint node, vec3 origin, vec3 inv_dir, uint oct_inv4, float tmin, float tmax, out uint child_base,
                     out uint primitive_base, out uint imask) {
-    uvec4 n0 = bvh_nodes[node * 5u + 0u];
-    uvec4 n1 = bvh_nodes[node * 5u + 1u];
-    uvec4 n2 = bvh_nodes[node * 5u + 2u];
-    uvec4 n3 = bvh_nodes[node * 5u + 3u];
-    uvec4 n4 = bvh_nodes[node * 5u + 4u];
+    uvec4 n0 = bvh_node_word(node * 5u + 0u);
+    uvec4 n1 = bvh_node_word(node * 5u + 1u);
+    uvec4 n2 = bvh_node_word(node * 5u + 2u);
+    uvec4 n3 = bvh_node_word(node * 5u + 3u);
+    uvec4 n4 = bvh_node_word(node * 5u + 4u);
     vec3 p = uintBitsToFloat(n0.xyz);
     vec3 extent = uintBitsToFloat(uvec3(n0.w & 0xffu, (n0.w >> 8u) & 0xffu, (n0.w >> 16u) & 0xffu) << 23u);
     imask = n0.w >> 24u;
@@ -171,7 +171,7 @@ TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool 
     hit.triangle = 0xffffffffu;
     hit.b1 = 0.0;
     hit.b2 = 0.0;
-    if (bvh_nodes.length() == 0) {
+    if (bvh_node_count() == 0u) {
         return hit;
     }
     WatertightRay wray = make_watertight_ray(origin, direction);
@@ -198,7 +198,7 @@ TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool 
             primitive_group.y &= ~(1u << local);
             uint prim = primitive_group.x + local;
             float b1, b2;
-            float t = intersect_triangle(wray, triangles[prim], tmin, hit.t, b1, b2);
+            float t = intersect_triangle(wray, load_triangle(prim), tmin, hit.t, b1, b2);
             // Alpha-masked and blended triangles are tested where the ray meets them,
             // so both closest and any hit (shadow rays) skip what the ray passes.
             if (t >= 0.0 && !(HAS_ALPHA && alpha_passes(prim, b1, b2, origin, direction))) {

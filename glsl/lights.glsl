@@ -49,7 +49,7 @@ uint pick_light(float u) {
 // The point at barycentrics b of emissive triangle `light`: its position, the wound
 // unit normal (0 if degenerate) and the area pdf of picking it (0 if degenerate).
 vec3 light_triangle_point(Light light, vec2 b, out vec3 normal, out float pdf_area) {
-    Triangle lt = triangles[light.index];
+    Triangle lt = load_triangle(light.index);
     vec3 n = cross(lt.v1.xyz - lt.v0.xyz, lt.v2.xyz - lt.v0.xyz);
     float len = length(n);
     normal = len > 0.0 ? n / len : vec3(0.0);

@@ -18,9 +18,31 @@ const bool HAS_ENVIRONMENT = (SCENE_FEATURES & FEATURE_ENVIRONMENT) != 0u;
 
 // A uniform block (src/gpu/resources.rs uniform_block): every invocation reads it alike.
 layout(scalar, set = 0, binding = BINDING_FRAME) uniform FrameBuffer { FrameParams frame; };
-// CwBvhNode (obvhs, 80 bytes) read as five uvec4.
+// CwBvhNode (obvhs, 80 bytes) read as five uvec4, and the 48-byte triangles. Every
+// kernel reads them through bvh_node_word / bvh_node_count / load_triangle. Built with
+// SCENE_TEXEL_BUFFERS (the "_texel" SPIR-V, src/render/kernels.rs scene_kernel) they
+// are uniform texel buffers: llvmpipe gathers a texel fetch for its 8 lanes, where it
+// loads a storage buffer lane by lane (PR 25% faster, docs/results/lavapipe/cpu-peer).
+#ifdef SCENE_TEXEL_BUFFERS
+layout(set = 0, binding = BINDING_BVH_NODES) uniform usamplerBuffer bvh_node_texels;
+layout(set = 0, binding = BINDING_TRIANGLES) uniform usamplerBuffer triangle_texels;
+uvec4 bvh_node_word(uint i) { return texelFetch(bvh_node_texels, int(i)); }
+// Whole nodes only: an empty BVH is bound as one zero texel (create_buffer's minimum).
+uint bvh_node_count() { return uint(textureSize(bvh_node_texels)) / 5u; }
+Triangle load_triangle(uint i) {
+    Triangle t;
+    t.v0 = uintBitsToFloat(texelFetch(triangle_texels, int(3u * i)));
+    t.v1 = uintBitsToFloat(texelFetch(triangle_texels, int(3u * i + 1u)));
+    t.v2 = uintBitsToFloat(texelFetch(triangle_texels, int(3u * i + 2u)));
+    return t;
+}
+#else
 layout(scalar, set = 0, binding = BINDING_BVH_NODES) readonly buffer BvhNodes { uvec4 bvh_nodes[]; };
 layout(scalar, set = 0, binding = BINDING_TRIANGLES) readonly buffer Triangles { Triangle triangles[]; };
+uvec4 bvh_node_word(uint i) { return bvh_nodes[i]; }
+uint bvh_node_count() { return uint(bvh_nodes.length()) / 5u; }
+Triangle load_triangle(uint i) { return triangles[i]; }
+#endif
 layout(scalar, set = 0, binding = BINDING_TRIANGLE_SHADING) readonly buffer TriangleShadings { TriangleShading triangle_shading[]; };
 layout(scalar, set = 0, binding = BINDING_MATERIALS) readonly buffer Materials { Material materials[]; };
 layout(scalar, set = 0, binding = BINDING_LIGHTS) readonly buffer Lights { Light lights[]; };

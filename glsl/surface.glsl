@@ -46,7 +46,7 @@ struct Surface {
 
 // The geometric normal as wound (not normalized).
 vec3 triangle_normal(uint triangle_index) {
-    Triangle tri = triangles[triangle_index];
+    Triangle tri = load_triangle(triangle_index);
     return cross(tri.v1.xyz - tri.v0.xyz, tri.v2.xyz - tri.v0.xyz);
 }
 
@@ -88,7 +88,7 @@ vec3 normal_mapped(Material mat, uint tri, float b1, float b2, vec3 n, vec3 ng) 
 }
 
 Surface surface_at(TriangleHit h, vec3 ray_dir) {
-    Triangle tri = triangles[h.triangle];
+    Triangle tri = load_triangle(h.triangle);
     TriangleShading sh = triangle_shading[h.triangle];
     Material mat = materials[sh.material];
     Surface s;

@@ -23,7 +23,7 @@ void trace_one(uint i) {
     out_hit.normal = vec3(0.0);
     out_hit.albedo = vec3(0.0);
     if (h.triangle != 0xffffffffu) {
-        Triangle tri = triangles[h.triangle];
+        Triangle tri = load_triangle(h.triangle);
         out_hit.normal = normalize(cross(tri.v1.xyz - tri.v0.xyz, tri.v2.xyz - tri.v0.xyz));
     }
     hits[dispatch.lane_offset + i] = out_hit;

@@ -126,12 +126,29 @@ fn rays_for(scene: &Scene, count: usize, seed: u64) -> (Vec<Ray>, Vec<Ray>) {
     (coherent, incoherent)
 }
 
+/// Hit for hit against obvhs, with the scene arrays read through storage buffers (as on
+/// GPUs) and through texel buffers (as on llvmpipe).
 fn difftest(scene: &Scene, count: usize) {
-    let ctx = common::gpu();
     let bvh = SceneBvh::build(scene);
-    let renderer = Renderer::with_bvh(&ctx, scene, &bvh).unwrap();
     let (coherent, incoherent) = rays_for(scene, count, 7);
-    for (kind, rays) in [("coherent", &coherent), ("incoherent", &incoherent)] {
+    for texel_reads in [false, true] {
+        let ctx = common::gpu_with_reads(Some(texel_reads));
+        assert_eq!(ctx.texel_reads(), texel_reads);
+        let renderer = Renderer::with_bvh(&ctx, scene, &bvh).unwrap();
+        difftest_reads(scene, &bvh, &renderer, &coherent, &incoherent);
+        drop(renderer);
+        common::assert_clean(&ctx);
+    }
+}
+
+fn difftest_reads(
+    scene: &Scene,
+    bvh: &SceneBvh,
+    renderer: &Renderer,
+    coherent: &[Ray],
+    incoherent: &[Ray],
+) {
+    for (kind, rays) in [("coherent", coherent), ("incoherent", incoherent)] {
         let (gpu, _) = renderer.trace_rays(rays, false).unwrap();
         let (gpu_any, _) = renderer.trace_rays(rays, true).unwrap();
         let mut hits = 0;
@@ -194,7 +211,6 @@ fn difftest(scene: &Scene, count: usize) {
         );
         assert!(ties * 100 <= hits, "{kind}: {ties} ties in {hits} hits");
     }
-    common::assert_clean(&ctx);
 }
 
 #[test]

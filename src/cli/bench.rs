@@ -346,8 +346,17 @@ pub fn run(b: BenchArgs) -> Result<i32> {
     let mut peer_checks = Vec::new();
     let mut persistent_lines = Vec::new();
     lines.push(format!(
-        "device: {} ({}), subgroup {}; {}x{}",
-        info.name, info.driver, info.subgroup_size, a.width, a.height
+        "device: {} ({}), subgroup {}; {}x{}; scene arrays read as {} buffers",
+        info.name,
+        info.driver,
+        info.subgroup_size,
+        a.width,
+        a.height,
+        if ctx.texel_reads() {
+            "texel"
+        } else {
+            "storage"
+        }
     ));
     lines.push(format!(
         "traversal: {} rays a dispatch, {} repeats (Mrays/s at the fastest / the median)",
@@ -596,6 +605,7 @@ pub fn run(b: BenchArgs) -> Result<i32> {
     }
     let doc = json!({
         "device": info.name, "driver": info.driver, "subgroup_size": info.subgroup_size,
+        "texel_reads": ctx.texel_reads(),
         "width": a.width, "height": a.height, "spp": a.spp, "equal_time_seconds": b.time,
         "rays_per_dispatch": b.rays, "repeats": b.repeats,
         "peer": b.peer.map(|_| json!({

@@ -30,6 +30,12 @@ pub struct GpuOptions {
     /// benchmark peer; `Context::ray_tracing_support` says whether it was. Off, or on a
     /// device that lacks any of it, the device is opened exactly as without this.
     pub ray_tracing: bool,
+    /// Bind read-only arrays marked by `texel_buffer` as uniform texel buffers rather
+    /// than storage buffers (kernels read them through `Context::texel_reads`'s choice of
+    /// SPIR-V). `None` reads `PATHREGEN_TEXEL_READS=0|1` from the environment, else
+    /// picks texel buffers on CPU devices only: llvmpipe loads a storage buffer lane by
+    /// lane and gathers a texel fetch for its 8 lanes at once (docs/results/lavapipe/cpu-peer).
+    pub texel_reads: Option<bool>,
 }
 
 /// What the renderer and the reports need to know of the device.
@@ -44,6 +50,8 @@ pub struct DeviceInfo {
     /// Nanoseconds per timestamp tick.
     pub timestamp_period_ns: f32,
     pub max_storage_buffer_range: u64,
+    /// The most texels one uniform texel buffer may hold.
+    pub max_texel_buffer_elements: u64,
     pub max_workgroup_count_x: u32,
     /// Size of the largest device-local heap.
     pub device_local_bytes: u64,
@@ -73,6 +81,8 @@ pub(crate) struct Shared {
     pub debug_device: Option<ash::ext::debug_utils::Device>,
     pub device: ash::Device,
     pub memory_properties: vk::PhysicalDeviceMemoryProperties,
+    /// maxTexelBufferElements (`DeviceInfo::max_texel_buffer_elements`).
+    pub max_texel_buffer_elements: u64,
     pub descriptor_pool: vk::DescriptorPool,
     pub messages: Box<MessageLog>,
     /// VK_KHR_pipeline_executable_properties, when the device has it: kernels are
@@ -146,6 +156,7 @@ pub struct Context {
     /// drop leaves the device to the process exit.
     pub(crate) poisoned: std::cell::Cell<bool>,
     pub(crate) ray_tracing_support: RayTracingSupport,
+    texel_reads: bool,
     info: DeviceInfo,
 }
 
@@ -281,6 +292,13 @@ impl Context {
         let chosen = choose_device(&instance, options.device.as_deref())?;
         let (physical, index) = chosen;
         let info = describe_device(&instance, physical, index);
+        let texel_reads = options.texel_reads.unwrap_or_else(|| {
+            match std::env::var("PATHREGEN_TEXEL_READS").as_deref() {
+                Ok("1") => true,
+                Ok("0") => false,
+                _ => info.is_cpu,
+            }
+        });
         check_features(&instance, physical, &info)?;
 
         // SAFETY: physical is a handle enumerated from this instance.
@@ -367,6 +385,10 @@ impl Context {
                 ty: vk::DescriptorType::UNIFORM_BUFFER,
                 descriptor_count: 512,
             },
+            vk::DescriptorPoolSize {
+                ty: vk::DescriptorType::UNIFORM_TEXEL_BUFFER,
+                descriptor_count: 4096,
+            },
         ];
         let pool_info = vk::DescriptorPoolCreateInfo::default()
             .flags(vk::DescriptorPoolCreateFlags::FREE_DESCRIPTOR_SET)
@@ -394,6 +416,7 @@ impl Context {
             debug_device,
             device,
             memory_properties,
+            max_texel_buffer_elements: info.max_texel_buffer_elements,
             descriptor_pool,
             messages,
             pipeline_executables,
@@ -451,12 +474,19 @@ impl Context {
             queue_family: family,
             presentable: display.is_some(),
             ray_tracing_support,
+            texel_reads,
             info,
         })
     }
 
     pub fn info(&self) -> &DeviceInfo {
         &self.info
+    }
+
+    /// Whether kernels should read their read-only arrays through uniform texel buffers
+    /// (`GpuOptions::texel_reads`, resolved when the device was opened).
+    pub fn texel_reads(&self) -> bool {
+        self.texel_reads
     }
 
     /// A host-visible buffer of two words a kernel may bind for debugging: word 0 is
@@ -639,6 +669,7 @@ fn describe_device(
         subgroup_size: subgroup.subgroup_size,
         timestamp_period_ns: props.limits.timestamp_period,
         max_storage_buffer_range: props.limits.max_storage_buffer_range as u64,
+        max_texel_buffer_elements: props.limits.max_texel_buffer_elements as u64,
         max_workgroup_count_x: props.limits.max_compute_work_group_count[0],
         device_local_bytes,
         is_cpu: props.device_type == vk::PhysicalDeviceType::CPU,

@@ -17,7 +17,7 @@ pub use ray_tracing::{
     RayTracingBindGroup, RayTracingKernel, RayTracingLimits, RayTracingShaders, RayTracingSupport,
     TriangleAccel,
 };
-pub use resources::{uniform_block, BindGroup, Buffer, Kernel, Readback};
+pub use resources::{texel_buffer, uniform_block, BindGroup, Buffer, Kernel, Readback};
 pub use stats::KernelExecutable;
 
 use ash::vk;
@@ -67,6 +67,16 @@ pub enum GpuError {
     OutOfMemory { name: String, bytes: u64 },
     #[error("kernel '{kernel}' was bound without buffers for bindings {missing:?}")]
     UnboundBindings { kernel: String, missing: Vec<u32> },
+    #[error(
+        "buffer '{buffer}' holds {texels} texels, more than this device's \
+         maxTexelBufferElements ({max}); open the device with texel reads off \
+         (PATHREGEN_TEXEL_READS=0)"
+    )]
+    TooManyTexels {
+        buffer: String,
+        texels: u64,
+        max: u64,
+    },
     #[error("cannot reach the window: {0}")]
     Window(String),
     #[error("a {width}x{height} frame needs {width}*{height}*4 RGBA bytes, got {got}")]

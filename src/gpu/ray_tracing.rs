@@ -825,6 +825,8 @@ pub struct RayTracingBindGroup {
     shared: Arc<Shared>,
     pool: vk::DescriptorPool,
     pub(crate) raw: vk::DescriptorSet,
+    // Dropped after the pool (fields drop in order after Drop::drop).
+    _descriptors: super::resources::BufferDescriptors,
 }
 
 impl RayTracingBindGroup {
@@ -833,8 +835,13 @@ impl RayTracingBindGroup {
         accel: &TriangleAccel,
         buffers: &[(u32, &Buffer)],
     ) -> GpuResult<Self> {
-        let infos = super::resources::buffer_infos(kernel.name(), &kernel.bindings, buffers)?;
         let shared = kernel.shared.clone();
+        let descriptors = super::resources::BufferDescriptors::new(
+            &shared,
+            kernel.name(),
+            &kernel.bindings,
+            buffers,
+        )?;
         let d = &shared.device;
         // A pool of exactly this set: its buffers by descriptor type, and the structure.
         let mut sizes = vec![vk::DescriptorPoolSize {
@@ -876,7 +883,7 @@ impl RayTracingBindGroup {
                     });
                 }
             };
-            let mut writes = super::resources::buffer_writes(raw, &kernel.bindings, &infos);
+            let mut writes = descriptors.writes(raw, &kernel.bindings);
             let structures = [accel.tlas.raw];
             let mut accel_write = vk::WriteDescriptorSetAccelerationStructureKHR::default()
                 .acceleration_structures(&structures);
@@ -896,6 +903,7 @@ impl RayTracingBindGroup {
                 shared: shared.clone(),
                 pool,
                 raw,
+                _descriptors: descriptors,
             })
         }
     }

@@ -49,17 +49,18 @@ pub(crate) struct Staging {
 }
 
 impl Context {
-    /// A buffer of `size` bytes (at least 4), device-local where possible, usable as a
-    /// storage buffer or a uniform block.
+    /// A buffer of `size` bytes (at least 16, one texel), device-local where possible,
+    /// usable as a storage buffer, a uniform block or a uniform texel buffer.
     pub fn create_buffer(&self, name: &str, size: u64) -> GpuResult<Buffer> {
         let usage = vk::BufferUsageFlags::STORAGE_BUFFER
             | vk::BufferUsageFlags::UNIFORM_BUFFER
+            | vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER
             | vk::BufferUsageFlags::TRANSFER_SRC
             | vk::BufferUsageFlags::TRANSFER_DST
             | vk::BufferUsageFlags::INDIRECT_BUFFER;
         self.allocate(
             name,
-            size.max(4),
+            size.max(TEXEL_BYTES),
             usage,
             vk::MemoryPropertyFlags::DEVICE_LOCAL,
         )
@@ -244,10 +245,28 @@ pub const fn uniform_block(slot: u32) -> u32 {
 
 const UNIFORM_BLOCK: u32 = 1 << 31;
 
-/// The slot and descriptor type of an entry of a kernel's bindings (see [`uniform_block`]).
+/// Marks a binding slot as a uniform texel buffer of uvec4 texels (R32G32B32A32_UINT,
+/// `usamplerBuffer` in GLSL) rather than a storage buffer: for large read-only arrays on
+/// devices where `Context::texel_reads` is set. Bind groups make the buffer view.
+pub const fn texel_buffer(slot: u32) -> u32 {
+    slot | TEXEL_BUFFER
+}
+
+const TEXEL_BUFFER: u32 = 1 << 30;
+
+/// Bytes of one texel of a [`texel_buffer`] (R32G32B32A32_UINT).
+const TEXEL_BYTES: u64 = 16;
+
+/// The slot and descriptor type of an entry of a kernel's bindings (see [`uniform_block`]
+/// and [`texel_buffer`]).
 fn slot_and_type(binding: u32) -> (u32, vk::DescriptorType) {
     if binding & UNIFORM_BLOCK != 0 {
         (binding & !UNIFORM_BLOCK, vk::DescriptorType::UNIFORM_BUFFER)
+    } else if binding & TEXEL_BUFFER != 0 {
+        (
+            binding & !TEXEL_BUFFER,
+            vk::DescriptorType::UNIFORM_TEXEL_BUFFER,
+        )
     } else {
         (binding, vk::DescriptorType::STORAGE_BUFFER)
     }
@@ -400,19 +419,19 @@ pub(super) unsafe fn create_layouts(
 
 /// The buffer of each of a kernel's `bindings`, in their order, from `buffers` (slot,
 /// buffer); an error naming the slots no buffer was given for.
-pub(super) fn buffer_infos(
+pub(super) fn bound_buffers<'a>(
     kernel: &str,
     bindings: &[u32],
-    buffers: &[(u32, &Buffer)],
-) -> GpuResult<Vec<[vk::DescriptorBufferInfo; 1]>> {
+    buffers: &[(u32, &'a Buffer)],
+) -> GpuResult<Vec<&'a Buffer>> {
     let slots: Vec<u32> = bindings.iter().map(|&b| slot_and_type(b).0).collect();
-    let found: Vec<Option<vk::Buffer>> = slots
+    let found: Vec<Option<&Buffer>> = slots
         .iter()
         .map(|b| {
             buffers
                 .iter()
                 .find(|(slot, _)| slot == b)
-                .map(|(_, buf)| buf.raw)
+                .map(|(_, buf)| *buf)
         })
         .collect();
     let missing: Vec<u32> = slots
@@ -427,21 +446,104 @@ pub(super) fn buffer_infos(
             missing,
         });
     }
-    Ok(found
-        .into_iter()
-        .flatten()
-        .map(|buffer| {
-            [vk::DescriptorBufferInfo {
-                buffer,
-                offset: 0,
-                range: vk::WHOLE_SIZE,
-            }]
-        })
-        .collect())
+    Ok(found.into_iter().flatten().collect())
 }
 
-/// One layout binding per entry of `bindings` (a storage buffer, or a uniform block where
-/// marked by [`uniform_block`]), seen by `stages`.
+/// The descriptors of a kernel's bound buffers: a whole-buffer info for each, and a
+/// buffer view for each [`texel_buffer`] binding (null elsewhere). Owns the views.
+pub(super) struct BufferDescriptors {
+    shared: Arc<Shared>,
+    pub infos: Vec<[vk::DescriptorBufferInfo; 1]>,
+    pub views: Vec<[vk::BufferView; 1]>,
+}
+
+impl BufferDescriptors {
+    /// The descriptors of `bindings` from `buffers` (slot, buffer): errors if a slot has
+    /// no buffer, or a texel buffer more texels than the device allows.
+    pub fn new(
+        shared: &Arc<Shared>,
+        kernel: &str,
+        bindings: &[u32],
+        buffers: &[(u32, &Buffer)],
+    ) -> GpuResult<Self> {
+        let max_texels = shared.max_texel_buffer_elements;
+        let bound = bound_buffers(kernel, bindings, buffers)?;
+        let mut out = Self {
+            shared: shared.clone(),
+            infos: Vec::with_capacity(bound.len()),
+            views: Vec::with_capacity(bound.len()),
+        };
+        for (&binding, buffer) in bindings.iter().zip(bound) {
+            out.infos.push([vk::DescriptorBufferInfo {
+                buffer: buffer.raw,
+                offset: 0,
+                range: vk::WHOLE_SIZE,
+            }]);
+            let mut view = vk::BufferView::null();
+            if slot_and_type(binding).1 == vk::DescriptorType::UNIFORM_TEXEL_BUFFER {
+                // create_buffer makes every buffer at least one texel long.
+                let texels = buffer.size / TEXEL_BYTES;
+                if texels > max_texels {
+                    return Err(GpuError::TooManyTexels {
+                        buffer: buffer.name.clone(),
+                        texels,
+                        max: max_texels,
+                    });
+                }
+                let info = vk::BufferViewCreateInfo::default()
+                    .buffer(buffer.raw)
+                    .format(vk::Format::R32G32B32A32_UINT)
+                    .offset(0)
+                    .range(texels * TEXEL_BYTES);
+                // SAFETY: the buffer is alive and has UNIFORM_TEXEL_BUFFER usage
+                // (create_buffer); the view is destroyed with `out`.
+                view = unsafe { shared.device.create_buffer_view(&info, None) }
+                    .call("vkCreateBufferView")?;
+            }
+            out.views.push([view]);
+        }
+        Ok(out)
+    }
+
+    /// The writes of these descriptors into descriptor set `set`.
+    pub fn writes(
+        &self,
+        set: vk::DescriptorSet,
+        bindings: &[u32],
+    ) -> Vec<vk::WriteDescriptorSet<'_>> {
+        bindings
+            .iter()
+            .zip(self.infos.iter().zip(&self.views))
+            .map(|(&b, (info, view))| {
+                let (slot, ty) = slot_and_type(b);
+                let write = vk::WriteDescriptorSet::default()
+                    .dst_set(set)
+                    .dst_binding(slot)
+                    .descriptor_type(ty);
+                if ty == vk::DescriptorType::UNIFORM_TEXEL_BUFFER {
+                    write.texel_buffer_view(view)
+                } else {
+                    write.buffer_info(info)
+                }
+            })
+            .collect()
+    }
+}
+
+impl Drop for BufferDescriptors {
+    fn drop(&mut self) {
+        for &[view] in &self.views {
+            if view != vk::BufferView::null() {
+                // SAFETY: no submission using a set written with this view is in flight
+                // (the set's owner drops it first and submissions are waited on).
+                unsafe { self.shared.device.destroy_buffer_view(view, None) };
+            }
+        }
+    }
+}
+
+/// One layout binding per entry of `bindings` (a storage buffer, or a uniform block or
+/// texel buffer where marked by [`uniform_block`] or [`texel_buffer`]), seen by `stages`.
 pub(super) fn buffer_bindings(
     bindings: &[u32],
     stages: vk::ShaderStageFlags,
@@ -455,26 +557,6 @@ pub(super) fn buffer_bindings(
                 .descriptor_type(ty)
                 .descriptor_count(1)
                 .stage_flags(stages)
-        })
-        .collect()
-}
-
-/// The writes of [`buffer_infos`] into descriptor set `set`.
-pub(super) fn buffer_writes<'a>(
-    set: vk::DescriptorSet,
-    bindings: &[u32],
-    infos: &'a [[vk::DescriptorBufferInfo; 1]],
-) -> Vec<vk::WriteDescriptorSet<'a>> {
-    bindings
-        .iter()
-        .zip(infos)
-        .map(|(&b, info)| {
-            let (slot, ty) = slot_and_type(b);
-            vk::WriteDescriptorSet::default()
-                .dst_set(set)
-                .dst_binding(slot)
-                .descriptor_type(ty)
-                .buffer_info(info)
         })
         .collect()
 }
@@ -502,6 +584,8 @@ pub(super) unsafe fn destroy_pipeline(
 pub struct BindGroup {
     shared: Arc<Shared>,
     pub(crate) raw: vk::DescriptorSet,
+    // Dropped after the set is freed (fields drop in order after Drop::drop).
+    _descriptors: BufferDescriptors,
 }
 
 impl Context {
@@ -518,23 +602,26 @@ impl Context {
             )
         }
         .call("vkAllocateDescriptorSets")?[0];
-        let infos = match buffer_infos(kernel.name(), &kernel.bindings, buffers) {
-            Ok(infos) => infos,
-            Err(e) => {
-                // SAFETY: the set was just allocated from this pool and is unused.
-                unsafe {
-                    let _ = d.free_descriptor_sets(self.shared.descriptor_pool, &[raw]);
+        let descriptors =
+            match BufferDescriptors::new(&self.shared, kernel.name(), &kernel.bindings, buffers) {
+                Ok(d) => d,
+                Err(e) => {
+                    // SAFETY: the set was just allocated from this pool and is unused.
+                    unsafe {
+                        let _ = d.free_descriptor_sets(self.shared.descriptor_pool, &[raw]);
+                    }
+                    return Err(e);
                 }
-                return Err(e);
-            }
-        };
-        let writes = buffer_writes(raw, &kernel.bindings, &infos);
-        // SAFETY: every write refers to a live buffer and to this set.
+            };
+        let writes = descriptors.writes(raw, &kernel.bindings);
+        // SAFETY: every write refers to a live buffer or view and to this set.
         unsafe { d.update_descriptor_sets(&writes, &[]) };
+        drop(writes);
         self.shared.set_name(raw, kernel.name());
         Ok(BindGroup {
             shared: self.shared.clone(),
             raw,
+            _descriptors: descriptors,
         })
     }
 }

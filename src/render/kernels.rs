@@ -2,7 +2,9 @@
 
 use super::layout::{DispatchParams, FilterDispatchParams};
 use super::shared::binding as b;
-use crate::gpu::{uniform_block, Context, GpuResult, Kernel, RayTracingKernel, RayTracingShaders};
+use crate::gpu::{
+    texel_buffer, uniform_block, Context, GpuResult, Kernel, RayTracingKernel, RayTracingShaders,
+};
 
 macro_rules! spirv {
     ($name:literal) => {
@@ -10,15 +12,32 @@ macro_rules! spirv {
     };
 }
 
-pub const TRACE_PATHS: &[u8] = spirv!("trace_paths");
-pub const TRACE_PATHS_PROFILE: &[u8] = spirv!("trace_paths_profile");
-pub const BDPT_TRACE_LIGHT_PATHS: &[u8] = spirv!("bdpt_trace_light_paths");
-pub const BDPT_TRACE_EYE_PATHS: &[u8] = spirv!("bdpt_trace_eye_paths");
-pub const BDPT_TRACE_EYE_PATHS_PROFILE: &[u8] = spirv!("bdpt_trace_eye_paths_profile");
+/// A kernel that reads the scene (shared::TEXEL_READ_KERNELS): its SPIR-V with the
+/// read-only scene arrays as storage buffers, and as uniform texel buffers.
+#[derive(Clone, Copy)]
+pub struct SceneSpirv {
+    pub storage: &'static [u8],
+    pub texel: &'static [u8],
+}
+
+macro_rules! scene_spirv {
+    ($name:literal) => {
+        SceneSpirv {
+            storage: spirv!($name),
+            texel: include_bytes!(concat!(env!("OUT_DIR"), "/", $name, "_texel.spv")),
+        }
+    };
+}
+
+pub const TRACE_PATHS: SceneSpirv = scene_spirv!("trace_paths");
+pub const TRACE_PATHS_PROFILE: SceneSpirv = scene_spirv!("trace_paths_profile");
+pub const BDPT_TRACE_LIGHT_PATHS: SceneSpirv = scene_spirv!("bdpt_trace_light_paths");
+pub const BDPT_TRACE_EYE_PATHS: SceneSpirv = scene_spirv!("bdpt_trace_eye_paths");
+pub const BDPT_TRACE_EYE_PATHS_PROFILE: SceneSpirv = scene_spirv!("bdpt_trace_eye_paths_profile");
 pub const ACCUMULATE_FILM: &[u8] = spirv!("accumulate_film");
-pub const WAVEFRONT: &[u8] = spirv!("wavefront");
-pub const TRACE_RAYS: &[u8] = spirv!("trace_rays");
-pub const PRIMARY_AOV: &[u8] = spirv!("primary_aov");
+pub const WAVEFRONT: SceneSpirv = scene_spirv!("wavefront");
+pub const TRACE_RAYS: SceneSpirv = scene_spirv!("trace_rays");
+pub const PRIMARY_AOV: SceneSpirv = scene_spirv!("primary_aov");
 pub const LAYOUT_PROBE: &[u8] = spirv!("layout_probe");
 pub const DEBUG_STALL: &[u8] = spirv!("debug_stall");
 pub const BSDF_PROBE: &[u8] = spirv!("bsdf_probe");
@@ -40,6 +59,31 @@ const SCENE: [u32; 9] = [
     b::TRIANGLE_UVS,
 ];
 
+/// The read-only scene arrays that a texel-read kernel (glsl/scene.glsl under
+/// SCENE_TEXEL_BUFFERS) reads through uniform texel buffers.
+const TEXEL_READ_ARRAYS: [u32; 2] = [b::BVH_NODES, b::TRIANGLES];
+
+/// The SPIR-V and the scene bindings of a scene kernel on `ctx`: its texel-read
+/// variant, with TEXEL_READ_ARRAYS marked as texel buffers, where `Context::texel_reads`
+/// is set; else the storage-buffer build.
+fn scene_kernel(ctx: &Context, spirv: SceneSpirv) -> (&'static [u8], Vec<u32>) {
+    if ctx.texel_reads() {
+        let bindings = SCENE
+            .iter()
+            .map(|&s| {
+                if TEXEL_READ_ARRAYS.contains(&s) {
+                    texel_buffer(s)
+                } else {
+                    s
+                }
+            })
+            .collect();
+        (spirv.texel, bindings)
+    } else {
+        (spirv.storage, SCENE.to_vec())
+    }
+}
+
 /// `regenerate_paths` (§3.1, 3.2) or `close_paths` (§3.3, and the NO baseline).
 /// Scene kernels take SCENE_FEATURES (`features`, `scene_feature` bits) as
 /// constant_id SPEC_SCENE_FEATURES = 1.
@@ -52,13 +96,13 @@ const _: () = assert!(super::shared::SPEC_SCENE_FEATURES == 1);
 fn eye_path_kernel(
     ctx: &Context,
     stem: &str,
-    spirv: (&[u8], &[u8]),
+    spirv: (SceneSpirv, SceneSpirv),
     extra: &[u32],
     regenerate: bool,
     profile: bool,
     features: u32,
 ) -> GpuResult<Kernel> {
-    let mut bindings = SCENE.to_vec();
+    let (code, mut bindings) = scene_kernel(ctx, if profile { spirv.1 } else { spirv.0 });
     bindings.extend(extra);
     bindings.extend([
         b::SAMPLE_RESULTS,
@@ -75,7 +119,6 @@ fn eye_path_kernel(
     } else {
         format!("{phase}_{stem}")
     };
-    let code = if profile { spirv.1 } else { spirv.0 };
     Kernel::new(
         ctx,
         &name,
@@ -110,7 +153,7 @@ pub fn trace_paths(
 /// BDPT light subpaths (docs/bdpt.md): `trace_light_paths` with regeneration (PR) or
 /// without (NO, and the closing dispatches).
 pub fn bdpt_trace_light_paths(ctx: &Context, regenerate: bool, features: u32) -> GpuResult<Kernel> {
-    let mut bindings = SCENE.to_vec();
+    let (code, mut bindings) = scene_kernel(ctx, BDPT_TRACE_LIGHT_PATHS);
     bindings.extend([
         b::PATH_STATES,
         b::SAMPLE_POOL,
@@ -126,7 +169,7 @@ pub fn bdpt_trace_light_paths(ctx: &Context, regenerate: bool, features: u32) ->
     Kernel::new(
         ctx,
         name,
-        BDPT_TRACE_LIGHT_PATHS,
+        code,
         &bindings,
         PUSH,
         &[regenerate as u32, features],
@@ -166,7 +209,7 @@ pub fn wavefront_stage(ctx: &Context, stage: u32, features: u32) -> GpuResult<Ke
         wave::ARGS => "wave_args",
         _ => "wave_rotate",
     };
-    let mut bindings = SCENE.to_vec();
+    let (code, mut bindings) = scene_kernel(ctx, WAVEFRONT);
     bindings.extend([
         b::PUNCTUAL_LIGHTS,
         b::ENVIRONMENT_MAP,
@@ -179,7 +222,7 @@ pub fn wavefront_stage(ctx: &Context, stage: u32, features: u32) -> GpuResult<Ke
         b::WAVE_HITS,
         b::WAVE_SHADOW_RAYS,
     ]);
-    Kernel::new(ctx, name, WAVEFRONT, &bindings, PUSH, &[stage, features])
+    Kernel::new(ctx, name, code, &bindings, PUSH, &[stage, features])
 }
 
 pub fn accumulate_film(ctx: &Context) -> GpuResult<Kernel> {
@@ -199,7 +242,7 @@ pub fn trace_rays(
     dynamic_fetch: bool,
     features: u32,
 ) -> GpuResult<Kernel> {
-    let mut bindings = SCENE.to_vec();
+    let (code, mut bindings) = scene_kernel(ctx, TRACE_RAYS);
     bindings.extend([b::RAYS, b::HITS, b::RAY_FETCH]);
     let name = match (any_hit, dynamic_fetch) {
         (true, false) => "trace_rays (any hit)",
@@ -210,7 +253,7 @@ pub fn trace_rays(
     Kernel::new(
         ctx,
         name,
-        TRACE_RAYS,
+        code,
         &bindings,
         PUSH,
         &[any_hit as u32, features, dynamic_fetch as u32],
@@ -236,16 +279,9 @@ pub fn driver_rt_trace_rays(ctx: &Context) -> GpuResult<RayTracingKernel> {
 }
 
 pub fn primary_aov(ctx: &Context, features: u32) -> GpuResult<Kernel> {
-    let mut bindings = SCENE.to_vec();
+    let (code, mut bindings) = scene_kernel(ctx, PRIMARY_AOV);
     bindings.push(b::HITS);
-    Kernel::new(
-        ctx,
-        "primary_aov",
-        PRIMARY_AOV,
-        &bindings,
-        PUSH,
-        &[0, features],
-    )
+    Kernel::new(ctx, "primary_aov", code, &bindings, PUSH, &[0, features])
 }
 
 /// The joint bilateral filter; `demodulate` and `color_weight` are specialization

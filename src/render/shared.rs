@@ -421,3 +421,19 @@ pub const KERNEL_SOURCES: &[(&str, &str, &[&str])] = &[
     ("driver_rt_miss", "driver_rt_miss.rmiss", &[]),
     ("driver_rt_closest_hit", "driver_rt_closest_hit.rchit", &[]),
 ];
+
+/// Kernels that read the scene's read-only arrays (kernels.rs SCENE): build.rs compiles
+/// each a second time with TEXEL_READS_DEFINE, as "NAME_texel", which reads those arrays
+/// through uniform texel buffers (glsl/scene.glsl) for devices where
+/// `Context::texel_reads` is set.
+pub const TEXEL_READ_KERNELS: &[&str] = &[
+    "trace_paths",
+    "trace_paths_profile",
+    "bdpt_trace_light_paths",
+    "bdpt_trace_eye_paths",
+    "bdpt_trace_eye_paths_profile",
+    "wavefront",
+    "trace_rays",
+    "primary_aov",
+];
+pub const TEXEL_READS_DEFINE: &str = "SCENE_TEXEL_BUFFERS";

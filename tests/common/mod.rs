@@ -68,9 +68,16 @@ impl AsRef<Path> for ScratchFile {
 /// A Vulkan context with validation layers on. Call [`assert_clean`] at the end: any
 /// validation message fails the test.
 pub fn gpu() -> Context {
+    gpu_with_reads(None)
+}
+
+/// As [`gpu`], with the kernels' read-only scene arrays read through texel buffers
+/// (`Some(true)`), storage buffers (`Some(false)`) or the device's default (`None`).
+pub fn gpu_with_reads(texel_reads: Option<bool>) -> Context {
     match Context::new(&GpuOptions {
         device: std::env::var("PATHREGEN_TEST_DEVICE").ok(),
         validation: Some(true),
+        texel_reads,
         ..Default::default()
     }) {
         Ok(c) => c,
