@@ -69,7 +69,7 @@ uint record_path_slot(uint job, uint i) {
 LightVertex record_point(vec3 position, uint bvh_triangle, vec2 b) {
     LightVertex r;
     r.position = position;
-    r.triangle = triangle_shading[bvh_triangle].source_index;
+    r.triangle = load_triangle_shading(bvh_triangle).source_index;
     r.arrival = vec3(0.0);
     r.b1 = b.x;
     r.throughput = vec3(0.0);
@@ -154,7 +154,7 @@ uint medium_entered(Surface s, vec3 w) {
 // Beer-Lambert over `dist` inside solid `medium` (KHR_materials_volume:
 // attenuationColor^(t / attenuationDistance) = exp(-sigma_a t)); 1 outside.
 vec3 medium_transmittance(uint medium, float dist) {
-    return HAS_TRANSMISSION && medium != 0xffffffffu ? exp(-materials[medium].absorption * dist) : vec3(1.0);
+    return HAS_TRANSMISSION && medium != 0xffffffffu ? exp(-load_material(medium).absorption * dist) : vec3(1.0);
 }
 
 // Subpath state flags: the solid the next segment runs through (PATH_IN_MEDIUM, the

@@ -58,7 +58,7 @@ uint job_pixel(uint job) {
 }
 
 bool is_double_sided(uint material) {
-    return (materials[material].flags & MATERIAL_DOUBLE_SIDED) != 0u;
+    return (load_material(material).flags & MATERIAL_DOUBLE_SIDED) != 0u;
 }
 
 // A new pixel sample: the camera ray takes the stream's first numbers as
@@ -107,7 +107,7 @@ vec3 next_event(inout SubpathState s, Surface surf, vec3 wo, float q, uint t) {
     vec2 u;
     u.x = random_float(s.rng);
     u.y = random_float(s.rng);
-    Light light = lights[pick_light(u_pick)];
+    Light light = load_light(pick_light(u_pick));
     LightSample ls = sample_light_point(surf.position, light, u);
     vec3 origin = offset_toward(surf, ls.position - surf.position);
     vec3 d = ls.position - origin;
@@ -123,7 +123,7 @@ vec3 next_event(inout SubpathState s, Surface surf, vec3 wo, float q, uint t) {
     if (all(equal(f, vec3(0.0))) || !(light_pdf > 0.0)) {
         return vec3(0.0);
     }
-    bool double_sided = is_double_sided(triangle_shading[light.index].material);
+    bool double_sided = is_double_sided(load_triangle_shading(light.index).material);
     float bsdf_dir = bsdf_pdf(surf, wo, wi) * q;
     float bsdf_rev = bsdf_pdf(surf, wi, wo) * q;
     // s = 0 over this one: BSDF sampling reaching the light point (solid angle at z).

@@ -54,6 +54,7 @@ struct TriangleShading {
     vec3 c0;
     vec3 c1;
     vec3 c2;
+    uint _pad[3];
 };
 
 struct Material {
@@ -104,6 +105,7 @@ struct Light {
     float cdf;
     float pick_probability;
     float area;
+    uint _pad[3];
 };
 
 struct PunctualLight {

@@ -4,9 +4,17 @@
 // wrong or missing sentinel (tests/gpu_layout.rs).
 #version 460
 #extension GL_EXT_shader_explicit_arithmetic_types_float64 : require
+// Built with SCENE_PROBE (kernel "scene_probe", and "scene_probe_texel" with texel reads)
+// it writes record 1 of each scene array that scene.glsl's accessors read instead, so
+// both builds' accessors are checked against layout.rs.
+#ifdef SCENE_PROBE
+#include "scene.glsl"
+#else
 #include "layout.glsl"
+#endif
 
 layout(local_size_x = 1) in;
+#ifndef SCENE_PROBE
 layout(scalar, set = 0, binding = BINDING_PROBE_IN) readonly buffer ProbeIn {
     FilmPixel film;
     FrameParams frame;
@@ -35,6 +43,7 @@ layout(scalar, set = 0, binding = BINDING_PROBE_IN) readonly buffer ProbeIn {
     TriangleHit triangle_hit;
     ShadowRay shadow_ray;
 } probe;
+#endif
 layout(scalar, set = 0, binding = BINDING_PROBE_OUT) writeonly buffer ProbeOut { uint words[]; };
 
 uint k = 0u;
@@ -44,6 +53,42 @@ void V(vec3 v) { F(v.x); F(v.y); F(v.z); }
 void V4(vec4 v) { V(v.xyz); F(v.w); }
 void D(double d) { uvec2 w = unpackDouble2x32(d); U(w.x); U(w.y); }
 
+void triangle_words(Triangle t) { V4(t.v0); V4(t.v1); V4(t.v2); }
+
+void shading_words(TriangleShading s) {
+    V(s.n0); V(s.n1); V(s.n2);
+    U(s.material); F(s.light_pdf_area); U(s.source_index);
+    V(s.c0); V(s.c1); V(s.c2);
+    U(s._pad[0]); U(s._pad[1]); U(s._pad[2]);
+}
+
+void material_words(Material m) {
+    V(m.base_color); F(m.alpha); V(m.emission); F(m.metallic);
+    V(m.specular_color); F(m.roughness); F(m.ior); F(m.specular);
+    F(m.transmission); F(m.alpha_cutoff); F(m.normal_scale); U(m.flags);
+    U(uint(m.base_color_texture)); U(uint(m.metallic_roughness_texture));
+    U(uint(m.normal_texture)); U(uint(m.emissive_texture));
+    F(m.reflectance); V(m.absorption);
+    U(m._pad[0]); U(m._pad[1]);
+}
+
+void light_words(Light l) {
+    U(l.kind); U(l.index); F(l.cdf); F(l.pick_probability); F(l.area);
+    U(l._pad[0]); U(l._pad[1]); U(l._pad[2]);
+}
+
+#ifdef SCENE_PROBE
+void main() {
+    for (uint w = 0u; w < 5u; w++) {
+        uvec4 q = bvh_node_word(5u + w);
+        U(q.x); U(q.y); U(q.z); U(q.w);
+    }
+    triangle_words(load_triangle(1u));
+    shading_words(load_triangle_shading(1u));
+    material_words(load_material(1u));
+    light_words(load_light(1u));
+}
+#else
 void main() {
     D(probe.film.radiance_sum.x); D(probe.film.radiance_sum.y); D(probe.film.radiance_sum.z); D(probe.film.paths);
 
@@ -56,19 +101,11 @@ void main() {
     U(probe.dispatch.bounce_count); U(probe.dispatch.flags); U(probe.dispatch.pixel_offset);
     U(probe.dispatch.pixel_count); U(probe.dispatch.sample_base); U(probe.dispatch.sample_count);
 
-    V4(probe.triangle.v0); V4(probe.triangle.v1); V4(probe.triangle.v2);
+    triangle_words(probe.triangle);
 
-    V(probe.shading.n0); V(probe.shading.n1); V(probe.shading.n2);
-    U(probe.shading.material); F(probe.shading.light_pdf_area); U(probe.shading.source_index);
-    V(probe.shading.c0); V(probe.shading.c1); V(probe.shading.c2);
+    shading_words(probe.shading);
 
-    V(probe.material.base_color); F(probe.material.alpha); V(probe.material.emission); F(probe.material.metallic);
-    V(probe.material.specular_color); F(probe.material.roughness); F(probe.material.ior); F(probe.material.specular);
-    F(probe.material.transmission); F(probe.material.alpha_cutoff); F(probe.material.normal_scale); U(probe.material.flags);
-    U(uint(probe.material.base_color_texture)); U(uint(probe.material.metallic_roughness_texture));
-    U(uint(probe.material.normal_texture)); U(uint(probe.material.emissive_texture));
-    F(probe.material.reflectance); V(probe.material.absorption);
-    U(probe.material._pad[0]); U(probe.material._pad[1]);
+    material_words(probe.material);
 
     U(probe.texture_ref.texel_offset); U(probe.texture_ref.width); U(probe.texture_ref.height);
     U(probe.texture_ref.flags); U(probe.texture_ref.texcoord); F(probe.texture_ref.m0.x); F(probe.texture_ref.m0.y);
@@ -81,7 +118,7 @@ void main() {
     F(probe.uvs.t2.x); F(probe.uvs.t2.y); F(probe.uvs.t2.z); F(probe.uvs.t2.w);
     V(probe.uvs.alpha);
 
-    U(probe.light.kind); U(probe.light.index); F(probe.light.cdf); F(probe.light.pick_probability); F(probe.light.area);
+    light_words(probe.light);
 
     V(probe.punctual.position); U(probe.punctual.kind); V(probe.punctual.direction); F(probe.punctual.inv_range);
     V(probe.punctual.intensity); F(probe.punctual.cone_scale); F(probe.punctual.cone_offset);
@@ -139,3 +176,4 @@ void main() {
     V(probe.shadow_ray.origin); F(probe.shadow_ray.tmax); V(probe.shadow_ray.direction); U(probe.shadow_ray.slot);
     V(probe.shadow_ray.contribution);
 }
+#endif

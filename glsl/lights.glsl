@@ -35,7 +35,7 @@ uint pick_light(float u) {
     uint hi = frame.light_count - 1u;
     while (lo < hi) {
         uint mid = (lo + hi) / 2u;
-        if (lights[mid].cdf > u) {
+        if (load_light(mid).cdf > u) {
             hi = mid;
         } else {
             lo = mid + 1u;
@@ -59,7 +59,7 @@ vec3 light_triangle_point(Light light, vec2 b, out vec3 normal, out float pdf_ar
 
 LightSample sample_light_point(vec3 from, Light light, vec2 u) {
     LightSample ls;
-    Material lm = materials[triangle_shading[light.index].material];
+    Material lm = load_material(load_triangle_shading(light.index).material);
     vec2 b = sample_triangle(u.x, u.y);
     ls.b = b;
     ls.position = light_triangle_point(light, b, ls.normal, ls.pdf_area);
@@ -222,8 +222,8 @@ struct LightEmission {
 
 LightEmission sample_light_emission(float u_pick, vec2 u_point, float u_side, vec2 u_direction) {
     LightEmission e;
-    Light light = lights[pick_light(u_pick)];
-    Material lm = materials[triangle_shading[light.index].material];
+    Light light = load_light(pick_light(u_pick));
+    Material lm = load_material(load_triangle_shading(light.index).material);
     vec2 b = sample_triangle(u_point.x, u_point.y);
     e.triangle = light.index;
     e.b = b;

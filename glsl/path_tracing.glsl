@@ -174,7 +174,7 @@ NextEvent next_event(inout PathState s, Surface surf, vec3 wo) {
     u.x = random_float(s.rng);
     u.y = random_float(s.rng);
     vec3 origin = offset_ray_origin(surf.position, surf.geometric_normal);
-    Light light = lights[pick_light(u_pick)];
+    Light light = load_light(pick_light(u_pick));
     if (HAS_PUNCTUAL_LIGHTS && light.kind == LIGHT_KIND_PUNCTUAL) {
         return next_event_punctual(surf, wo, origin, light);
     }
@@ -212,7 +212,7 @@ void shade_hit(inout PathState s, vec3 ray_dir, TriangleHit h) {
     if (HAS_TRANSMISSION && (s.flags & PATH_IN_MEDIUM) != 0u) {
         // Beer-Lambert over the segment travelled inside the solid (KHR_materials_volume:
         // attenuationColor^(t / attenuationDistance) = exp(-sigma_a t)).
-        s.throughput *= exp(-materials[s.flags >> PATH_MEDIUM_SHIFT].absorption * h.t);
+        s.throughput *= exp(-load_material(s.flags >> PATH_MEDIUM_SHIFT).absorption * h.t);
     }
     Surface surf = surface_at(h, ray_dir);
     if (surf.back_of_one_sided) {

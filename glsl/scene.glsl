@@ -18,14 +18,20 @@ const bool HAS_ENVIRONMENT = (SCENE_FEATURES & FEATURE_ENVIRONMENT) != 0u;
 
 // A uniform block (src/gpu/resources.rs uniform_block): every invocation reads it alike.
 layout(scalar, set = 0, binding = BINDING_FRAME) uniform FrameBuffer { FrameParams frame; };
-// CwBvhNode (obvhs, 80 bytes) read as five uvec4, and the 48-byte triangles. Every
-// kernel reads them through bvh_node_word / bvh_node_count / load_triangle. Built with
+// The scene arrays every trace reads (BVH nodes, triangles, shading, materials, lights),
+// through accessors: bvh_node_word (a CwBvhNode of obvhs is five uvec4), bvh_node_count,
+// load_triangle, load_triangle_shading, load_material, load_light. Built with
 // SCENE_TEXEL_BUFFERS (the "_texel" SPIR-V, src/render/kernels.rs scene_kernel) they
-// are uniform texel buffers: llvmpipe gathers a texel fetch for its 8 lanes, where it
-// loads a storage buffer lane by lane (PR 25% faster, docs/results/lavapipe/cpu-peer).
+// are uniform texel buffers of uvec4: llvmpipe gathers a texel fetch for its 8 lanes,
+// where it loads a storage buffer lane by lane (docs/results/lavapipe/cpu-peer). Each
+// record is a whole number of texels (layout.rs pads them); the decoders read its
+// words in layout.glsl's order, and tests/gpu_layout.rs checks both builds' accessors.
 #ifdef SCENE_TEXEL_BUFFERS
 layout(set = 0, binding = BINDING_BVH_NODES) uniform usamplerBuffer bvh_node_texels;
 layout(set = 0, binding = BINDING_TRIANGLES) uniform usamplerBuffer triangle_texels;
+layout(set = 0, binding = BINDING_TRIANGLE_SHADING) uniform usamplerBuffer triangle_shading_texels;
+layout(set = 0, binding = BINDING_MATERIALS) uniform usamplerBuffer material_texels;
+layout(set = 0, binding = BINDING_LIGHTS) uniform usamplerBuffer light_texels;
 uvec4 bvh_node_word(uint i) { return texelFetch(bvh_node_texels, int(i)); }
 // Whole nodes only: an empty BVH is bound as one zero texel (create_buffer's minimum).
 uint bvh_node_count() { return uint(textureSize(bvh_node_texels)) / 5u; }
@@ -36,16 +42,77 @@ Triangle load_triangle(uint i) {
     t.v2 = uintBitsToFloat(texelFetch(triangle_texels, int(3u * i + 2u)));
     return t;
 }
+// Word k (a constant) of record i, `texels` texels long, of `buf`. Repeated fetches of
+// one texel are one fetch after common-subexpression elimination.
+#define RECORD_WORD(buf, texels, i, k) texelFetch(buf, int((i) * (texels) + (k) / 4u))[(k) % 4u]
+#define RECORD_FLOAT(buf, texels, i, k) uintBitsToFloat(RECORD_WORD(buf, texels, i, k))
+#define RECORD_VEC3(buf, texels, i, k) \
+    vec3(RECORD_FLOAT(buf, texels, i, k), RECORD_FLOAT(buf, texels, i, k + 1u), RECORD_FLOAT(buf, texels, i, k + 2u))
+TriangleShading load_triangle_shading(uint i) {
+    TriangleShading s;
+    s.n0 = RECORD_VEC3(triangle_shading_texels, 6u, i, 0u);
+    s.n1 = RECORD_VEC3(triangle_shading_texels, 6u, i, 3u);
+    s.n2 = RECORD_VEC3(triangle_shading_texels, 6u, i, 6u);
+    s.material = RECORD_WORD(triangle_shading_texels, 6u, i, 9u);
+    s.light_pdf_area = RECORD_FLOAT(triangle_shading_texels, 6u, i, 10u);
+    s.source_index = RECORD_WORD(triangle_shading_texels, 6u, i, 11u);
+    s.c0 = RECORD_VEC3(triangle_shading_texels, 6u, i, 12u);
+    s.c1 = RECORD_VEC3(triangle_shading_texels, 6u, i, 15u);
+    s.c2 = RECORD_VEC3(triangle_shading_texels, 6u, i, 18u);
+    for (uint k = 0u; k < 3u; k++) {
+        s._pad[k] = RECORD_WORD(triangle_shading_texels, 6u, i, 21u + k);
+    }
+    return s;
+}
+Material load_material(uint i) {
+    Material m;
+    m.base_color = RECORD_VEC3(material_texels, 7u, i, 0u);
+    m.alpha = RECORD_FLOAT(material_texels, 7u, i, 3u);
+    m.emission = RECORD_VEC3(material_texels, 7u, i, 4u);
+    m.metallic = RECORD_FLOAT(material_texels, 7u, i, 7u);
+    m.specular_color = RECORD_VEC3(material_texels, 7u, i, 8u);
+    m.roughness = RECORD_FLOAT(material_texels, 7u, i, 11u);
+    m.ior = RECORD_FLOAT(material_texels, 7u, i, 12u);
+    m.specular = RECORD_FLOAT(material_texels, 7u, i, 13u);
+    m.transmission = RECORD_FLOAT(material_texels, 7u, i, 14u);
+    m.alpha_cutoff = RECORD_FLOAT(material_texels, 7u, i, 15u);
+    m.normal_scale = RECORD_FLOAT(material_texels, 7u, i, 16u);
+    m.flags = RECORD_WORD(material_texels, 7u, i, 17u);
+    m.base_color_texture = int(RECORD_WORD(material_texels, 7u, i, 18u));
+    m.metallic_roughness_texture = int(RECORD_WORD(material_texels, 7u, i, 19u));
+    m.normal_texture = int(RECORD_WORD(material_texels, 7u, i, 20u));
+    m.emissive_texture = int(RECORD_WORD(material_texels, 7u, i, 21u));
+    m.reflectance = RECORD_FLOAT(material_texels, 7u, i, 22u);
+    m.absorption = RECORD_VEC3(material_texels, 7u, i, 23u);
+    m._pad[0] = RECORD_WORD(material_texels, 7u, i, 26u);
+    m._pad[1] = RECORD_WORD(material_texels, 7u, i, 27u);
+    return m;
+}
+Light load_light(uint i) {
+    Light l;
+    l.kind = RECORD_WORD(light_texels, 2u, i, 0u);
+    l.index = RECORD_WORD(light_texels, 2u, i, 1u);
+    l.cdf = RECORD_FLOAT(light_texels, 2u, i, 2u);
+    l.pick_probability = RECORD_FLOAT(light_texels, 2u, i, 3u);
+    l.area = RECORD_FLOAT(light_texels, 2u, i, 4u);
+    for (uint k = 0u; k < 3u; k++) {
+        l._pad[k] = RECORD_WORD(light_texels, 2u, i, 5u + k);
+    }
+    return l;
+}
 #else
 layout(scalar, set = 0, binding = BINDING_BVH_NODES) readonly buffer BvhNodes { uvec4 bvh_nodes[]; };
 layout(scalar, set = 0, binding = BINDING_TRIANGLES) readonly buffer Triangles { Triangle triangles[]; };
-uvec4 bvh_node_word(uint i) { return bvh_nodes[i]; }
-uint bvh_node_count() { return uint(bvh_nodes.length()) / 5u; }
-Triangle load_triangle(uint i) { return triangles[i]; }
-#endif
 layout(scalar, set = 0, binding = BINDING_TRIANGLE_SHADING) readonly buffer TriangleShadings { TriangleShading triangle_shading[]; };
 layout(scalar, set = 0, binding = BINDING_MATERIALS) readonly buffer Materials { Material materials[]; };
 layout(scalar, set = 0, binding = BINDING_LIGHTS) readonly buffer Lights { Light lights[]; };
+uvec4 bvh_node_word(uint i) { return bvh_nodes[i]; }
+uint bvh_node_count() { return uint(bvh_nodes.length()) / 5u; }
+Triangle load_triangle(uint i) { return triangles[i]; }
+TriangleShading load_triangle_shading(uint i) { return triangle_shading[i]; }
+Material load_material(uint i) { return materials[i]; }
+Light load_light(uint i) { return lights[i]; }
+#endif
 // Textures (read only under HAS_TEXTURES / HAS_NORMAL_MAPS / HAS_ALPHA; a scene without
 // them binds one-element stand-ins).
 layout(scalar, set = 0, binding = BINDING_TEXTURE_REFS) readonly buffer TextureRefs { TextureRef texture_refs[]; };

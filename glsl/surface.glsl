@@ -52,7 +52,7 @@ vec3 triangle_normal(uint triangle_index) {
 
 // Whether a ray along `ray_dir` sees the black back of a one-sided triangle.
 bool hits_back_of_one_sided(uint triangle_index, vec3 ray_dir) {
-    Material mat = materials[triangle_shading[triangle_index].material];
+    Material mat = load_material(load_triangle_shading(triangle_index).material);
     return dot(triangle_normal(triangle_index), ray_dir) >= 0.0
         && (mat.flags & MATERIAL_DOUBLE_SIDED) == 0u;
 }
@@ -89,8 +89,8 @@ vec3 normal_mapped(Material mat, uint tri, float b1, float b2, vec3 n, vec3 ng) 
 
 Surface surface_at(TriangleHit h, vec3 ray_dir) {
     Triangle tri = load_triangle(h.triangle);
-    TriangleShading sh = triangle_shading[h.triangle];
-    Material mat = materials[sh.material];
+    TriangleShading sh = load_triangle_shading(h.triangle);
+    Material mat = load_material(sh.material);
     Surface s;
     float b0 = 1.0 - h.b1 - h.b2;
     s.position = tri.v0.xyz * b0 + tri.v1.xyz * h.b1 + tri.v2.xyz * h.b2;

@@ -109,7 +109,7 @@ float alpha_hash(vec3 origin, vec3 direction, uint tri) {
 // alpha < alphaCutoff; BLEND lets the ray through with probability 1 - alpha
 // (stochastic transparency). Opaque materials never pass.
 bool alpha_passes(uint tri, float b1, float b2, vec3 origin, vec3 direction) {
-    Material mat = materials[triangle_shading[tri].material];
+    Material mat = load_material(load_triangle_shading(tri).material);
     if ((mat.flags & (MATERIAL_ALPHA_MASK | MATERIAL_ALPHA_BLEND)) == 0u) {
         return false;
     }

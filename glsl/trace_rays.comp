@@ -19,7 +19,7 @@ void trace_one(uint i) {
     TriangleHit h = trace_bvh(r.origin, r.direction, r.tmin, r.tmax, ANY_HIT);
     Hit out_hit;
     out_hit.t = h.t;
-    out_hit.triangle = h.triangle == 0xffffffffu ? 0xffffffffu : triangle_shading[h.triangle].source_index;
+    out_hit.triangle = h.triangle == 0xffffffffu ? 0xffffffffu : load_triangle_shading(h.triangle).source_index;
     out_hit.normal = vec3(0.0);
     out_hit.albedo = vec3(0.0);
     if (h.triangle != 0xffffffffu) {

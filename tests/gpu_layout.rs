@@ -115,3 +115,81 @@ fn every_field_of_every_struct_round_trips_through_the_gpu() {
     );
     common::assert_clean(&ctx);
 }
+
+/// The scene arrays that the kernels read through glsl/scene.glsl's accessors (as storage
+/// buffers on GPUs, as texel buffers on llvmpipe): record 1 of each, read through either
+/// build's accessors, comes back word for word in layout.rs's order.
+#[test]
+fn the_scene_accessors_read_every_field_in_both_builds() {
+    // (name, slot, record bytes): a CwBvhNode is 80 bytes.
+    let arrays = [
+        ("BVH node", binding::BVH_NODES, 80),
+        ("Triangle", binding::TRIANGLES, size_of::<Triangle>()),
+        (
+            "TriangleShading",
+            binding::TRIANGLE_SHADING,
+            size_of::<TriangleShading>(),
+        ),
+        ("Material", binding::MATERIALS, size_of::<Material>()),
+        ("Light", binding::LIGHTS, size_of::<Light>()),
+    ];
+    for texel_reads in [false, true] {
+        let ctx = common::gpu_with_reads(Some(texel_reads));
+        // Three records of each array, every word a distinct normal float (1 + i).
+        let mut next = 0u32;
+        let mut inputs = Vec::new();
+        for &(_, _, bytes) in &arrays {
+            let words: Vec<u32> = (0..3 * bytes / 4)
+                .map(|_| {
+                    next += 1;
+                    (next as f32).to_bits()
+                })
+                .collect();
+            inputs.push(words);
+        }
+        let buffers: Vec<_> = arrays
+            .iter()
+            .zip(&inputs)
+            .map(|(&(name, _, _), words)| ctx.create_buffer_with(name, words).unwrap())
+            .collect();
+        let expected: Vec<(&str, usize, u32)> = arrays
+            .iter()
+            .zip(&inputs)
+            .flat_map(|(&(name, _, bytes), words)| {
+                let record = bytes / 4;
+                (0..record).map(move |k| (name, k, words[record + k]))
+            })
+            .collect();
+        let probe_out = ctx
+            .create_buffer("probe out", (expected.len() as u64 + 4) * 4)
+            .unwrap();
+        ctx.fill_buffer(&probe_out, SENTINEL).unwrap();
+        let kernel = pathregen::render::kernels::scene_probe(&ctx).unwrap();
+        let mut bound: Vec<(u32, &pathregen::gpu::Buffer)> = arrays
+            .iter()
+            .zip(&buffers)
+            .map(|(&(_, slot, _), b)| (slot, b))
+            .collect();
+        bound.push((binding::PROBE_OUT, &probe_out));
+        let group = ctx.bind_group(&kernel, &bound).unwrap();
+        ctx.submit(|rec| {
+            rec.dispatch(&kernel, &group, &[], 1);
+            Ok(())
+        })
+        .unwrap();
+        let out: Vec<u32> = ctx.download(&probe_out).unwrap();
+        for (i, &(name, k, want)) in expected.iter().enumerate() {
+            assert_eq!(
+                out[i], want,
+                "texel reads {texel_reads}: {name}: word {k} of record 1 came back as {:#x}, expected {want:#x}",
+                out[i]
+            );
+        }
+        assert!(
+            out[expected.len()..].iter().all(|&w| w == SENTINEL),
+            "texel reads {texel_reads}: the probe wrote past the last record"
+        );
+        drop(group);
+        common::assert_clean(&ctx);
+    }
+}

@@ -96,6 +96,7 @@ impl EmitterTables {
                 cdf: cdf as f32,
                 pick_probability: p as f32,
                 area,
+                _pad: [0; 3],
             });
         }
         if let Some(last) = lights.last_mut() {

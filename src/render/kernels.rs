@@ -38,6 +38,7 @@ pub const ACCUMULATE_FILM: &[u8] = spirv!("accumulate_film");
 pub const WAVEFRONT: SceneSpirv = scene_spirv!("wavefront");
 pub const TRACE_RAYS: SceneSpirv = scene_spirv!("trace_rays");
 pub const PRIMARY_AOV: SceneSpirv = scene_spirv!("primary_aov");
+pub const SCENE_PROBE: SceneSpirv = scene_spirv!("scene_probe");
 pub const LAYOUT_PROBE: &[u8] = spirv!("layout_probe");
 pub const DEBUG_STALL: &[u8] = spirv!("debug_stall");
 pub const BSDF_PROBE: &[u8] = spirv!("bsdf_probe");
@@ -61,14 +62,29 @@ const SCENE: [u32; 9] = [
 
 /// The read-only scene arrays that a texel-read kernel (glsl/scene.glsl under
 /// SCENE_TEXEL_BUFFERS) reads through uniform texel buffers.
-const TEXEL_READ_ARRAYS: [u32; 2] = [b::BVH_NODES, b::TRIANGLES];
+const TEXEL_READ_ARRAYS: [u32; 5] = [
+    b::BVH_NODES,
+    b::TRIANGLES,
+    b::TRIANGLE_SHADING,
+    b::MATERIALS,
+    b::LIGHTS,
+];
 
 /// The SPIR-V and the scene bindings of a scene kernel on `ctx`: its texel-read
 /// variant, with TEXEL_READ_ARRAYS marked as texel buffers, where `Context::texel_reads`
 /// is set; else the storage-buffer build.
 fn scene_kernel(ctx: &Context, spirv: SceneSpirv) -> (&'static [u8], Vec<u32>) {
+    scene_kernel_with(ctx, spirv, &SCENE)
+}
+
+/// As [`scene_kernel`], for a kernel with these `bindings`.
+fn scene_kernel_with(
+    ctx: &Context,
+    spirv: SceneSpirv,
+    bindings: &[u32],
+) -> (&'static [u8], Vec<u32>) {
     if ctx.texel_reads() {
-        let bindings = SCENE
+        let marked = bindings
             .iter()
             .map(|&s| {
                 if TEXEL_READ_ARRAYS.contains(&s) {
@@ -78,9 +94,9 @@ fn scene_kernel(ctx: &Context, spirv: SceneSpirv) -> (&'static [u8], Vec<u32>) {
                 }
             })
             .collect();
-        (spirv.texel, bindings)
+        (spirv.texel, marked)
     } else {
-        (spirv.storage, SCENE.to_vec())
+        (spirv.storage, bindings.to_vec())
     }
 }
 
@@ -317,6 +333,15 @@ pub fn layout_probe(ctx: &Context) -> GpuResult<Kernel> {
         0,
         &[],
     )
+}
+
+/// Writes record 1 of each array that glsl/scene.glsl's accessors read (TEXEL_READ_ARRAYS)
+/// to PROBE_OUT, through the accessors of this context's build (tests/gpu_layout.rs).
+pub fn scene_probe(ctx: &Context) -> GpuResult<Kernel> {
+    let mut bindings = TEXEL_READ_ARRAYS.to_vec();
+    bindings.push(b::PROBE_OUT);
+    let (code, bindings) = scene_kernel_with(ctx, SCENE_PROBE, &bindings);
+    Kernel::new(ctx, "scene_probe", code, &bindings, 0, &[])
 }
 
 /// Spins until the watchdog releases it (testing crash markers).

@@ -88,6 +88,8 @@ pub struct TriangleShading {
     pub c0: [f32; 3],
     pub c1: [f32; 3],
     pub c2: [f32; 3],
+    /// To six whole 16-byte texels (texel reads, glsl/scene.glsl).
+    pub _pad: [u32; 3],
 }
 
 /// The glTF metallic-roughness material (binding MATERIALS); see
@@ -174,6 +176,8 @@ pub struct Light {
     pub pick_probability: f32,
     /// Triangle area (TRIANGLE; 0 otherwise).
     pub area: f32,
+    /// To two whole 16-byte texels (texel reads, glsl/scene.glsl).
+    pub _pad: [u32; 3],
 }
 
 /// A KHR_lights_punctual light (binding PUNCTUAL_LIGHTS), in the renderer's radiometric
@@ -516,7 +520,7 @@ const _: () = {
     assert!(offset_of!(FrameParams, projection) == 88);
     assert!(size_of::<DispatchParams>() == 36);
     assert!(size_of::<Triangle>() == 48);
-    assert!(size_of::<TriangleShading>() == 84);
+    assert!(size_of::<TriangleShading>() == 96);
     assert!(offset_of!(TriangleShading, material) == 36);
     assert!(offset_of!(TriangleShading, c0) == 48);
     assert!(size_of::<Material>() == 112);
@@ -529,7 +533,7 @@ const _: () = {
     assert!(size_of::<TriangleUvs>() == 108);
     assert!(offset_of!(TriangleUvs, t0) == 48);
     assert!(offset_of!(TriangleUvs, alpha) == 96);
-    assert!(size_of::<Light>() == 20);
+    assert!(size_of::<Light>() == 32);
     assert!(size_of::<PunctualLight>() == 52);
     assert!(offset_of!(PunctualLight, inv_range) == 28);
     assert!(offset_of!(PunctualLight, cone_scale) == 44);

@@ -139,6 +139,7 @@ impl<'c> Renderer<'c> {
                     c0: t.colors[0].into(),
                     c1: t.colors[1].into(),
                     c2: t.colors[2].into(),
+                    _pad: [0; 3],
                 }
             })
             .collect();

@@ -415,6 +415,7 @@ pub const KERNEL_SOURCES: &[(&str, &str, &[&str])] = &[
     ("primary_aov", "primary_aov.comp", &[]),
     ("bilateral_filter", "bilateral_filter.comp", &[]),
     ("layout_probe", "layout_probe.comp", &[]),
+    ("scene_probe", "layout_probe.comp", &["SCENE_PROBE"]),
     ("debug_stall", "debug_stall.comp", &[]),
     ("bsdf_probe", "bsdf_probe.comp", &[]),
     ("driver_rt_trace_rays", "driver_rt_trace_rays.rgen", &[]),
@@ -435,5 +436,6 @@ pub const TEXEL_READ_KERNELS: &[&str] = &[
     "wavefront",
     "trace_rays",
     "primary_aov",
+    "scene_probe",
 ];
 pub const TEXEL_READS_DEFINE: &str = "SCENE_TEXEL_BUFFERS";
