@@ -40,13 +40,7 @@ fn reads_agree(what: &str, scene: &Scene, spp: u32) {
             "{what}, {name}: rays and paths, storage against texel reads"
         );
         assert!(a.mean().iter().all(|&m| m > 0.0), "{what}, {name}: black");
-        let mut worst = 0f64;
-        for (x, y) in a.pixels.iter().zip(&b.pixels) {
-            for c in 0..3 {
-                let (x, y) = (x[c] as f64, y[c] as f64);
-                worst = worst.max((x - y).abs() / (1e-6 + 1e-4 * x.abs()));
-            }
-        }
+        let worst = common::worst_pixel_difference(&b, &a);
         assert!(
             worst <= 1.0,
             "{what}, {name}: a pixel differs by {worst:.2}x the tolerance between the reads"

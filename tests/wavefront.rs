@@ -55,13 +55,7 @@ fn wavefront_matches_pr(what: &str, scene: &Scene, spp: u32) {
         "{what}: rays and paths of the wavefront against PR"
     );
     assert!(pr.mean().iter().all(|&m| m > 0.0), "{what}: a black image");
-    let mut worst = 0f64;
-    for (a, b) in wf.pixels.iter().zip(&pr.pixels) {
-        for c in 0..3 {
-            let (a, b) = (a[c] as f64, b[c] as f64);
-            worst = worst.max((a - b).abs() / (1e-6 + 1e-4 * b.abs()));
-        }
-    }
+    let worst = common::worst_pixel_difference(&wf, &pr);
     assert!(
         worst <= 1.0,
         "{what}: a pixel differs by {worst:.2}x the tolerance"

@@ -65,6 +65,21 @@ impl AsRef<Path> for ScratchFile {
     }
 }
 
+/// The largest difference between the pixels of `a` and `b`, in units of
+/// 1e-6 + 1e-4 |b| (float rounding between two builds of one estimator): at most 1
+/// where they agree.
+#[allow(dead_code)]
+pub fn worst_pixel_difference(a: &pathregen::output::Image, b: &pathregen::output::Image) -> f64 {
+    let mut worst = 0f64;
+    for (x, y) in a.pixels.iter().zip(&b.pixels) {
+        for c in 0..3 {
+            let (x, y) = (x[c] as f64, y[c] as f64);
+            worst = worst.max((x - y).abs() / (1e-6 + 1e-4 * y.abs()));
+        }
+    }
+    worst
+}
+
 /// A Vulkan context with validation layers on. Call [`assert_clean`] at the end: any
 /// validation message fails the test.
 pub fn gpu() -> Context {
