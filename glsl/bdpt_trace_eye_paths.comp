@@ -31,7 +31,7 @@ layout(constant_id = 0) const bool ALLOW_REGENERATION = false;
 layout(push_constant) uniform Push { DispatchParams dispatch; };
 layout(scalar, set = 0, binding = BINDING_PATH_STATES) buffer EyePathStates { SubpathState path_states[]; };
 layout(scalar, set = 0, binding = BINDING_SAMPLE_RESULTS) writeonly buffer SampleResults { SampleResult sample_results[]; };
-layout(scalar, set = 0, binding = BINDING_SAMPLE_POOL) buffer SamplePool { uint next_job; };
+#include "job_pool.glsl"
 layout(scalar, set = 0, binding = BINDING_COUNTERS) buffer CounterBuffer { Counters counters; };
 #ifdef PROFILE
 layout(scalar, set = 0, binding = BINDING_PROFILE_COUNTERS) buffer ProfileCounters {
@@ -341,8 +341,12 @@ void main() {
         bool pool_drained = false;
         if (lane_active) {
             trace_bounce(s);
-            if (ALLOW_REGENERATION && (s.flags & PATH_ALIVE) == 0u) {
-                uint job = atomicAdd(next_job, 1u);
+        }
+        // §3.1: a lane whose eye subpath ended starts the pool's next job.
+        bool ended = ALLOW_REGENERATION && lane_active && (s.flags & PATH_ALIVE) == 0u;
+        if (ALLOW_REGENERATION) {
+            uint job = take_jobs(ended);
+            if (ended) {
                 if (job < job_count()) {
                     s.restarts += 1u;
                     start_job(s, job);

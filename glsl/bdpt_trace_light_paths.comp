@@ -26,7 +26,7 @@ layout(constant_id = 0) const bool ALLOW_REGENERATION = false;
 layout(push_constant) uniform Push { DispatchParams dispatch; };
 layout(scalar, set = 0, binding = BINDING_PATH_STATES) buffer LightPathStates { SubpathState path_states[]; };
 // Next light subpath to hand out; the host sets it to the lane count before a batch.
-layout(scalar, set = 0, binding = BINDING_SAMPLE_POOL) buffer LightPool { uint next_job; };
+#include "job_pool.glsl"
 layout(scalar, set = 0, binding = BINDING_COUNTERS) buffer CounterBuffer { Counters counters; };
 layout(scalar, set = 0, binding = BINDING_SPLAT_FILM) buffer SplatFilm { SplatPixel splat_film[]; };
 
@@ -248,12 +248,14 @@ void main() {
         }
         if (lane_active) {
             trace_light_bounce(s);
-            if (ALLOW_REGENERATION && (s.flags & PATH_ALIVE) == 0u) {
-                uint job = atomicAdd(next_job, 1u);
-                if (job < job_count()) {
-                    s.restarts += 1u;
-                    start_light_path(s, job);
-                }
+        }
+        // §3.1: a lane whose light subpath ended starts the pool's next one.
+        bool ended = ALLOW_REGENERATION && lane_active && (s.flags & PATH_ALIVE) == 0u;
+        if (ALLOW_REGENERATION) {
+            uint job = take_jobs(ended);
+            if (ended && job < job_count()) {
+                s.restarts += 1u;
+                start_light_path(s, job);
             }
         }
     }

@@ -8,14 +8,13 @@
 
 #include "bsdf.glsl"
 #include "camera.glsl"
+#include "job_pool.glsl"
 #include "lights.glsl"
 #include "sampling.glsl"
 #include "surface.glsl"
 
 layout(push_constant) uniform Push { DispatchParams dispatch; };
 layout(scalar, set = 0, binding = BINDING_SAMPLE_RESULTS) writeonly buffer SampleResults { SampleResult sample_results[]; };
-// Next job to hand out; the host sets it to the lane count before a batch.
-layout(scalar, set = 0, binding = BINDING_SAMPLE_POOL) buffer SamplePool { uint next_job; };
 layout(scalar, set = 0, binding = BINDING_COUNTERS) buffer CounterBuffer { Counters counters; };
 
 #define INFINITY uintBitsToFloat(0x7f800000u)

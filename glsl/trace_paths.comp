@@ -85,15 +85,21 @@ bool primary_is_dead_end(uint triangle_index, vec3 ray_dir) {
 // Set when this lane found the pool empty: the regeneration phase is over.
 bool pool_drained = false;
 
-void regenerate_path(inout PathState s) {
+// Called in uniform control flow; `ended` marks the lanes whose path just ended.
+void regenerate_path(inout PathState s, bool ended) {
     if (!reuses_primary_hit()) {
-        uint job = atomicAdd(next_job, 1u);
-        if (job < job_count()) {
-            s.restarts += 1u;
-            start_job(s, job);
-        } else {
-            pool_drained = true;
+        uint job = take_jobs(ended);
+        if (ended) {
+            if (job < job_count()) {
+                s.restarts += 1u;
+                start_job(s, job);
+            } else {
+                pool_drained = true;
+            }
         }
+        return;
+    }
+    if (!ended) {
         return;
     }
     if ((s.flags & PATH_LANE_DONE) != 0u) {
@@ -210,9 +216,9 @@ void main() {
         }
         if (lane_active) {
             trace_bounce(s);
-            if (ALLOW_REGENERATION && (s.flags & PATH_ALIVE) == 0u) {
-                regenerate_path(s);
-            }
+        }
+        if (ALLOW_REGENERATION) {
+            regenerate_path(s, lane_active && (s.flags & PATH_ALIVE) == 0u);
         }
         // Once the pool is empty, lanes would only idle as their paths end: the
         // subgroup leaves the regeneration phase and the closing phase (§3.3) finishes

@@ -106,17 +106,6 @@ uint append(uint count_word, bool wants) {
     return subgroupBroadcastFirst(base) + subgroupBallotExclusiveBitCount(ballot);
 }
 
-// The pool's next jobs for the lanes that want one, by the same compaction.
-uint take_jobs(bool wants) {
-    uvec4 ballot = subgroupBallot(wants);
-    uint n = subgroupBallotBitCount(ballot);
-    uint base = 0u;
-    if (subgroupElect() && n > 0u) {
-        base = atomicAdd(next_job, n);
-    }
-    return subgroupBroadcastFirst(base) + subgroupBallotExclusiveBitCount(ballot);
-}
-
 // Lane utilization of this stage: active and launched lanes, per subgroup.
 void count_lanes(bool busy) {
     uint active_lanes = subgroupBallotBitCount(subgroupBallot(busy));

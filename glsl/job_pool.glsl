@@ -1,0 +1,28 @@
+// The pool of jobs (pixel samples) that path regeneration (§3.1) hands out to lanes whose
+// paths ended: its counter, and take_jobs, which serves a whole subgroup with one atomic.
+#ifndef JOB_POOL_GLSL
+#define JOB_POOL_GLSL
+
+#extension GL_KHR_shader_subgroup_basic : require
+#extension GL_KHR_shader_subgroup_ballot : require
+
+#include "layout.glsl"
+
+// Next job to hand out; the host sets it to the lane count before a batch.
+layout(scalar, set = 0, binding = BINDING_SAMPLE_POOL) buffer SamplePool { uint next_job; };
+
+// The pool's next jobs for the lanes that `wants` one: one atomic per subgroup, each
+// lane's job by the ballot's prefix count (the lanes' order), where an atomic per lane
+// would contend on the one counter. Called in uniform control flow by the whole
+// subgroup; the job may be past the pool's end.
+uint take_jobs(bool wants) {
+    uvec4 ballot = subgroupBallot(wants);
+    uint n = subgroupBallotBitCount(ballot);
+    uint base = 0u;
+    if (subgroupElect() && n > 0u) {
+        base = atomicAdd(next_job, n);
+    }
+    return subgroupBroadcastFirst(base) + subgroupBallotExclusiveBitCount(ballot);
+}
+
+#endif
