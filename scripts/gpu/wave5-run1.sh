@@ -4,14 +4,15 @@
 # - an A/B on the whole bench (NO and PR included), alternating, of this binary ("head",
 #   FRAME a uniform block, scene arrays as storage buffers), the same binary with the
 #   scene arrays read through texel buffers ("head-texel", PATHREGEN_TEXEL_READS=1), and
-#   .gpu/binz/$V.gz (FRAME a storage buffer);
+#   the binaries of .gpu/binz/ named in $V: ssbo-frame (FRAME a storage buffer, built at
+#   5406021) and atomic-per-lane (one atomic per regenerating lane, built at 0ca7366);
 # - a small render with validation layers and texel reads;
 # - Sponza's and Sibenik's rays in separate processes with the GPU's clocks beside each,
 #   to see whether Sponza's 2x swing between processes follows the clocks.
 # Summaries land in $OUT as they come; full outputs in $OUT/wave5-run1.tar.gz at the end.
-#   V=ssbo-frame bash scripts/gpu/wave5-run1.sh     carry: .gl, .gpu, target/release/pathregen
+#   V="ssbo-frame atomic-per-lane" bash scripts/gpu/wave5-run1.sh     carry: .gl, .gpu, target/release/pathregen
 for f in .gl/*.deb; do dpkg -x $f / >/dev/null 2>&1; done; ldconfig
-V=${V:-ssbo-frame}
+V=${V:-ssbo-frame atomic-per-lane}
 S=$PWD/.gpu; mkdir -p /tmp/w /tmp/bin; B=$PWD/target/release/pathregen; cp $B /tmp/bin/head
 for v in $V; do gunzip -c $S/binz/$v.gz > /tmp/bin/$v; chmod +x /tmp/bin/$v; done
 $B devices > /dev/null 2>&1 || export VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
