@@ -135,7 +135,7 @@ pub struct RenderArgs {
     /// samples of the pixel) or lane (each lane's mean, weight one); docs/estimator.md.
     #[arg(long, value_enum, default_value_t = NormalizeArg::Pixel)]
     pub normalize: NormalizeArg,
-    /// Lane-bounces per dispatch (default by device: 2^24 GPU, 2^18 CPU).
+    /// Lane-bounces per dispatch (default by device: 2^24 GPU, 2^20 CPU).
     #[arg(long)]
     pub dispatch_budget: Option<u64>,
     #[command(flatten)]

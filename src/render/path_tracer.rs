@@ -23,9 +23,15 @@ use crate::output::Image;
 use crate::scene::Camera;
 use std::time::Instant;
 
-/// Lane-bounces per dispatch by default.
+/// Lane-bounces per dispatch by default. On lavapipe each dispatch costs some 5 ms
+/// besides its work, and each lane loads and stores its path state once a dispatch.
+/// Cornell box 256x256 (session 9, two runs each), 2^18 against 2^20: NO 64 spp
+/// 8.2-8.3 s against 5.7-5.9 s (longest dispatch 54-64 ms either way); PR 64 spp
+/// 3.5-3.6 s against 3.2 s (longest 115 against 300 ms); BDPT 16 spp 4.6 against
+/// 4.4-4.5 s; the wavefront, which sizes its own dispatches, unchanged. 2^22 gains PR
+/// 4% more at 0.7 s dispatches, which Ctrl-C and the viewer would wait on.
 const GPU_BUDGET: u64 = 1 << 24;
-const CPU_BUDGET: u64 = 1 << 18;
+const CPU_BUDGET: u64 = 1 << 20;
 /// Lanes of one batch (path state is 132 bytes a lane). NO gives each lane one sample,
 /// so it wants many; PR lanes take samples from the pool until it is empty, so about
 /// as many as the device keeps resident do (persistent threads, Aila and Laine 2009).
