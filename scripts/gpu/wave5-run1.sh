@@ -18,30 +18,33 @@ for v in $V; do gunzip -c $S/binz/$v.gz > /tmp/bin/$v; chmod +x /tmp/bin/$v; don
 $B devices > /dev/null 2>&1 || export VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
 $B devices > $OUT/devices.txt 2>&1; nvidia-smi -L >> $OUT/devices.txt 2>&1; head -3 $OUT/devices.txt
 clocks() { nvidia-smi --query-gpu=clocks.sm,clocks.mem,temperature.gpu,power.draw,pstate --format=csv,noheader 2>&1 | head -1; }
-timeout 60 $S/bin/rt_peer-test > /tmp/w/rt_peer-test.txt 2>&1; echo "rt_peer test rc $?" >> /tmp/w/rt_peer-test.txt
-tail -3 /tmp/w/rt_peer-test.txt > $OUT/rt_peer.txt
-echo "clocks before: $(clocks)" > $OUT/peer.txt
-timeout 150 $B bench --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --time 0.5 --spp 2 --peer driver-rt --kernel-stats --json /tmp/w/peer.json > /tmp/w/peer.md 2>&1
-grep -E "^\| (cornell|sib|spo)|check|driver-rt|trace_rays|regenerate_paths" /tmp/w/peer.md | cut -c1-260 >> $OUT/peer.txt
 ab_round() {
+  echo "round $1 clocks: $(clocks)" >> $OUT/ab.txt
   for v in head head-texel $V; do
     e=0; [ $v = head-texel ] && e=1
     PATHREGEN_TEXEL_READS=$e timeout 100 /tmp/bin/${v%-texel} bench --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --time 0.5 --spp 2 --json /tmp/w/ab-$v-$1.json > /tmp/w/ab-$v-$1.md 2>/dev/null
     grep -E '^\| (cornell|sib|spo)' /tmp/w/ab-$v-$1.md | cut -d'|' -f2,6-10 | tr -s ' ' | sed "s|^|$v $1 |" >> $OUT/ab.txt
   done
 }
+# The A/B first (what decides the defaults), then the rest, so that a call cut short
+# still brings back the comparison.
 ab_round 1
-ab_round 2
 PATHREGEN_VALIDATION=1 PATHREGEN_TEXEL_READS=1 timeout 60 $B render --mode pr --width 64 --height 64 --spp 4 -o /tmp/w/val.exr > /tmp/w/validation.txt 2>&1
 echo "rc $?" >> /tmp/w/validation.txt; tail -4 /tmp/w/validation.txt > $OUT/validation.txt
-# Sponza alone, then Sibenik alone, in separate processes (15 repeats of each set).
-for i in 1 2 3 4; do
+ab_round 2
+echo "clocks before: $(clocks)" > $OUT/peer.txt
+timeout 150 $B bench --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --time 0.5 --spp 2 --peer driver-rt --kernel-stats --json /tmp/w/peer.json > /tmp/w/peer.md 2>&1
+grep -E "^\| (cornell|sib|spo)|check|driver-rt|trace_rays|regenerate_paths" /tmp/w/peer.md | cut -c1-260 >> $OUT/peer.txt
+# Sponza alone, then Sibenik alone, in separate processes (15 repeats of each set), twice.
+for i in 1 2; do
   for sc in sponza-dabrovic sibenik; do
     c=$(clocks)
     timeout 60 $B bench --shared $S --scenes $sc --time 0.1 --spp 1 --repeats 15 --json /tmp/w/swing-$sc-$i.json > /tmp/w/swing-$sc-$i.md 2>/dev/null
     echo "$i $sc | $c | $(grep "^| $sc" /tmp/w/swing-$sc-$i.md | head -1 | cut -d'|' -f6-10 | tr -s ' ')" >> $OUT/swing.txt
   done
 done
+timeout 60 $S/bin/rt_peer-test > /tmp/w/rt_peer-test.txt 2>&1; echo "rt_peer test rc $?" >> /tmp/w/rt_peer-test.txt
+tail -3 /tmp/w/rt_peer-test.txt > $OUT/rt_peer.txt
 cp /tmp/w/peer.md $OUT/peer.md
 cd /tmp/w && tar czf $OUT/wave5-run1.tar.gz *
 echo "=== rt_peer"; cat $OUT/rt_peer.txt
