@@ -88,6 +88,7 @@ struct TextureRef {
     vec2 m0;
     vec2 m1;
     vec2 offset;
+    uint _pad;
 };
 
 struct TriangleUvs {
@@ -97,6 +98,7 @@ struct TriangleUvs {
     vec4 t1;
     vec4 t2;
     vec3 alpha;
+    uint _pad;
 };
 
 struct Light {

@@ -72,6 +72,19 @@ void material_words(Material m) {
     U(m._pad[0]); U(m._pad[1]);
 }
 
+void texture_ref_words(TextureRef r) {
+    U(r.texel_offset); U(r.width); U(r.height); U(r.flags); U(r.texcoord);
+    F(r.m0.x); F(r.m0.y); F(r.m1.x); F(r.m1.y); F(r.offset.x); F(r.offset.y);
+    U(r._pad);
+}
+
+void triangle_uvs_words(TriangleUvs t) {
+    for (int i = 0; i < 3; i++) { F(t.uv0[i].x); F(t.uv0[i].y); }
+    for (int i = 0; i < 3; i++) { F(t.uv1[i].x); F(t.uv1[i].y); }
+    V4(t.t0); V4(t.t1); V4(t.t2);
+    V(t.alpha); U(t._pad);
+}
+
 void light_words(Light l) {
     U(l.kind); U(l.index); F(l.cdf); F(l.pick_probability); F(l.area);
     U(l._pad[0]); U(l._pad[1]); U(l._pad[2]);
@@ -87,6 +100,12 @@ void main() {
     shading_words(load_triangle_shading(1u));
     material_words(load_material(1u));
     light_words(load_light(1u));
+    texture_ref_words(load_texture_ref(1u));
+    triangle_uvs_words(load_triangle_uvs(1u));
+    // Texture words 4 to 7: record 1 of an array of 16-byte records.
+    for (uint w = 4u; w < 8u; w++) {
+        U(texel_word(w));
+    }
 }
 #else
 void main() {
@@ -107,16 +126,9 @@ void main() {
 
     material_words(probe.material);
 
-    U(probe.texture_ref.texel_offset); U(probe.texture_ref.width); U(probe.texture_ref.height);
-    U(probe.texture_ref.flags); U(probe.texture_ref.texcoord); F(probe.texture_ref.m0.x); F(probe.texture_ref.m0.y);
-    F(probe.texture_ref.m1.x); F(probe.texture_ref.m1.y); F(probe.texture_ref.offset.x); F(probe.texture_ref.offset.y);
+    texture_ref_words(probe.texture_ref);
 
-    for (int i = 0; i < 3; i++) { F(probe.uvs.uv0[i].x); F(probe.uvs.uv0[i].y); }
-    for (int i = 0; i < 3; i++) { F(probe.uvs.uv1[i].x); F(probe.uvs.uv1[i].y); }
-    F(probe.uvs.t0.x); F(probe.uvs.t0.y); F(probe.uvs.t0.z); F(probe.uvs.t0.w);
-    F(probe.uvs.t1.x); F(probe.uvs.t1.y); F(probe.uvs.t1.z); F(probe.uvs.t1.w);
-    F(probe.uvs.t2.x); F(probe.uvs.t2.y); F(probe.uvs.t2.z); F(probe.uvs.t2.w);
-    V(probe.uvs.alpha);
+    triangle_uvs_words(probe.uvs);
 
     light_words(probe.light);
 

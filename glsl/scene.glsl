@@ -18,9 +18,10 @@ const bool HAS_ENVIRONMENT = (SCENE_FEATURES & FEATURE_ENVIRONMENT) != 0u;
 
 // A uniform block (src/gpu/resources.rs uniform_block): every invocation reads it alike.
 layout(scalar, set = 0, binding = BINDING_FRAME) uniform FrameBuffer { FrameParams frame; };
-// The scene arrays every trace reads (BVH nodes, triangles, shading, materials, lights),
-// through accessors: bvh_node_word (a CwBvhNode of obvhs is five uvec4), bvh_node_count,
-// load_triangle, load_triangle_shading, load_material, load_light. Built with
+// The scene arrays every trace reads (BVH nodes, triangles, shading, materials, lights,
+// textures), through accessors: bvh_node_word (a CwBvhNode of obvhs is five uvec4),
+// bvh_node_count, load_triangle, load_triangle_shading, load_material, load_light,
+// load_texture_ref, load_triangle_uvs, texel_word. Built with
 // SCENE_TEXEL_BUFFERS (the "_texel" SPIR-V, src/render/kernels.rs scene_kernel) they
 // are uniform texel buffers of uvec4: llvmpipe gathers a texel fetch for its 8 lanes,
 // where it loads a storage buffer lane by lane (docs/results/lavapipe/cpu-peer). Each
@@ -100,6 +101,40 @@ Light load_light(uint i) {
     }
     return l;
 }
+// Textures (read only under HAS_TEXTURES / HAS_NORMAL_MAPS / HAS_ALPHA; a scene without
+// them binds one-element stand-ins): texture records, per-triangle UVs, and every texel
+// of every texture as RGBA8 packed little-endian in a word (R in the low byte).
+layout(set = 0, binding = BINDING_TEXTURE_REFS) uniform usamplerBuffer texture_ref_texels;
+layout(set = 0, binding = BINDING_TRIANGLE_UVS) uniform usamplerBuffer triangle_uvs_texels;
+layout(set = 0, binding = BINDING_TEXTURES) uniform usamplerBuffer texture_texels;
+TextureRef load_texture_ref(uint i) {
+    TextureRef r;
+    r.texel_offset = RECORD_WORD(texture_ref_texels, 3u, i, 0u);
+    r.width = RECORD_WORD(texture_ref_texels, 3u, i, 1u);
+    r.height = RECORD_WORD(texture_ref_texels, 3u, i, 2u);
+    r.flags = RECORD_WORD(texture_ref_texels, 3u, i, 3u);
+    r.texcoord = RECORD_WORD(texture_ref_texels, 3u, i, 4u);
+    r.m0 = vec2(RECORD_FLOAT(texture_ref_texels, 3u, i, 5u), RECORD_FLOAT(texture_ref_texels, 3u, i, 6u));
+    r.m1 = vec2(RECORD_FLOAT(texture_ref_texels, 3u, i, 7u), RECORD_FLOAT(texture_ref_texels, 3u, i, 8u));
+    r.offset = vec2(RECORD_FLOAT(texture_ref_texels, 3u, i, 9u), RECORD_FLOAT(texture_ref_texels, 3u, i, 10u));
+    r._pad = RECORD_WORD(texture_ref_texels, 3u, i, 11u);
+    return r;
+}
+TriangleUvs load_triangle_uvs(uint i) {
+    TriangleUvs t;
+    for (uint k = 0u; k < 3u; k++) {
+        t.uv0[k] = vec2(RECORD_FLOAT(triangle_uvs_texels, 7u, i, 2u * k), RECORD_FLOAT(triangle_uvs_texels, 7u, i, 2u * k + 1u));
+        t.uv1[k] = vec2(RECORD_FLOAT(triangle_uvs_texels, 7u, i, 6u + 2u * k), RECORD_FLOAT(triangle_uvs_texels, 7u, i, 7u + 2u * k));
+    }
+    t.t0 = uintBitsToFloat(texelFetch(triangle_uvs_texels, int(i * 7u + 3u)));
+    t.t1 = uintBitsToFloat(texelFetch(triangle_uvs_texels, int(i * 7u + 4u)));
+    t.t2 = uintBitsToFloat(texelFetch(triangle_uvs_texels, int(i * 7u + 5u)));
+    t.alpha = RECORD_VEC3(triangle_uvs_texels, 7u, i, 24u);
+    t._pad = RECORD_WORD(triangle_uvs_texels, 7u, i, 27u);
+    return t;
+}
+// Word i of the texels (the host pads them to whole texels).
+uint texel_word(uint i) { return texelFetch(texture_texels, int(i / 4u))[i % 4u]; }
 #else
 layout(scalar, set = 0, binding = BINDING_BVH_NODES) readonly buffer BvhNodes { uvec4 bvh_nodes[]; };
 layout(scalar, set = 0, binding = BINDING_TRIANGLES) readonly buffer Triangles { Triangle triangles[]; };
@@ -112,13 +147,16 @@ Triangle load_triangle(uint i) { return triangles[i]; }
 TriangleShading load_triangle_shading(uint i) { return triangle_shading[i]; }
 Material load_material(uint i) { return materials[i]; }
 Light load_light(uint i) { return lights[i]; }
-#endif
 // Textures (read only under HAS_TEXTURES / HAS_NORMAL_MAPS / HAS_ALPHA; a scene without
 // them binds one-element stand-ins).
 layout(scalar, set = 0, binding = BINDING_TEXTURE_REFS) readonly buffer TextureRefs { TextureRef texture_refs[]; };
 layout(scalar, set = 0, binding = BINDING_TRIANGLE_UVS) readonly buffer TriangleUvsBuffer { TriangleUvs triangle_uvs[]; };
 // Every texel of every texture, RGBA8 packed little-endian (R in the low byte).
 layout(scalar, set = 0, binding = BINDING_TEXTURES) readonly buffer Texels { uint texels[]; };
+TextureRef load_texture_ref(uint i) { return texture_refs[i]; }
+TriangleUvs load_triangle_uvs(uint i) { return triangle_uvs[i]; }
+uint texel_word(uint i) { return texels[i]; }
+#endif
 
 #include "textures.glsl"
 

@@ -62,7 +62,7 @@ bool hits_back_of_one_sided(uint triangle_index, vec3 ray_dir) {
 // bitangent's sign) orthonormalized against the interpolated normal `n`. Kept above
 // the geometric surface `ng` (both of the triangle's front side).
 vec3 normal_mapped(Material mat, uint tri, float b1, float b2, vec3 n, vec3 ng) {
-    TriangleUvs t = triangle_uvs[tri];
+    TriangleUvs t = load_triangle_uvs(tri);
     float b0 = 1.0 - b1 - b2;
     vec4 tangent = t.t0 * b0 + t.t1 * b1 + t.t2 * b2;
     vec3 tv = tangent.xyz - n * dot(n, tangent.xyz);

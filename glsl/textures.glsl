@@ -1,10 +1,10 @@
 // Texture lookups of glTF materials (spec §3.9.2-3.9.6) and the alpha test of
 // traversal (§3.9.5 alphaMode). Included by scene.glsl after the scene bindings.
 //
-// Texels come from a storage buffer and are filtered here, as a sampler would: the
-// wrap modes of glTF samplers (§3.8.4: repeat, mirrored repeat, clamp to edge), sRGB
-// decoded to linear before filtering, bilinear between texel centres or nearest
-// (magFilter). Level of detail: a compute shader has no derivatives, and every lookup
+// Texels come from the scene's texel array (scene.glsl texel_word) and are filtered
+// here, as a sampler would: the wrap modes of glTF samplers (§3.8.4: repeat, mirrored
+// repeat, clamp to edge), sRGB decoded to linear before filtering, bilinear between
+// texel centres or nearest (magFilter). Level of detail: a compute shader has no derivatives, and every lookup
 // reads the full-resolution texture. The pixel filter's jittered samples integrate the
 // texture over each pixel, so this converges to the glTF surface's exact pixel mean; a
 // mip level from a ray cone would blur it (a bias) to save bandwidth and early noise.
@@ -36,7 +36,7 @@ vec4 fetch_texel(TextureRef r, int x, int y) {
     int h = int(r.height);
     int xi = wrap_texel(x, w, (r.flags >> TEXTURE_WRAP_S_SHIFT) & 3u);
     int yi = wrap_texel(y, h, (r.flags >> TEXTURE_WRAP_T_SHIFT) & 3u);
-    vec4 c = unpackUnorm4x8(texels[r.texel_offset + uint(yi) * r.width + uint(xi)]);
+    vec4 c = unpackUnorm4x8(texel_word(r.texel_offset + uint(yi) * r.width + uint(xi)));
     if ((r.flags & TEXTURE_SRGB) != 0u) {
         c.rgb = vec3(srgb_to_linear(c.r), srgb_to_linear(c.g), srgb_to_linear(c.b));
     }
@@ -65,7 +65,7 @@ vec4 sample_texture(TextureRef r, vec2 uv) {
 // TEXCOORD_n (n = ref.texcoord) at barycentrics (b1, b2) of `tri`, mapped by the
 // reference's KHR_texture_transform.
 vec2 texture_uv(TextureRef r, uint tri, float b1, float b2) {
-    TriangleUvs t = triangle_uvs[tri];
+    TriangleUvs t = load_triangle_uvs(tri);
     float b0 = 1.0 - b1 - b2;
     vec2 uv = r.texcoord == 0u ? t.uv0[0] * b0 + t.uv0[1] * b1 + t.uv0[2] * b2
                                : t.uv1[0] * b0 + t.uv1[1] * b1 + t.uv1[2] * b2;
@@ -74,13 +74,13 @@ vec2 texture_uv(TextureRef r, uint tri, float b1, float b2) {
 
 // TEXTURE_REFS entry `ref` at the point (b1, b2) of BVH triangle `tri`: linear RGBA.
 vec4 sample_texture_ref(int ref, uint tri, float b1, float b2) {
-    TextureRef r = texture_refs[ref];
+    TextureRef r = load_texture_ref(ref);
     return sample_texture(r, texture_uv(r, tri, b1, b2));
 }
 
 // glTF alpha: baseColorFactor.a x the base colour texture's alpha x COLOR_0 alpha.
 float surface_alpha(Material mat, uint tri, float b1, float b2) {
-    vec3 va = triangle_uvs[tri].alpha;
+    vec3 va = load_triangle_uvs(tri).alpha;
     float a = mat.alpha * (va.x + b1 * (va.y - va.x) + b2 * (va.z - va.x));
     if (HAS_TEXTURES && mat.base_color_texture >= 0) {
         a *= sample_texture_ref(mat.base_color_texture, tri, b1, b2).a;

@@ -132,6 +132,14 @@ fn the_scene_accessors_read_every_field_in_both_builds() {
         ),
         ("Material", binding::MATERIALS, size_of::<Material>()),
         ("Light", binding::LIGHTS, size_of::<Light>()),
+        ("TextureRef", binding::TEXTURE_REFS, size_of::<TextureRef>()),
+        (
+            "TriangleUvs",
+            binding::TRIANGLE_UVS,
+            size_of::<TriangleUvs>(),
+        ),
+        // Texels are words; the probe reads words 4 to 7, as a 16-byte record 1.
+        ("texel words", binding::TEXTURES, 16),
     ];
     for texel_reads in [false, true] {
         let ctx = common::gpu_with_reads(Some(texel_reads));

@@ -7,8 +7,10 @@
 
 mod common;
 
+use common::gltf::{png, quad, Gltf};
 use pathregen::render::{RenderSettings, Renderer};
 use pathregen::scene::Scene;
+use serde_json::json;
 
 fn reads_agree(what: &str, scene: &Scene, spp: u32) {
     let storage = common::gpu_with_reads(Some(false));
@@ -62,4 +64,75 @@ fn texel_and_storage_reads_render_solid_glass_alike() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/study/caustic.gltf");
     let scene = pathregen::scene::load_gltf(&path).unwrap();
     reads_agree("caustic", &scene, 4);
+}
+
+/// Every texture path of the kernels: a bilinear base colour (repeat) and a normal map on
+/// the floor, an alpha-masked quad above it (traversal's alpha test), and a light painted
+/// by a nearest emissive texture (clamp), seen from above.
+#[test]
+fn texel_and_storage_reads_render_textures_alike() {
+    let mut g = Gltf::new();
+    let checker: Vec<[u8; 4]> = (0..16)
+        .map(|i| {
+            if (i + i / 4) % 2 == 0 {
+                [230, 200, 90, 255]
+            } else {
+                [30, 60, 200, 255]
+            }
+        })
+        .collect();
+    let linear = json!({"magFilter": 9729, "wrapS": 10497, "wrapT": 10497});
+    let nearest = json!({"magFilter": 9728, "wrapS": 33071, "wrapT": 33071});
+    let base = g.texture("image/png", &png(4, 4, &checker), linear.clone());
+    let bumps: Vec<[u8; 4]> = (0..4).map(|i| [100 + 40 * i, 140, 230, 255]).collect();
+    let normals = g.texture("image/png", &png(2, 2, &bumps), linear.clone());
+    let holes: Vec<[u8; 4]> = (0..4)
+        .map(|i| [200, 200, 200, if i % 3 == 0 { 0 } else { 255 }])
+        .collect();
+    let mask = g.texture("image/png", &png(2, 2, &holes), nearest.clone());
+    let paint = [
+        [255, 255, 255, 255],
+        [255, 120, 40, 255],
+        [40, 90, 255, 255],
+        [90, 255, 90, 255],
+    ];
+    let glow = g.texture("image/png", &png(2, 2, &paint), nearest);
+    let floor = g.lambert_material(json!({"pbrMetallicRoughness": {
+        "baseColorTexture": {"index": base}, "metallicFactor": 0.0},
+        "normalTexture": {"index": normals, "scale": 0.8}}));
+    let screen = g.lambert_material(json!({"alphaMode": "MASK", "alphaCutoff": 0.5,
+        "pbrMetallicRoughness": {"baseColorTexture": {"index": mask}, "metallicFactor": 0.0}}));
+    let light = g.lambert_material(json!({"emissiveFactor": [2.0, 2.0, 2.0],
+        "emissiveTexture": {"index": glow},
+        "pbrMetallicRoughness": {"baseColorFactor": [0.0, 0.0, 0.0, 1.0], "metallicFactor": 0.0}}));
+    // Horizontal quads at height y, x and z in [-s, s], facing up or down.
+    let mut level = |g: &mut Gltf, y: f32, s: f32, up: bool, material: usize| {
+        let mut p = [[-s, y, s], [s, y, s], [s, y, -s], [-s, y, -s]];
+        if !up {
+            p.reverse();
+        }
+        let uv = p.map(|q| [q[0] + 0.5, q[2] + 0.5]);
+        let prim = quad(g, p, uv, None, material);
+        g.mesh(vec![prim]);
+    };
+    level(&mut g, 0.0, 1.0, true, floor);
+    level(&mut g, 0.6, 0.5, true, screen);
+    level(&mut g, 2.0, 1.0, false, light);
+    let h = std::f32::consts::FRAC_1_SQRT_2;
+    // A pinhole (BDPT's camera) looking down.
+    g.camera(
+        "down",
+        common::gltf::perspective_90(),
+        [0.0, 1.5, 0.0],
+        [-h, 0.0, 0.0, h],
+    );
+    let dir = common::Scratch::new("texel-reads-textures");
+    let path = g.write(&dir, "textures.gltf");
+    let scene = pathregen::scene::load_gltf(&path).unwrap();
+    let features = pathregen::scene::ShadingFeatures::of(&scene);
+    assert!(
+        features.textures && features.normal_maps && features.alpha,
+        "{features:?}"
+    );
+    reads_agree("textures", &scene, 4);
 }

@@ -62,12 +62,15 @@ const SCENE: [u32; 9] = [
 
 /// The read-only scene arrays that a texel-read kernel (glsl/scene.glsl under
 /// SCENE_TEXEL_BUFFERS) reads through uniform texel buffers.
-const TEXEL_READ_ARRAYS: [u32; 5] = [
+const TEXEL_READ_ARRAYS: [u32; 8] = [
     b::BVH_NODES,
     b::TRIANGLES,
     b::TRIANGLE_SHADING,
     b::MATERIALS,
     b::LIGHTS,
+    b::TEXTURE_REFS,
+    b::TRIANGLE_UVS,
+    b::TEXTURES,
 ];
 
 /// The SPIR-V and the scene bindings of a scene kernel on `ctx`: its texel-read

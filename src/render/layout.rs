@@ -141,6 +141,8 @@ pub struct TextureRef {
     pub m0: [f32; 2],
     pub m1: [f32; 2],
     pub offset: [f32; 2],
+    /// To three whole 16-byte texels (texel reads, glsl/scene.glsl).
+    pub _pad: u32,
 }
 
 /// Per-triangle texture coordinates, tangents and vertex alpha, in BVH primitive order
@@ -158,6 +160,8 @@ pub struct TriangleUvs {
     pub t2: [f32; 4],
     /// COLOR_0 alpha at v0, v1, v2 (1 without).
     pub alpha: [f32; 3],
+    /// To seven whole 16-byte texels (texel reads, glsl/scene.glsl).
+    pub _pad: u32,
 }
 
 /// One entry of the emitter distribution of next-event estimation (binding LIGHTS):
@@ -528,9 +532,9 @@ const _: () = {
     assert!(offset_of!(Material, ior) == 48);
     assert!(offset_of!(Material, flags) == 68);
     assert!(offset_of!(Material, reflectance) == 88);
-    assert!(size_of::<TextureRef>() == 44);
+    assert!(size_of::<TextureRef>() == 48);
     assert!(offset_of!(TextureRef, m0) == 20);
-    assert!(size_of::<TriangleUvs>() == 108);
+    assert!(size_of::<TriangleUvs>() == 112);
     assert!(offset_of!(TriangleUvs, t0) == 48);
     assert!(offset_of!(TriangleUvs, alpha) == 96);
     assert!(size_of::<Light>() == 32);

@@ -162,6 +162,7 @@ impl<'c> Renderer<'c> {
                 m0: m0.into(),
                 m1: m1.into(),
                 offset: offset.into(),
+                _pad: 0,
             });
             texture_refs.len() as i32 - 1
         };
@@ -577,6 +578,7 @@ fn triangle_uvs(t: &TriangleUv) -> TriangleUvs {
         t1: t.tangents[1].into(),
         t2: t.tangents[2].into(),
         alpha: t.alpha,
+        _pad: 0,
     }
 }
 
@@ -593,6 +595,8 @@ fn pack_texels(scene: &Scene) -> (Vec<u32>, Vec<u32>) {
     if texels.is_empty() {
         texels.push(u32::MAX);
     }
+    // Whole 16-byte texels, for reading as a texel buffer (glsl/scene.glsl texel_word).
+    texels.resize(texels.len().next_multiple_of(4), 0);
     (texels, offsets)
 }
 
