@@ -106,7 +106,7 @@ fn texel_and_storage_reads_render_textures_alike() {
         "emissiveTexture": {"index": glow},
         "pbrMetallicRoughness": {"baseColorFactor": [0.0, 0.0, 0.0, 1.0], "metallicFactor": 0.0}}));
     // Horizontal quads at height y, x and z in [-s, s], facing up or down.
-    let mut level = |g: &mut Gltf, y: f32, s: f32, up: bool, material: usize| {
+    let level = |g: &mut Gltf, y: f32, s: f32, up: bool, material: usize| {
         let mut p = [[-s, y, s], [s, y, s], [s, y, -s], [-s, y, -s]];
         if !up {
             p.reverse();
