@@ -118,6 +118,7 @@ struct PunctualLight {
     vec3 intensity;
     float cone_scale;
     float cone_offset;
+    uint _pad[3];
 };
 
 struct EnvironmentParams {

@@ -8,7 +8,7 @@
 // it writes record 1 of each scene array that scene.glsl's accessors read instead, so
 // both builds' accessors are checked against layout.rs.
 #ifdef SCENE_PROBE
-#include "scene.glsl"
+#include "lights.glsl"
 #else
 #include "layout.glsl"
 #endif
@@ -85,6 +85,16 @@ void triangle_uvs_words(TriangleUvs t) {
     V(t.alpha); U(t._pad);
 }
 
+void punctual_words(PunctualLight p) {
+    V(p.position); U(p.kind); V(p.direction); F(p.inv_range);
+    V(p.intensity); F(p.cone_scale); F(p.cone_offset);
+    U(p._pad[0]); U(p._pad[1]); U(p._pad[2]);
+}
+
+void environment_words(EnvironmentParams e) {
+    V(e.radiance); U(e.kind); U(e.width); U(e.height); F(e.pick_probability); U(e._pad);
+}
+
 void light_words(Light l) {
     U(l.kind); U(l.index); F(l.cdf); F(l.pick_probability); F(l.area);
     U(l._pad[0]); U(l._pad[1]); U(l._pad[2]);
@@ -105,6 +115,13 @@ void main() {
     // Texture words 4 to 7: record 1 of an array of 16-byte records.
     for (uint w = 4u; w < 8u; w++) {
         U(texel_word(w));
+    }
+    punctual_words(load_punctual_light(1u));
+    V(environment_map_radiance(1u));
+    // The tables: EnvironmentParams (words 0 to 7), then CDF words 8 to 11.
+    environment_words(load_environment());
+    for (uint i = 0u; i < 4u; i++) {
+        F(environment_cdf_at(i));
     }
 }
 #else
@@ -132,11 +149,9 @@ void main() {
 
     light_words(probe.light);
 
-    V(probe.punctual.position); U(probe.punctual.kind); V(probe.punctual.direction); F(probe.punctual.inv_range);
-    V(probe.punctual.intensity); F(probe.punctual.cone_scale); F(probe.punctual.cone_offset);
+    punctual_words(probe.punctual);
 
-    V(probe.environment.radiance); U(probe.environment.kind); U(probe.environment.width); U(probe.environment.height);
-    F(probe.environment.pick_probability); U(probe.environment._pad);
+    environment_words(probe.environment);
 
     V(probe.state.ray_origin); V(probe.state.ray_direction); V(probe.state.throughput);
     V(probe.state.path_radiance); V(probe.state.lane_radiance); V(probe.state.primary_origin);

@@ -7,15 +7,58 @@
 #include "sampling.glsl"
 #include "scene.glsl"
 
+// The punctual lights; the environment map (equirectangular RGB texels, row 0 at +Y,
+// src/scene/emitters.rs EnvironmentMap); its tables: EnvironmentParams, then the marginal
+// CDF over rows (height floats) and the conditional CDF of each row (width floats each).
+// Read through load_punctual_light, environment_map_radiance, load_environment and
+// environment_cdf_at, as storage or texel buffers (scene.glsl).
+#ifdef SCENE_TEXEL_BUFFERS
+layout(set = 0, binding = BINDING_PUNCTUAL_LIGHTS) uniform usamplerBuffer punctual_light_texels;
+layout(set = 0, binding = BINDING_ENVIRONMENT_MAP) uniform usamplerBuffer environment_map_texels;
+layout(set = 0, binding = BINDING_ENVIRONMENT_TABLES) uniform usamplerBuffer environment_table_texels;
+PunctualLight load_punctual_light(uint i) {
+    PunctualLight p;
+    p.position = RECORD_VEC3(punctual_light_texels, 4u, i, 0u);
+    p.kind = RECORD_WORD(punctual_light_texels, 4u, i, 3u);
+    p.direction = RECORD_VEC3(punctual_light_texels, 4u, i, 4u);
+    p.inv_range = RECORD_FLOAT(punctual_light_texels, 4u, i, 7u);
+    p.intensity = RECORD_VEC3(punctual_light_texels, 4u, i, 8u);
+    p.cone_scale = RECORD_FLOAT(punctual_light_texels, 4u, i, 11u);
+    p.cone_offset = RECORD_FLOAT(punctual_light_texels, 4u, i, 12u);
+    for (uint k = 0u; k < 3u; k++) {
+        p._pad[k] = RECORD_WORD(punctual_light_texels, 4u, i, 13u + k);
+    }
+    return p;
+}
+// Word i of a texel buffer of words.
+#define TEXEL_WORD(buf, i) texelFetch(buf, int((i) / 4u))[(i) % 4u]
+vec3 environment_map_radiance(uint i) {
+    return uintBitsToFloat(uvec3(TEXEL_WORD(environment_map_texels, 3u * i), TEXEL_WORD(environment_map_texels, 3u * i + 1u),
+                                 TEXEL_WORD(environment_map_texels, 3u * i + 2u)));
+}
+EnvironmentParams load_environment() {
+    EnvironmentParams e;
+    e.radiance = RECORD_VEC3(environment_table_texels, 2u, 0u, 0u);
+    e.kind = RECORD_WORD(environment_table_texels, 2u, 0u, 3u);
+    e.width = RECORD_WORD(environment_table_texels, 2u, 0u, 4u);
+    e.height = RECORD_WORD(environment_table_texels, 2u, 0u, 5u);
+    e.pick_probability = RECORD_FLOAT(environment_table_texels, 2u, 0u, 6u);
+    e._pad = RECORD_WORD(environment_table_texels, 2u, 0u, 7u);
+    return e;
+}
+float environment_cdf_at(uint i) { return uintBitsToFloat(TEXEL_WORD(environment_table_texels, 8u + i)); }
+#else
 layout(scalar, set = 0, binding = BINDING_PUNCTUAL_LIGHTS) readonly buffer PunctualLights { PunctualLight punctual_lights[]; };
-// Equirectangular RGB texels, row 0 at +Y (src/scene/emitters.rs EnvironmentMap).
 layout(scalar, set = 0, binding = BINDING_ENVIRONMENT_MAP) readonly buffer EnvironmentMap { vec3 environment_texels[]; };
-// EnvironmentParams, then the marginal CDF over rows (height floats) and the
-// conditional CDF of each row (width floats each).
 layout(scalar, set = 0, binding = BINDING_ENVIRONMENT_TABLES) readonly buffer EnvironmentTables {
-    EnvironmentParams environment;
+    EnvironmentParams environment_params;
     float environment_cdf[];
 };
+PunctualLight load_punctual_light(uint i) { return punctual_lights[i]; }
+vec3 environment_map_radiance(uint i) { return environment_texels[i]; }
+EnvironmentParams load_environment() { return environment_params; }
+float environment_cdf_at(uint i) { return environment_cdf[i]; }
+#endif
 
 struct LightSample {
     vec3 position;
@@ -113,37 +156,39 @@ vec2 environment_uv(vec3 d) {
 }
 
 ivec2 environment_texel(vec3 d) {
+    EnvironmentParams env = load_environment();
     vec2 uv = environment_uv(d);
-    int w = int(environment.width);
-    int h = int(environment.height);
+    int w = int(env.width);
+    int h = int(env.height);
     return ivec2(clamp(int(uv.x * float(w)), 0, w - 1), clamp(int(uv.y * float(h)), 0, h - 1));
 }
 
 // Radiance of the environment along unit direction d (nearest texel: the sampling
 // tables are piecewise constant).
 vec3 environment_radiance(vec3 d) {
-    if (environment.kind == ENVIRONMENT_KIND_CONSTANT) {
-        return environment.radiance;
+    EnvironmentParams env = load_environment();
+    if (env.kind == ENVIRONMENT_KIND_CONSTANT) {
+        return env.radiance;
     }
-    if (environment.kind != ENVIRONMENT_KIND_MAP) {
+    if (env.kind != ENVIRONMENT_KIND_MAP) {
         return vec3(0.0);
     }
     ivec2 t = environment_texel(d);
-    return environment.radiance * environment_texels[t.y * int(environment.width) + t.x];
+    return env.radiance * environment_map_radiance(uint(t.y * int(env.width) + t.x));
 }
 
-// Probability of entry i of the CDF starting at environment_cdf[base].
+// Probability of entry i of the CDF starting at environment_cdf_at(base).
 float cdf_probability(uint base, uint i) {
-    return environment_cdf[base + i] - (i > 0u ? environment_cdf[base + i - 1u] : 0.0);
+    return environment_cdf_at(base + i) - (i > 0u ? environment_cdf_at(base + i - 1u) : 0.0);
 }
 
-// The first of `count` entries from environment_cdf[base] that exceeds u.
+// The first of `count` entries from environment_cdf_at(base) that exceeds u.
 uint search_cdf(uint base, uint count, float u) {
     uint lo = 0u;
     uint hi = count - 1u;
     while (lo < hi) {
         uint mid = (lo + hi) / 2u;
-        if (environment_cdf[base + mid] > u) {
+        if (environment_cdf_at(base + mid) > u) {
             hi = mid;
         } else {
             lo = mid + 1u;
@@ -156,10 +201,11 @@ uint search_cdf(uint base, uint count, float u) {
 // picked): uniform over the sphere for a constant one; for a map p(u, v) / (2 pi² sin
 // theta) with p(u, v) = P(row) P(column | row) width height (PBRT 3rd ed. §14.2.4).
 float environment_pdf(vec3 d) {
-    if (environment.kind == ENVIRONMENT_KIND_CONSTANT) {
+    EnvironmentParams env = load_environment();
+    if (env.kind == ENVIRONMENT_KIND_CONSTANT) {
         return 0.25 * INV_PI;
     }
-    if (environment.kind != ENVIRONMENT_KIND_MAP) {
+    if (env.kind != ENVIRONMENT_KIND_MAP) {
         return 0.0;
     }
     float sin_theta = length(d.xz);  // precise near the poles, where 1 - y² is not
@@ -167,8 +213,8 @@ float environment_pdf(vec3 d) {
         return 0.0;
     }
     ivec2 t = environment_texel(d);
-    uint w = environment.width;
-    uint h = environment.height;
+    uint w = env.width;
+    uint h = env.height;
     float p_uv = cdf_probability(0u, uint(t.y)) * cdf_probability(h + uint(t.y) * w, uint(t.x)) * float(w * h);
     return p_uv / (2.0 * PI * PI * sin_theta);
 }
@@ -177,15 +223,16 @@ float environment_pdf(vec3 d) {
 // CDF, a texel by its row's conditional CDF, a uniform point inside it (mirrors
 // EnvironmentDistribution::sample).
 vec3 sample_environment(vec4 u, out float pdf) {
-    if (environment.kind == ENVIRONMENT_KIND_CONSTANT) {
+    EnvironmentParams env = load_environment();
+    if (env.kind == ENVIRONMENT_KIND_CONSTANT) {
         float z = 1.0 - 2.0 * u.x;
         float r = sqrt(max(0.0, 1.0 - z * z));
         float phi = 2.0 * PI * u.y;
         pdf = 0.25 * INV_PI;
         return vec3(r * cos(phi), z, r * sin(phi));
     }
-    uint w = environment.width;
-    uint h = environment.height;
+    uint w = env.width;
+    uint h = env.height;
     uint y = search_cdf(0u, h, u.x);
     uint x = search_cdf(h + y * w, w, u.y);
     float phi = 2.0 * PI * ((float(x) + u.z) / float(w) - 0.5);

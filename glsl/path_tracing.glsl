@@ -121,7 +121,7 @@ vec3 shadow_ray_origin(Surface surf, vec3 origin, vec3 wi) {
 NextEvent next_event_punctual(Surface surf, vec3 wo, vec3 origin, Light light) {
     vec3 wi;
     float dist;
-    vec3 irradiance = punctual_irradiance(punctual_lights[light.index], origin, wi, dist);
+    vec3 irradiance = punctual_irradiance(load_punctual_light(light.index), origin, wi, dist);
     if (all(equal(irradiance, vec3(0.0)))) {
         return no_next_event();
     }
@@ -158,8 +158,9 @@ NextEvent next_event_environment(inout PathState s, Surface surf, vec3 wo, vec3 
 vec3 escaped_radiance(vec3 direction, float bsdf_pdf) {
     vec3 radiance = environment_radiance(direction);
     float w = 1.0;
-    if (bsdf_pdf > 0.0 && environment.pick_probability > 0.0) {
-        w = power_heuristic(bsdf_pdf, environment.pick_probability * environment_pdf(direction));
+    float pick = load_environment().pick_probability;
+    if (bsdf_pdf > 0.0 && pick > 0.0) {
+        w = power_heuristic(bsdf_pdf, pick * environment_pdf(direction));
     }
     return radiance * w;
 }

@@ -116,56 +116,90 @@ fn every_field_of_every_struct_round_trips_through_the_gpu() {
     common::assert_clean(&ctx);
 }
 
-/// The scene arrays that the kernels read through glsl/scene.glsl's accessors (as storage
-/// buffers on GPUs, as texel buffers on llvmpipe): record 1 of each, read through either
-/// build's accessors, comes back word for word in layout.rs's order.
+/// A probed scene buffer: its length in words, and which of its words the probe writes
+/// back, in order.
+struct Probed(usize, Vec<usize>);
+
+/// The scene arrays that the kernels read through accessors (glsl/scene.glsl and
+/// lights.glsl; storage buffers on GPUs, texel buffers on llvmpipe): record 1 of each,
+/// read through either build's accessors, comes back word for word in layout.rs's order.
 #[test]
 fn the_scene_accessors_read_every_field_in_both_builds() {
-    // (name, slot, record bytes): a CwBvhNode is 80 bytes.
-    let arrays = [
-        ("BVH node", binding::BVH_NODES, 80),
-        ("Triangle", binding::TRIANGLES, size_of::<Triangle>()),
+    // (name, slot, words in the buffer, the words the probe reads back, in order).
+    let record = |bytes: usize| Probed(3 * bytes / 4, (bytes / 4..2 * bytes / 4).collect());
+    let arrays: Vec<(&str, u32, Probed)> = vec![
+        ("BVH node", binding::BVH_NODES, record(80)),
+        (
+            "Triangle",
+            binding::TRIANGLES,
+            record(size_of::<Triangle>()),
+        ),
         (
             "TriangleShading",
             binding::TRIANGLE_SHADING,
-            size_of::<TriangleShading>(),
+            record(size_of::<TriangleShading>()),
         ),
-        ("Material", binding::MATERIALS, size_of::<Material>()),
-        ("Light", binding::LIGHTS, size_of::<Light>()),
-        ("TextureRef", binding::TEXTURE_REFS, size_of::<TextureRef>()),
+        (
+            "Material",
+            binding::MATERIALS,
+            record(size_of::<Material>()),
+        ),
+        ("Light", binding::LIGHTS, record(size_of::<Light>())),
+        (
+            "TextureRef",
+            binding::TEXTURE_REFS,
+            record(size_of::<TextureRef>()),
+        ),
         (
             "TriangleUvs",
             binding::TRIANGLE_UVS,
-            size_of::<TriangleUvs>(),
+            record(size_of::<TriangleUvs>()),
         ),
-        // Texels are words; the probe reads words 4 to 7, as a 16-byte record 1.
-        ("texel words", binding::TEXTURES, 16),
+        // Texels are words; the probe reads words 4 to 7.
+        ("texel words", binding::TEXTURES, record(16)),
+        (
+            "PunctualLight",
+            binding::PUNCTUAL_LIGHTS,
+            record(size_of::<PunctualLight>()),
+        ),
+        // Environment texels are three words; the probe reads texel 1.
+        (
+            "environment texel",
+            binding::ENVIRONMENT_MAP,
+            Probed(12, (3..6).collect()),
+        ),
+        // EnvironmentParams, then the first four CDF words.
+        (
+            "environment tables",
+            binding::ENVIRONMENT_TABLES,
+            Probed(16, (0..12).collect()),
+        ),
     ];
     for texel_reads in [false, true] {
         let ctx = common::gpu_with_reads(Some(texel_reads));
-        // Three records of each array, every word a distinct normal float (1 + i).
+        // Every word of every buffer a distinct normal float (1 + i).
         let mut next = 0u32;
-        let mut inputs = Vec::new();
-        for &(_, _, bytes) in &arrays {
-            let words: Vec<u32> = (0..3 * bytes / 4)
-                .map(|_| {
-                    next += 1;
-                    (next as f32).to_bits()
-                })
-                .collect();
-            inputs.push(words);
-        }
+        let inputs: Vec<Vec<u32>> = arrays
+            .iter()
+            .map(|(_, _, Probed(words, _))| {
+                (0..*words)
+                    .map(|_| {
+                        next += 1;
+                        (next as f32).to_bits()
+                    })
+                    .collect()
+            })
+            .collect();
         let buffers: Vec<_> = arrays
             .iter()
             .zip(&inputs)
-            .map(|(&(name, _, _), words)| ctx.create_buffer_with(name, words).unwrap())
+            .map(|((name, _, _), words)| ctx.create_buffer_with(name, words).unwrap())
             .collect();
         let expected: Vec<(&str, usize, u32)> = arrays
             .iter()
             .zip(&inputs)
-            .flat_map(|(&(name, _, bytes), words)| {
-                let record = bytes / 4;
-                (0..record).map(move |k| (name, k, words[record + k]))
+            .flat_map(|((name, _, Probed(_, read)), words)| {
+                read.iter().map(move |&k| (*name, k, words[k]))
             })
             .collect();
         let probe_out = ctx
@@ -176,7 +210,7 @@ fn the_scene_accessors_read_every_field_in_both_builds() {
         let mut bound: Vec<(u32, &pathregen::gpu::Buffer)> = arrays
             .iter()
             .zip(&buffers)
-            .map(|(&(_, slot, _), b)| (slot, b))
+            .map(|((_, slot, _), b)| (*slot, b))
             .collect();
         bound.push((binding::PROBE_OUT, &probe_out));
         let group = ctx.bind_group(&kernel, &bound).unwrap();
@@ -189,7 +223,7 @@ fn the_scene_accessors_read_every_field_in_both_builds() {
         for (i, &(name, k, want)) in expected.iter().enumerate() {
             assert_eq!(
                 out[i], want,
-                "texel reads {texel_reads}: {name}: word {k} of record 1 came back as {:#x}, expected {want:#x}",
+                "texel reads {texel_reads}: {name}: buffer word {k} came back as {:#x}, expected {want:#x}",
                 out[i]
             );
         }

@@ -13,12 +13,21 @@ use pathregen::scene::Scene;
 use serde_json::json;
 
 fn reads_agree(what: &str, scene: &Scene, spp: u32) {
+    reads_agree_for(what, scene, spp, common::integrators());
+}
+
+fn reads_agree_for(
+    what: &str,
+    scene: &Scene,
+    spp: u32,
+    integrators: Vec<(&'static str, RenderSettings)>,
+) {
     let storage = common::gpu_with_reads(Some(false));
     let texel = common::gpu_with_reads(Some(true));
     assert!(!storage.texel_reads() && texel.texel_reads());
     let on_storage = Renderer::new(&storage, scene).unwrap();
     let on_texel = Renderer::new(&texel, scene).unwrap();
-    for (name, integrator) in common::integrators() {
+    for (name, integrator) in integrators {
         let settings = RenderSettings {
             width: 24,
             height: 24,
@@ -135,4 +144,58 @@ fn texel_and_storage_reads_render_textures_alike() {
         "{features:?}"
     );
     reads_agree("textures", &scene, 4);
+}
+
+/// The other emitters: a point and a spot light (KHR_lights_punctual) in the Cornell box,
+/// its ceiling removed under an environment map with one bright texel (importance
+/// sampled through its tables). BDPT does not take these emitters.
+#[test]
+fn texel_and_storage_reads_render_punctual_lights_and_an_environment_alike() {
+    use glam::Vec3;
+    use pathregen::scene::{Environment, EnvironmentMap, PunctualKind, PunctualLight};
+    let mut scene = pathregen::scene::cornell_box();
+    scene.triangles.remove(5);
+    scene.triangles.remove(4);
+    let (w, h) = (8u32, 4u32);
+    let mut texels: Vec<Vec3> = (0..w * h)
+        .map(|i| Vec3::new(0.2, 0.3, 0.4) * (1.0 + (i % 3) as f32))
+        .collect();
+    texels[(w + 5) as usize] = Vec3::splat(40.0);
+    scene.set_environment(Some(Environment::Map(EnvironmentMap {
+        source: "generated".into(),
+        width: w,
+        height: h,
+        texels,
+    })));
+    let light = |kind, position: Vec3, direction: Vec3| PunctualLight {
+        name: "test".into(),
+        kind,
+        position,
+        direction,
+        color: Vec3::new(1.0, 0.8, 0.6),
+        intensity: 0.5,
+        range: Some(4.0),
+    };
+    scene.punctual_lights = vec![
+        light(PunctualKind::Point, Vec3::new(-0.4, 0.5, 0.2), Vec3::NEG_Z),
+        light(
+            PunctualKind::Spot {
+                inner_cone: 0.3,
+                outer_cone: 0.6,
+            },
+            Vec3::new(0.4, 0.8, 0.0),
+            Vec3::NEG_Y,
+        ),
+    ];
+    let features = pathregen::scene::ShadingFeatures::of(&scene);
+    assert!(
+        features.punctual_lights && features.environment,
+        "{features:?}"
+    );
+    reads_agree_for(
+        "punctual and environment",
+        &scene,
+        4,
+        common::integrators_for_all_emitters(),
+    );
 }

@@ -46,6 +46,7 @@ impl EmitterTables {
                 intensity: l.radiometric().into(),
                 cone_scale,
                 cone_offset,
+                _pad: [0; 3],
             });
         }
         let mut params = EnvironmentParams::default();
@@ -104,6 +105,9 @@ impl EmitterTables {
         }
         let mut environment_tables: Vec<u32> = bytemuck::cast_slice(&[params]).to_vec();
         environment_tables.extend(cdfs.iter().map(|c| c.to_bits()));
+        // Whole 16-byte texels, for reading as texel buffers (glsl/lights.glsl).
+        environment_tables.resize(environment_tables.len().next_multiple_of(4), 0);
+        environment_texels.resize(environment_texels.len().next_multiple_of(4), [0.0; 3]);
         Self {
             lights,
             light_pdf_area,

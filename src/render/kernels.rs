@@ -62,7 +62,7 @@ const SCENE: [u32; 9] = [
 
 /// The read-only scene arrays that a texel-read kernel (glsl/scene.glsl under
 /// SCENE_TEXEL_BUFFERS) reads through uniform texel buffers.
-const TEXEL_READ_ARRAYS: [u32; 8] = [
+const TEXEL_READ_ARRAYS: [u32; 11] = [
     b::BVH_NODES,
     b::TRIANGLES,
     b::TRIANGLE_SHADING,
@@ -71,13 +71,18 @@ const TEXEL_READ_ARRAYS: [u32; 8] = [
     b::TEXTURE_REFS,
     b::TRIANGLE_UVS,
     b::TEXTURES,
+    b::PUNCTUAL_LIGHTS,
+    b::ENVIRONMENT_MAP,
+    b::ENVIRONMENT_TABLES,
 ];
 
-/// The SPIR-V and the scene bindings of a scene kernel on `ctx`: its texel-read
-/// variant, with TEXEL_READ_ARRAYS marked as texel buffers, where `Context::texel_reads`
-/// is set; else the storage-buffer build.
-fn scene_kernel(ctx: &Context, spirv: SceneSpirv) -> (&'static [u8], Vec<u32>) {
-    scene_kernel_with(ctx, spirv, &SCENE)
+/// The SPIR-V of a scene kernel on `ctx` and its bindings: SCENE, then `extra`. Where
+/// `Context::texel_reads` is set, the texel-read build, with TEXEL_READ_ARRAYS marked as
+/// texel buffers; else the storage-buffer build.
+fn scene_kernel(ctx: &Context, spirv: SceneSpirv, extra: &[u32]) -> (&'static [u8], Vec<u32>) {
+    let mut bindings = SCENE.to_vec();
+    bindings.extend(extra);
+    scene_kernel_with(ctx, spirv, &bindings)
 }
 
 /// As [`scene_kernel`], for a kernel with these `bindings`.
@@ -121,8 +126,7 @@ fn eye_path_kernel(
     profile: bool,
     features: u32,
 ) -> GpuResult<Kernel> {
-    let (code, mut bindings) = scene_kernel(ctx, if profile { spirv.1 } else { spirv.0 });
-    bindings.extend(extra);
+    let (code, mut bindings) = scene_kernel(ctx, if profile { spirv.1 } else { spirv.0 }, extra);
     bindings.extend([
         b::SAMPLE_RESULTS,
         b::SAMPLE_POOL,
@@ -172,7 +176,7 @@ pub fn trace_paths(
 /// BDPT light subpaths (docs/bdpt.md): `trace_light_paths` with regeneration (PR) or
 /// without (NO, and the closing dispatches).
 pub fn bdpt_trace_light_paths(ctx: &Context, regenerate: bool, features: u32) -> GpuResult<Kernel> {
-    let (code, mut bindings) = scene_kernel(ctx, BDPT_TRACE_LIGHT_PATHS);
+    let (code, mut bindings) = scene_kernel(ctx, BDPT_TRACE_LIGHT_PATHS, &[]);
     bindings.extend([
         b::PATH_STATES,
         b::SAMPLE_POOL,
@@ -228,11 +232,16 @@ pub fn wavefront_stage(ctx: &Context, stage: u32, features: u32) -> GpuResult<Ke
         wave::ARGS => "wave_args",
         _ => "wave_rotate",
     };
-    let (code, mut bindings) = scene_kernel(ctx, WAVEFRONT);
+    let (code, mut bindings) = scene_kernel(
+        ctx,
+        WAVEFRONT,
+        &[
+            b::PUNCTUAL_LIGHTS,
+            b::ENVIRONMENT_MAP,
+            b::ENVIRONMENT_TABLES,
+        ],
+    );
     bindings.extend([
-        b::PUNCTUAL_LIGHTS,
-        b::ENVIRONMENT_MAP,
-        b::ENVIRONMENT_TABLES,
         b::SAMPLE_RESULTS,
         b::SAMPLE_POOL,
         b::COUNTERS,
@@ -261,7 +270,7 @@ pub fn trace_rays(
     dynamic_fetch: bool,
     features: u32,
 ) -> GpuResult<Kernel> {
-    let (code, mut bindings) = scene_kernel(ctx, TRACE_RAYS);
+    let (code, mut bindings) = scene_kernel(ctx, TRACE_RAYS, &[]);
     bindings.extend([b::RAYS, b::HITS, b::RAY_FETCH]);
     let name = match (any_hit, dynamic_fetch) {
         (true, false) => "trace_rays (any hit)",
@@ -298,7 +307,7 @@ pub fn driver_rt_trace_rays(ctx: &Context) -> GpuResult<RayTracingKernel> {
 }
 
 pub fn primary_aov(ctx: &Context, features: u32) -> GpuResult<Kernel> {
-    let (code, mut bindings) = scene_kernel(ctx, PRIMARY_AOV);
+    let (code, mut bindings) = scene_kernel(ctx, PRIMARY_AOV, &[]);
     bindings.push(b::HITS);
     Kernel::new(ctx, "primary_aov", code, &bindings, PUSH, &[0, features])
 }

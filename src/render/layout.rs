@@ -201,6 +201,8 @@ pub struct PunctualLight {
     /// The spec's cone falloff saturate(cos * cone_scale + cone_offset)²; (0, 1) is none.
     pub cone_scale: f32,
     pub cone_offset: f32,
+    /// To four whole 16-byte texels (texel reads, glsl/scene.glsl).
+    pub _pad: [u32; 3],
 }
 
 /// The head of binding ENVIRONMENT_TABLES; the marginal CDF (`height` floats) and the
@@ -538,7 +540,7 @@ const _: () = {
     assert!(offset_of!(TriangleUvs, t0) == 48);
     assert!(offset_of!(TriangleUvs, alpha) == 96);
     assert!(size_of::<Light>() == 32);
-    assert!(size_of::<PunctualLight>() == 52);
+    assert!(size_of::<PunctualLight>() == 64);
     assert!(offset_of!(PunctualLight, inv_range) == 28);
     assert!(offset_of!(PunctualLight, cone_scale) == 44);
     assert!(size_of::<EnvironmentParams>() == 32);
