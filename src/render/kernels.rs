@@ -60,24 +60,23 @@ const SCENE: [u32; 9] = [
     b::TRIANGLE_UVS,
 ];
 
-/// The read-only scene arrays that a texel-read kernel (glsl/scene.glsl under
-/// SCENE_TEXEL_BUFFERS) reads through uniform texel buffers.
-const TEXEL_READ_ARRAYS: [u32; 11] = [
-    b::BVH_NODES,
-    b::TRIANGLES,
-    b::TRIANGLE_SHADING,
-    b::MATERIALS,
-    b::LIGHTS,
-    b::TEXTURE_REFS,
-    b::TRIANGLE_UVS,
-    b::TEXTURES,
+/// The emitters that only the path tracer samples (glsl/lights.glsl), bound after SCENE.
+const EMITTERS: [u32; 3] = [
     b::PUNCTUAL_LIGHTS,
     b::ENVIRONMENT_MAP,
     b::ENVIRONMENT_TABLES,
 ];
 
+/// The read-only scene arrays that a texel-read kernel (glsl/scene.glsl and lights.glsl
+/// under SCENE_TEXEL_BUFFERS) reads through uniform texel buffers: every slot of SCENE
+/// but the frame, and the EMITTERS.
+const _: () = assert!(SCENE[0] == uniform_block(b::FRAME));
+fn texel_read_arrays() -> impl Iterator<Item = u32> {
+    SCENE[1..].iter().chain(&EMITTERS).copied()
+}
+
 /// The SPIR-V of a scene kernel on `ctx` and its bindings: SCENE, then `extra`. Where
-/// `Context::texel_reads` is set, the texel-read build, with TEXEL_READ_ARRAYS marked as
+/// `Context::texel_reads` is set, the texel-read build, with texel_read_arrays marked as
 /// texel buffers; else the storage-buffer build.
 fn scene_kernel(ctx: &Context, spirv: SceneSpirv, extra: &[u32]) -> (&'static [u8], Vec<u32>) {
     let mut bindings = SCENE.to_vec();
@@ -95,7 +94,7 @@ fn scene_kernel_with(
         let marked = bindings
             .iter()
             .map(|&s| {
-                if TEXEL_READ_ARRAYS.contains(&s) {
+                if texel_read_arrays().any(|t| t == s) {
                     texel_buffer(s)
                 } else {
                     s
@@ -162,11 +161,7 @@ pub fn trace_paths(
         ctx,
         "paths",
         (TRACE_PATHS, TRACE_PATHS_PROFILE),
-        &[
-            b::PUNCTUAL_LIGHTS,
-            b::ENVIRONMENT_MAP,
-            b::ENVIRONMENT_TABLES,
-        ],
+        &EMITTERS,
         regenerate,
         profile,
         features,
@@ -232,15 +227,7 @@ pub fn wavefront_stage(ctx: &Context, stage: u32, features: u32) -> GpuResult<Ke
         wave::ARGS => "wave_args",
         _ => "wave_rotate",
     };
-    let (code, mut bindings) = scene_kernel(
-        ctx,
-        WAVEFRONT,
-        &[
-            b::PUNCTUAL_LIGHTS,
-            b::ENVIRONMENT_MAP,
-            b::ENVIRONMENT_TABLES,
-        ],
-    );
+    let (code, mut bindings) = scene_kernel(ctx, WAVEFRONT, &EMITTERS);
     bindings.extend([
         b::SAMPLE_RESULTS,
         b::SAMPLE_POOL,
@@ -347,10 +334,10 @@ pub fn layout_probe(ctx: &Context) -> GpuResult<Kernel> {
     )
 }
 
-/// Writes record 1 of each array that glsl/scene.glsl's accessors read (TEXEL_READ_ARRAYS)
+/// Writes record 1 of each array that the scene accessors read (texel_read_arrays)
 /// to PROBE_OUT, through the accessors of this context's build (tests/gpu_layout.rs).
 pub fn scene_probe(ctx: &Context) -> GpuResult<Kernel> {
-    let mut bindings = TEXEL_READ_ARRAYS.to_vec();
+    let mut bindings: Vec<u32> = texel_read_arrays().collect();
     bindings.push(b::PROBE_OUT);
     let (code, bindings) = scene_kernel_with(ctx, SCENE_PROBE, &bindings);
     Kernel::new(ctx, "scene_probe", code, &bindings, 0, &[])
