@@ -220,6 +220,5 @@ fn gpu_weights_and_contributions_match_the_cpu_reference_cornell_box() {
 /// The cove study scene: a light hidden in a cove, most paths long and indirect.
 #[test]
 fn gpu_weights_and_contributions_match_the_cpu_reference_cove() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/study/cove.gltf");
-    check_gpu_weights("cove", &pathregen::scene::load_gltf(&path).unwrap());
+    check_gpu_weights("cove", &common::study_scene("cove"));
 }

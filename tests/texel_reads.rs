@@ -70,9 +70,7 @@ fn texel_and_storage_reads_render_the_cornell_box_alike() {
 /// Solid glass under a small light: delta refraction, media, caustics for BDPT.
 #[test]
 fn texel_and_storage_reads_render_solid_glass_alike() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/study/caustic.gltf");
-    let scene = pathregen::scene::load_gltf(&path).unwrap();
-    reads_agree("caustic", &scene, 4);
+    reads_agree("caustic", &common::study_scene("caustic"), 4);
 }
 
 /// Every texture path of the kernels: a bilinear base colour (repeat) and a normal map on
@@ -153,9 +151,7 @@ fn texel_and_storage_reads_render_textures_alike() {
 fn texel_and_storage_reads_render_punctual_lights_and_an_environment_alike() {
     use glam::Vec3;
     use pathregen::scene::{Environment, EnvironmentMap, PunctualKind, PunctualLight};
-    let mut scene = pathregen::scene::cornell_box();
-    scene.triangles.remove(5);
-    scene.triangles.remove(4);
+    let mut scene = common::open_cornell_box();
     let (w, h) = (8u32, 4u32);
     let mut texels: Vec<Vec3> = (0..w * h)
         .map(|i| Vec3::new(0.2, 0.3, 0.4) * (1.0 + (i % 3) as f32))

@@ -71,19 +71,15 @@ fn the_wavefront_renders_path_tracing_s_samples_on_the_cornell_box() {
 /// flags through the queues) under a small light.
 #[test]
 fn the_wavefront_renders_path_tracing_s_samples_through_solid_glass() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/study/caustic.gltf");
-    let scene = pathregen::scene::load_gltf(&path).unwrap();
-    wavefront_matches_pr("caustic", &scene, 16);
+    wavefront_matches_pr("caustic", &common::study_scene("caustic"), 16);
 }
 
 /// NEE toward a constant environment (MIS-weighted, its shadow rays unbounded) and
 /// escaped paths.
 #[test]
 fn the_wavefront_renders_path_tracing_s_samples_under_an_environment() {
-    let mut scene = pathregen::scene::cornell_box();
-    // Open the box toward the camera's back: drop the ceiling so the sky lights it.
-    scene.triangles.remove(5);
-    scene.triangles.remove(4);
+    // The box open toward the camera's back, so the sky lights it.
+    let mut scene = common::open_cornell_box();
     scene.set_environment(Some(Environment::Constant(Vec3::new(0.3, 0.4, 0.5))));
     wavefront_matches_pr("open box under a sky", &scene, 16);
 }

@@ -80,6 +80,23 @@ pub fn worst_pixel_difference(a: &pathregen::output::Image, b: &pathregen::outpu
     worst
 }
 
+/// The study scene `scenes/study/NAME.gltf` of the repository.
+#[allow(dead_code)]
+pub fn study_scene(name: &str) -> pathregen::scene::Scene {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("scenes/study/{name}.gltf"));
+    pathregen::scene::load_gltf(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The built-in Cornell box without its ceiling, open to an environment above.
+#[allow(dead_code)]
+pub fn open_cornell_box() -> pathregen::scene::Scene {
+    let mut scene = pathregen::scene::cornell_box();
+    // Triangles 4 and 5 are the ceiling.
+    scene.triangles.remove(5);
+    scene.triangles.remove(4);
+    scene
+}
+
 /// A Vulkan context with validation layers on. Call [`assert_clean`] at the end: any
 /// validation message fails the test.
 pub fn gpu() -> Context {
