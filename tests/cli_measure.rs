@@ -108,7 +108,8 @@ fn the_default_shared_folder_is_beside_the_project_not_the_current_folder() {
 
 /// The scaling run measures each generated scene with every repeat kept: as many
 /// dispatch times as repeats, the fastest no slower than the median, and the ray count
-/// asked for; kernel statistics are listed or said to be unavailable, never silent.
+/// asked for, after the warm-up asked for; kernel statistics are listed or said to be
+/// unavailable, never silent.
 #[test]
 fn bench_scaling_reports_every_repeat_and_the_kernel_statistics() {
     let d = tmp("measure-scaling");
@@ -129,6 +130,8 @@ fn bench_scaling_reports_every_repeat_and_the_kernel_statistics() {
             "--spp",
             "1",
             "--kernel-stats",
+            "--warm-up",
+            "0.02",
             "--json",
             "s.json",
         ],
@@ -138,6 +141,7 @@ fn bench_scaling_reports_every_repeat_and_the_kernel_statistics() {
     assert!(out.contains("regenerate_paths"), "{out}");
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("s.json")).unwrap()).unwrap();
+    assert_eq!(v["warm_up_s"], 0.02);
     let rows = v["scaling"].as_array().unwrap();
     assert_eq!(rows.len(), 2);
     for r in rows {
@@ -146,10 +150,22 @@ fn bench_scaling_reports_every_repeat_and_the_kernel_statistics() {
         assert_eq!(random["rays"], 20000);
         assert_eq!(random["ms"].as_array().unwrap().len(), 3);
         assert!(random["min_ms"].as_f64().unwrap() <= random["median_ms"].as_f64().unwrap());
+        let warm: Vec<f64> = random["warm_up_ms"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|t| t.as_f64().unwrap())
+            .collect();
+        assert!(
+            warm.iter().sum::<f64>() >= 20.0 || random["settled"] == false,
+            "{r}"
+        );
         assert!(r["pr_mrays_per_s"].as_f64().unwrap() > 0.0, "{r}");
     }
     let o = run_in(&d, &["bench", "--scaling", "lots"]);
     assert_fails(&o, "--scaling lots", "not a triangle count");
+    let o = run_in(&d, &["bench", "--scaling", "1000", "--warm-up=-1"]);
+    assert_fails(&o, "--warm-up -1", "not a number of seconds from 0 to 60");
 }
 
 /// `bench --peer driver-rt` where the device lacks the driver's ray tracing (lavapipe):

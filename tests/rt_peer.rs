@@ -9,7 +9,7 @@ mod common;
 use glam::Vec3;
 use pathregen::gpu::{Context, GpuOptions, RayTracingSupport};
 use pathregen::render::layout::Ray;
-use pathregen::render::{HitAgreement, Renderer, RtPeer};
+use pathregen::render::{HitAgreement, Renderer, Repetition, RtPeer};
 use pathregen::scene::{cornell_box, SceneBvh};
 
 fn gpu_with_ray_tracing() -> Context {
@@ -88,8 +88,8 @@ fn the_driver_rt_peer_is_absent_where_not_offered_and_agrees_where_it_is() {
             let renderer = Renderer::with_bvh(&ctx, &scene, &bvh).unwrap();
             let rays = rays(&scene, 64);
             let (ours, _) = renderer.trace_rays(&rays, false).unwrap();
-            let (theirs, ms) = peer.trace(&rays, 2).unwrap();
-            assert_eq!(ms.len(), 2);
+            let (theirs, times) = peer.trace(&rays, Repetition::cold(2)).unwrap();
+            assert_eq!(times.ms.len(), 2);
             let a = HitAgreement::of(&ours, &theirs);
             assert_eq!(a.unwritten, 0, "{a:?}");
             assert!(a.both_hit > rays.len() / 2, "a weak test: {a:?}");

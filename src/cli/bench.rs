@@ -12,7 +12,9 @@ use glam::Vec3;
 use pathregen::gpu::{Context, GpuOptions, RayTracingSupport};
 use pathregen::output::Image;
 use pathregen::render::layout::{Hit, Ray};
-use pathregen::render::{HitAgreement, Mode, RenderSettings, Renderer, RtPeer, TraceLaunch};
+use pathregen::render::{
+    HitAgreement, Mode, RenderSettings, Renderer, Repeated, Repetition, RtPeer, TraceLaunch,
+};
 use pathregen::scene::{Scene, SceneBvh, ShadingFeatures};
 use serde_json::json;
 use std::path::PathBuf;
@@ -34,9 +36,18 @@ pub struct SuiteArgs {
     /// Image height in pixels.
     #[arg(long, default_value_t = 512)]
     pub height: u32,
-    /// Passes per measured render.
-    #[arg(long, default_value_t = 4)]
-    pub spp: u32,
+    /// Passes per measured render [default: 64 on GPUs, 4 on CPU devices]. On an H100, PR
+    /// needs some 16M paths (512x512 at 64 spp) before its Mrays/s stops rising; at 4 spp
+    /// it showed a third less (docs/results/gpu/h100-wave6).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    pub spp: Option<u32>,
+    /// Seconds of GPU time spent on unmeasured work before each measurement (dispatches
+    /// of the same rays, passes of the same render), until the GPU's clocks settle: an
+    /// idle H100 runs at 345 MHz and needs some load to return to 1 980 MHz
+    /// (docs/results/gpu/h100-wave6). 0 measures cold. [default: 0.3 on GPUs, 0 on CPU
+    /// devices, whose clocks need no such time]
+    #[arg(long, value_name = "SECONDS", value_parser = parse_warm_up)]
+    pub warm_up: Option<f64>,
     /// Only these scenes, comma-separated (cornell-box, sibenik, sponza-dabrovic,
     /// cornell-box-mcguire); default: all. An unknown or missing scene is an error.
     #[arg(long, value_delimiter = ',', value_name = "NAMES")]
@@ -129,36 +140,83 @@ fn min_median(ms: &[f64]) -> (f64, f64) {
     (v[0], median)
 }
 
-/// Traversal throughput of `rays`, traced `repeats` times in one dispatch each, and
-/// the hits.
+fn parse_warm_up(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if (0.0..=60.0).contains(&v) => Ok(v),
+        _ => Err(format!("'{s}' is not a number of seconds from 0 to 60")),
+    }
+}
+
+/// `--warm-up`'s and `--spp`'s defaults, on a GPU and on a CPU device.
+const WARM_UP_S: [f64; 2] = [0.3, 0.0];
+const SPP: [u32; 2] = [64, 4];
+
+impl SuiteArgs {
+    /// `--warm-up` on `ctx`'s device.
+    pub fn warm_up(&self, ctx: &Context) -> Duration {
+        let default = WARM_UP_S[ctx.info().is_cpu as usize];
+        Duration::from_secs_f64(self.warm_up.unwrap_or(default))
+    }
+    /// `--spp` on `ctx`'s device.
+    pub fn spp(&self, ctx: &Context) -> u32 {
+        self.spp.unwrap_or(SPP[ctx.info().is_cpu as usize])
+    }
+}
+
+impl BenchArgs {
+    /// How each measured dispatch set is repeated on `ctx` (`--repeats`, `--warm-up`).
+    fn repetition(&self, ctx: &Context) -> Repetition {
+        Repetition {
+            measured: self.repeats,
+            warm_up: self.common.warm_up(ctx),
+        }
+    }
+}
+
+/// Traversal throughput of `rays`, traced in one dispatch each as `rep` says, and the
+/// hits.
 fn time_rays(
     renderer: &Renderer,
     rays: &[Ray],
-    repeats: usize,
+    rep: Repetition,
 ) -> Result<(serde_json::Value, Vec<Hit>)> {
-    time_rays_launched(renderer, rays, repeats, TraceLaunch::LanePerRay)
+    time_rays_launched(renderer, rays, rep, TraceLaunch::LanePerRay)
 }
 
 /// As [`time_rays`], launched as `launch` says.
 fn time_rays_launched(
     renderer: &Renderer,
     rays: &[Ray],
-    repeats: usize,
+    rep: Repetition,
     launch: TraceLaunch,
 ) -> Result<(serde_json::Value, Vec<Hit>)> {
     let warm = &rays[..rays.len().min(4096)];
-    let _ = renderer.trace_rays_repeated(warm, false, 1, launch)?; // build the pipeline
-    let (hits, ms) = renderer.trace_rays_repeated(rays, false, repeats, launch)?;
-    Ok((rays_json(rays.len(), &ms), hits))
+    let _ = renderer.trace_rays_repeated(warm, false, Repetition::cold(1), launch)?; // build the pipeline
+    let (hits, times) = renderer.trace_rays_repeated(rays, false, rep, launch)?;
+    warn_unsettled(&times);
+    Ok((rays_json(rays.len(), &times), hits))
 }
 
-/// Min, median and Mrays/s of `rays` traced in each of the dispatches that took `ms`.
-fn rays_json(rays: usize, ms: &[f64]) -> serde_json::Value {
-    let (min, median) = min_median(ms);
+/// Says when a warm-up ended before two dispatches agreed: the figures may then be low.
+fn warn_unsettled(times: &Repeated) {
+    if !times.settled {
+        eprintln!(
+            "notice: the warm-up's last dispatches still differed by over {}% ({:?} ms); the GPU's clocks may not have settled",
+            pathregen::render::repetition::SETTLED * 100.0,
+            &times.warm_up_ms[times.warm_up_ms.len().saturating_sub(3)..]
+        );
+    }
+}
+
+/// Min, median and Mrays/s of `rays` traced in each measured dispatch of `times`, and
+/// the warm-up before them.
+fn rays_json(rays: usize, times: &Repeated) -> serde_json::Value {
+    let (min, median) = min_median(&times.ms);
     let mrays = |ms: f64| rays as f64 / (ms * 1e3);
     json!({
-        "rays": rays, "ms": ms, "min_ms": min, "median_ms": median,
+        "rays": rays, "ms": times.ms, "min_ms": min, "median_ms": median,
         "mrays_per_s_best": mrays(min), "mrays_per_s_median": mrays(median),
+        "warm_up_ms": times.warm_up_ms, "settled": times.settled,
     })
 }
 
@@ -340,6 +398,8 @@ pub fn run(b: BenchArgs) -> Result<i32> {
     } else {
         None
     };
+    let rep = b.repetition(&ctx);
+    let spp = a.spp(&ctx);
     let mut results = Vec::new();
     let mut lines = Vec::new();
     let mut peer_rows = Vec::new();
@@ -359,8 +419,8 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         }
     ));
     lines.push(format!(
-        "traversal: {} rays a dispatch, {} repeats (Mrays/s at the fastest / the median)",
-        b.rays, b.repeats
+        "traversal: {} rays a dispatch, {} repeats after {} s of warm-up (Mrays/s at the fastest / the median)",
+        b.rays, b.repeats, rep.warm_up.as_secs_f64()
     ));
     lines.push("| scene | tris | shading | BVH ms | primary Mrays/s | diffuse Mrays/s | random Mrays/s | NO Mrays/s | PR Mrays/s | PR/NO | NO regen/close ms | PR regen/close ms | equal-time RMSE NO / PR |".into());
     lines.push("|---|---|---|---|---|---|---|---|---|---|---|---|---|".into());
@@ -379,7 +439,7 @@ pub fn run(b: BenchArgs) -> Result<i32> {
             |name: &str, rays: &[Ray], base: &serde_json::Value, hits: &[Hit]| -> Result<()> {
                 if let Some(lanes) = b.persistent_lanes {
                     let launch = TraceLaunch::Persistent { lanes };
-                    let (mut v, mine) = time_rays_launched(&renderer, rays, b.repeats, launch)?;
+                    let (mut v, mine) = time_rays_launched(&renderer, rays, rep, launch)?;
                     let a = HitAgreement::of(hits, &mine);
                     v["against_one_lane_per_ray"] = json!({
                         "rays": a.rays, "hit_miss": a.hit_miss, "both_hit": a.both_hit,
@@ -390,19 +450,19 @@ pub fn run(b: BenchArgs) -> Result<i32> {
                 Ok(())
             };
         let rays = primary_rays(&scene, w, h, n)?;
-        let (primary, hits) = time_rays(&renderer, &rays, b.repeats)?;
+        let (primary, hits) = time_rays(&renderer, &rays, rep)?;
         persistent_of("primary", &rays, &primary, &hits)?;
         let diffuse_set = diffuse_rays(&scene, &rays, &hits, n);
         let primary_kept = peer_on.then_some((rays, hits));
         let (diffuse, diffuse_kept) = if diffuse_set.is_empty() {
             (serde_json::Value::Null, None)
         } else {
-            let (v, hits) = time_rays(&renderer, &diffuse_set, b.repeats)?;
+            let (v, hits) = time_rays(&renderer, &diffuse_set, rep)?;
             persistent_of("diffuse", &diffuse_set, &v, &hits)?;
             (v, peer_on.then_some((diffuse_set, hits)))
         };
         let rays = random_rays(&scene, n);
-        let (random, hits) = time_rays(&renderer, &rays, b.repeats)?;
+        let (random, hits) = time_rays(&renderer, &rays, rep)?;
         persistent_of("random", &rays, &random, &hits)?;
         let random_kept = peer_on.then_some((rays, hits));
         for (set, base, v) in &persistent {
@@ -445,7 +505,7 @@ pub fn run(b: BenchArgs) -> Result<i32> {
                     hits: &r.1,
                     ours: &random,
                 });
-                let result = measure_driver_rt(&ctx, &bvh, &traced, b.repeats);
+                let result = measure_driver_rt(&ctx, &bvh, &traced, rep);
                 let (row, checks, value) =
                     driver_rt_report(preset.name, &scene, renderer.features, result);
                 peer_rows.push(row);
@@ -477,12 +537,18 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         };
         let mut modes = Vec::new();
         for mode in [Mode::No, Mode::Pr] {
-            modes.push(measure_mode(&renderer, &scene, mode, w, h, a.spp)?);
+            modes.push(measure_mode(
+                &renderer,
+                &scene,
+                mode,
+                (w, h, spp),
+                rep.warm_up,
+            )?);
         }
         // The same PR render with every shading feature compiled in.
         let all_features = if b.all_features {
             let all = Renderer::with_features(&ctx, &scene, &bvh, ShadingFeatures::ALL)?;
-            let st = measure_mode(&all, &scene, Mode::Pr, w, h, a.spp)?;
+            let st = measure_mode(&all, &scene, Mode::Pr, (w, h, spp), rep.warm_up)?;
             lines.push(format!(
                 "{}: PR {:.2} Mrays/s specialized ({}) vs {:.2} all features",
                 preset.name,
@@ -606,8 +672,8 @@ pub fn run(b: BenchArgs) -> Result<i32> {
     let doc = json!({
         "device": info.name, "driver": info.driver, "subgroup_size": info.subgroup_size,
         "texel_reads": ctx.texel_reads(),
-        "width": a.width, "height": a.height, "spp": a.spp, "equal_time_seconds": b.time,
-        "rays_per_dispatch": b.rays, "repeats": b.repeats,
+        "width": a.width, "height": a.height, "spp": spp, "equal_time_seconds": b.time,
+        "rays_per_dispatch": b.rays, "repeats": b.repeats, "warm_up_s": rep.warm_up.as_secs_f64(),
         "peer": b.peer.map(|_| json!({
             "name": "driver-rt",
             "offered": *ctx.ray_tracing_support() == RayTracingSupport::Enabled,
@@ -673,19 +739,20 @@ fn measure_driver_rt(
     ctx: &Context,
     bvh: &SceneBvh,
     traced: &[TracedSet<'_>],
-    repeats: usize,
+    rep: Repetition,
 ) -> Result<Option<DriverRtResult>> {
     let Some(peer) = RtPeer::new(ctx, bvh)? else {
         return Ok(None);
     };
     let mut sets = Vec::new();
     for t in traced {
-        let _ = peer.trace(&t.rays[..t.rays.len().min(4096)], 1)?; // as time_rays warms up
-        let (hits, ms) = peer.trace(t.rays, repeats)?;
+        let _ = peer.trace(&t.rays[..t.rays.len().min(4096)], Repetition::cold(1))?; // as time_rays builds the pipeline
+        let (hits, times) = peer.trace(t.rays, rep)?;
+        warn_unsettled(&times);
         sets.push(DriverRtSet {
             name: t.name,
             ours: t.ours.clone(),
-            driver: rays_json(t.rays.len(), &ms),
+            driver: rays_json(t.rays.len(), &times),
             agreement: HitAgreement::of(t.hits, &hits),
         });
     }
@@ -803,9 +870,8 @@ fn measure_mode(
     renderer: &Renderer,
     scene: &Scene,
     mode: Mode,
-    w: u32,
-    h: u32,
-    spp: u32,
+    (w, h, spp): (u32, u32, u32),
+    warm_up: Duration,
 ) -> Result<pathregen::render::RenderStats> {
     let s = RenderSettings {
         mode,
@@ -813,18 +879,18 @@ fn measure_mode(
         height: h,
         ..Default::default()
     };
-    renderer.render(&s, &scene.camera, 1)?; // warm-up
-    Ok(renderer.render(&s, &scene.camera, spp)?.1)
+    Ok(renderer.render_warm(&s, &scene.camera, spp, warm_up)?)
 }
 
 /// The scaling run: generated scenes of `counts` triangles.
 fn run_scaling(b: &BenchArgs, ctx: &pathregen::gpu::Context, counts: &[usize]) -> Result<i32> {
     let a = &b.common;
     let info = ctx.info();
+    let (spp, rep) = (a.spp(ctx), b.repetition(ctx));
     let mut lines = vec![
         format!(
-            "device: {} ({}); {}x{}, PR {} spp; {} random rays a dispatch, {} repeats",
-            info.name, info.driver, a.width, a.height, a.spp, b.rays, b.repeats
+            "device: {} ({}); {}x{}, PR {} spp; {} random rays a dispatch, {} repeats after {} s of warm-up",
+            info.name, info.driver, a.width, a.height, spp, b.rays, b.repeats, rep.warm_up.as_secs_f64()
         ),
         "| triangles | BVH build s | BVH nodes | GPU scene MiB | random Mrays/s (best / median) | PR Mrays/s | PR Mpaths/s |".into(),
         "|---|---|---|---|---|---|---|".into(),
@@ -849,8 +915,18 @@ fn run_scaling(b: &BenchArgs, ctx: &pathregen::gpu::Context, counts: &[usize]) -
             kernel_stats(&scene.name, &renderer)?; // the same kernels for every size
         }
         let mib = renderer.scene_bytes() as f64 / 1048576.0;
-        let (random, _) = time_rays(&renderer, &random_rays(&scene, b.rays.max(1)), b.repeats)?;
-        let pr = measure_mode(&renderer, &scene, Mode::Pr, a.width, a.height, a.spp)?;
+        let (random, _) = time_rays(
+            &renderer,
+            &random_rays(&scene, b.rays.max(1)),
+            b.repetition(ctx),
+        )?;
+        let pr = measure_mode(
+            &renderer,
+            &scene,
+            Mode::Pr,
+            (a.width, a.height, spp),
+            rep.warm_up,
+        )?;
         let mpaths = pr.paths_completed as f64 / (pr.trace_ms() * 1e3).max(1e-12);
         lines.push(format!(
             "| {} | {:.2} | {} | {:.1} | {} | {:.1} | {:.2} |",
@@ -872,7 +948,7 @@ fn run_scaling(b: &BenchArgs, ctx: &pathregen::gpu::Context, counts: &[usize]) -
         super::profile::write_json(
             p,
             &json!({"device": info.name, "driver": info.driver, "width": a.width, "height": a.height,
-                "spp": a.spp, "rays_per_dispatch": b.rays, "repeats": b.repeats,
+                "spp": spp, "rays_per_dispatch": b.rays, "repeats": b.repeats, "warm_up_s": rep.warm_up.as_secs_f64(),
                 "command": std::env::args().collect::<Vec<_>>().join(" "), "scaling": rows}),
         )?;
     }

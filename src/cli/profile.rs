@@ -270,6 +270,7 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
     check_writable(&t.markdown)?;
     let ctx = open_gpu(&a.device)?;
     let info = ctx.info().clone();
+    let (spp, warm_up) = (a.spp(&ctx), a.warm_up(&ctx));
     let bdpt = t.integrator == IntegratorArg::Bdpt;
     let modes = if bdpt {
         [Mode::BdptNo, Mode::Bdpt]
@@ -279,14 +280,15 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
     let mut rows = Vec::new();
     let mut md = vec![
         format!(
-            "Table 1{} on {} ({}), subgroup size {}, {}x{}, {} spp per mode, c = {}, Tr = {}, PR regenerates from {}",
+            "Table 1{} on {} ({}), subgroup size {}, {}x{}, {} spp per mode after {} s of warm-up, c = {}, Tr = {}, PR regenerates from {}",
             if bdpt { " (BDPT: NO = bdpt-no, PR = bdpt)" } else { "" },
             info.name,
             info.driver,
             info.subgroup_size,
             a.width,
             a.height,
-            a.spp,
+            spp,
+            warm_up.as_secs_f64(),
             t.c,
             t.tr,
             if t.reuse_primary { "the cached primary hit" } else { "new camera rays (the sample pool)" }
@@ -327,16 +329,15 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
                     reuse_primary: t.reuse_primary && !bdpt,
                     ..Default::default()
                 };
-                // Unprofiled for the throughput (after a warm-up pass), profiled (one
+                // Unprofiled for the throughput (after the warm-up), profiled (one
                 // pass) for utilization.
-                renderer.render(&settings, &scene.camera, 1)?;
-                let (_, st) = renderer.render(&settings, &scene.camera, a.spp)?;
+                let st = renderer.render_warm(&settings, &scene.camera, spp, warm_up)?;
                 let prof_settings = RenderSettings {
                     profile: true,
                     ..settings.clone()
                 };
                 let mut ps = renderer.session(&prof_settings, &scene.camera)?;
-                ps.run_pass(a.spp)?;
+                ps.run_pass(spp)?;
                 let p = ps.profile();
                 per_mode.push((st, p.utilization(), p.regeneration_utilization(), ps.cut.lm));
             }
@@ -355,8 +356,7 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
                     c: t.c,
                     ..Default::default()
                 };
-                renderer.render(&settings, &scene.camera, 1)?;
-                Some(renderer.render(&settings, &scene.camera, a.spp)?.1)
+                Some(renderer.render_warm(&settings, &scene.camera, spp, warm_up)?)
             };
             let wf_cells = wavefront.as_ref().map_or(String::new(), |wf| {
                 let stages: Vec<String> = wf
@@ -370,7 +370,7 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
                     wf.mrays_per_s(),
                     wf.mrays_per_s() / pr.mrays_per_s().max(1e-12),
                     stages.join(", "),
-                    wf.trace_ms() / a.spp as f64
+                    wf.trace_ms() / spp as f64
                 )
             });
             md.push(format!(
@@ -387,8 +387,8 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
                 no_util * 100.0,
                 pr_util * 100.0,
                 regen_cell,
-                no.trace_ms() / a.spp as f64,
-                pr.trace_ms() / a.spp as f64,
+                no.trace_ms() / spp as f64,
+                pr.trace_ms() / spp as f64,
             ));
             rows.push(json!({
                 "scene": preset.name, "variant": variant, "reflectance_scale": variant_factor(variant, rho_base),
@@ -427,7 +427,7 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
     }
     let doc = json!({
         "device": info.name, "driver": info.driver, "subgroup_size": info.subgroup_size,
-        "width": a.width, "height": a.height, "spp": a.spp, "c": t.c, "tr": t.tr, "reuse_primary": t.reuse_primary,
+        "width": a.width, "height": a.height, "spp": spp, "warm_up_s": warm_up.as_secs_f64(), "c": t.c, "tr": t.tr, "reuse_primary": t.reuse_primary,
         "integrator": if bdpt { "bdpt" } else { "pt" },
         "command": std::env::args().collect::<Vec<_>>().join(" "), "rows": rows,
     });

@@ -9,6 +9,7 @@
 //! - `settings`, `stats`: what to render and what a render counted;
 //! - `multi`: one frame over several devices; `cut`: lm (§3.3);
 //! - `rt_peer`: the driver-rt benchmark peer (the driver's ray tracing on our rays);
+//! - `repetition`: benchmark dispatches, repeated after the GPU's clocks settle;
 //! - `layout` + `glsl/layout.glsl`, `shared`: the host-GPU structs and numbers.
 
 mod bdpt;
@@ -21,6 +22,7 @@ pub mod multi;
 mod path_tracer;
 pub mod preview;
 mod renderer;
+pub mod repetition;
 pub mod rt_peer;
 mod settings;
 /// Numbers shared with GLSL (binding slots, workgroup size); build.rs reads this file.
@@ -34,6 +36,7 @@ pub use filter::{Filter, FilterSettings, Filtered, Guides};
 pub use path_tracer::{PassOutcome, Session};
 pub use preview::PreviewSchedule;
 pub use renderer::{Renderer, TraceLaunch};
+pub use repetition::{Repeated, Repetition};
 pub use rt_peer::{HitAgreement, PeerBuild, RtPeer};
 pub use settings::{BdptDebug, Mode, Normalization, RenderSettings, DEFAULT_C};
 pub use stats::{ProfileData, RenderStats, Scope};

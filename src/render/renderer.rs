@@ -9,6 +9,7 @@ use super::layout::{
     DispatchParams, FrameParams, Hit, Material, Ray, TextureRef, Triangle, TriangleShading,
     TriangleUvs,
 };
+use super::repetition::{repeat, Repeated, Repetition};
 use super::shared::{
     binding as b, material_flag, projection, scene_feature, texture_flag, WORKGROUP_SIZE,
 };
@@ -409,19 +410,20 @@ impl<'c> Renderer<'c> {
 
     /// Traces `rays` (closest or any hit) and returns the hits and the GPU milliseconds.
     pub fn trace_rays(&self, rays: &[Ray], any_hit: bool) -> Result<(Vec<Hit>, f64), RenderError> {
-        let (hits, ms) = self.trace_rays_repeated(rays, any_hit, 1, TraceLaunch::LanePerRay)?;
-        Ok((hits, ms[0]))
+        let (hits, t) =
+            self.trace_rays_repeated(rays, any_hit, Repetition::cold(1), TraceLaunch::LanePerRay)?;
+        Ok((hits, t.ms[0]))
     }
 
-    /// Uploads `rays` once and traces all of them in one dispatch, `repeats` times (at
-    /// least once): the hits and each dispatch's GPU milliseconds, for benchmarks.
+    /// Uploads `rays` once and traces all of them in one dispatch, repeated as `rep`
+    /// says: the hits and each dispatch's GPU milliseconds, for benchmarks.
     pub fn trace_rays_repeated(
         &self,
         rays: &[Ray],
         any_hit: bool,
-        repeats: usize,
+        rep: Repetition,
         launch: TraceLaunch,
-    ) -> Result<(Vec<Hit>, Vec<f64>), RenderError> {
+    ) -> Result<(Vec<Hit>, Repeated), RenderError> {
         let ctx = self.ctx;
         let f = feature_bits(self.features);
         let dynamic = matches!(launch, TraceLaunch::Persistent { .. });
@@ -464,8 +466,7 @@ impl<'c> Renderer<'c> {
             lane_count: rays.len() as u32,
             ..Default::default()
         };
-        let mut ms = Vec::new();
-        for _ in 0..repeats.max(1) {
+        let times = repeat(rep, || {
             let t = ctx.submit(|rec| {
                 rec.fill(&next_ray, 0);
                 rec.timed(kernel.name(), |rec| {
@@ -478,9 +479,9 @@ impl<'c> Renderer<'c> {
                 });
                 Ok(())
             })?;
-            ms.push(t.ms(kernel.name()));
-        }
-        Ok((ctx.download::<Hit>(&hits)?, ms))
+            Ok(t.ms(kernel.name()))
+        })?;
+        Ok((ctx.download::<Hit>(&hits)?, times))
     }
 
     /// One camera ray through each pixel centre: the depth / normal / primid AOVs.

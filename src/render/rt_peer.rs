@@ -11,6 +11,7 @@
 use super::kernels;
 use super::layout::{DispatchParams, Hit, Ray, Triangle, SENTINEL};
 use super::renderer::{check_fits, gpu_triangles};
+use super::repetition::{repeat, Repeated, Repetition};
 use super::shared::binding as b;
 use super::RenderError;
 use crate::gpu::{Buffer, Context, RayTracingKernel, RayTracingSupport, TriangleAccel};
@@ -89,9 +90,13 @@ impl<'c> RtPeer<'c> {
     }
 
     /// As `Renderer::trace_rays_repeated` (closest hit): uploads `rays` once, traces
-    /// all of them in one launch `repeats` times (at least once), and returns the hits
-    /// of the last launch and each launch's GPU milliseconds.
-    pub fn trace(&self, rays: &[Ray], repeats: usize) -> Result<(Vec<Hit>, Vec<f64>), RenderError> {
+    /// all of them in one launch, repeated as `rep` says, and returns the hits of the
+    /// last launch and each launch's GPU milliseconds.
+    pub fn trace(
+        &self,
+        rays: &[Ray],
+        rep: Repetition,
+    ) -> Result<(Vec<Hit>, Repeated), RenderError> {
         let ctx = self.ctx;
         check_fits(ctx, "rays", std::mem::size_of_val(rays) as u64)?;
         let (width, height) = self.kernel.launch_size(rays.len() as u64)?;
@@ -115,8 +120,7 @@ impl<'c> RtPeer<'c> {
             ..Default::default()
         };
         let name = self.kernel.name();
-        let mut ms = Vec::new();
-        for _ in 0..repeats.max(1) {
+        let times = repeat(rep, || {
             let t = ctx.submit(|rec| {
                 rec.timed(name, |rec| {
                     rec.trace_rays(
@@ -128,9 +132,9 @@ impl<'c> RtPeer<'c> {
                     )
                 })
             })?;
-            ms.push(t.ms(name));
-        }
-        Ok((ctx.download::<Hit>(&hits)?, ms))
+            Ok(t.ms(name))
+        })?;
+        Ok((ctx.download::<Hit>(&hits)?, times))
     }
 }
 
