@@ -8,7 +8,8 @@
 
 #include "scene.glsl"
 
-#define BVH_STACK_SIZE 32
+// BVH_STACK_SIZE (src/render/shared.rs) entries of traversal stack: one node group per
+// ancestor with internal children left; the host refuses a BVH that can need more.
 
 // Experiment (build.rs PATHREGEN_GLSL_DEFINES=BVH_POSTPONE_TRIANGLES=P): triangle
 // postponing (Ylitie et al. 2017 §4): a lane with triangles to test while fewer than
@@ -52,19 +53,26 @@ WatertightRay make_watertight_ray(vec3 origin, vec3 direction) {
 
 // Hit distance in (tmin, tmax) or -1. `precise` keeps the edge functions free of
 // fused multiply-adds, so neighbours evaluate a shared edge to exactly opposite values.
+// PATHREGEN_GLSL_DEFINES=BVH_IMPRECISE drops it, only to measure what it costs: that
+// build is not watertight.
+#ifdef BVH_IMPRECISE
+#define PRECISE
+#else
+#define PRECISE precise
+#endif
 float intersect_triangle(WatertightRay r, Triangle tri, float tmin, float tmax, out float b1, out float b2) {
-    precise vec3 a = tri.v0.xyz - r.origin;
-    precise vec3 b = tri.v1.xyz - r.origin;
-    precise vec3 c = tri.v2.xyz - r.origin;
-    precise float ax = a[r.kx] - r.shear.x * a[r.kz];
-    precise float ay = a[r.ky] - r.shear.y * a[r.kz];
-    precise float bx = b[r.kx] - r.shear.x * b[r.kz];
-    precise float by = b[r.ky] - r.shear.y * b[r.kz];
-    precise float cx = c[r.kx] - r.shear.x * c[r.kz];
-    precise float cy = c[r.ky] - r.shear.y * c[r.kz];
-    precise float u = cx * by - cy * bx;
-    precise float v = ax * cy - ay * cx;
-    precise float w = bx * ay - by * ax;
+    PRECISE vec3 a = tri.v0.xyz - r.origin;
+    PRECISE vec3 b = tri.v1.xyz - r.origin;
+    PRECISE vec3 c = tri.v2.xyz - r.origin;
+    PRECISE float ax = a[r.kx] - r.shear.x * a[r.kz];
+    PRECISE float ay = a[r.ky] - r.shear.y * a[r.kz];
+    PRECISE float bx = b[r.kx] - r.shear.x * b[r.kz];
+    PRECISE float by = b[r.ky] - r.shear.y * b[r.kz];
+    PRECISE float cx = c[r.kx] - r.shear.x * c[r.kz];
+    PRECISE float cy = c[r.ky] - r.shear.y * c[r.kz];
+    PRECISE float u = cx * by - cy * bx;
+    PRECISE float v = ax * cy - ay * cx;
+    PRECISE float w = bx * ay - by * ax;
     if (u == 0.0 || v == 0.0 || w == 0.0) {
         // On an edge in single precision: decide in double (§3.4).
         u = float(double(cx) * double(by) - double(cy) * double(bx));
@@ -74,14 +82,14 @@ float intersect_triangle(WatertightRay r, Triangle tri, float tmin, float tmax, 
     if ((u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0)) {
         return -1.0;
     }
-    precise float det = u + v + w;
+    PRECISE float det = u + v + w;
     if (det == 0.0) {
         return -1.0;  // degenerate (zero-area) triangle, or the ray lies in its plane
     }
-    precise float az = r.shear.z * a[r.kz];
-    precise float bz = r.shear.z * b[r.kz];
-    precise float cz = r.shear.z * c[r.kz];
-    precise float t_scaled = u * az + v * bz + w * cz;
+    PRECISE float az = r.shear.z * a[r.kz];
+    PRECISE float bz = r.shear.z * b[r.kz];
+    PRECISE float cz = r.shear.z * c[r.kz];
+    PRECISE float t_scaled = u * az + v * bz + w * cz;
     float sign_det = det < 0.0 ? -1.0 : 1.0;
     float ts = t_scaled * sign_det;
     float ad = det * sign_det;

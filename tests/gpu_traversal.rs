@@ -1,7 +1,9 @@
 //! Difftest: the same rays through the GPU traversal (glsl/bvh.glsl) and through
 //! obvhs's CPU traversal with the CPU twin of the triangle test (src/scene/bvh.rs), on
 //! the Cornell box and on a generated scene of more than 100,000 triangles, coherent
-//! and incoherent rays: same triangle (exact ties aside), t within 1e-4 relative.
+//! and incoherent rays: same triangle (exact ties aside), t within 1e-4 relative. A
+//! nested scene whose traversal needs most of the GPU's stack is checked against every
+//! triangle, and one that could need more must be refused.
 
 mod common;
 
@@ -36,6 +38,50 @@ impl Rng {
 
 /// A displaced grid (terrain) plus a cloud of small random triangles: > 100k triangles.
 fn generated_scene() -> Scene {
+    scene_of("generated", generated_triangles())
+}
+
+fn scene_of(name: &str, tris: Vec<[Vec3; 3]>) -> Scene {
+    let triangles: Vec<SceneTriangle> = tris
+        .into_iter()
+        .map(|p| {
+            let mut t = SceneTriangle {
+                positions: p,
+                normals: [Vec3::ZERO; 3],
+                colors: [Vec3::ONE; 3],
+                material: 0,
+            };
+            let n = t.geometric_normal();
+            t.normals = [n; 3];
+            t
+        })
+        .collect();
+    Scene::new(
+        name,
+        triangles,
+        vec![Material::diffuse("grey", Vec3::splat(0.5))],
+        None,
+    )
+}
+
+/// Clusters of 8 triangles at scales 0.75^i about the origin, each beside the next: a
+/// BVH as deep as there are scales, in which most nodes have two internal children.
+fn nested_clusters(scales: usize, ratio: f32) -> Scene {
+    let mut tris = Vec::new();
+    let mut rng = Rng(5);
+    for i in 0..scales {
+        let s = ratio.powi(i as i32);
+        let angle = i as f32 * 2.4;
+        let centre = Vec3::new(angle.cos(), 0.3 * angle.sin(), angle.sin()) * 0.6 * s;
+        for _ in 0..8 {
+            let c = centre + rng.dir() * 0.08 * s;
+            tris.push([c, c + rng.dir() * 0.05 * s, c + rng.dir() * 0.05 * s]);
+        }
+    }
+    scene_of("nested clusters", tris)
+}
+
+fn generated_triangles() -> Vec<[Vec3; 3]> {
     let mut tris = Vec::new();
     let n = 200; // 2 * 200 * 200 = 80,000 grid triangles
     let h =
@@ -63,27 +109,8 @@ fn generated_scene() -> Scene {
         let s = 0.05;
         tris.push([centre, centre + rng.dir() * s, centre + rng.dir() * s]);
     }
-    let triangles: Vec<SceneTriangle> = tris
-        .into_iter()
-        .map(|p| {
-            let mut t = SceneTriangle {
-                positions: p,
-                normals: [Vec3::ZERO; 3],
-                colors: [Vec3::ONE; 3],
-                material: 0,
-            };
-            let n = t.geometric_normal();
-            t.normals = [n; 3];
-            t
-        })
-        .collect();
-    assert!(triangles.len() >= 100_000);
-    Scene::new(
-        "generated",
-        triangles,
-        vec![Material::diffuse("grey", Vec3::splat(0.5))],
-        None,
-    )
+    assert!(tris.len() >= 100_000);
+    tris
 }
 
 fn rays_for(scene: &Scene, count: usize, seed: u64) -> (Vec<Ray>, Vec<Ray>) {
@@ -221,4 +248,100 @@ fn gpu_traversal_matches_obvhs_on_the_cornell_box() {
 #[test]
 fn gpu_traversal_matches_obvhs_on_a_generated_scene_of_100k_triangles() {
     difftest(&generated_scene(), 12_000);
+}
+
+/// Rays from a triangle of a cluster at a scale in `from` toward one of a larger
+/// scale, as their traversal descends through most of the nested BVH.
+fn rays_out_of_the_nest(scene: &Scene, from: std::ops::Range<usize>, count: usize) -> Vec<Ray> {
+    let mut rng = Rng(11);
+    let centroid = |t: usize| scene.triangles[t].positions.iter().sum::<Vec3>() / 3.0;
+    (0..count)
+        .map(|_| {
+            let pick = |r: f32| (r * 8.0) as usize % 8;
+            let i = from.start + (rng.next() * from.len() as f32) as usize % from.len();
+            let j = (rng.next() * i as f32) as usize;
+            let origin = centroid(i * 8 + pick(rng.next()));
+            let direction = (centroid(j * 8 + pick(rng.next())) - origin).normalize();
+            Ray {
+                origin: origin.into(),
+                tmin: 0.0,
+                direction: direction.into(),
+                tmax: f32::INFINITY,
+            }
+        })
+        .collect()
+}
+
+/// A BVH whose traversal needs most of the GPU's stack traces as obvhs does; one that
+/// could need more is refused with the reason, rather than traced with nodes dropped.
+#[test]
+fn deep_bvhs_trace_as_obvhs_or_are_refused_when_the_stack_cannot_hold_them() {
+    let stack = pathregen::render::shared::BVH_STACK_SIZE;
+    let scene = nested_clusters(180, 0.75);
+    let bvh = SceneBvh::build(&scene);
+    let need = bvh.stats.stack_entries;
+    assert!(need > stack / 2 && need <= stack, "{:?}", bvh.stats);
+    let rays = rays_out_of_the_nest(&scene, 100..180, 4000);
+    let ctx = common::gpu();
+    let renderer = Renderer::with_bvh(&ctx, &scene, &bvh).unwrap();
+    // obvhs's own traversal misses triangles this small (1e-18 m and up), so the
+    // reference is every triangle tested.
+    let (gpu, _) = renderer.trace_rays(&rays, false).unwrap();
+    let (gpu_any, _) = renderer.trace_rays(&rays, true).unwrap();
+    let mut hits = 0;
+    for (i, r) in rays.iter().enumerate() {
+        let w = pathregen::scene::bvh::WatertightRay::new(r.origin.into(), r.direction.into());
+        let closest = scene
+            .triangles
+            .iter()
+            .filter_map(|t| {
+                pathregen::scene::bvh::intersect_triangle(&w, &t.positions, 0.0, f32::INFINITY)
+            })
+            .reduce(f32::min);
+        let g = &gpu[i];
+        match closest {
+            None => assert_eq!(
+                g.triangle,
+                u32::MAX,
+                "ray {i}: the GPU hit {} where no triangle is",
+                g.triangle
+            ),
+            Some(t) => {
+                hits += 1;
+                assert!(
+                    g.triangle != u32::MAX && (g.t - t).abs() <= 1e-4 * t,
+                    "ray {i}: the GPU found {} at {}, the nearest triangle is at {t}",
+                    g.triangle,
+                    g.t
+                );
+            }
+        }
+        assert_eq!(
+            gpu_any[i].triangle != u32::MAX,
+            closest.is_some(),
+            "ray {i}: any hit"
+        );
+    }
+    assert!(
+        hits > rays.len() / 2,
+        "only {hits} of {} rays hit: a weak test",
+        rays.len()
+    );
+    drop(renderer);
+
+    let deeper = nested_clusters(300, 0.85);
+    let bvh = SceneBvh::build(&deeper);
+    assert!(bvh.stats.stack_entries > stack, "{:?}", bvh.stats);
+    let e = Renderer::with_bvh(&ctx, &deeper, &bvh)
+        .err()
+        .expect("a BVH too deep for the stack was accepted");
+    let msg = e.to_string();
+    assert!(
+        msg.contains(&format!(
+            "can need {} entries of traversal stack; the GPU's holds {stack}",
+            bvh.stats.stack_entries
+        )),
+        "{msg}"
+    );
+    common::assert_clean(&ctx);
 }

@@ -631,7 +631,7 @@ pub fn run(b: BenchArgs) -> Result<i32> {
             })
         };
         results.push(json!({
-            "scene": preset.name, "triangles": scene.triangles.len(), "bvh_nodes": bvh.stats.nodes,
+            "scene": preset.name, "triangles": scene.triangles.len(), "bvh_nodes": bvh.stats.nodes, "bvh_depth": bvh.stats.depth, "bvh_stack_entries": bvh.stats.stack_entries,
             "bvh_build_ms": bvh.stats.build_time.as_secs_f64() * 1e3,
             "shading": renderer.features.to_string(),
             "primary": primary, "diffuse": diffuse, "random": random, "driver_rt": driver_rt,
@@ -940,7 +940,7 @@ fn run_scaling(b: &BenchArgs, ctx: &pathregen::gpu::Context, counts: &[usize]) -
         ));
         rows.push(json!({
             "triangles": scene.triangles.len(), "bvh_build_s": bvh.stats.build_time.as_secs_f64(),
-            "bvh_nodes": bvh.stats.nodes, "gpu_scene_bytes": renderer.scene_bytes(),
+            "bvh_nodes": bvh.stats.nodes, "bvh_depth": bvh.stats.depth, "bvh_stack_entries": bvh.stats.stack_entries, "gpu_scene_bytes": renderer.scene_bytes(),
             "random": random, "pr_mrays_per_s": pr.mrays_per_s(), "pr_mpaths_per_s": mpaths,
         }));
     }

@@ -3,7 +3,7 @@
 use super::filter::{Extras, FilterArgs, PreviewArgs};
 use super::outputs::Outputs;
 use super::{load_scene, open_gpu_with, ModeArg, SceneArgs};
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use pathregen::output::Image;
@@ -235,7 +235,10 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         return run_on_devices(&a, devices, &scene, &settings, &outputs);
     }
     let ctx = open_gpu_with(&a.scene.device, false, a.gpu_timeout)?;
-    let renderer = Renderer::new(&ctx, &scene)?;
+    let renderer = Renderer::new(&ctx, &scene).with_context(|| match &a.scene.scene {
+        Some(path) => format!("cannot render {}", path.display()),
+        None => "cannot render the built-in scene".to_string(),
+    })?;
     eprintln!(
         "BVH: {} nodes over {} triangles, built in {:.1} ms",
         renderer.bvh_stats.nodes,

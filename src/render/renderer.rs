@@ -118,6 +118,14 @@ impl<'c> Renderer<'c> {
                 "kernels specialized to '{features}' cannot render a scene that needs '{needed}'"
             )));
         }
+        if bvh.stats.stack_entries > super::shared::BVH_STACK_SIZE {
+            return Err(RenderError::TooLarge(format!(
+                "the scene's BVH ({} levels deep) can need {} entries of traversal stack; the GPU's holds {}",
+                bvh.stats.depth,
+                bvh.stats.stack_entries,
+                super::shared::BVH_STACK_SIZE
+            )));
+        }
         let mut slot_of = vec![0u32; scene.triangles.len()];
         for (slot, &tri) in bvh.order.iter().enumerate() {
             slot_of[tri as usize] = slot as u32;

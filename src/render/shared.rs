@@ -16,6 +16,12 @@ pub const PROFILE_MAX_BOUNCES: u32 = 1024;
 /// (FILTER_TILE² = WORKGROUP_SIZE invocations, one per pixel).
 pub const FILTER_TILE: u32 = 8;
 
+/// Entries of the GPU traversal stack (glsl/bvh.glsl). A BVH that can need more
+/// (`BvhStats::stack_entries`) is refused by `Renderer::with_bvh` rather than traced with
+/// nodes dropped. On an H100, 16 and 32
+/// entries trace alike and 8 is 5-7% slower (docs/results/gpu/h100-wave6).
+pub const BVH_STACK_SIZE: u32 = 32;
+
 /// Bins of the restart histogram (§5, Figure 2); the last bin holds "this many or more".
 pub const PROFILE_RESTART_BINS: u32 = 256;
 
@@ -282,6 +288,7 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("PROFILE_MAX_BOUNCES", PROFILE_MAX_BOUNCES),
     ("PROFILE_RESTART_BINS", PROFILE_RESTART_BINS),
     ("FILTER_TILE", FILTER_TILE),
+    ("BVH_STACK_SIZE", BVH_STACK_SIZE),
     ("BINDING_FRAME", binding::FRAME),
     ("BINDING_BVH_NODES", binding::BVH_NODES),
     ("BINDING_TRIANGLES", binding::TRIANGLES),

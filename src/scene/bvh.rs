@@ -24,6 +24,35 @@ pub struct BvhStats {
     pub build_time: Duration,
     pub nodes: usize,
     pub triangles: usize,
+    /// Levels of internal nodes on the longest root-to-leaf path (0 when empty).
+    pub depth: u32,
+    /// The most stack entries the GPU traversal can need: it holds one node group per
+    /// ancestor of the node it visits that has more internal children left, so at most
+    /// the number of ancestors with two or more.
+    pub stack_entries: u32,
+}
+
+/// Per node, from the root down: its level (the root's 1) and how many of its proper
+/// ancestors have two or more internal children (0 and 0 for a node never reached).
+fn levels(nodes: &[CwBvhNode]) -> Vec<(u32, u32)> {
+    let mut out = vec![(0u32, 0u32); nodes.len()];
+    let mut pending = if nodes.is_empty() {
+        vec![]
+    } else {
+        vec![(0u32, 1u32, 0u32)]
+    };
+    while let Some((node, level, branching)) = pending.pop() {
+        out[node as usize] = (level, branching);
+        let n = &nodes[node as usize];
+        // obvhs marks an internal child by its slot, 24 + i, in the low five bits.
+        let inner: Vec<u32> = (0..8)
+            .filter(|&c| !n.is_child_empty(c) && n.child_meta[c] & 0b11111 >= 24)
+            .map(|c| n.child_node_index(c))
+            .collect();
+        let below = branching + (inner.len() >= 2) as u32;
+        pending.extend(inner.into_iter().map(|c| (c, level + 1, below)));
+    }
+    out
 }
 
 impl SceneBvh {
@@ -54,10 +83,13 @@ impl SceneBvh {
             .iter()
             .map(|&i| scene.triangles[i as usize].positions)
             .collect();
+        let levels = levels(&cwbvh.nodes);
         let stats = BvhStats {
             build_time: start.elapsed(),
             nodes: cwbvh.nodes.len(),
             triangles: tris.len(),
+            depth: levels.iter().map(|l| l.0).max().unwrap_or(0),
+            stack_entries: levels.iter().map(|l| l.1).max().unwrap_or(0),
         };
         Self {
             cwbvh,
@@ -179,4 +211,42 @@ pub fn intersect_triangle(r: &WatertightRay, tri: &[Vec3; 3], tmin: f32, tmax: f
         return None;
     }
     Some(t_scaled * (1.0 / det))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every node is reached once from the root, one level below its parent, so the
+    /// depth and the stack entries the GPU is checked against are the tree's.
+    #[test]
+    fn every_node_has_a_level_and_the_depth_is_the_deepest() {
+        assert!(levels(&[]).is_empty());
+        for n in [1, 12, 5000, 60000] {
+            let scene = crate::scene::sphere_lattice(n);
+            let bvh = SceneBvh::build(&scene);
+            let levels = levels(bvh.nodes());
+            assert!(
+                levels.iter().all(|l| l.0 >= 1),
+                "{n}: a node is never reached"
+            );
+            assert_eq!(levels[0], (1, 0));
+            let children: usize = bvh
+                .nodes()
+                .iter()
+                .map(|node| node.imask.count_ones() as usize)
+                .sum();
+            assert_eq!(
+                children + 1,
+                bvh.nodes().len(),
+                "{n}: a node is reached twice"
+            );
+            assert_eq!(bvh.stats.depth, levels.iter().map(|l| l.0).max().unwrap());
+            assert!(levels.iter().all(|l| l.1 < l.0.max(1)), "{levels:?}");
+            assert!(bvh.stats.stack_entries < bvh.stats.depth.max(1));
+            if bvh.nodes().len() > 1 {
+                assert!(bvh.stats.depth >= 2 && bvh.stats.stack_entries >= 1);
+            }
+        }
+    }
 }
