@@ -140,7 +140,7 @@ fn min_median(ms: &[f64]) -> (f64, f64) {
     (v[0], median)
 }
 
-fn parse_warm_up(s: &str) -> Result<f64, String> {
+pub fn parse_warm_up(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {
         Ok(v) if (0.0..=60.0).contains(&v) => Ok(v),
         _ => Err(format!("'{s}' is not a number of seconds from 0 to 60")),
@@ -151,11 +151,15 @@ fn parse_warm_up(s: &str) -> Result<f64, String> {
 const WARM_UP_S: [f64; 2] = [0.3, 0.0];
 const SPP: [u32; 2] = [64, 4];
 
+/// A `--warm-up` flag on `ctx`'s device: its value, else the device's default.
+pub fn warm_up_on(ctx: &Context, flag: Option<f64>) -> Duration {
+    Duration::from_secs_f64(flag.unwrap_or(WARM_UP_S[ctx.info().is_cpu as usize]))
+}
+
 impl SuiteArgs {
     /// `--warm-up` on `ctx`'s device.
     pub fn warm_up(&self, ctx: &Context) -> Duration {
-        let default = WARM_UP_S[ctx.info().is_cpu as usize];
-        Duration::from_secs_f64(self.warm_up.unwrap_or(default))
+        warm_up_on(ctx, self.warm_up)
     }
     /// `--spp` on `ctx`'s device.
     pub fn spp(&self, ctx: &Context) -> u32 {

@@ -27,7 +27,7 @@ pub struct ProfileArgs {
     /// Image height in pixels.
     #[arg(long, default_value_t = 256)]
     pub height: u32,
-    /// Profiled passes (samples per pixel), after one warm-up pass.
+    /// Profiled passes (samples per pixel), after the warm-up.
     #[arg(long, default_value_t = 4)]
     pub spp: u32,
     /// Bounces of the PR regeneration phase (Tr, §3.1).
@@ -42,6 +42,10 @@ pub struct ProfileArgs {
     /// Skip the unprofiled run that measures the cost of profiling.
     #[arg(long)]
     pub no_overhead: bool,
+    /// Seconds of GPU time of unmeasured passes before the profiled and the unprofiled
+    /// render, as `bench --warm-up` [default: 0.3 on GPUs, 0 on CPU devices].
+    #[arg(long, value_name = "SECONDS", value_parser = super::bench::parse_warm_up)]
+    pub warm_up: Option<f64>,
     /// Folder of the named scenes (SCENE may be cornell-box, sibenik, sponza-dabrovic or
     /// cornell-box-mcguire, with its benchmark camera) [default: $PATHREGEN_SHARED if
     /// set, else ../shared beside the project].
@@ -195,7 +199,8 @@ pub fn run_profile(a: ProfileArgs) -> Result<i32> {
         profile: true,
         ..Default::default()
     };
-    renderer.render(&settings, &scene.camera, 1)?; // warm-up: pipelines, caches
+    let warm_up = super::bench::warm_up_on(&ctx, a.warm_up);
+    renderer.render_warm(&settings, &scene.camera, 1, warm_up)?; // pipelines, caches, clocks
     let mut session = renderer.session(&settings, &scene.camera)?;
     session.run_until(a.spp)?;
     let profile = session.profile();
@@ -215,8 +220,7 @@ pub fn run_profile(a: ProfileArgs) -> Result<i32> {
             profile: false,
             ..settings.clone()
         };
-        renderer.render(&plain, &scene.camera, 1)?;
-        let (_, st) = renderer.render(&plain, &scene.camera, a.spp)?;
+        let st = renderer.render_warm(&plain, &scene.camera, a.spp, warm_up)?;
         doc["unprofiled_mrays_per_s"] = json!(st.mrays_per_s());
         doc["profiling_overhead"] =
             json!(st.mrays_per_s() / session.stats().mrays_per_s().max(1e-12) - 1.0);
