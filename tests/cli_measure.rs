@@ -117,6 +117,9 @@ fn bench_scaling_reports_every_repeat_and_the_kernel_statistics() {
         &d,
         &[
             "bench",
+            // Generated scenes: no shared folder is needed.
+            "--shared",
+            "/nonexistent-scaling",
             "--scaling",
             "1e3,2000",
             "--rays",

@@ -368,7 +368,12 @@ impl Lcg {
 
 pub fn run(b: BenchArgs) -> Result<i32> {
     let a = &b.common;
-    let (shared, presets) = a.resolve()?;
+    // The scaling run generates its scenes: it needs none of the shared folder's.
+    let (shared, presets) = if b.scaling.is_some() {
+        (PathBuf::new(), Vec::new())
+    } else {
+        a.resolve()?
+    };
     if let Some(p) = &b.json {
         pathregen::output::check_writable(p)?;
     }
@@ -380,8 +385,8 @@ pub fn run(b: BenchArgs) -> Result<i32> {
     })?;
     let info = ctx.info().clone();
     if let Some(counts) = &b.scaling {
-        if b.peer.is_some() {
-            eprintln!("notice: --peer is measured on the shared scenes, not with --scaling");
+        if b.peer.is_some() || a.scenes.is_some() {
+            eprintln!("notice: --peer and --scenes are for the shared scenes, not --scaling");
         }
         return run_scaling(&b, &ctx, counts);
     }
