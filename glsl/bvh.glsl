@@ -8,8 +8,10 @@
 
 #include "scene.glsl"
 
-// BVH_STACK_SIZE (src/render/shared.rs) entries of traversal stack: one node group per
-// ancestor with internal children left; the host refuses a BVH that can need more.
+// The traversal stack holds one node group per ancestor with internal children left:
+// the host sizes it to what the scene's BVH can need, BVH_STACK_SIZE at the least
+// (src/render/shared.rs).
+layout(constant_id = SPEC_BVH_STACK_ENTRIES) const uint BVH_STACK_ENTRIES = BVH_STACK_SIZE;
 
 // Experiment (build.rs PATHREGEN_GLSL_DEFINES=BVH_POSTPONE_TRIANGLES=P): triangle
 // postponing (Ylitie et al. 2017 §4): a lane with triangles to test while fewer than
@@ -185,7 +187,7 @@ TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool 
     WatertightRay wray = make_watertight_ray(origin, direction);
     vec3 inv_dir = safe_reciprocal(direction);
     uint oct_inv4 = ray_octant_inv4(direction);
-    uvec2 stack[BVH_STACK_SIZE];
+    uvec2 stack[BVH_STACK_ENTRIES];
     uint sp = 0u;
     uvec2 current_group = uvec2(0u, 0x80000000u);
     uvec2 primitive_group = uvec2(0u);
@@ -195,7 +197,7 @@ TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool 
         // lacks them.
         uint active_lanes = subgroupBallotBitCount(subgroupBallot(true));
         uint testing_lanes = subgroupBallotBitCount(subgroupBallot(primitive_group.y != 0u));
-        if (primitive_group.y != 0u && (current_group.y & 0xff000000u) != 0u && sp < BVH_STACK_SIZE
+        if (primitive_group.y != 0u && (current_group.y & 0xff000000u) != 0u && sp < BVH_STACK_ENTRIES
             && testing_lanes * 100u < active_lanes * uint(BVH_POSTPONE_TRIANGLES)) {
             stack[sp++] = primitive_group;
             primitive_group = uvec2(0u);
@@ -225,7 +227,7 @@ TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool 
             uint child_offset = uint(findMSB(hits_imask));
             uint child_index_base = current_group.x;
             current_group.y &= ~(1u << child_offset);
-            if ((current_group.y & 0xff000000u) != 0u && sp < BVH_STACK_SIZE) {
+            if ((current_group.y & 0xff000000u) != 0u && sp < BVH_STACK_ENTRIES) {
                 stack[sp++] = current_group;
             }
             uint slot = (child_offset - 24u) ^ (oct_inv4 & 0xffu);

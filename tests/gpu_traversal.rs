@@ -1,9 +1,9 @@
 //! Difftest: the same rays through the GPU traversal (glsl/bvh.glsl) and through
 //! obvhs's CPU traversal with the CPU twin of the triangle test (src/scene/bvh.rs), on
 //! the Cornell box and on a generated scene of more than 100,000 triangles, coherent
-//! and incoherent rays: same triangle (exact ties aside), t within 1e-4 relative. A
-//! nested scene whose traversal needs most of the GPU's stack is checked against every
-//! triangle, and one that could need more must be refused.
+//! and incoherent rays: same triangle (exact ties aside), t within 1e-4 relative. Nested
+//! scenes whose traversal needs most of the default stack, and more, are checked against
+//! every triangle.
 
 mod common;
 
@@ -64,13 +64,14 @@ fn scene_of(name: &str, tris: Vec<[Vec3; 3]>) -> Scene {
     )
 }
 
-/// Clusters of 8 triangles at scales 0.75^i about the origin, each beside the next: a
-/// BVH as deep as there are scales, in which most nodes have two internal children.
-fn nested_clusters(scales: usize, ratio: f32) -> Scene {
+/// Clusters of 8 triangles at scales `size` * `ratio`^i about the origin, each beside the
+/// next: a BVH as deep as there are scales, in which most nodes have two internal
+/// children.
+fn nested_clusters(scales: usize, ratio: f32, size: f32) -> Scene {
     let mut tris = Vec::new();
     let mut rng = Rng(5);
     for i in 0..scales {
-        let s = ratio.powi(i as i32);
+        let s = size * ratio.powi(i as i32);
         let angle = i as f32 * 2.4;
         let centre = Vec3::new(angle.cos(), 0.3 * angle.sin(), angle.sin()) * 0.6 * s;
         for _ in 0..8 {
@@ -272,76 +273,68 @@ fn rays_out_of_the_nest(scene: &Scene, from: std::ops::Range<usize>, count: usiz
         .collect()
 }
 
-/// A BVH whose traversal needs most of the GPU's stack traces as obvhs does; one that
-/// could need more is refused with the reason, rather than traced with nodes dropped.
+/// Nested BVHs whose traversal needs most of the GPU's default stack, and more than it,
+/// trace as testing every triangle does: the kernels are built with the stack the BVH
+/// needs (BVH_STACK_ENTRIES), where a fixed stack dropped node groups once full.
 #[test]
-fn deep_bvhs_trace_as_obvhs_or_are_refused_when_the_stack_cannot_hold_them() {
+fn deep_bvhs_trace_right_with_a_stack_sized_to_them() {
     let stack = pathregen::render::shared::BVH_STACK_SIZE;
-    let scene = nested_clusters(180, 0.75);
-    let bvh = SceneBvh::build(&scene);
-    let need = bvh.stats.stack_entries;
-    assert!(need > stack / 2 && need <= stack, "{:?}", bvh.stats);
-    let rays = rays_out_of_the_nest(&scene, 100..180, 4000);
     let ctx = common::gpu();
-    let renderer = Renderer::with_bvh(&ctx, &scene, &bvh).unwrap();
-    // obvhs's own traversal misses triangles this small (1e-18 m and up), so the
-    // reference is every triangle tested.
-    let (gpu, _) = renderer.trace_rays(&rays, false).unwrap();
-    let (gpu_any, _) = renderer.trace_rays(&rays, true).unwrap();
-    let mut hits = 0;
-    for (i, r) in rays.iter().enumerate() {
-        let w = pathregen::scene::bvh::WatertightRay::new(r.origin.into(), r.direction.into());
-        let closest = scene
-            .triangles
-            .iter()
-            .filter_map(|t| {
-                pathregen::scene::bvh::intersect_triangle(&w, &t.positions, 0.0, f32::INFINITY)
-            })
-            .reduce(f32::min);
-        let g = &gpu[i];
-        match closest {
-            None => assert_eq!(
-                g.triangle,
-                u32::MAX,
-                "ray {i}: the GPU hit {} where no triangle is",
-                g.triangle
-            ),
-            Some(t) => {
-                hits += 1;
-                assert!(
-                    g.triangle != u32::MAX && (g.t - t).abs() <= 1e-4 * t,
-                    "ray {i}: the GPU found {} at {}, the nearest triangle is at {t}",
+    // The watertight test's t is a cubic in the coordinates, so f32 keeps it exact from
+    // about 1e-13 to 1e12 (beyond, denormals and overflow): each nest is sized to lie
+    // within that.
+    for (scales, ratio, size, from, within) in [
+        (100, 0.75, 1.0, 1..100, stack / 2 - 4..stack / 2 + 4),
+        (300, 0.85, 2f32.powi(36), 1..300, stack + 1..2 * stack),
+    ] {
+        let scene = nested_clusters(scales, ratio, size);
+        let bvh = SceneBvh::build(&scene);
+        assert!(within.contains(&bvh.stats.stack_entries), "{:?}", bvh.stats);
+        let rays = rays_out_of_the_nest(&scene, from, 4000);
+        let renderer = Renderer::with_bvh(&ctx, &scene, &bvh).unwrap();
+        let (gpu, _) = renderer.trace_rays(&rays, false).unwrap();
+        let (gpu_any, _) = renderer.trace_rays(&rays, true).unwrap();
+        // obvhs's own traversal misses triangles this small (1e-18 m and up), so the
+        // reference is every triangle tested.
+        let mut hits = 0;
+        for (i, r) in rays.iter().enumerate() {
+            let w = pathregen::scene::bvh::WatertightRay::new(r.origin.into(), r.direction.into());
+            let closest = scene
+                .triangles
+                .iter()
+                .filter_map(|t| {
+                    pathregen::scene::bvh::intersect_triangle(&w, &t.positions, 0.0, f32::INFINITY)
+                })
+                .reduce(f32::min);
+            let g = &gpu[i];
+            match closest {
+                None => assert_eq!(
                     g.triangle,
-                    g.t
-                );
+                    u32::MAX,
+                    "{scales} scales, ray {i}: the GPU hit {} where no triangle is",
+                    g.triangle
+                ),
+                Some(t) => {
+                    hits += 1;
+                    assert!(
+                        g.triangle != u32::MAX && (g.t - t).abs() <= 1e-4 * t,
+                        "{scales} scales, ray {i}: the GPU found {} at {}, the nearest triangle is at {t}",
+                        g.triangle,
+                        g.t
+                    );
+                }
             }
+            assert_eq!(
+                gpu_any[i].triangle != u32::MAX,
+                closest.is_some(),
+                "{scales} scales, ray {i}: any hit"
+            );
         }
-        assert_eq!(
-            gpu_any[i].triangle != u32::MAX,
-            closest.is_some(),
-            "ray {i}: any hit"
+        assert!(
+            hits > rays.len() / 2,
+            "{scales} scales: only {hits} of {} rays hit: a weak test",
+            rays.len()
         );
     }
-    assert!(
-        hits > rays.len() / 2,
-        "only {hits} of {} rays hit: a weak test",
-        rays.len()
-    );
-    drop(renderer);
-
-    let deeper = nested_clusters(300, 0.85);
-    let bvh = SceneBvh::build(&deeper);
-    assert!(bvh.stats.stack_entries > stack, "{:?}", bvh.stats);
-    let e = Renderer::with_bvh(&ctx, &deeper, &bvh)
-        .err()
-        .expect("a BVH too deep for the stack was accepted");
-    let msg = e.to_string();
-    assert!(
-        msg.contains(&format!(
-            "can need {} entries of traversal stack; the GPU's holds {stack}",
-            bvh.stats.stack_entries
-        )),
-        "{msg}"
-    );
     common::assert_clean(&ctx);
 }

@@ -18,7 +18,7 @@
 
 use super::layout::{BdptParams, LightVertex, SplatPixel, SubpathState};
 use super::path_tracer::Tracer;
-use super::renderer::{cached, check_fits, feature_bits, Renderer};
+use super::renderer::{cached, check_fits, Renderer};
 use super::shared::{bdpt_flag, binding as b};
 use super::{kernels, RenderError, RenderSettings, Scope};
 use crate::gpu::{Buffer, Context, DeviceInfo};
@@ -150,7 +150,7 @@ impl<'r> LightSubpaths<'r> {
         plan: LightPlan,
     ) -> Result<Self, RenderError> {
         let ctx = renderer.ctx;
-        let features = feature_bits(renderer.features);
+        let features = renderer.specialization();
         let cells = &renderer.kernels.bdpt_light_paths;
         let regenerate = match settings.mode.regenerates() {
             true => Some(cached(&cells[0], || {

@@ -107,10 +107,23 @@ fn scene_kernel_with(
     }
 }
 
-/// `regenerate_paths` (§3.1, 3.2) or `close_paths` (§3.3, and the NO baseline).
-/// Scene kernels take SCENE_FEATURES (`features`, `scene_feature` bits) as
-/// constant_id SPEC_SCENE_FEATURES = 1.
+/// What a scene kernel is specialized to: SCENE_FEATURES (`scene_feature` bits) at
+/// constant_id SPEC_SCENE_FEATURES and BVH_STACK_ENTRIES at SPEC_BVH_STACK_ENTRIES.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SceneSpecialization {
+    pub features: u32,
+    pub stack_entries: u32,
+}
+
+impl SceneSpecialization {
+    /// The specialization constants of a scene kernel whose own are `own0` and `own2`
+    /// (constant_id 0 and 2; 0 where it has none): entry i of the list is constant_id i.
+    fn constants(self, own0: u32, own2: u32) -> Vec<u32> {
+        vec![own0, self.features, own2, self.stack_entries]
+    }
+}
 const _: () = assert!(super::shared::SPEC_SCENE_FEATURES == 1);
+const _: () = assert!(super::shared::SPEC_BVH_STACK_ENTRIES == 3);
 
 /// An eye-path megakernel of an integrator: its regeneration (§3.1) or closing (§3.3)
 /// pipeline, profiled or not, reading the scene and `extra` bindings. `stem` names it:
@@ -123,7 +136,7 @@ fn eye_path_kernel(
     extra: &[u32],
     regenerate: bool,
     profile: bool,
-    features: u32,
+    scene: SceneSpecialization,
 ) -> GpuResult<Kernel> {
     let (code, mut bindings) = scene_kernel(ctx, if profile { spirv.1 } else { spirv.0 }, extra);
     bindings.extend([
@@ -147,15 +160,16 @@ fn eye_path_kernel(
         code,
         &bindings,
         PUSH,
-        &[regenerate as u32, features],
+        &scene.constants(regenerate as u32, 0),
     )
 }
 
+/// `regenerate_paths` (§3.1, 3.2) or `close_paths` (§3.3, and the NO baseline).
 pub fn trace_paths(
     ctx: &Context,
     regenerate: bool,
     profile: bool,
-    features: u32,
+    scene: SceneSpecialization,
 ) -> GpuResult<Kernel> {
     eye_path_kernel(
         ctx,
@@ -164,13 +178,17 @@ pub fn trace_paths(
         &EMITTERS,
         regenerate,
         profile,
-        features,
+        scene,
     )
 }
 
 /// BDPT light subpaths (docs/bdpt.md): `trace_light_paths` with regeneration (PR) or
 /// without (NO, and the closing dispatches).
-pub fn bdpt_trace_light_paths(ctx: &Context, regenerate: bool, features: u32) -> GpuResult<Kernel> {
+pub fn bdpt_trace_light_paths(
+    ctx: &Context,
+    regenerate: bool,
+    scene: SceneSpecialization,
+) -> GpuResult<Kernel> {
     let (code, mut bindings) = scene_kernel(ctx, BDPT_TRACE_LIGHT_PATHS, &[]);
     bindings.extend([
         b::PATH_STATES,
@@ -190,7 +208,7 @@ pub fn bdpt_trace_light_paths(ctx: &Context, regenerate: bool, features: u32) ->
         code,
         &bindings,
         PUSH,
-        &[regenerate as u32, features],
+        &scene.constants(regenerate as u32, 0),
     )
 }
 
@@ -200,7 +218,7 @@ pub fn bdpt_trace_eye_paths(
     ctx: &Context,
     regenerate: bool,
     profile: bool,
-    features: u32,
+    scene: SceneSpecialization,
 ) -> GpuResult<Kernel> {
     eye_path_kernel(
         ctx,
@@ -209,14 +227,14 @@ pub fn bdpt_trace_eye_paths(
         &[b::LIGHT_VERTICES],
         regenerate,
         profile,
-        features,
+        scene,
     )
 }
 
 /// One stage of the wavefront path tracer (`wave::GENERATE` .. `wave::ROTATE`, the
 /// specialization constant STAGE = 0). Every stage has the same bindings, so one
 /// descriptor set serves them all.
-pub fn wavefront_stage(ctx: &Context, stage: u32, features: u32) -> GpuResult<Kernel> {
+pub fn wavefront_stage(ctx: &Context, stage: u32, scene: SceneSpecialization) -> GpuResult<Kernel> {
     use super::shared::wave;
     let name = match stage {
         wave::GENERATE => "wave_generate",
@@ -237,7 +255,7 @@ pub fn wavefront_stage(ctx: &Context, stage: u32, features: u32) -> GpuResult<Ke
         b::WAVE_HITS,
         b::WAVE_SHADOW_RAYS,
     ]);
-    Kernel::new(ctx, name, code, &bindings, PUSH, &[stage, features])
+    Kernel::new(ctx, name, code, &bindings, PUSH, &scene.constants(stage, 0))
 }
 
 pub fn accumulate_film(ctx: &Context) -> GpuResult<Kernel> {
@@ -255,7 +273,7 @@ pub fn trace_rays(
     ctx: &Context,
     any_hit: bool,
     dynamic_fetch: bool,
-    features: u32,
+    scene: SceneSpecialization,
 ) -> GpuResult<Kernel> {
     let (code, mut bindings) = scene_kernel(ctx, TRACE_RAYS, &[]);
     bindings.extend([b::RAYS, b::HITS, b::RAY_FETCH]);
@@ -271,7 +289,7 @@ pub fn trace_rays(
         code,
         &bindings,
         PUSH,
-        &[any_hit as u32, features, dynamic_fetch as u32],
+        &scene.constants(any_hit as u32, dynamic_fetch as u32),
     )
 }
 
@@ -293,10 +311,17 @@ pub fn driver_rt_trace_rays(ctx: &Context) -> GpuResult<RayTracingKernel> {
     )
 }
 
-pub fn primary_aov(ctx: &Context, features: u32) -> GpuResult<Kernel> {
+pub fn primary_aov(ctx: &Context, scene: SceneSpecialization) -> GpuResult<Kernel> {
     let (code, mut bindings) = scene_kernel(ctx, PRIMARY_AOV, &[]);
     bindings.push(b::HITS);
-    Kernel::new(ctx, "primary_aov", code, &bindings, PUSH, &[0, features])
+    Kernel::new(
+        ctx,
+        "primary_aov",
+        code,
+        &bindings,
+        PUSH,
+        &scene.constants(0, 0),
+    )
 }
 
 /// The joint bilateral filter; `demodulate` and `color_weight` are specialization

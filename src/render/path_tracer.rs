@@ -317,7 +317,7 @@ impl<'r, 'c> Session<'r, 'c> {
             None
         };
         let cache = &renderer.kernels;
-        let features = super::renderer::feature_bits(renderer.features);
+        let features = renderer.specialization();
         let profiled = settings.profile;
         let (regenerate, close) = if is_wavefront {
             (None, None)

@@ -118,12 +118,12 @@ impl<'c> Renderer<'c> {
                 "kernels specialized to '{features}' cannot render a scene that needs '{needed}'"
             )));
         }
-        if bvh.stats.stack_entries > super::shared::BVH_STACK_SIZE {
+        if bvh.stats.stack_entries > super::shared::MAX_BVH_STACK {
             return Err(RenderError::TooLarge(format!(
-                "the scene's BVH ({} levels deep) can need {} entries of traversal stack; the GPU's holds {}",
+                "the scene's BVH ({} levels deep) can need {} entries of traversal stack; the GPU kernels hold at most {}",
                 bvh.stats.depth,
                 bvh.stats.stack_entries,
-                super::shared::BVH_STACK_SIZE
+                super::shared::MAX_BVH_STACK
             )));
         }
         let mut slot_of = vec![0u32; scene.triangles.len()];
@@ -291,6 +291,18 @@ impl<'c> Renderer<'c> {
         })
     }
 
+    /// What this scene's kernels are specialized to: its shading features and the
+    /// traversal stack its BVH can need (`shared::BVH_STACK_SIZE` at the least).
+    pub(super) fn specialization(&self) -> kernels::SceneSpecialization {
+        kernels::SceneSpecialization {
+            features: feature_bits(self.features),
+            stack_entries: self
+                .bvh_stats
+                .stack_entries
+                .max(super::shared::BVH_STACK_SIZE),
+        }
+    }
+
     /// Bytes of the scene's BVH nodes, triangles and shading records on the GPU.
     pub fn scene_bytes(&self) -> u64 {
         self.scene_bytes
@@ -392,7 +404,7 @@ impl<'c> Renderer<'c> {
         &self,
     ) -> Result<Vec<(String, Option<Vec<crate::gpu::KernelExecutable>>)>, RenderError> {
         let ctx = self.ctx;
-        let f = feature_bits(self.features);
+        let f = self.specialization();
         let c = &self.kernels;
         let list = [
             cached(&c.regenerate_paths, || {
@@ -433,7 +445,7 @@ impl<'c> Renderer<'c> {
         launch: TraceLaunch,
     ) -> Result<(Vec<Hit>, Repeated), RenderError> {
         let ctx = self.ctx;
-        let f = feature_bits(self.features);
+        let f = self.specialization();
         let dynamic = matches!(launch, TraceLaunch::Persistent { .. });
         let (cell, kernel_any_hit) = match (any_hit, dynamic) {
             (true, false) => (&self.kernels.trace_any, true),
@@ -522,7 +534,7 @@ impl<'c> Renderer<'c> {
         check_image_size(self.ctx, width, band, std::mem::size_of::<Hit>() as u64)?;
         let ctx = self.ctx;
         let kernel = cached(&self.kernels.primary_aov, || {
-            kernels::primary_aov(ctx, feature_bits(self.features))
+            kernels::primary_aov(ctx, self.specialization())
         })?;
         let frame = ctx.create_buffer_with(
             "frame",

@@ -16,11 +16,15 @@ pub const PROFILE_MAX_BOUNCES: u32 = 1024;
 /// (FILTER_TILE² = WORKGROUP_SIZE invocations, one per pixel).
 pub const FILTER_TILE: u32 = 8;
 
-/// Entries of the GPU traversal stack (glsl/bvh.glsl). A BVH that can need more
-/// (`BvhStats::stack_entries`) is refused by `Renderer::with_bvh` rather than traced with
-/// nodes dropped. On an H100, 16 and 32
-/// entries trace alike and 8 is 5-7% slower (docs/results/gpu/h100-wave6).
+/// Entries of the GPU traversal stack (glsl/bvh.glsl) at the least: a scene whose BVH
+/// can need more (`BvhStats::stack_entries`) gets that many, through the specialization
+/// constant BVH_STACK_ENTRIES. On an H100, 16 and 32 entries trace alike and 8 is 5-7%
+/// slower (docs/results/gpu/h100-wave6).
 pub const BVH_STACK_SIZE: u32 = 32;
+
+/// The most stack entries a scene kernel is built with (8 bytes each, per lane); a BVH
+/// that can need more is refused by `Renderer::with_bvh`.
+pub const MAX_BVH_STACK: u32 = 512;
 
 /// Bins of the restart histogram (§5, Figure 2); the last bin holds "this many or more".
 pub const PROFILE_RESTART_BINS: u32 = 256;
@@ -211,6 +215,10 @@ pub mod scene_feature {
 /// (`Kernel::new` maps entry i of its list to constant_id i).
 pub const SPEC_SCENE_FEATURES: u32 = 1;
 
+/// Specialization constant id of BVH_STACK_ENTRIES, the traversal stack's size, in every
+/// kernel that traces the scene's BVH.
+pub const SPEC_BVH_STACK_ENTRIES: u32 = 3;
+
 /// Bits of `FrameParams::flags`.
 pub mod frame_flag {
     /// Restarts reuse the lane's primary hit (§3.2, the paper's per-lane variant)
@@ -375,6 +383,7 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("ENVIRONMENT_KIND_CONSTANT", environment_kind::CONSTANT),
     ("ENVIRONMENT_KIND_MAP", environment_kind::MAP),
     ("SPEC_SCENE_FEATURES", SPEC_SCENE_FEATURES),
+    ("SPEC_BVH_STACK_ENTRIES", SPEC_BVH_STACK_ENTRIES),
     ("TEXTURE_SRGB", texture_flag::SRGB),
     ("TEXTURE_NEAREST", texture_flag::NEAREST),
     ("TEXTURE_WRAP_S_SHIFT", texture_flag::WRAP_S_SHIFT),

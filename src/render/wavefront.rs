@@ -57,7 +57,7 @@ impl<'r> Wavefront<'r> {
         bindings: &[(u32, &Buffer)],
     ) -> Result<Self, RenderError> {
         let ctx = renderer.ctx;
-        let features = super::renderer::feature_bits(renderer.features);
+        let features = renderer.specialization();
         let mut stages = Vec::new();
         for (stage, cell) in renderer.kernels.wavefront.iter().enumerate() {
             stages.push(cached(cell, || {
