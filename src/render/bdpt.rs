@@ -150,16 +150,16 @@ impl<'r> LightSubpaths<'r> {
         plan: LightPlan,
     ) -> Result<Self, RenderError> {
         let ctx = renderer.ctx;
-        let features = renderer.specialization();
+        let spec = renderer.specialization();
         let cells = &renderer.kernels.bdpt_light_paths;
         let regenerate = match settings.mode.regenerates() {
             true => Some(cached(&cells[0], || {
-                kernels::bdpt_trace_light_paths(ctx, true, features)
+                kernels::bdpt_trace_light_paths(ctx, true, spec)
             })?),
             false => None,
         };
         let close = cached(&cells[1], || {
-            kernels::bdpt_trace_light_paths(ctx, false, features)
+            kernels::bdpt_trace_light_paths(ctx, false, spec)
         })?;
         let params = params(settings, &plan);
         let slots = plan.slots * (vertex_stride(plan.lm) + params.record_slots as u64);

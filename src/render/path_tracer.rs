@@ -317,7 +317,7 @@ impl<'r, 'c> Session<'r, 'c> {
             None
         };
         let cache = &renderer.kernels;
-        let features = renderer.specialization();
+        let spec = renderer.specialization();
         let profiled = settings.profile;
         let (regenerate, close) = if is_wavefront {
             (None, None)
@@ -329,12 +329,12 @@ impl<'r, 'c> Session<'r, 'c> {
             };
             let regenerate = match regenerates {
                 true => Some(cached(&cells[0], || {
-                    kernels::bdpt_trace_eye_paths(ctx, true, profiled, features)
+                    kernels::bdpt_trace_eye_paths(ctx, true, profiled, spec)
                 })?),
                 false => None,
             };
             let close = cached(&cells[1], || {
-                kernels::bdpt_trace_eye_paths(ctx, false, profiled, features)
+                kernels::bdpt_trace_eye_paths(ctx, false, profiled, spec)
             })?;
             (regenerate, Some(close))
         } else {
@@ -348,12 +348,12 @@ impl<'r, 'c> Session<'r, 'c> {
             };
             let regenerate = match regenerates {
                 true => Some(cached(regenerate_cell, || {
-                    kernels::trace_paths(ctx, true, profiled, features)
+                    kernels::trace_paths(ctx, true, profiled, spec)
                 })?),
                 false => None,
             };
             let close = cached(close_cell, || {
-                kernels::trace_paths(ctx, false, profiled, features)
+                kernels::trace_paths(ctx, false, profiled, spec)
             })?;
             (regenerate, Some(close))
         };

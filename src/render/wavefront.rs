@@ -57,11 +57,11 @@ impl<'r> Wavefront<'r> {
         bindings: &[(u32, &Buffer)],
     ) -> Result<Self, RenderError> {
         let ctx = renderer.ctx;
-        let features = renderer.specialization();
+        let spec = renderer.specialization();
         let mut stages = Vec::new();
         for (stage, cell) in renderer.kernels.wavefront.iter().enumerate() {
             stages.push(cached(cell, || {
-                super::kernels::wavefront_stage(ctx, stage as u32, features)
+                super::kernels::wavefront_stage(ctx, stage as u32, spec)
             })?);
         }
         let queue_words = wave::HEADER_WORDS as u64 + 3 * lanes;
