@@ -45,10 +45,6 @@ pub struct StudyArgs {
     /// Seed of the renders.
     #[arg(long, default_value_t = 0)]
     pub seed: u32,
-    /// Seconds of GPU time of unmeasured passes of each setting before its clock starts,
-    /// as `bench --warm-up` [default: 0.3 on GPUs, 0 on CPU devices].
-    #[arg(long, value_name = "SECONDS", value_parser = super::bench::parse_warm_up)]
-    pub warm_up: Option<f64>,
 }
 
 /// The reference an error is measured against (study, filter-study).
@@ -225,7 +221,6 @@ pub fn run(a: StudyArgs) -> Result<i32> {
 
     let scene = load_scene(&a.scene)?;
     let ctx = open_gpu(&a.scene.device)?;
-    let warm_up = super::bench::warm_up_on(&ctx, a.warm_up);
     let renderer = Renderer::new(&ctx, &scene)?;
     eprintln!(
         "study: {} at {width}x{height}, {} settings, budgets {}..{} s, reference noise RMSE {noise:.5}",
@@ -267,10 +262,6 @@ pub fn run(a: StudyArgs) -> Result<i32> {
             &scene.camera,
             1,
         )?; // pipelines
-        if !warm_up.is_zero() {
-            // An idle GPU's clock is low: the first budgets would be timed at it.
-            renderer.render_warm(&rs, &scene.camera, 1, warm_up)?;
-        }
         let mut session = renderer.session(&rs, &scene.camera)?;
         let lm = session.cut.lm;
         let mut points = Vec::new();
@@ -350,7 +341,7 @@ pub fn run(a: StudyArgs) -> Result<i32> {
             "noise_rmse": noise,
             "noise_removed": reference.variance.is_some() || reference.known_mse > 0.0,
         },
-        "budgets_seconds": [a.min_time, a.max_time], "warm_up_s": warm_up.as_secs_f64(),
+        "budgets_seconds": [a.min_time, a.max_time],
         "baseline": results[baseline].0.name(),
         "target_rmse": target,
         "settings": doc_settings,
