@@ -924,11 +924,7 @@ fn run_scaling(b: &BenchArgs, ctx: &pathregen::gpu::Context, counts: &[usize]) -
             kernel_stats(&scene.name, &renderer)?; // the same kernels for every size
         }
         let mib = renderer.scene_bytes() as f64 / 1048576.0;
-        let (random, _) = time_rays(
-            &renderer,
-            &random_rays(&scene, b.rays.max(1)),
-            b.repetition(ctx),
-        )?;
+        let (random, _) = time_rays(&renderer, &random_rays(&scene, b.rays.max(1)), rep)?;
         let pr = measure_mode(
             &renderer,
             &scene,

@@ -38,6 +38,11 @@ pub const SETTLED: f64 = 0.02;
 /// second), settled or not; [`Repeated::settled`] says which.
 pub const MAX_WARM_UP_FACTOR: u32 = 4;
 
+/// The wall time a warm-up of `warm_up` GPU time may take at most.
+pub fn warm_up_budget(warm_up: Duration) -> Duration {
+    warm_up * MAX_WARM_UP_FACTOR + Duration::from_secs(1)
+}
+
 /// The GPU milliseconds of each dispatch.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Repeated {
@@ -59,7 +64,7 @@ pub fn repeat(
         ..Default::default()
     };
     if !rep.warm_up.is_zero() {
-        let budget = rep.warm_up * MAX_WARM_UP_FACTOR + Duration::from_secs(1);
+        let budget = warm_up_budget(rep.warm_up);
         let start = Instant::now();
         let mut gpu_ms = 0.0;
         loop {
@@ -96,7 +101,7 @@ impl Renderer<'_> {
         if !warm_up.is_zero() {
             let mut session = self.session(settings, camera)?;
             let start = Instant::now();
-            let budget = warm_up * MAX_WARM_UP_FACTOR + Duration::from_secs(1);
+            let budget = warm_up_budget(warm_up);
             while session.stats().trace_ms() < warm_up.as_secs_f64() * 1e3
                 && start.elapsed() < budget
             {
@@ -156,7 +161,7 @@ mod tests {
         })
         .unwrap();
         assert!(!r.settled);
-        let limit = rep.warm_up * MAX_WARM_UP_FACTOR + Duration::from_secs(1);
+        let limit = warm_up_budget(rep.warm_up);
         assert!(start.elapsed() >= limit, "{:?}", start.elapsed());
         assert_eq!(r.ms.len(), 1);
     }

@@ -45,12 +45,13 @@ fn levels(nodes: &[CwBvhNode]) -> Vec<(u32, u32)> {
         out[node as usize] = (level, branching);
         let n = &nodes[node as usize];
         // obvhs marks an internal child by its slot, 24 + i, in the low five bits.
-        let inner: Vec<u32> = (0..8)
-            .filter(|&c| !n.is_child_empty(c) && n.child_meta[c] & 0b11111 >= 24)
-            .map(|c| n.child_node_index(c))
-            .collect();
-        let below = branching + (inner.len() >= 2) as u32;
-        pending.extend(inner.into_iter().map(|c| (c, level + 1, below)));
+        let inner = |c: &usize| !n.is_child_empty(*c) && n.child_meta[*c] & 0b11111 >= 24;
+        let below = branching + ((0..8).filter(inner).count() >= 2) as u32;
+        pending.extend(
+            (0..8)
+                .filter(inner)
+                .map(|c| (n.child_node_index(c), level + 1, below)),
+        );
     }
     out
 }
