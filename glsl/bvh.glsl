@@ -150,13 +150,18 @@ uint intersect_node(uint node, vec3 origin, vec3 inv_dir, uint oct_inv4, float t
         uint hi_y = half_ == 0u ? n3.z : n3.w;
         uint lo_z = half_ == 0u ? n4.x : n4.y;
         uint hi_z = half_ == 0u ? n4.z : n4.w;
+        // The near and far planes' words, picked once per half by the ray's signs
+        // rather than per child and axis: 5-7% more rays/s and 1-2 fewer registers on
+        // an H100 (docs/results/gpu/h100-wave7).
+        uint near_x = inv_dir.x < 0.0 ? hi_x : lo_x;
+        uint far_x = inv_dir.x < 0.0 ? lo_x : hi_x;
+        uint near_y = inv_dir.y < 0.0 ? hi_y : lo_y;
+        uint far_y = inv_dir.y < 0.0 ? lo_y : hi_y;
+        uint near_z = inv_dir.z < 0.0 ? hi_z : lo_z;
+        uint far_z = inv_dir.z < 0.0 ? lo_z : hi_z;
         for (uint i = 0u; i < 4u; i++) {
-            vec3 q_lo = vec3(extract_byte(lo_x, i), extract_byte(lo_y, i), extract_byte(lo_z, i));
-            vec3 q_hi = vec3(extract_byte(hi_x, i), extract_byte(hi_y, i), extract_byte(hi_z, i));
-            vec3 q_near = vec3(inv_dir.x < 0.0 ? q_hi.x : q_lo.x, inv_dir.y < 0.0 ? q_hi.y : q_lo.y,
-                               inv_dir.z < 0.0 ? q_hi.z : q_lo.z);
-            vec3 q_far = vec3(inv_dir.x < 0.0 ? q_lo.x : q_hi.x, inv_dir.y < 0.0 ? q_lo.y : q_hi.y,
-                              inv_dir.z < 0.0 ? q_lo.z : q_hi.z);
+            vec3 q_near = vec3(extract_byte(near_x, i), extract_byte(near_y, i), extract_byte(near_z, i));
+            vec3 q_far = vec3(extract_byte(far_x, i), extract_byte(far_y, i), extract_byte(far_z, i));
             vec3 t_near = q_near * scaled_inv_dir + scaled_origin;
             vec3 t_far = q_far * scaled_inv_dir + scaled_origin;
             float t0 = max(max(t_near.x, t_near.y), max(t_near.z, tmin));
@@ -172,9 +177,49 @@ uint intersect_node(uint node, vec3 origin, vec3 inv_dir, uint oct_inv4, float t
     return hit_mask;
 }
 
-// Closest hit (any_hit false) or any hit (true) in (tmin, tmax), skipping triangles
-// the ray passes by alpha (textures.glsl). Traversal order and group bookkeeping follow
-// obvhs's `traverse!` macro, so CPU and GPU visit alike.
+// The work of a traversal step, shared by its two loops below (trace_bvh, bvh_step).
+// Tests triangle `prim`; a hit in (tmin, hit.t) that the ray does not pass by alpha
+// (textures.glsl) becomes `hit`. Alpha-masked and blended triangles are tested where
+// the ray meets them, so both closest and any hit (shadow rays) skip what it passes.
+bool bvh_test_triangle(uint prim, WatertightRay wray, vec3 origin, vec3 direction, float tmin,
+                       inout TriangleHit hit) {
+    float b1, b2;
+    float t = intersect_triangle(wray, load_triangle(prim), tmin, hit.t, b1, b2);
+    if (t >= 0.0 && !(HAS_ALPHA && alpha_passes(prim, b1, b2, origin, direction))) {
+        hit.t = t;
+        hit.triangle = prim;
+        hit.b1 = b1;
+        hit.b2 = b2;
+        return true;
+    }
+    return false;
+}
+
+// Takes the nearest internal child (by traversal priority) out of node group `group`
+// and returns its node.
+uint bvh_take_child(inout uvec2 group, uint oct_inv4) {
+    uint hits_imask = group.y;
+    uint child_offset = uint(findMSB(hits_imask));
+    group.y &= ~(1u << child_offset);
+    uint slot = (child_offset - 24u) ^ (oct_inv4 & 0xffu);
+    return group.x + uint(bitCount(hits_imask & ~(0xffffffffu << slot)));
+}
+
+// Intersects node `node`: the node group of its internal children the ray hits, and
+// the triangle group of its leaf triangles the ray hits.
+void bvh_visit(uint node, vec3 origin, vec3 inv_dir, uint oct_inv4, float tmin, float tmax, out uvec2 node_group,
+               out uvec2 primitive_group) {
+    uint child_base, primitive_base, imask;
+    uint mask = intersect_node(node, origin, inv_dir, oct_inv4, tmin, tmax, child_base, primitive_base, imask);
+    node_group = uvec2(child_base, (mask & 0xff000000u) | imask);
+    primitive_group = uvec2(primitive_base, mask & 0x00ffffffu);
+}
+
+// Closest hit (any_hit false) or any hit (true) in (tmin, tmax): one whole traversal,
+// its state in local variables (the megakernels, the wavefront, one lane per ray).
+// Traversal order and group bookkeeping follow obvhs's `traverse!` macro, so CPU and
+// GPU visit alike. bvh_step is the same loop, stepped; the megakernels keep this form,
+// 1.5-2% faster there than the step's private globals (docs/results/gpu/h100-wave7).
 TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool any_hit) {
     TriangleHit hit;
     hit.t = tmax;
@@ -206,37 +251,16 @@ TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool 
         while (primitive_group.y != 0u) {
             uint local = uint(findMSB(primitive_group.y));
             primitive_group.y &= ~(1u << local);
-            uint prim = primitive_group.x + local;
-            float b1, b2;
-            float t = intersect_triangle(wray, load_triangle(prim), tmin, hit.t, b1, b2);
-            // Alpha-masked and blended triangles are tested where the ray meets them,
-            // so both closest and any hit (shadow rays) skip what the ray passes.
-            if (t >= 0.0 && !(HAS_ALPHA && alpha_passes(prim, b1, b2, origin, direction))) {
-                hit.t = t;
-                hit.triangle = prim;
-                hit.b1 = b1;
-                hit.b2 = b2;
-                if (any_hit) {
-                    return hit;
-                }
+            if (bvh_test_triangle(primitive_group.x + local, wray, origin, direction, tmin, hit) && any_hit) {
+                return hit;
             }
         }
-        primitive_group = uvec2(0u);
         if ((current_group.y & 0xff000000u) != 0u) {
-            uint hits_imask = current_group.y;
-            uint child_offset = uint(findMSB(hits_imask));
-            uint child_index_base = current_group.x;
-            current_group.y &= ~(1u << child_offset);
+            uint node = bvh_take_child(current_group, oct_inv4);
             if ((current_group.y & 0xff000000u) != 0u && sp < BVH_STACK_ENTRIES) {
                 stack[sp++] = current_group;
             }
-            uint slot = (child_offset - 24u) ^ (oct_inv4 & 0xffu);
-            uint relative = uint(bitCount(hits_imask & ~(0xffffffffu << slot)));
-            uint node = child_index_base + relative;
-            uint child_base, primitive_base, imask;
-            uint mask = intersect_node(node, origin, inv_dir, oct_inv4, tmin, hit.t, child_base, primitive_base, imask);
-            current_group = uvec2(child_base, (mask & 0xff000000u) | imask);
-            primitive_group = uvec2(primitive_base, mask & 0x00ffffffu);
+            bvh_visit(node, origin, inv_dir, oct_inv4, tmin, hit.t, current_group, primitive_group);
         } else {
             current_group = uvec2(0u);
         }
@@ -254,6 +278,68 @@ TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool 
         }
     }
     return hit;
+}
+
+// trace_bvh's loop as a state private to the invocation and a step, so that
+// trace_rays.comp's refilling lanes can start a new ray whenever one ends. (Triangle
+// postponing, an experiment, is trace_bvh's only.)
+vec3 bvh_origin;
+vec3 bvh_direction;
+float bvh_tmin;
+WatertightRay bvh_wray;
+vec3 bvh_inv_dir;
+uint bvh_oct_inv4;
+uvec2 bvh_stack[BVH_STACK_ENTRIES];
+uint bvh_sp;
+uvec2 bvh_current_group;
+uvec2 bvh_primitive_group;
+TriangleHit bvh_hit;  // the closest hit so far; its t is the ray's tmax
+
+void bvh_start(vec3 origin, vec3 direction, float tmin, float tmax) {
+    bvh_origin = origin;
+    bvh_direction = direction;
+    bvh_tmin = tmin;
+    bvh_hit.t = tmax;
+    bvh_hit.triangle = 0xffffffffu;
+    bvh_hit.b1 = 0.0;
+    bvh_hit.b2 = 0.0;
+    bvh_wray = make_watertight_ray(origin, direction);
+    bvh_inv_dir = safe_reciprocal(direction);
+    bvh_oct_inv4 = ray_octant_inv4(direction);
+    bvh_sp = 0u;
+    // An empty BVH has no root: the first step ends the traversal.
+    bvh_current_group = uvec2(0u, bvh_node_count() == 0u ? 0u : 0x80000000u);
+    bvh_primitive_group = uvec2(0u);
+}
+
+// One pass of trace_bvh's loop: the pending triangles, then one node. False once the
+// traversal is over; bvh_hit holds its result.
+bool bvh_step(bool any_hit) {
+    while (bvh_primitive_group.y != 0u) {
+        uint local = uint(findMSB(bvh_primitive_group.y));
+        bvh_primitive_group.y &= ~(1u << local);
+        if (bvh_test_triangle(bvh_primitive_group.x + local, bvh_wray, bvh_origin, bvh_direction, bvh_tmin, bvh_hit)
+            && any_hit) {
+            return false;
+        }
+    }
+    if ((bvh_current_group.y & 0xff000000u) != 0u) {
+        uint node = bvh_take_child(bvh_current_group, bvh_oct_inv4);
+        if ((bvh_current_group.y & 0xff000000u) != 0u && bvh_sp < BVH_STACK_ENTRIES) {
+            bvh_stack[bvh_sp++] = bvh_current_group;
+        }
+        bvh_visit(node, bvh_origin, bvh_inv_dir, bvh_oct_inv4, bvh_tmin, bvh_hit.t, bvh_current_group,
+                  bvh_primitive_group);
+    } else {
+        bvh_current_group = uvec2(0u);
+    }
+    if (bvh_primitive_group.y == 0u && (bvh_current_group.y & 0xff000000u) == 0u) {
+        if (bvh_sp == 0u) {
+            return false;
+        }
+        bvh_current_group = bvh_stack[--bvh_sp];
+    }
+    return true;
 }
 
 TriangleHit trace_closest(vec3 origin, vec3 direction, float tmax) {

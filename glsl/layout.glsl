@@ -33,6 +33,7 @@ struct DispatchParams {
     uint pixel_count;
     uint sample_base;
     uint sample_count;
+    uint rays_per_lane;
 };
 
 // A vertex is a vec4 (w unused, 0) so that each is one aligned 16-byte load in

@@ -136,6 +136,7 @@ void main() {
     U(probe.dispatch.lane_offset); U(probe.dispatch.lane_count); U(probe.dispatch.bounce_base);
     U(probe.dispatch.bounce_count); U(probe.dispatch.flags); U(probe.dispatch.pixel_offset);
     U(probe.dispatch.pixel_count); U(probe.dispatch.sample_base); U(probe.dispatch.sample_count);
+    U(probe.dispatch.rays_per_lane);
 
     triangle_words(probe.triangle);
 

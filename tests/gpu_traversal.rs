@@ -9,7 +9,7 @@ mod common;
 
 use glam::Vec3;
 use pathregen::render::layout::Ray;
-use pathregen::render::Renderer;
+use pathregen::render::{Renderer, Repetition, TraceLaunch};
 use pathregen::scene::{Material, Scene, SceneBvh, SceneTriangle};
 
 struct Rng(u64);
@@ -179,6 +179,28 @@ fn difftest_reads(
     for (kind, rays) in [("coherent", coherent), ("incoherent", incoherent)] {
         let (gpu, _) = renderer.trace_rays(rays, false).unwrap();
         let (gpu_any, _) = renderer.trace_rays(rays, true).unwrap();
+        // Persistent lanes that take a new ray whenever theirs ends (trace_rays.comp's
+        // REFILL): 96 lanes (two workgroups) for all the rays, so every lane refills
+        // many times, at every step of a traversal. Each ray's traversal is the same
+        // code in the same order, so its hit is the same to the bit.
+        for any_hit in [false, true] {
+            let (refilled, _) = renderer
+                .trace_rays_repeated(
+                    rays,
+                    any_hit,
+                    Repetition::cold(1),
+                    TraceLaunch::Persistent { lanes: 96 },
+                )
+                .unwrap();
+            let one_lane_per_ray = if any_hit { &gpu_any } else { &gpu };
+            for (i, (a, b)) in refilled.iter().zip(one_lane_per_ray).enumerate() {
+                assert!(
+                    a.triangle == b.triangle && a.t.to_bits() == b.t.to_bits(),
+                    "{kind} ray {i} (any hit {any_hit}): refilling lanes found {} at {}, one lane per ray {} at {}",
+                    a.triangle, a.t, b.triangle, b.t
+                );
+            }
+        }
         let mut hits = 0;
         let mut ties = 0;
         for (i, (r, g)) in rays.iter().zip(&gpu).enumerate() {

@@ -103,11 +103,17 @@ pub struct BenchArgs {
     /// triangles). Where the device does not offer it, the bench says so and goes on.
     #[arg(long, value_enum, value_name = "PEER")]
     pub peer: Option<PeerArg>,
-    /// Also trace each ray set with persistent threads: this many lanes in all, each
-    /// lane fetching its next ray from a global counter (Aila and Laine 2009), and
-    /// report it beside one lane per ray.
+    /// Also trace each ray set with persistent threads: this many lanes in all, a lane
+    /// taking the next ray inside the traversal loop as soon as its own ends (Aila and
+    /// Laine 2009, §4), and report it beside one lane per ray.
     #[arg(long, value_name = "LANES", value_parser = clap::value_parser!(u32).range(1..))]
     pub persistent_lanes: Option<u32>,
+    /// Also write each scene's traversal work to DIR/SCENE/: the BVH nodes and triangle
+    /// records as the kernels read them, and each ray set with the hits our kernel
+    /// found. scripts/gpu/cuda-twin/ traces the same work with a CUDA port of
+    /// glsl/bvh.glsl, to time and profile it outside Vulkan.
+    #[arg(long, value_name = "DIR")]
+    pub export_traversal: Option<PathBuf>,
 }
 
 /// A traversal measured beside ours.
@@ -325,6 +331,52 @@ fn diffuse_rays(scene: &Scene, rays: &[Ray], hits: &[Hit], n: usize) -> Vec<Ray>
         .collect()
 }
 
+/// A ray set and the hits our kernel found for it.
+type TracedRays = (Vec<Ray>, Vec<Hit>);
+
+/// Writes a scene's traversal work for scripts/gpu/cuda-twin/, each file whole or not at
+/// all, all little-endian: `nodes.bin` (obvhs's 80-byte CWBVH nodes), `triangles.bin`
+/// (layout::Triangle, BVH order), `order.bin` (the scene triangle at each BVH slot, u32),
+/// and per ray set `SET.rays` (layout::Ray) and `SET.hits` (t f32, scene triangle u32
+/// or u32::MAX on a miss, as our closest-hit kernel found them).
+fn export_traversal(
+    dir: &std::path::Path,
+    bvh: &SceneBvh,
+    sets: &[(&str, &TracedRays)],
+) -> Result<()> {
+    use pathregen::output::write_file;
+    let fail = |e: pathregen::output::OutputError| {
+        anyhow::anyhow!("cannot export the traversal work: {e}")
+    };
+    std::fs::create_dir_all(dir)
+        .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
+    write_file(&dir.join("nodes.bin"), bytemuck::cast_slice(bvh.nodes())).map_err(fail)?;
+    let triangles = pathregen::render::gpu_triangles(bvh);
+    write_file(&dir.join("triangles.bin"), bytemuck::cast_slice(&triangles)).map_err(fail)?;
+    write_file(&dir.join("order.bin"), bytemuck::cast_slice(&bvh.order)).map_err(fail)?;
+    for (name, (rays, hits)) in sets {
+        write_file(
+            &dir.join(format!("{name}.rays")),
+            bytemuck::cast_slice(rays),
+        )
+        .map_err(fail)?;
+        let compact: Vec<[u32; 2]> = hits.iter().map(|h| [h.t.to_bits(), h.triangle]).collect();
+        write_file(
+            &dir.join(format!("{name}.hits")),
+            bytemuck::cast_slice(&compact),
+        )
+        .map_err(fail)?;
+    }
+    println!(
+        "exported {} nodes, {} triangles and {} ray sets to {}",
+        bvh.nodes().len(),
+        triangles.len(),
+        sets.len(),
+        dir.display()
+    );
+    Ok(())
+}
+
 /// Prints the kernels' driver statistics and returns them as JSON.
 fn kernel_stats(scene: &str, renderer: &Renderer) -> Result<serde_json::Value> {
     let mut out = Vec::new();
@@ -462,18 +514,26 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         let (primary, hits) = time_rays(&renderer, &rays, rep)?;
         persistent_of("primary", &rays, &primary, &hits)?;
         let diffuse_set = diffuse_rays(&scene, &rays, &hits, n);
-        let primary_kept = peer_on.then_some((rays, hits));
+        // The rays and our hits stay for the peer and the export.
+        let keep = peer_on || b.export_traversal.is_some();
+        let primary_kept = keep.then_some((rays, hits));
         let (diffuse, diffuse_kept) = if diffuse_set.is_empty() {
             (serde_json::Value::Null, None)
         } else {
             let (v, hits) = time_rays(&renderer, &diffuse_set, rep)?;
             persistent_of("diffuse", &diffuse_set, &v, &hits)?;
-            (v, peer_on.then_some((diffuse_set, hits)))
+            (v, keep.then_some((diffuse_set, hits)))
         };
         let rays = random_rays(&scene, n);
         let (random, hits) = time_rays(&renderer, &rays, rep)?;
         persistent_of("random", &rays, &random, &hits)?;
-        let random_kept = peer_on.then_some((rays, hits));
+        let random_kept = keep.then_some((rays, hits));
+        if let (Some(dir), Some(p), Some(r)) = (&b.export_traversal, &primary_kept, &random_kept) {
+            let mut sets = vec![("primary", p)];
+            sets.extend(diffuse_kept.as_ref().map(|d| ("diffuse", d)));
+            sets.push(("random", r));
+            export_traversal(&dir.join(preset.name), &bvh, &sets)?;
+        }
         for (set, base, v) in &persistent {
             let agreement = &v["against_one_lane_per_ray"];
             let n = |k: &str| agreement[k].as_u64().unwrap_or(0);
@@ -493,7 +553,7 @@ pub fn run(b: BenchArgs) -> Result<i32> {
             .map(|(set, _, v)| json!({"set": set, "lanes": b.persistent_lanes, "timing": v}))
             .collect();
         let driver_rt = match (&primary_kept, &random_kept) {
-            (Some(p), Some(r)) => {
+            (Some(p), Some(r)) if peer_on => {
                 let mut traced = vec![TracedSet {
                     name: "primary",
                     rays: &p.0,
@@ -652,7 +712,7 @@ pub fn run(b: BenchArgs) -> Result<i32> {
     if let Some(lanes) = b.persistent_lanes {
         lines.push(String::new());
         lines.push(format!(
-            "persistent threads, {lanes} lanes with dynamic ray fetch, against one lane per ray (Mrays/s best / median):"
+            "persistent threads, {lanes} lanes refilled inside the traversal loop, against one lane per ray (Mrays/s best / median):"
         ));
         lines.push("| scene | rays | one lane per ray | persistent | persistent / one lane (best) | hit or miss differs | other triangle |".into());
         lines.push("|---|---|---|---|---|---|---|".into());

@@ -272,16 +272,16 @@ pub fn accumulate_film(ctx: &Context) -> GpuResult<Kernel> {
 pub fn trace_rays(
     ctx: &Context,
     any_hit: bool,
-    dynamic_fetch: bool,
+    refill: bool,
     scene: SceneSpecialization,
 ) -> GpuResult<Kernel> {
     let (code, mut bindings) = scene_kernel(ctx, TRACE_RAYS, &[]);
     bindings.extend([b::RAYS, b::HITS, b::RAY_FETCH]);
-    let name = match (any_hit, dynamic_fetch) {
+    let name = match (any_hit, refill) {
         (true, false) => "trace_rays (any hit)",
         (false, false) => "trace_rays (closest hit)",
-        (true, true) => "trace_rays (any hit, dynamic fetch)",
-        (false, true) => "trace_rays (closest hit, dynamic fetch)",
+        (true, true) => "trace_rays (any hit, refill)",
+        (false, true) => "trace_rays (closest hit, refill)",
     };
     Kernel::new(
         ctx,
@@ -289,7 +289,7 @@ pub fn trace_rays(
         code,
         &bindings,
         PUSH,
-        &scene.constants(any_hit as u32, dynamic_fetch as u32),
+        &scene.constants(any_hit as u32, refill as u32),
     )
 }
 

@@ -58,6 +58,8 @@ pub struct DispatchParams {
     pub pixel_count: u32,
     pub sample_base: u32,
     pub sample_count: u32,
+    /// `trace_rays` with refilling lanes: the most rays a lane traces (0: no limit).
+    pub rays_per_lane: u32,
 }
 
 /// Triangle positions in BVH primitive order (binding TRIANGLES).
@@ -524,7 +526,7 @@ const _: () = {
     assert!(offset_of!(FrameParams, width) == 60);
     assert!(offset_of!(FrameParams, lanes_per_pass) == 84);
     assert!(offset_of!(FrameParams, projection) == 88);
-    assert!(size_of::<DispatchParams>() == 36);
+    assert!(size_of::<DispatchParams>() == 40);
     assert!(size_of::<Triangle>() == 48);
     assert!(size_of::<TriangleShading>() == 96);
     assert!(offset_of!(TriangleShading, material) == 36);

@@ -35,7 +35,7 @@ pub use cut::{cut_depth, CutDepth};
 pub use filter::{Filter, FilterSettings, Filtered, Guides};
 pub use path_tracer::{PassOutcome, Session};
 pub use preview::PreviewSchedule;
-pub use renderer::{Renderer, TraceLaunch};
+pub use renderer::{gpu_triangles, Renderer, TraceLaunch};
 pub use repetition::{Repeated, Repetition};
 pub use rt_peer::{HitAgreement, PeerBuild, RtPeer};
 pub use settings::{BdptDebug, Mode, Normalization, RenderSettings, DEFAULT_C};

@@ -74,10 +74,11 @@ pub(super) struct KernelCache {
     pub(super) bdpt_eye_paths_profiled: [OnceCell<Kernel>; 2],
     /// The wavefront's stage kernels, indexed by `wave::GENERATE` .. `wave::ROTATE`.
     pub(super) wavefront: [OnceCell<Kernel>; super::shared::wave::STAGES as usize],
-    /// `trace_rays`: closest hit, any hit, closest hit with dynamic fetch.
+    /// `trace_rays`: closest hit, any hit, and both with persistent refilling lanes.
     trace_closest: OnceCell<Kernel>,
     trace_any: OnceCell<Kernel>,
-    trace_closest_dynamic: OnceCell<Kernel>,
+    trace_closest_refill: OnceCell<Kernel>,
+    trace_any_refill: OnceCell<Kernel>,
     primary_aov: OnceCell<Kernel>,
     pub(super) debug_stall: OnceCell<Kernel>,
 }
@@ -417,7 +418,7 @@ impl<'c> Renderer<'c> {
                 kernels::trace_rays(ctx, false, false, f)
             })?,
             cached(&c.trace_any, || kernels::trace_rays(ctx, true, false, f))?,
-            cached(&c.trace_closest_dynamic, || {
+            cached(&c.trace_closest_refill, || {
                 kernels::trace_rays(ctx, false, true, f)
             })?,
         ];
@@ -446,20 +447,14 @@ impl<'c> Renderer<'c> {
     ) -> Result<(Vec<Hit>, Repeated), RenderError> {
         let ctx = self.ctx;
         let f = self.specialization();
-        let dynamic = matches!(launch, TraceLaunch::Persistent { .. });
-        let (cell, kernel_any_hit) = match (any_hit, dynamic) {
-            (true, false) => (&self.kernels.trace_any, true),
-            (false, false) => (&self.kernels.trace_closest, false),
-            (false, true) => (&self.kernels.trace_closest_dynamic, false),
-            (true, true) => {
-                return Err(RenderError::Settings(
-                    "dynamic ray fetch is measured for closest hits only".into(),
-                ))
-            }
+        let refill = matches!(launch, TraceLaunch::Persistent { .. });
+        let cell = match (any_hit, refill) {
+            (true, false) => &self.kernels.trace_any,
+            (false, false) => &self.kernels.trace_closest,
+            (true, true) => &self.kernels.trace_any_refill,
+            (false, true) => &self.kernels.trace_closest_refill,
         };
-        let kernel = cached(cell, || {
-            kernels::trace_rays(ctx, kernel_any_hit, dynamic, f)
-        })?;
+        let kernel = cached(cell, || kernels::trace_rays(ctx, any_hit, refill, f))?;
         let frame = ctx.create_buffer_with(
             "frame",
             &[FrameParams {
@@ -480,22 +475,32 @@ impl<'c> Renderer<'c> {
         let max_lanes = ctx.info().max_workgroup_count_x as u64 * WORKGROUP_SIZE as u64;
         let lanes = match launch {
             TraceLaunch::LanePerRay => rays.len() as u64,
+            // llvmpipe stops a shader's loops after 65 535 iterations in all, and runs
+            // a workgroup's subgroups one after another, so that the first would drain
+            // the pool: there a persistent lane traces a few rays at most.
+            TraceLaunch::Persistent { lanes } if ctx.info().is_cpu => {
+                (lanes as u64).max(rays.len().div_ceil(CPU_RAYS_PER_PERSISTENT_LANE) as u64)
+            }
             TraceLaunch::Persistent { lanes } => lanes.max(1) as u64,
+        };
+        let launched = groups(lanes.min(rays.len() as u64).min(max_lanes));
+        let rays_per_lane = match launch {
+            TraceLaunch::Persistent { .. } if ctx.info().is_cpu => (rays.len() as u64)
+                .div_ceil(launched as u64 * WORKGROUP_SIZE as u64)
+                .max(CPU_RAYS_PER_PERSISTENT_LANE as u64)
+                as u32,
+            _ => 0,
         };
         let push = DispatchParams {
             lane_count: rays.len() as u32,
+            rays_per_lane,
             ..Default::default()
         };
         let times = repeat(rep, || {
             let t = ctx.submit(|rec| {
                 rec.fill(&next_ray, 0);
                 rec.timed(kernel.name(), |rec| {
-                    rec.dispatch(
-                        kernel,
-                        &group,
-                        bytemuck::bytes_of(&push),
-                        groups(lanes.min(rays.len() as u64).min(max_lanes)),
-                    )
+                    rec.dispatch(kernel, &group, bytemuck::bytes_of(&push), launched)
                 });
                 Ok(())
             })?;
@@ -657,18 +662,24 @@ pub(super) fn feature_bits(f: ShadingFeatures) -> u32 {
     .fold(0, |bits, (_, bit)| bits | bit)
 }
 
+/// The most rays a persistent lane traces on a CPU device: some hundreds of traversal
+/// steps each stay far below llvmpipe's 65 535 loop iterations an invocation.
+const CPU_RAYS_PER_PERSISTENT_LANE: usize = 16;
+
 /// How `Renderer::trace_rays_repeated` spreads rays over lanes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TraceLaunch {
     /// One lane per ray (grid-stride past the workgroup-count limit).
     LanePerRay,
-    /// Persistent threads: `lanes` lanes, each fetching its next ray from a global
-    /// counter as it finishes (Aila and Laine 2009). Closest hit only.
+    /// Persistent threads: `lanes` lanes that replace terminated rays inside the
+    /// traversal loop, a subgroup claiming rays from a global counter once a quarter of
+    /// its lanes are idle (Aila and Laine 2009, §4).
     Persistent { lanes: u32 },
 }
 
 /// The BVH-order triangles as the GPU reads them (binding TRIANGLES).
-pub(super) fn gpu_triangles(bvh: &crate::scene::SceneBvh) -> Vec<Triangle> {
+/// The triangle records the kernels read (binding TRIANGLES), in BVH order.
+pub fn gpu_triangles(bvh: &crate::scene::SceneBvh) -> Vec<Triangle> {
     bvh.positions
         .iter()
         .map(|p| Triangle {

@@ -84,7 +84,7 @@ pub mod binding {
     pub const ACCELERATION_STRUCTURE: u32 = 32;
     /// The driver-rt peer: the scene-order index of each BVH-order triangle (`u32`).
     pub const TRIANGLE_SOURCE: u32 = 33;
-    /// `trace_rays` with dynamic fetch: the next unclaimed ray (one `u32`).
+    /// `trace_rays` with refilling lanes: the next unclaimed ray (one `u32`).
     pub const RAY_FETCH: u32 = 34;
 }
 
