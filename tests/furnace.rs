@@ -145,6 +145,38 @@ fn pr_renders_exactly_the_samples_of_no() {
     common::assert_clean(&ctx);
 }
 
+/// As above, in the longest dispatches a render makes: a 4x4 image has few lanes, so
+/// each takes many jobs and bounces a dispatch, and a scene of 100k triangles makes each
+/// bounce's traversals long. On llvmpipe, where every loop of an invocation ends after
+/// 65 535 iterations in all, dispatches of 2^20 lane-bounces cut traversals short and PR
+/// came out 0.3% off NO (Sibenik); the CPU cap on a dispatch's bounces keeps them whole.
+#[test]
+fn pr_renders_exactly_the_samples_of_no_in_long_dispatches() {
+    let ctx = common::gpu();
+    let scene = pathregen::scene::sphere_lattice(100_000);
+    let renderer = Renderer::new(&ctx, &scene).unwrap();
+    let base = RenderSettings {
+        width: 4,
+        height: 4,
+        seed: 5,
+        ..Default::default()
+    };
+    let spp = 2048;
+    let no = RenderSettings {
+        mode: Mode::No,
+        ..base.clone()
+    };
+    let (img_no, _) = renderer.render(&no, &scene.camera, spp).unwrap();
+    let pr = RenderSettings {
+        mode: Mode::Pr,
+        ..base.clone()
+    };
+    let (img_pr, st) = renderer.render(&pr, &scene.camera, spp).unwrap();
+    assert_eq!(st.paths_completed, 16 * spp as u64);
+    assert_eq!(img_no, img_pr, "PR and NO differ in long dispatches");
+    common::assert_clean(&ctx);
+}
+
 /// The furnace of scenes/furnace-box.gltf (albedo 0.8, emission 1, radiance
 /// 5 (1 - 0.8^lm) = 4.954 at c = 0.01) at few samples per pixel, where the per-lane
 /// ratio estimator was biased by +3% to +17%: within noise at spp 1, 2 and 16, Tr 10

@@ -32,6 +32,14 @@ use std::time::Instant;
 /// 4% more at 0.7 s dispatches, which Ctrl-C and the viewer would wait on.
 const GPU_BUDGET: u64 = 1 << 24;
 const CPU_BUDGET: u64 = 1 << 20;
+/// The most bounces of one dispatch on a CPU device. llvmpipe ends every loop of a
+/// shader invocation once all its loops together have gone round 65 535 times (Mesa's
+/// LP_MAX_TGSI_LOOP_ITERATIONS, one counter an invocation), and a traversal cut there
+/// returns a wrong hit: a 4x4 Sibenik at 4 096 spp, whose 1 024 lanes got up to 1 024
+/// bounces a dispatch, came out 0.3% off NO and different from run to run, where it is
+/// NO's image to the bit. 32 is what CPU_BUDGET gives a full set of CPU_LANES_PR lanes, so
+/// only renders of few lanes take more dispatches (docs/results/gpu/h100-wave7).
+const CPU_MAX_DISPATCH_BOUNCES: u32 = 32;
 /// Lanes of one batch (path state is 132 bytes a lane). NO gives each lane one sample,
 /// so it wants many; PR lanes take samples from the pool until it is empty, so about
 /// as many as the device keeps resident do (persistent threads, Aila and Laine 2009).
@@ -94,6 +102,8 @@ pub struct Session<'r, 'c> {
     lane_cap: u32,
     slot_cap: u32,
     budget: u64,
+    /// The most bounces of one dispatch (CPU_MAX_DISPATCH_BOUNCES on CPU devices).
+    max_dispatch_bounces: u32,
     samples: u32,
     /// Paths summed into the film (under reuse, more than one per sample).
     film_paths: u64,
@@ -432,6 +442,11 @@ impl<'r, 'c> Session<'r, 'c> {
             lane_cap: lane_cap as u32,
             slot_cap: slot_cap as u32,
             budget,
+            max_dispatch_bounces: if info.is_cpu {
+                CPU_MAX_DISPATCH_BOUNCES
+            } else {
+                u32::MAX
+            },
             samples: 0,
             film_paths: 0,
             pass: 0,
@@ -580,7 +595,7 @@ impl<'r, 'c> Session<'r, 'c> {
         let jobs = batch.pixel_count as u64 * batch.sample_count as u64;
         let lanes = jobs.min(self.lane_cap as u64) as u32;
         batch.lane_count = lanes;
-        let per = (self.budget / lanes as u64).clamp(1, u32::MAX as u64) as u32;
+        let per = (self.budget / lanes as u64).clamp(1, self.max_dispatch_bounces as u64) as u32;
         if let Some(light) = &mut self.light {
             let plan = PhasePlan {
                 bounces_per_dispatch: per,
