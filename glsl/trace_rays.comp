@@ -1,16 +1,12 @@
 // Traces a buffer of rays (closest hit, or any hit with ANY_HIT): the difftest against
 // obvhs on the CPU and the raw traversal benchmark.
 #version 460
-#extension GL_KHR_shader_subgroup_basic : require
-#extension GL_KHR_shader_subgroup_ballot : require
-#extension GL_KHR_shader_subgroup_vote : require
-#include "bvh.glsl"
+#include "persistent_lanes.glsl"
 
 layout(local_size_x = WORKGROUP_SIZE) in;
 layout(constant_id = 0) const bool ANY_HIT = false;
-// Persistent threads that replace terminated rays (Aila and Laine 2009, §4): a launch
-// of about as many lanes as the GPU holds, where a lane whose ray is done takes the next
-// one inside the traversal loop instead of idling until its subgroup's longest ray ends.
+// Persistent lanes that replace terminated rays (persistent_lanes.glsl): a launch of
+// about as many lanes as the GPU holds, the host capping each lane's rays on llvmpipe.
 layout(constant_id = 2) const bool REFILL = false;
 layout(push_constant) uniform Push { DispatchParams dispatch; };
 layout(scalar, set = 0, binding = BINDING_RAYS) readonly buffer Rays { Ray rays[]; };
@@ -30,58 +26,22 @@ void write_hit(uint i, TriangleHit h) {
     hits[dispatch.lane_offset + i] = out_hit;
 }
 
-// Each step, once a quarter of the subgroup is idle, the subgroup claims as many rays
-// with one atomic and its idle lanes start them: the traversal's own path
-// regeneration. (The CUDA twin, scripts/gpu/cuda-twin, measured a quarter against
-// one lane and a half: docs/results/gpu/h100-wave7.) llvmpipe ends every loop of an
-// invocation once all its loops together have gone round 65 535 times (Mesa's
-// LP_MAX_TGSI_LOOP_ITERATIONS, one counter per shader), so the host gives each lane
-// only a few rays there (Renderer::trace_rays_repeated).
-void trace_refilling() {
-    uint refill_at = max(1u, gl_SubgroupSize / 4u);
-    // What this subgroup may still claim (rays_per_lane 0: the whole pool).
-    uint quota = dispatch.rays_per_lane == 0u ? 0xffffffffu : dispatch.rays_per_lane * gl_SubgroupSize;
-    uint ray = 0u;
-    bool tracing = false;
-    bool pool_open = true;
-    while (true) {
-        uvec4 idle = subgroupBallot(!tracing);
-        uint idle_count = subgroupBallotBitCount(idle);
-        if (pool_open && idle_count >= min(refill_at, quota)) {
-            uint claim = min(idle_count, quota);
-            uint base = 0u;
-            if (subgroupElect()) {
-                base = atomicAdd(next_ray, claim);
-            }
-            base = subgroupBroadcastFirst(base);
-            uint rank = subgroupBallotExclusiveBitCount(idle);
-            if (!tracing && rank < claim) {
-                ray = base + rank;
-                if (ray < dispatch.lane_count) {
-                    Ray r = rays[dispatch.lane_offset + ray];
-                    bvh_start(r.origin, r.direction, r.tmin, r.tmax);
-                    tracing = true;
-                }
-            }
-            quota -= claim;
-            pool_open = base + claim < dispatch.lane_count && quota > 0u;
-        }
-        if (subgroupAll(!tracing)) {
-            if (!pool_open) {
-                break;
-            }
-            continue;
-        }
-        if (tracing && !bvh_step(ANY_HIT)) {
-            write_hit(ray, bvh_hit);
-            tracing = false;
-        }
-    }
+uint refill_claim(uint n) {
+    return atomicAdd(next_ray, n);
+}
+
+void refill_start(uint i) {
+    Ray r = rays[dispatch.lane_offset + i];
+    bvh_start(r.origin, r.direction, r.tmin, r.tmax);
+}
+
+void refill_finish(uint i) {
+    write_hit(i, bvh_hit);
 }
 
 void main() {
     if (REFILL) {
-        trace_refilling();
+        trace_refilling(dispatch.lane_count, dispatch.rays_per_lane, ANY_HIT);
         return;
     }
     // Grid-stride: a dispatch of fewer invocations than rays (one dispatch may hold more

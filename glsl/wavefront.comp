@@ -8,7 +8,8 @@
 // radiance is the megakernel's (trace_paths.comp) whichever slot and wave ran it.
 //
 // One wave (src/render/wavefront.rs records it; `dispatch.bounce_base` is its index):
-//   extend  trace each queued path's ray (closest hit) into WAVE_HITS;
+//   extend  trace each queued path's ray (closest hit) into WAVE_HITS (on GPUs by
+//           refilling lanes, persistent_lanes.glsl, as shadow is);
 //   shade   shade the hit (emission, the lm cut, NEE, BSDF sampling, RR): a live path
 //           joins the next wave's queue, an ended one the refill queue, and NEE's
 //           shadow ray the shadow queue;
@@ -25,9 +26,14 @@
 
 #define TRACKS_MEDIA
 #include "path_tracing.glsl"
+#include "persistent_lanes.glsl"
 
 layout(local_size_x = WORKGROUP_SIZE) in;
 layout(constant_id = 0) const uint STAGE = WAVE_EXTEND;
+// The extend and shadow stages as refilling lanes (persistent_lanes.glsl): at most
+// this many lanes a dispatch, each tracing queue entries until the queue is done, with
+// `dispatch.rays_per_lane` entries at most a lane (llvmpipe); 0: one lane an entry.
+layout(constant_id = 2) const uint REFILL_LANES = 0u;
 
 // The header (shared.rs `wave`), then two extend queues of lane_count path slots each
 // (wave w reads queue w & 1 and fills the other) and the refill queue.
@@ -116,6 +122,15 @@ void count_lanes(bool busy) {
     }
 }
 
+// The refilling stages' utilization: steps with a ray over steps, summed per subgroup.
+void count_lane_steps(uvec2 steps) {
+    uvec2 sum = subgroupAdd(steps);
+    if (subgroupElect()) {
+        atomicAdd(queues[WAVE_LANES + 2u * STAGE], sum.x);
+        atomicAdd(queues[WAVE_LANES + 2u * STAGE + 1u], sum.y);
+    }
+}
+
 // The shade stage's shadow ray, queued once the whole subgroup has shaded.
 bool pending_shadow = false;
 ShadowRay pending_ray;
@@ -141,6 +156,11 @@ void write_args(uint word, uint n) {
     queues[word] = groups_for(n);
     queues[word + 1u] = 1u;
     queues[word + 2u] = 1u;
+}
+
+// Lanes a trace stage launches for a queue of n entries.
+uint trace_lanes(uint n) {
+    return REFILL_LANES == 0u ? n : min(n, REFILL_LANES);
 }
 
 uint paths = 0u;
@@ -187,6 +207,10 @@ void generate() {
 }
 
 void extend() {
+    if (REFILL_LANES != 0u) {
+        count_lane_steps(trace_refilling(queues[WAVE_EXTEND_COUNT], dispatch.rays_per_lane, false));
+        return;
+    }
     uint i = gl_GlobalInvocationID.x;
     bool busy = i < queues[WAVE_EXTEND_COUNT];
     if (busy) {
@@ -226,18 +250,53 @@ void shade() {
     count_lanes(busy);
 }
 
+// Adds an unoccluded shadow ray's contribution to its path.
+void add_next_event(ShadowRay r) {
+    // A path has at most one shadow ray a wave: no other lane writes its state.
+    uint at = state_word(3u, r.slot);
+    wave_states[at].xyz = floatBitsToUint(uintBitsToFloat(wave_states[at].xyz) + r.contribution);
+}
+
 void shadow() {
+    if (REFILL_LANES != 0u) {
+        count_lane_steps(trace_refilling(queues[WAVE_SHADOW_COUNT], dispatch.rays_per_lane, true));
+        return;
+    }
     uint i = gl_GlobalInvocationID.x;
     bool busy = i < queues[WAVE_SHADOW_COUNT];
     if (busy) {
         ShadowRay r = shadow_queue[i];
-        // A path has at most one shadow ray a wave: no other lane writes its state.
         if (!trace_any(r.origin, r.direction, r.tmax)) {
-            uint at = state_word(3u, r.slot);
-            wave_states[at].xyz = floatBitsToUint(uintBitsToFloat(wave_states[at].xyz) + r.contribution);
+            add_next_event(r);
         }
     }
     count_lanes(busy);
+}
+
+// The refilling trace stages' items (persistent_lanes.glsl): extend's queue entries and
+// shadow's rays, traced as trace_closest and trace_any do.
+uint refill_claim(uint n) {
+    return atomicAdd(queues[STAGE == WAVE_EXTEND ? WAVE_EXTEND_CLAIMED : WAVE_SHADOW_CLAIMED], n);
+}
+
+void refill_start(uint i) {
+    if (STAGE == WAVE_EXTEND) {
+        uint slot = queues[extend_queue(wave_index()) + i];
+        vec3 origin = uintBitsToFloat(wave_states[state_word(0u, slot)].xyz);
+        vec3 direction = uintBitsToFloat(wave_states[state_word(1u, slot)].xyz);
+        bvh_start(origin, direction, 0.0, INFINITY);
+    } else {
+        ShadowRay r = shadow_queue[i];
+        bvh_start(r.origin, r.direction, 0.0, r.tmax);
+    }
+}
+
+void refill_finish(uint i) {
+    if (STAGE == WAVE_EXTEND) {
+        wave_hits[queues[extend_queue(wave_index()) + i]] = bvh_hit;
+    } else if (bvh_hit.triangle == 0xffffffffu) {
+        add_next_event(shadow_queue[i]);
+    }
 }
 
 void refill() {
@@ -276,8 +335,9 @@ void main() {
     if (STAGE == WAVE_ARGS || STAGE == WAVE_ROTATE) {
         if (gl_GlobalInvocationID.x == 0u) {
             if (STAGE == WAVE_ARGS) {
-                write_args(WAVE_SHADOW_ARGS, queues[WAVE_SHADOW_COUNT]);
+                write_args(WAVE_SHADOW_ARGS, trace_lanes(queues[WAVE_SHADOW_COUNT]));
                 write_args(WAVE_REFILL_ARGS, queues[WAVE_REFILL_COUNT]);
+                queues[WAVE_SHADOW_CLAIMED] = 0u;
             } else {
                 uint n = queues[WAVE_NEXT_COUNT];
                 queues[WAVE_EXTEND_COUNT] = n;
@@ -285,6 +345,8 @@ void main() {
                 queues[WAVE_SHADOW_COUNT] = 0u;
                 queues[WAVE_REFILL_COUNT] = 0u;
                 write_args(WAVE_EXTEND_ARGS, n);
+                write_args(WAVE_EXTEND_TRACE_ARGS, trace_lanes(n));
+                queues[WAVE_EXTEND_CLAIMED] = 0u;
                 if (n != 0u) {
                     queues[WAVE_WAVES_RUN] += 1u;  // the coming wave has work
                 }

@@ -86,7 +86,9 @@ fn the_wavefront_renders_path_tracing_s_samples_under_an_environment() {
 
 /// Every stage's dispatch is sized by the GPU to its queue (indirect dispatch of the
 /// ballot-compacted queue): past the 63-lane tail of each dispatch no lane idles. A
-/// dispatch sized for all slots would leave most lanes idle once paths thin out.
+/// dispatch sized for all slots would leave most lanes idle once paths thin out. The
+/// extend and shadow stages' persistent lanes count lanes tracing per traversal step:
+/// they refill, so they idle only in each dispatch's tail.
 #[test]
 fn every_stage_runs_only_as_many_lanes_as_its_queue_holds() {
     let scene = pathregen::scene::cornell_box();

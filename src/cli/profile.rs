@@ -425,7 +425,8 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
             "The wavefront (`--mode wavefront`, Laine, Karras and Aila 2013) renders PR's samples \
              (regeneration as the refill of its queues) with one kernel per stage; WF util. is \
              active over launched lanes per stage, its queues compacted by subgroup ballots and \
-             each dispatch sized to its queue on the GPU."
+             each dispatch sized to its queue on the GPU; for extend and shadow, whose \
+             persistent lanes refill inside the traversal loop, lanes tracing over lanes per step."
                 .into(),
         );
     }

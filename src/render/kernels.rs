@@ -234,7 +234,14 @@ pub fn bdpt_trace_eye_paths(
 /// One stage of the wavefront path tracer (`wave::GENERATE` .. `wave::ROTATE`, the
 /// specialization constant STAGE = 0). Every stage has the same bindings, so one
 /// descriptor set serves them all.
-pub fn wavefront_stage(ctx: &Context, stage: u32, scene: SceneSpecialization) -> GpuResult<Kernel> {
+/// A wavefront stage kernel; the extend and shadow stages trace with at most
+/// `refill_lanes` refilling lanes a dispatch (0: one lane a queue entry).
+pub fn wavefront_stage(
+    ctx: &Context,
+    stage: u32,
+    scene: SceneSpecialization,
+    refill_lanes: u32,
+) -> GpuResult<Kernel> {
     use super::shared::wave;
     let name = match stage {
         wave::GENERATE => "wave_generate",
@@ -255,7 +262,14 @@ pub fn wavefront_stage(ctx: &Context, stage: u32, scene: SceneSpecialization) ->
         b::WAVE_HITS,
         b::WAVE_SHADOW_RAYS,
     ]);
-    Kernel::new(ctx, name, code, &bindings, PUSH, &scene.constants(stage, 0))
+    Kernel::new(
+        ctx,
+        name,
+        code,
+        &bindings,
+        PUSH,
+        &scene.constants(stage, refill_lanes),
+    )
 }
 
 pub fn accumulate_film(ctx: &Context) -> GpuResult<Kernel> {

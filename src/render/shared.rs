@@ -111,16 +111,24 @@ pub mod wave {
     pub const WAVES_RUN: u32 = 7;
     pub const SHADOW_ARGS: u32 = 8;
     pub const REFILL_ARGS: u32 = 12;
-    /// (active, launched) lanes of stage k at words LANES + 2k (lane utilization).
+    /// (active, launched) lanes of stage k at words LANES + 2k (lane utilization); for
+    /// the refilling extend and shadow stages, lanes tracing and lanes per step.
     pub const LANES: u32 = 16;
-    pub const HEADER_WORDS: u32 = 32;
+    /// The items the refilling extend and shadow stages have claimed of their queues.
+    pub const EXTEND_CLAIMED: u32 = 30;
+    pub const SHADOW_CLAIMED: u32 = 31;
+    /// The extend stage's own dispatch arguments: with refilling lanes it launches at
+    /// most that many lanes, where shade takes one lane a queue entry (EXTEND_ARGS).
+    pub const EXTEND_TRACE_ARGS: u32 = 32;
+    pub const HEADER_WORDS: u32 = 36;
     /// Path state of one slot as this many 16-byte groups, group g of every slot
     /// together (structure of arrays, so a warp's loads coalesce): origin and bsdf_pdf;
     /// direction and rng; throughput and depth; radiance and flags; job,
     /// paths_completed, segments_completed, restarts (glsl/wavefront.comp).
     pub const STATE_GROUPS: u32 = 5;
 }
-const _: () = assert!(wave::LANES + 2 * wave::STAGES <= wave::HEADER_WORDS);
+const _: () = assert!(wave::LANES + 2 * wave::STAGES <= wave::EXTEND_CLAIMED);
+const _: () = assert!(wave::EXTEND_TRACE_ARGS + 3 <= wave::HEADER_WORDS);
 
 /// Bits of `DispatchParams::flags`.
 pub mod dispatch_flag {
@@ -347,6 +355,9 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("WAVE_SHADOW_ARGS", wave::SHADOW_ARGS),
     ("WAVE_REFILL_ARGS", wave::REFILL_ARGS),
     ("WAVE_LANES", wave::LANES),
+    ("WAVE_EXTEND_CLAIMED", wave::EXTEND_CLAIMED),
+    ("WAVE_SHADOW_CLAIMED", wave::SHADOW_CLAIMED),
+    ("WAVE_EXTEND_TRACE_ARGS", wave::EXTEND_TRACE_ARGS),
     ("WAVE_HEADER_WORDS", wave::HEADER_WORDS),
     (
         "BINDING_ACCELERATION_STRUCTURE",

@@ -147,7 +147,8 @@ impl RenderStats {
         (launched > 0).then(|| active as f64 / launched as f64)
     }
 
-    /// (stage name, active over launched lanes) of the wavefront's stages that ran.
+    /// (stage name, active over launched lanes) of the wavefront's stages that ran; for
+    /// the refilling extend and shadow stages, lanes tracing over lanes per step.
     pub fn stage_utilizations(&self) -> Vec<(&'static str, f64)> {
         use super::shared::wave;
         [

@@ -21,6 +21,14 @@ use crate::gpu::{BindGroup, Buffer, Context, Kernel, Readback, Recorder};
 /// timed dispatches, so 16 waves stay within the timestamp pool (128 scopes).
 const WAVES_PER_SUBMIT: u32 = 16;
 
+/// The most lanes of a refilling extend or shadow dispatch (glsl/persistent_lanes.glsl):
+/// on a GPU about as many as it keeps resident (an H100: 132 SMs x 1 024); on a CPU
+/// device few enough that each traces several entries, RAYS_PER_CPU_LANE at most, within
+/// llvmpipe's loop limit.
+const GPU_REFILL_LANES: u32 = 1 << 17;
+const CPU_REFILL_LANES: u32 = 1 << 11;
+const RAYS_PER_CPU_LANE: u64 = 16;
+
 /// Bytes of one slot's path state (structure of arrays, `wave::STATE_GROUPS`).
 pub(super) const STATE_BYTES: u64 = wave::STATE_GROUPS as u64 * 16;
 
@@ -45,6 +53,8 @@ pub(super) struct Wavefront<'r> {
     queues: Buffer,
     header: Readback,
     pool: Buffer,
+    /// `DispatchParams::rays_per_lane` of the refilling stages (0 on GPUs).
+    rays_per_lane: u32,
     _hits: Buffer,
     _shadow_rays: Buffer,
 }
@@ -58,10 +68,18 @@ impl<'r> Wavefront<'r> {
     ) -> Result<Self, RenderError> {
         let ctx = renderer.ctx;
         let spec = renderer.specialization();
+        // A CPU device's lanes each take their share of a queue at most: its capacity,
+        // lanes x RAYS_PER_CPU_LANE, holds the longest queue (`lanes` entries).
+        let (refill_lanes, rays_per_lane) = if ctx.info().is_cpu {
+            let refill_lanes = (CPU_REFILL_LANES as u64).max(lanes.div_ceil(RAYS_PER_CPU_LANE));
+            (refill_lanes as u32, lanes.div_ceil(refill_lanes) as u32)
+        } else {
+            (GPU_REFILL_LANES, 0)
+        };
         let mut stages = Vec::new();
         for (stage, cell) in renderer.kernels.wavefront.iter().enumerate() {
             stages.push(cached(cell, || {
-                super::kernels::wavefront_stage(ctx, stage as u32, spec)
+                super::kernels::wavefront_stage(ctx, stage as u32, spec, refill_lanes)
             })?);
         }
         let queue_words = wave::HEADER_WORDS as u64 + 3 * lanes;
@@ -92,6 +110,7 @@ impl<'r> Wavefront<'r> {
             queues,
             header,
             pool,
+            rays_per_lane,
             _hits: hits,
             _shadow_rays: shadow_rays,
         })
@@ -102,7 +121,11 @@ impl<'r> Wavefront<'r> {
         let lanes = push.lane_count as u64;
         let push = bytemuck::bytes_of(push);
         rec.timed(scope.name(), |rec| match stage {
-            wave::EXTEND | wave::SHADE => {
+            wave::EXTEND => {
+                let at = wave::EXTEND_TRACE_ARGS as u64 * 4;
+                rec.dispatch_indirect(kernel, &self.group, push, &self.queues, at)
+            }
+            wave::SHADE => {
                 let at = wave::EXTEND_ARGS as u64 * 4;
                 rec.dispatch_indirect(kernel, &self.group, push, &self.queues, at)
             }
@@ -145,6 +168,7 @@ impl<'r> Wavefront<'r> {
         for w in first..first + waves {
             let push = DispatchParams {
                 bounce_base: w,
+                rays_per_lane: self.rays_per_lane,
                 ..*batch
             };
             let order = [
