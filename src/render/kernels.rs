@@ -233,8 +233,7 @@ pub fn bdpt_trace_eye_paths(
 
 /// One stage of the wavefront path tracer (`wave::GENERATE` .. `wave::ROTATE`, the
 /// specialization constant STAGE = 0). Every stage has the same bindings, so one
-/// descriptor set serves them all.
-/// A wavefront stage kernel; the extend and shadow stages trace with at most
+/// descriptor set serves them all. The extend and shadow stages trace with at most
 /// `refill_lanes` refilling lanes a dispatch (0: one lane a queue entry).
 pub fn wavefront_stage(
     ctx: &Context,
@@ -262,14 +261,8 @@ pub fn wavefront_stage(
         b::WAVE_HITS,
         b::WAVE_SHADOW_RAYS,
     ]);
-    Kernel::new(
-        ctx,
-        name,
-        code,
-        &bindings,
-        PUSH,
-        &scene.constants(stage, refill_lanes),
-    )
+    let constants = scene.constants(stage, refill_lanes);
+    Kernel::new(ctx, name, code, &bindings, PUSH, &constants)
 }
 
 pub fn accumulate_film(ctx: &Context) -> GpuResult<Kernel> {
