@@ -662,9 +662,10 @@ pub(super) fn feature_bits(f: ShadingFeatures) -> u32 {
     .fold(0, |bits, (_, bit)| bits | bit)
 }
 
-/// The most rays a persistent lane traces on a CPU device: some hundreds of traversal
-/// steps each stay far below llvmpipe's 65 535 loop iterations an invocation.
-const CPU_RAYS_PER_PERSISTENT_LANE: usize = 16;
+/// The most rays a persistent lane traces on a CPU device (trace_rays and the
+/// wavefront's trace stages): some hundreds of traversal steps each stay far below
+/// llvmpipe's 65 535 loop iterations an invocation.
+pub(super) const CPU_RAYS_PER_PERSISTENT_LANE: usize = 16;
 
 /// How `Renderer::trace_rays_repeated` spreads rays over lanes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -678,7 +679,6 @@ pub enum TraceLaunch {
 }
 
 /// The BVH-order triangles as the GPU reads them (binding TRIANGLES).
-/// The triangle records the kernels read (binding TRIANGLES), in BVH order.
 pub fn gpu_triangles(bvh: &crate::scene::SceneBvh) -> Vec<Triangle> {
     bvh.positions
         .iter()

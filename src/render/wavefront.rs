@@ -23,11 +23,10 @@ const WAVES_PER_SUBMIT: u32 = 16;
 
 /// The most lanes of a refilling extend or shadow dispatch (glsl/persistent_lanes.glsl):
 /// on a GPU about as many as it keeps resident (an H100: 132 SMs x 1 024); on a CPU
-/// device few enough that each traces several entries, RAYS_PER_CPU_LANE at most, within
-/// llvmpipe's loop limit.
+/// device few enough that each traces several entries, CPU_RAYS_PER_PERSISTENT_LANE at
+/// most, within llvmpipe's loop limit.
 const GPU_REFILL_LANES: u32 = 1 << 17;
 const CPU_REFILL_LANES: u32 = 1 << 11;
-const RAYS_PER_CPU_LANE: u64 = 16;
 
 /// Bytes of one slot's path state (structure of arrays, `wave::STATE_GROUPS`).
 pub(super) const STATE_BYTES: u64 = wave::STATE_GROUPS as u64 * 16;
@@ -68,10 +67,11 @@ impl<'r> Wavefront<'r> {
     ) -> Result<Self, RenderError> {
         let ctx = renderer.ctx;
         let spec = renderer.specialization();
-        // A CPU device's lanes each take their share of a queue at most: its capacity,
-        // lanes x RAYS_PER_CPU_LANE, holds the longest queue (`lanes` entries).
+        // A CPU device's lanes each take their share of a queue at most: their capacity
+        // holds the longest queue (`lanes` entries).
         let (refill_lanes, rays_per_lane) = if ctx.info().is_cpu {
-            let refill_lanes = (CPU_REFILL_LANES as u64).max(lanes.div_ceil(RAYS_PER_CPU_LANE));
+            let most = super::renderer::CPU_RAYS_PER_PERSISTENT_LANE as u64;
+            let refill_lanes = (CPU_REFILL_LANES as u64).max(lanes.div_ceil(most));
             (refill_lanes as u32, lanes.div_ceil(refill_lanes) as u32)
         } else {
             (GPU_REFILL_LANES, 0)
