@@ -8,7 +8,9 @@
 # BIN the pathregen binary (target/release/pathregen), OUT the folder for the results
 # (out/cpu-peer), SHARED the shared folder (../shared: the scene, the reference and the
 # Mitsuba scripts). Needs `pip install mitsuba==3.9.1 drjit==1.5.0 numpy openexr` and a
-# libLLVM >= 16 for the llvm variant. Run it on an otherwise idle machine: both
+# libLLVM >= 16 for the llvm variant (on Debian 12: `apt-get install libllvm19` and
+# DRJIT_LIBLLVM_PATH=/usr/lib/x86_64-linux-gnu/libLLVM-19.so; with LLVM 16 drjit's kernels
+# failed to compile in session 11). Run it on an otherwise idle machine: both
 # renderers use every core.
 #
 # Each renderer's error follows RMSE^2 = V / N (N samples per pixel), so its time to an
