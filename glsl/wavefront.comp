@@ -8,8 +8,8 @@
 // radiance is the megakernel's (trace_paths.comp) whichever slot and wave ran it.
 //
 // One wave (src/render/wavefront.rs records it; `dispatch.bounce_base` is its index):
-//   extend  trace each queued path's ray (closest hit) into WAVE_HITS (on GPUs by
-//           refilling lanes, persistent_lanes.glsl, as shadow is);
+//   extend  trace each queued path's ray (closest hit) into WAVE_HITS, by refilling
+//           lanes (persistent_lanes.glsl), as shadow does;
 //   shade   shade the hit (emission, the lm cut, NEE, BSDF sampling, RR): a live path
 //           joins the next wave's queue, an ended one the refill queue, and NEE's
 //           shadow ray the shadow queue;
@@ -32,8 +32,8 @@ layout(local_size_x = WORKGROUP_SIZE) in;
 layout(constant_id = 0) const uint STAGE = WAVE_EXTEND;
 // The extend and shadow stages as refilling lanes (persistent_lanes.glsl): at most
 // this many lanes a dispatch, each tracing queue entries until the queue is done, with
-// `dispatch.rays_per_lane` entries at most a lane (llvmpipe); 0: one lane an entry.
-layout(constant_id = 2) const uint REFILL_LANES = 0u;
+// `dispatch.rays_per_lane` entries at most a lane (llvmpipe; 0: no cap). The host sets it.
+layout(constant_id = 2) const uint REFILL_LANES = 1u;
 
 // The header (shared.rs `wave`), then two extend queues of lane_count path slots each
 // (wave w reads queue w & 1 and fills the other) and the refill queue.
@@ -160,7 +160,7 @@ void write_args(uint word, uint n) {
 
 // Lanes a trace stage launches for a queue of n entries.
 uint trace_lanes(uint n) {
-    return REFILL_LANES == 0u ? n : min(n, REFILL_LANES);
+    return min(n, REFILL_LANES);
 }
 
 uint paths = 0u;
@@ -207,19 +207,7 @@ void generate() {
 }
 
 void extend() {
-    if (REFILL_LANES != 0u) {
-        count_lane_steps(trace_refilling(queues[WAVE_EXTEND_COUNT], dispatch.rays_per_lane, false));
-        return;
-    }
-    uint i = gl_GlobalInvocationID.x;
-    bool busy = i < queues[WAVE_EXTEND_COUNT];
-    if (busy) {
-        uint slot = queues[extend_queue(wave_index()) + i];
-        vec3 origin = uintBitsToFloat(wave_states[state_word(0u, slot)].xyz);
-        vec3 direction = uintBitsToFloat(wave_states[state_word(1u, slot)].xyz);
-        wave_hits[slot] = trace_closest(origin, direction, INFINITY);
-    }
-    count_lanes(busy);
+    count_lane_steps(trace_refilling(queues[WAVE_EXTEND_COUNT], dispatch.rays_per_lane, false));
 }
 
 void shade() {
@@ -258,23 +246,11 @@ void add_next_event(ShadowRay r) {
 }
 
 void shadow() {
-    if (REFILL_LANES != 0u) {
-        count_lane_steps(trace_refilling(queues[WAVE_SHADOW_COUNT], dispatch.rays_per_lane, true));
-        return;
-    }
-    uint i = gl_GlobalInvocationID.x;
-    bool busy = i < queues[WAVE_SHADOW_COUNT];
-    if (busy) {
-        ShadowRay r = shadow_queue[i];
-        if (!trace_any(r.origin, r.direction, r.tmax)) {
-            add_next_event(r);
-        }
-    }
-    count_lanes(busy);
+    count_lane_steps(trace_refilling(queues[WAVE_SHADOW_COUNT], dispatch.rays_per_lane, true));
 }
 
-// The refilling trace stages' items (persistent_lanes.glsl): extend's queue entries and
-// shadow's rays, traced as trace_closest and trace_any do.
+// The trace stages' items (persistent_lanes.glsl): extend's queue entries and shadow's
+// rays, traced as trace_closest and trace_any would.
 uint refill_claim(uint n) {
     return atomicAdd(queues[STAGE == WAVE_EXTEND ? WAVE_EXTEND_CLAIMED : WAVE_SHADOW_CLAIMED], n);
 }

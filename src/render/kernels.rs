@@ -234,7 +234,7 @@ pub fn bdpt_trace_eye_paths(
 /// One stage of the wavefront path tracer (`wave::GENERATE` .. `wave::ROTATE`, the
 /// specialization constant STAGE = 0). Every stage has the same bindings, so one
 /// descriptor set serves them all. The extend and shadow stages trace with at most
-/// `refill_lanes` refilling lanes a dispatch (0: one lane a queue entry).
+/// `refill_lanes` refilling lanes a dispatch.
 pub fn wavefront_stage(
     ctx: &Context,
     stage: u32,
