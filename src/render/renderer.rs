@@ -473,24 +473,15 @@ impl<'c> Renderer<'c> {
         bindings.push((b::RAY_FETCH, &next_ray));
         let group = ctx.bind_group(kernel, &bindings)?;
         let max_lanes = ctx.info().max_workgroup_count_x as u64 * WORKGROUP_SIZE as u64;
-        let lanes = match launch {
-            TraceLaunch::LanePerRay => rays.len() as u64,
-            // llvmpipe stops a shader's loops after 65 535 iterations in all, and runs
-            // a workgroup's subgroups one after another, so that the first would drain
-            // the pool: there a persistent lane traces a few rays at most.
+        let items = rays.len() as u64;
+        let (lanes, rays_per_lane) = match launch {
+            TraceLaunch::LanePerRay => (items, 0),
             TraceLaunch::Persistent { lanes } if ctx.info().is_cpu => {
-                (lanes as u64).max(rays.len().div_ceil(CPU_RAYS_PER_PERSISTENT_LANE) as u64)
+                cpu_persistent_lanes(items, lanes as u64, max_lanes)
             }
-            TraceLaunch::Persistent { lanes } => lanes.max(1) as u64,
+            TraceLaunch::Persistent { lanes } => (lanes.max(1) as u64, 0),
         };
-        let launched = groups(lanes.min(rays.len() as u64).min(max_lanes));
-        let rays_per_lane = match launch {
-            TraceLaunch::Persistent { .. } if ctx.info().is_cpu => (rays.len() as u64)
-                .div_ceil(launched as u64 * WORKGROUP_SIZE as u64)
-                .max(CPU_RAYS_PER_PERSISTENT_LANE as u64)
-                as u32,
-            _ => 0,
-        };
+        let launched = groups(lanes.min(items).min(max_lanes));
         let push = DispatchParams {
             lane_count: rays.len() as u32,
             rays_per_lane,
@@ -665,7 +656,20 @@ pub(super) fn feature_bits(f: ShadingFeatures) -> u32 {
 /// The most rays a persistent lane traces on a CPU device (trace_rays and the
 /// wavefront's trace stages): some hundreds of traversal steps each stay far below
 /// llvmpipe's 65 535 loop iterations an invocation.
-pub(super) const CPU_RAYS_PER_PERSISTENT_LANE: usize = 16;
+const CPU_RAYS_PER_PERSISTENT_LANE: u64 = 16;
+
+/// Persistent lanes for `items` rays on a CPU device, at least `lanes` and at most
+/// `max_lanes` of them: how many, and the most rays each may take
+/// (`DispatchParams::rays_per_lane`), CPU_RAYS_PER_PERSISTENT_LANE where `max_lanes`
+/// allows, so that together they take all. llvmpipe stops a shader's loops after 65 535
+/// iterations in all, and runs a workgroup's subgroups one after another, so that
+/// without the cap its first subgroup would drain the pool.
+pub(super) fn cpu_persistent_lanes(items: u64, lanes: u64, max_lanes: u64) -> (u64, u32) {
+    let lanes = lanes
+        .max(items.div_ceil(CPU_RAYS_PER_PERSISTENT_LANE))
+        .clamp(1, max_lanes.max(1));
+    (lanes, items.div_ceil(lanes) as u32)
+}
 
 /// How `Renderer::trace_rays_repeated` spreads rays over lanes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -23,8 +23,8 @@ const WAVES_PER_SUBMIT: u32 = 16;
 
 /// The most lanes of a refilling extend or shadow dispatch (glsl/persistent_lanes.glsl):
 /// on a GPU about as many as it keeps resident (an H100: 132 SMs x 1 024); on a CPU
-/// device few enough that each traces several entries, CPU_RAYS_PER_PERSISTENT_LANE at
-/// most, within llvmpipe's loop limit.
+/// device few enough that each traces several entries, within llvmpipe's loop limit
+/// (`renderer::cpu_persistent_lanes`).
 const GPU_REFILL_LANES: u32 = 1 << 17;
 const CPU_REFILL_LANES: u32 = 1 << 11;
 
@@ -70,9 +70,12 @@ impl<'r> Wavefront<'r> {
         // A CPU device's lanes each take their share of a queue at most: their capacity
         // holds the longest queue (`lanes` entries).
         let (refill_lanes, rays_per_lane) = if ctx.info().is_cpu {
-            let most = super::renderer::CPU_RAYS_PER_PERSISTENT_LANE as u64;
-            let refill_lanes = (CPU_REFILL_LANES as u64).max(lanes.div_ceil(most));
-            (refill_lanes as u32, lanes.div_ceil(refill_lanes) as u32)
+            let (refill_lanes, per_lane) = super::renderer::cpu_persistent_lanes(
+                lanes,
+                CPU_REFILL_LANES as u64,
+                max_lanes(ctx),
+            );
+            (refill_lanes as u32, per_lane)
         } else {
             (GPU_REFILL_LANES, 0)
         };
