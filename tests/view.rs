@@ -60,8 +60,13 @@ fn unavailable(why: &str) {
 }
 
 fn start_xvfb() -> Result<Xvfb, String> {
+    // -noreset: by default an X server resets when its last client disconnects, and a
+    // client connecting during the reset is refused. The socket probe below and every
+    // xdotool poll are such last clients, racing the viewer's own connection (30 of
+    // 300 connections failed that way here without it, 0 with it).
     let mut child = Command::new("Xvfb")
         .args([
+            "-noreset",
             "-displayfd",
             "1",
             "-screen",
