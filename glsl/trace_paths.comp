@@ -4,7 +4,10 @@
 // bounce a live lane traces one extension ray (the camera ray on its first), adds
 // emission found by it, or the environment's if it escapes (MIS with next-event
 // estimation), samples one emitter (triangle, punctual light or environment), samples
-// the BSDF (one lobe, one-sample MIS) and plays Russian roulette. A finished path writes its radiance to its
+// the BSDF (one lobe, one-sample MIS) and plays Russian roulette. The emitter's shadow
+// ray is traced where the vertex is shaded; in the experiment PAIRED_SHADOW_RAYS
+// (build.rs PATHREGEN_GLSL_DEFINES), with the next bounce's extension ray in one loop
+// instead (bvh.glsl trace_pair), not yet measured on a GPU. A finished path writes its radiance to its
 // job's slot of SAMPLE_RESULTS; accumulate_film sums the slots in sample order.
 // Each job's random stream is seeded by (pixel, sample index, seed) alone, so the image
 // does not depend on which lane ran which job, and every pixel gets exactly the samples
@@ -54,23 +57,71 @@ bool reuses_primary_hit() {
     return (frame.flags & FRAME_REUSE_PRIMARY_HIT) != 0u;
 }
 
-void end_path(inout PathState s) {
-    vec3 radiance = finite_radiance(s.path_radiance);
-    s.paths_completed += 1u;
-    s.segments_completed += s.depth;
-    s.flags &= ~PATH_ALIVE;
+// PAIRED_SHADOW_RAYS: the lane's shadow ray, traced with the next extension ray in one
+// loop (trace_pair): what it adds if unoccluded (throughput times the emitter's
+// contribution), and, if its path ended meanwhile, that path's radiance and job,
+// written once it is resolved. Without the experiment no shadow ray is ever pending.
+bool shadow_pending = false;
+NextEvent pending_shadow;
+vec3 pending_shadow_radiance;
+bool pending_ends_path = false;
+vec3 ended_path_radiance;
+uint ended_path_job;
+
+// Writes a finished path's radiance to its job's slot.
+void write_path(inout PathState s, uint job, vec3 path_radiance) {
+    vec3 radiance = finite_radiance(path_radiance);
     if (reuses_primary_hit()) {
         s.lane_radiance += radiance;  // written once per lane at the batch's end
     } else {
-        sample_results[s.job] = SampleResult(radiance, 1u);
+        sample_results[job] = SampleResult(radiance, 1u);
     }
 }
 
-// The megakernel traces the shadow ray where the vertex is shaded.
+void end_path(inout PathState s) {
+    s.paths_completed += 1u;
+    s.segments_completed += s.depth;
+    s.flags &= ~PATH_ALIVE;
+    if (shadow_pending) {
+        pending_ends_path = true;  // written with its last shadow ray's contribution
+        ended_path_radiance = s.path_radiance;
+        ended_path_job = s.job;
+    } else {
+        write_path(s, s.job, s.path_radiance);
+    }
+}
+
+// The megakernel traces the shadow ray where the vertex is shaded, or, in the
+// experiment PAIRED_SHADOW_RAYS, defers it to the next bounce's trace_pair.
 void resolve_next_event(inout PathState s, NextEvent e) {
+#ifdef PAIRED_SHADOW_RAYS
+    shadow_pending = true;
+    pending_shadow = e;
+    pending_shadow_radiance = s.throughput * e.contribution;
+#else
     if (!trace_any(e.origin, e.direction, e.tmax)) {
         s.path_radiance += s.throughput * e.contribution;
     }
+#endif
+}
+
+// Adds the resolved shadow ray's contribution, to its path or to the path it ended.
+void finish_shadow(inout PathState s, bool occluded) {
+    if (!shadow_pending) {
+        return;
+    }
+    shadow_pending = false;
+    vec3 radiance = occluded ? vec3(0.0) : pending_shadow_radiance;
+    if (pending_ends_path) {
+        pending_ends_path = false;
+        write_path(s, ended_path_job, ended_path_radiance + radiance);
+    } else {
+        s.path_radiance += radiance;
+    }
+}
+
+BvhRay pending_shadow_ray() {
+    return BvhRay(pending_shadow.origin, 0.0, pending_shadow.direction, pending_shadow.tmax);
 }
 
 // A lane whose every path would be the same (a black back face, or lm of one: nothing
@@ -120,11 +171,19 @@ void regenerate_path(inout PathState s, bool ended) {
     }
 }
 
-// One bounce: find the vertex at the end of the current segment (traced, or the cached
-// primary hit of a reused path), then shade it at one place for every lane, so a
-// subgroup runs one shading step and one shadow-ray traversal per bounce.
-void trace_bounce(inout PathState s) {
-    TriangleHit h;
+// One bounce: trace the last vertex's shadow ray and the current segment together
+// (trace_pair), then shade the vertex at the segment's end (traced, or the cached
+// primary hit of a reused path) at one place for every lane, so a subgroup runs one
+// traversal loop and one shading step per bounce.
+void trace_bounce(inout PathState s, bool lane_active) {
+    bool traces_segment = lane_active && (s.flags & PATH_PRIMARY_PENDING) == 0u;
+    BvhRay segment = BvhRay(s.ray_origin, 0.0, s.ray_direction, INFINITY);
+    TriangleHit shadow_hit, h;
+    trace_pair(shadow_pending, pending_shadow_ray(), traces_segment, segment, shadow_hit, h);
+    finish_shadow(s, shadow_hit.triangle != 0xffffffffu);
+    if (!lane_active) {
+        return;
+    }
     vec3 direction;
     if ((s.flags & PATH_PRIMARY_PENDING) != 0u) {
         // The first segment of a regenerated path is the cached primary one (§3.2).
@@ -138,7 +197,6 @@ void trace_bounce(inout PathState s) {
         shade_hit(s, direction, h);
         return;
     }
-    h = trace_closest(s.ray_origin, s.ray_direction, INFINITY);
     if (reuses_primary_hit() && s.depth == 0u && (s.flags & PATH_HAS_PRIMARY) == 0u) {
         if (h.triangle == 0xffffffffu) {
             s.flags |= PATH_LANE_DONE;  // the pixel sample sees nothing: nothing to reuse
@@ -214,9 +272,7 @@ void main() {
         if (subgroupAll(!lane_active)) {
             break;
         }
-        if (lane_active) {
-            trace_bounce(s);
-        }
+        trace_bounce(s, lane_active);
         if (ALLOW_REGENERATION) {
             regenerate_path(s, lane_active && (s.flags & PATH_ALIVE) == 0u);
         }
@@ -226,6 +282,11 @@ void main() {
         if (ALLOW_REGENERATION && subgroupAny(pool_drained)) {
             break;
         }
+    }
+
+    // The shadow rays of the last bounce, before the states are stored.
+    if (subgroupAny(shadow_pending)) {
+        trace_bounce(s, false);
     }
 
     if (in_range) {

@@ -1,0 +1,29 @@
+#!/bin/bash
+# One call (#13, session 12): the megakernel tracing each vertex's shadow ray with the
+# next extension ray in one loop (bvh.glsl trace_pair; "pair") against the commit
+# before it ("base"). Binaries in .gpu/binz/NAME.gz. Alternating rounds of bench, then
+# Table 1 with each.
+#   BINS="base pair" bash scripts/gpu/wave8-run1.sh     carry: .gl, .gpu
+for f in .gl/*.deb; do dpkg -x $f / >/dev/null 2>&1; done; ldconfig
+S=$PWD/.gpu; W=/tmp/w; mkdir -p $W
+BINS=${BINS:-base pair}
+for b in $BINS; do gzip -dc .gpu/binz/$b.gz > $W/$b; chmod +x $W/$b; done
+B=$W/$(echo $BINS | cut -d' ' -f1)
+$B devices > /dev/null 2>&1 || export VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
+$B devices 2>&1 | head -1; nvidia-smi --query-gpu=name,uuid --format=csv,noheader
+for r in $(seq ${ROUNDS:-2}); do for b in $BINS; do
+  ks=""; [ $r = 1 ] && ks="--kernel-stats"
+  timeout 150 $W/$b bench --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --time 0.5 $ks --json $OUT/bench-$b-$r.json > $W/bench-$b-$r.md 2>&1
+  echo "$b $r rc $?" >> $OUT/ab.txt
+  grep -E "^\| (cornell|sibenik|sponza)" $W/bench-$b-$r.md | sed "s/^/$b r$r /" >> $OUT/ab.txt
+  grep -E "Register Count" $W/bench-$b-$r.md | sed "s/^/$b /" >> $OUT/kernel-stats.txt
+done
+[ $r = 1 ] && [ -z "$NOTABLE" ] && for b in $BINS; do
+  timeout 150 $W/$b table1 --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --markdown $OUT/table1-$b.md > $W/table1-$b.out 2>&1; echo "table1 $b rc $?"
+done; done
+cd $W && tar czf $OUT/bench-md.tar.gz bench-*.md table1-*.out
+for b in $BINS; do echo "=== table1 $b: scene | variant | NO | PR | WF (Mrays/s)"; grep -E "^\| (cornell|sib|spo)" $OUT/table1-$b.md | cut -d'|' -f2,3,8,9,16,17,18,19 | cut -c1-140; done
+echo "=== bin round | scene | tris | shading | BVH ms | primary | diffuse | random | NO | PR"
+grep -v " rc " $OUT/ab.txt | sed -E 's/\| [a-z +,]*(textures|specular|lambert)[a-z +,]* \|/|/' | cut -d'|' -f1-10 | cut -c1-150
+grep rc $OUT/ab.txt | tr '\n' ' '; echo
+grep -E "regenerate_paths|close_paths" $OUT/kernel-stats.txt | sed -E 's/, Binary Size [0-9]+, Stack Size 0//; s/, Local Memory Size ([0-9]+)/ local \1/; s/Shared Memory Size/smem/' | cut -c1-150
