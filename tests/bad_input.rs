@@ -358,15 +358,28 @@ fn sigint_writes_the_image_so_far_and_exits_130() {
     let out = d.join("long.exr");
     let child = Command::new(env!("CARGO_BIN_EXE_pathregen"))
         .args([
-            "render", "--width", "32", "--height", "32", "--spp", "1000000", "--tr", "10", "-o",
+            "render",
+            "--width",
+            "32",
+            "--height",
+            "32",
+            "--spp",
+            "1000000",
+            "--tr",
+            "10",
+            "--snapshot-every",
+            "1",
+            "--no-png",
+            "-o",
         ])
         .arg(&out)
         .stderr(std::process::Stdio::piped())
         .stdout(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    // Wait until it renders (the device is open and passes run), then interrupt.
-    std::thread::sleep(std::time::Duration::from_secs(4));
+    // Wait until it renders (its first snapshot: the device is open, the Ctrl-C handler
+    // installed and a pass done), then interrupt.
+    common::cli::wait_for_file(&d.join("long-1spp.exr"), "first pass");
     let status = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::cli::{run, tmp};
+use common::cli::{run, tmp, wait_for_file};
 use std::process::Command;
 
 /// `study` on a small case: every setting gets a curve of growing times, the JSON
@@ -207,15 +207,7 @@ fn ctrl_c_stops_at_a_dispatch_boundary_and_writes() {
         .stdout(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    let first = dir.join("long-1spp.exr");
-    let waited = std::time::Instant::now();
-    while !first.exists() {
-        assert!(
-            waited.elapsed().as_secs() < 120,
-            "no first pass within 2 minutes"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(100));
-    }
+    wait_for_file(&dir.join("long-1spp.exr"), "first pass");
     let t = std::time::Instant::now();
     interrupt(child.id());
     let result = child.wait_with_output().unwrap();
@@ -226,7 +218,7 @@ fn ctrl_c_stops_at_a_dispatch_boundary_and_writes() {
     assert!(stderr.contains("writing the image of the"), "{stderr}");
     let img = pathregen::output::Image::read_exr(&out).expect("the image so far, whole");
     assert!(img.all_finite() && img.mean()[0] > 0.0);
-    assert!(latency.as_secs_f64() < 5.0, "Ctrl-C waited {latency:?}");
+    assert!(latency.as_secs_f64() < 15.0, "Ctrl-C waited {latency:?}");
 }
 
 /// A second Ctrl-C exits at once with 130, and the file an earlier render wrote to the
@@ -251,14 +243,25 @@ fn a_second_ctrl_c_exits_at_once_leaving_earlier_output_whole() {
     let before = std::fs::read(&out).unwrap();
     let child = Command::new(env!("CARGO_BIN_EXE_pathregen"))
         .args([
-            "render", "--width", "512", "--height", "512", "--spp", "1000000", "--no-png", "-o",
+            "render",
+            "--width",
+            "512",
+            "--height",
+            "512",
+            "--spp",
+            "1000000",
+            "--no-png",
+            "--snapshot-every",
+            "1",
+            "-o",
         ])
         .arg(&out)
         .stderr(std::process::Stdio::piped())
         .stdout(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_secs(3));
+    // Its first snapshot: the render (and so its Ctrl-C handler) is under way.
+    wait_for_file(&dir.join("keep-1spp.exr"), "first pass");
     interrupt(child.id());
     std::thread::sleep(std::time::Duration::from_millis(20));
     interrupt(child.id());

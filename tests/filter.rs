@@ -533,12 +533,17 @@ fn preview_frames_come_at_growing_intervals_and_leave_the_image_unchanged() {
         if i > 0 {
             let (_, t0, spp0) = frames[i - 1];
             assert!(t > t0 && spp > spp0, "{frames:?}");
+            // The next frame is due at the first time of 0.1 * 2^k s after the last:
+            // intervals double, and a late frame skips the times it overran rather
+            // than being followed back to back (the names round times to 0.01 s).
+            let mut due = 0.1;
+            while due <= t0 - 0.005 {
+                due *= 2.0;
+            }
+            assert!(
+                t >= due - 0.005,
+                "frame {index} at {t} s, due {due} s: {frames:?}"
+            );
         }
     }
-    let (first, last) = (frames[0].1, frames[frames.len() - 1].1);
-    let ratio = (last / first).powf(1.0 / (frames.len() - 1) as f64);
-    assert!(
-        ratio > 1.4,
-        "frame times grow by {ratio:.2} a frame: {frames:?}"
-    );
 }

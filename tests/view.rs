@@ -326,9 +326,10 @@ fn xdotool(x: &Xvfb, args: &[&str]) -> Option<String> {
         .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
 }
 
-/// Polls `f` every 50 ms for up to 20 s.
+/// Polls `f` every 50 ms for up to 120 s: a guard against hangs only, as each key may
+/// build new kernels under validation layers on a loaded machine.
 fn within<T>(what: &str, mut f: impl FnMut() -> Option<T>) -> T {
-    let deadline = std::time::Instant::now() + Duration::from_secs(20);
+    let deadline = std::time::Instant::now() + Duration::from_secs(120);
     loop {
         if let Some(v) = f() {
             return v;

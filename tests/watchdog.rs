@@ -25,13 +25,13 @@ fn the_watchdog_names_the_dispatch_the_gpu_reached() {
                 "--spp",
                 "1",
                 "--gpu-timeout",
-                "0.5",
+                "3",
                 "--debug-stall",
                 "-o",
                 "s.exr",
             ],
         );
-        let e = assert_fails(&o, mode, "did not finish a submission within 0.5 s");
+        let e = assert_fails(&o, mode, "did not finish a submission within 3 s");
         assert!(
             e.contains(
                 "reached 'debug_stall' (dispatch 1 of 3; the last recorded was 'accumulate_film')"

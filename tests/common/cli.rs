@@ -25,6 +25,20 @@ pub fn run_in(dir: &Path, args: &[&str]) -> Output {
     bin().current_dir(dir).args(args).output().unwrap()
 }
 
+/// Waits (up to 120 s, a guard against hangs) until `path` exists: e.g. a render's
+/// first snapshot, after which its Ctrl-C handler is installed.
+pub fn wait_for_file(path: &Path, what: &str) {
+    let waited = std::time::Instant::now();
+    while !path.exists() {
+        assert!(
+            waited.elapsed().as_secs() < 120,
+            "no {what} ({}) within 2 minutes",
+            path.display()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+}
+
 pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
