@@ -36,6 +36,15 @@
 
 // Solid dielectrics are refracting volumes here (surface.glsl).
 #define TRACKS_MEDIA
+// The experiment MEGAKERNEL_REFILL (run_bounces_refilling) defers shadow rays too. It
+// has no bounce shared by a subgroup for PROFILE to count: profiling keeps the paper's
+// schedule.
+#if defined(MEGAKERNEL_REFILL) && defined(PROFILE)
+#undef MEGAKERNEL_REFILL
+#endif
+#if defined(MEGAKERNEL_REFILL) && !defined(PAIRED_SHADOW_RAYS)
+#define PAIRED_SHADOW_RAYS
+#endif
 #include "path_tracing.glsl"
 
 layout(local_size_x = WORKGROUP_SIZE) in;
@@ -171,30 +180,17 @@ void regenerate_path(inout PathState s, bool ended) {
     }
 }
 
-// One bounce: trace the last vertex's shadow ray and the current segment together
-// (trace_pair), then shade the vertex at the segment's end (traced, or the cached
-// primary hit of a reused path) at one place for every lane, so a subgroup runs one
-// traversal loop and one shading step per bounce.
-void trace_bounce(inout PathState s, bool lane_active) {
-    bool traces_segment = lane_active && (s.flags & PATH_PRIMARY_PENDING) == 0u;
-    BvhRay segment = BvhRay(s.ray_origin, 0.0, s.ray_direction, INFINITY);
-    TriangleHit shadow_hit, h;
-    trace_pair(shadow_pending, pending_shadow_ray(), traces_segment, segment, shadow_hit, h);
-    finish_shadow(s, shadow_hit.triangle != 0xffffffffu);
-    if (!lane_active) {
-        return;
-    }
-    vec3 direction;
+// Shades the vertex at the end of the current segment: the cached primary hit of a
+// reused path (§3.2), or `h`, the segment just traced.
+void shade_vertex(inout PathState s, TriangleHit h) {
     if ((s.flags & PATH_PRIMARY_PENDING) != 0u) {
-        // The first segment of a regenerated path is the cached primary one (§3.2).
         s.flags &= ~PATH_PRIMARY_PENDING;
         h.t = s.primary_t;
         h.triangle = s.primary_triangle;
         h.b1 = s.primary_u;
         h.b2 = s.primary_v;
         s.depth = 1u;
-        direction = s.primary_direction;
-        shade_hit(s, direction, h);
+        shade_hit(s, s.primary_direction, h);
         return;
     }
     if (reuses_primary_hit() && s.depth == 0u && (s.flags & PATH_HAS_PRIMARY) == 0u) {
@@ -216,6 +212,29 @@ void trace_bounce(inout PathState s, bool lane_active) {
     shade_traced(s, h);
 }
 
+// Whether the lane's live path has a segment to trace before its next vertex (not the
+// cached primary hit of a reused path).
+bool traces_segment(PathState s) {
+    return (s.flags & (PATH_ALIVE | PATH_PRIMARY_PENDING)) == PATH_ALIVE;
+}
+
+BvhRay segment_ray(PathState s) {
+    return BvhRay(s.ray_origin, 0.0, s.ray_direction, INFINITY);
+}
+
+// One bounce: trace the current segment (with PAIRED_SHADOW_RAYS, the last vertex's
+// shadow ray first, in the same loop: trace_pair), then shade the vertex at its end at
+// one place for every lane, so a subgroup runs one traversal loop and one shading step
+// per bounce.
+void trace_bounce(inout PathState s, bool lane_active) {
+    TriangleHit shadow_hit, h;
+    trace_pair(shadow_pending, pending_shadow_ray(), lane_active && traces_segment(s), segment_ray(s), shadow_hit, h);
+    finish_shadow(s, shadow_hit.triangle != 0xffffffffu);
+    if (lane_active) {
+        shade_vertex(s, h);
+    }
+}
+
 #ifdef PROFILE
 void count_bounce(uint bounce, bool lane_active) {
     uint active_lanes = subgroupBallotBitCount(subgroupBallot(lane_active));
@@ -228,6 +247,81 @@ void count_bounce(uint bounce, bool lane_active) {
         uint phase = ALLOW_REGENERATION ? 0u : 1u;
         atomicAdd(phase_lanes[phase].x, active_lanes);
         atomicAdd(phase_lanes[phase].y, total_lanes);
+    }
+}
+#endif
+
+#ifdef MEGAKERNEL_REFILL
+// Experiment (build.rs PATHREGEN_GLSL_DEFINES=MEGAKERNEL_REFILL=K, not yet measured on
+// a GPU): a dispatch's bounces as persistent lanes that refill (Aila and Laine 2009, §4,
+// as trace_rays.comp does for rays), in place of one bounce a subgroup at a time. Each
+// lane steps its own ray, its vertex's shadow ray and then its next segment; once K
+// eighths of the subgroup wait with a traced segment (or a cached primary hit), those
+// lanes shade their vertices together and start their next rays while the others go
+// on: fewer idle lanes in traversal, more in shading (K = 8: only once all wait). Each
+// lane counts its own bounces, at most bounce_count. Once the pool is empty (§3.3) lanes
+// only finish their shadow rays: a segment not yet shaded is traced again by the
+// closing dispatch from the stored state.
+void run_bounces_refilling(inout PathState s, bool in_range) {
+    uint refill_at = clamp(gl_SubgroupSize * uint(MEGAKERNEL_REFILL) / 8u, 1u, gl_SubgroupSize);
+    uint bounces = 0u;
+    bool tracing = false;
+    bool on_shadow = false;
+    bool segment_traced = false;
+    bool draining = false;
+    TriangleHit h;
+    h.t = INFINITY;
+    h.triangle = 0xffffffffu;
+    h.b1 = 0.0;
+    h.b2 = 0.0;
+    while (true) {
+        bool live = in_range && (s.flags & PATH_ALIVE) != 0u && bounces < dispatch.bounce_count && !draining;
+        bool waiting = live && !tracing && (segment_traced || !traces_segment(s));
+        uint waiting_lanes = subgroupBallotBitCount(subgroupBallot(waiting));
+        if (waiting_lanes > 0u && (waiting_lanes >= refill_at || subgroupAll(!tracing))) {
+            bool ended = false;
+            if (waiting) {
+                shade_vertex(s, h);
+                segment_traced = false;
+                bounces += 1u;
+                ended = (s.flags & PATH_ALIVE) == 0u;
+            }
+            if (ALLOW_REGENERATION) {
+                regenerate_path(s, ended);
+                draining = subgroupAny(pool_drained);
+            }
+            live = in_range && (s.flags & PATH_ALIVE) != 0u && bounces < dispatch.bounce_count && !draining;
+        }
+        if (draining && tracing && !on_shadow) {
+            tracing = false;  // traced again by the closing dispatch
+        }
+        if (!tracing) {
+            if (shadow_pending) {
+                bvh_start(pending_shadow.origin, pending_shadow.direction, 0.0, pending_shadow.tmax);
+                on_shadow = true;
+                tracing = true;
+            } else if (live && traces_segment(s) && !segment_traced) {
+                bvh_start(s.ray_origin, s.ray_direction, 0.0, INFINITY);
+                on_shadow = false;
+                tracing = true;
+            }
+        }
+        if (subgroupAll(!tracing)) {
+            bool more = live && (segment_traced || !traces_segment(s));
+            if (subgroupAll(!more)) {
+                break;
+            }
+            continue;
+        }
+        if (tracing && !bvh_step(on_shadow)) {
+            tracing = false;
+            if (on_shadow) {
+                finish_shadow(s, bvh_hit.triangle != 0xffffffffu);
+            } else {
+                h = bvh_hit;
+                segment_traced = true;
+            }
+        }
     }
 }
 #endif
@@ -262,6 +356,9 @@ void main() {
     uint segments_before = s.segments_completed;
     uint restarts_before = s.restarts;
 
+#ifdef MEGAKERNEL_REFILL
+    run_bounces_refilling(s, in_range);
+#else
     // Lanes stay in the loop until their whole subgroup is idle, as SIMD hardware does;
     // that is what the profiling counters measure.
     for (uint i = 0u; i < dispatch.bounce_count; i++) {
@@ -283,6 +380,7 @@ void main() {
             break;
         }
     }
+#endif
 
     // The shadow rays of the last bounce, before the states are stored.
     if (subgroupAny(shadow_pending)) {
