@@ -1,17 +1,22 @@
 #!/bin/bash
-# One call (#13, session 12): the megakernel tracing each vertex's shadow ray with the
-# next extension ray in one loop (bvh.glsl trace_pair; "pair") against the commit
-# before it ("base"). Binaries in .gpu/binz/NAME.gz. Alternating rounds of bench, then
-# Table 1 with each.
-#   BINS="base pair" bash scripts/gpu/wave8-run1.sh     carry: .gl, .gpu
+# One call (#13): the megakernel's experimental schedules against the default, Table 1
+# with each. Not yet run (session 12 had no device time). Build each binary here and
+# put it gzipped in .gpu/binz/NAME.gz (git worktree + its own CARGO_TARGET_DIR for old):
+#   old      c9a0d55, before trace_pair (does trace_bvh as trace_pair's one-ray case cost?)
+#   base     HEAD, default build
+#   pair     HEAD, PATHREGEN_GLSL_DEFINES=PAIRED_SHADOW_RAYS
+#   refill4  HEAD, PATHREGEN_GLSL_DEFINES=MEGAKERNEL_REFILL=4 (shade once half waits)
+#   refill8  HEAD, PATHREGEN_GLSL_DEFINES=MEGAKERNEL_REFILL=8 (once all wait)
+# About 85 s a binary and round on an H100 (bench 0.5 s a mode, then Table 1).
+#   bash scripts/gpu/wave8-run1.sh     carry: .gl, .gpu
 for f in .gl/*.deb; do dpkg -x $f / >/dev/null 2>&1; done; ldconfig
 S=$PWD/.gpu; W=/tmp/w; mkdir -p $W
-BINS=${BINS:-base pair}
+BINS=${BINS:-old base pair refill4 refill8}
 for b in $BINS; do gzip -dc .gpu/binz/$b.gz > $W/$b; chmod +x $W/$b; done
 B=$W/$(echo $BINS | cut -d' ' -f1)
 $B devices > /dev/null 2>&1 || export VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
 $B devices 2>&1 | head -1; nvidia-smi --query-gpu=name,uuid --format=csv,noheader
-for r in $(seq ${ROUNDS:-2}); do for b in $BINS; do
+for r in $(seq ${ROUNDS:-1}); do for b in $BINS; do
   ks=""; [ $r = 1 ] && ks="--kernel-stats"
   timeout 150 $W/$b bench --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --time 0.5 $ks --json $OUT/bench-$b-$r.json > $W/bench-$b-$r.md 2>&1
   echo "$b $r rc $?" >> $OUT/ab.txt
