@@ -215,6 +215,11 @@ void bvh_visit(uint node, vec3 origin, vec3 inv_dir, uint oct_inv4, float tmin, 
     primitive_group = uvec2(primitive_base, mask & 0x00ffffffu);
 }
 
+// No hit yet over a ray's (tmin, tmax).
+TriangleHit bvh_miss(float tmax) {
+    return TriangleHit(tmax, 0xffffffffu, 0.0, 0.0);
+}
+
 // A ray for trace_pair: the interval (tmin, tmax) it is tested over.
 struct BvhRay {
     vec3 origin;
@@ -236,15 +241,9 @@ void trace_pair(bool has_shadow, BvhRay shadow, bool has_extension, BvhRay exten
                 out TriangleHit extension_hit) {
     bool any_hit = has_shadow;
     BvhRay ray = has_shadow ? shadow : extension;
-    TriangleHit hit;
-    hit.t = ray.tmax;
-    hit.triangle = 0xffffffffu;
-    hit.b1 = 0.0;
-    hit.b2 = 0.0;
-    shadow_hit = hit;
-    shadow_hit.t = shadow.tmax;
-    extension_hit = hit;
-    extension_hit.t = extension.tmax;
+    TriangleHit hit = bvh_miss(ray.tmax);
+    shadow_hit = bvh_miss(shadow.tmax);
+    extension_hit = bvh_miss(extension.tmax);
     if (bvh_node_count() == 0u || !(has_shadow || has_extension)) {
         return;
     }
@@ -313,10 +312,7 @@ void trace_pair(bool has_shadow, BvhRay shadow, bool has_extension, BvhRay exten
             }
             any_hit = false;
             ray = extension;
-            hit.t = ray.tmax;
-            hit.triangle = 0xffffffffu;
-            hit.b1 = 0.0;
-            hit.b2 = 0.0;
+            hit = bvh_miss(ray.tmax);
             wray = make_watertight_ray(ray.origin, ray.direction);
             inv_dir = safe_reciprocal(ray.direction);
             oct_inv4 = ray_octant_inv4(ray.direction);
@@ -354,10 +350,7 @@ void bvh_start(vec3 origin, vec3 direction, float tmin, float tmax) {
     bvh_origin = origin;
     bvh_direction = direction;
     bvh_tmin = tmin;
-    bvh_hit.t = tmax;
-    bvh_hit.triangle = 0xffffffffu;
-    bvh_hit.b1 = 0.0;
-    bvh_hit.b2 = 0.0;
+    bvh_hit = bvh_miss(tmax);
     bvh_wray = make_watertight_ray(origin, direction);
     bvh_inv_dir = safe_reciprocal(direction);
     bvh_oct_inv4 = ray_octant_inv4(direction);

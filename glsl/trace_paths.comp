@@ -7,8 +7,9 @@
 // the BSDF (one lobe, one-sample MIS) and plays Russian roulette. The emitter's shadow
 // ray is traced where the vertex is shaded; in the experiment PAIRED_SHADOW_RAYS
 // (build.rs PATHREGEN_GLSL_DEFINES), with the next bounce's extension ray in one loop
-// instead (bvh.glsl trace_pair), not yet measured on a GPU. A finished path writes its radiance to its
-// job's slot of SAMPLE_RESULTS; accumulate_film sums the slots in sample order.
+// instead (bvh.glsl trace_pair), not yet measured on a GPU. A finished path writes its
+// radiance to its job's slot of SAMPLE_RESULTS; accumulate_film sums the slots in
+// sample order.
 // Each job's random stream is seeded by (pixel, sample index, seed) alone, so the image
 // does not depend on which lane ran which job, and every pixel gets exactly the samples
 // of its batch whatever the path lengths: the estimate is unbiased at any spp.
@@ -269,11 +270,7 @@ void run_bounces_refilling(inout PathState s, bool in_range) {
     bool on_shadow = false;
     bool segment_traced = false;
     bool draining = false;
-    TriangleHit h;
-    h.t = INFINITY;
-    h.triangle = 0xffffffffu;
-    h.b1 = 0.0;
-    h.b2 = 0.0;
+    TriangleHit h = bvh_miss(INFINITY);
     while (true) {
         bool live = in_range && (s.flags & PATH_ALIVE) != 0u && bounces < dispatch.bounce_count && !draining;
         bool waiting = live && !tracing && (segment_traced || !traces_segment(s));
