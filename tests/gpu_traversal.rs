@@ -10,7 +10,7 @@ mod common;
 use glam::Vec3;
 use pathregen::render::layout::Ray;
 use pathregen::render::{Renderer, Repetition, TraceLaunch};
-use pathregen::scene::{Material, Scene, SceneBvh, SceneTriangle};
+use pathregen::scene::{BvhBuild, Material, Scene, SceneBvh, SceneTriangle};
 
 struct Rng(u64);
 impl Rng {
@@ -157,13 +157,16 @@ fn rays_for(scene: &Scene, count: usize, seed: u64) -> (Vec<Ray>, Vec<Ray>) {
 /// Hit for hit against obvhs, with the scene arrays read through storage buffers (as on
 /// GPUs) and through texel buffers (as on llvmpipe).
 fn difftest(scene: &Scene, count: usize) {
-    let bvh = SceneBvh::build(scene);
+    difftest_built(scene, &SceneBvh::build(scene), count);
+}
+
+fn difftest_built(scene: &Scene, bvh: &SceneBvh, count: usize) {
     let (coherent, incoherent) = rays_for(scene, count, 7);
     for texel_reads in [false, true] {
         let ctx = common::gpu_with_reads(Some(texel_reads));
         assert_eq!(ctx.texel_reads(), texel_reads);
-        let renderer = Renderer::with_bvh(&ctx, scene, &bvh).unwrap();
-        difftest_reads(scene, &bvh, &renderer, &coherent, &incoherent);
+        let renderer = Renderer::with_bvh(&ctx, scene, bvh).unwrap();
+        difftest_reads(scene, bvh, &renderer, &coherent, &incoherent);
         drop(renderer);
         common::assert_clean(&ctx);
     }
@@ -266,6 +269,32 @@ fn difftest_reads(
 #[test]
 fn gpu_traversal_matches_obvhs_on_the_cornell_box() {
     difftest(&pathregen::scene::cornell_box(), 10_000);
+}
+
+/// A split build (BvhBuild::Slow) puts a triangle in several leaves, each bounding a
+/// part of it: the kernels must still find its closest hits and map every reference
+/// back to its triangle.
+#[test]
+fn gpu_traversal_matches_obvhs_on_a_bvh_with_split_triangles() {
+    // Small triangles, and long slivers that a split build splits: the split is
+    // judged against the mean triangle's bounds.
+    let mut rng = Rng(5);
+    let mut tris = Vec::new();
+    for _ in 0..20_000 {
+        let c = rng.dir() * rng.next();
+        tris.push([c, c + rng.dir() * 0.08, c + rng.dir() * 0.08]);
+    }
+    for _ in 0..40 {
+        let (a, b) = (rng.dir() * 0.9, rng.dir() * 0.9);
+        tris.push([a, b, b + rng.dir() * 0.02]);
+    }
+    let scene = scene_of("slivers", tris);
+    let bvh = SceneBvh::build_with(&scene, BvhBuild::Slow);
+    assert!(
+        bvh.order.len() > scene.triangles.len(),
+        "nothing was split: a weak test"
+    );
+    difftest_built(&scene, &bvh, 10_000);
 }
 
 #[test]

@@ -28,6 +28,15 @@ done
 [ $r = 1 ] && [ -z "$NOTABLE" ] && for b in $BINS; do
   timeout 150 $W/$b table1 --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --markdown $R/table1-$b.md > $R/table1-$b.out 2>&1; echo "table1 $b rc $?"
 done; done
+cd $W && tar czf $OUT/results.tar.gz res; cd - > /dev/null
+# The BVH builder's quality: base again with bench --bvh-build slow (HEAD has the flag;
+# base's own bench above is the medium build).
+if $W/base bench --help 2>/dev/null | grep -q bvh-build && [ -z "$NOBVH" ]; then
+  timeout 100 $W/base bench --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --time 0.5 --bvh-build slow --json $R/bench-bvh-slow.json > $R/bench-bvh-slow.md 2>&1
+  echo "bvh-slow 1 rc $?" >> $OUT/ab.txt
+  grep -E "^\| (cornell|sibenik|sponza)" $R/bench-bvh-slow.md | sed "s/^/bvh-slow r1 /" >> $OUT/ab.txt
+  cd $W && tar czf $OUT/results.tar.gz res; cd - > /dev/null
+fi
 # study (Cornell box against its 16k-spp reference): NO, PR and the wavefront with the
 # default binary, PR with each other one.
 [ -z "$NOSTUDY" ] && for b in $BINS; do

@@ -15,7 +15,7 @@ use pathregen::render::layout::{Hit, Ray};
 use pathregen::render::{
     HitAgreement, Mode, RenderSettings, Renderer, Repeated, Repetition, RtPeer, TraceLaunch,
 };
-use pathregen::scene::{Scene, SceneBvh, ShadingFeatures};
+use pathregen::scene::{BvhBuild, Scene, SceneBvh, ShadingFeatures};
 use serde_json::json;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -114,6 +114,25 @@ pub struct BenchArgs {
     /// glsl/bvh.glsl, to time and profile it outside Vulkan.
     #[arg(long, value_name = "DIR")]
     pub export_traversal: Option<PathBuf>,
+    /// The BVH builder's quality: medium (the renderer's), or slow (obvhs's slow preset,
+    /// with large triangles split into several leaf references first).
+    #[arg(long, value_enum, default_value_t = BvhBuildArg::Medium)]
+    pub bvh_build: BvhBuildArg,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BvhBuildArg {
+    Medium,
+    Slow,
+}
+
+impl From<BvhBuildArg> for BvhBuild {
+    fn from(a: BvhBuildArg) -> Self {
+        match a {
+            BvhBuildArg::Medium => BvhBuild::Medium,
+            BvhBuildArg::Slow => BvhBuild::Slow,
+        }
+    }
 }
 
 /// A traversal measured beside ours.
@@ -480,14 +499,14 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         }
     ));
     lines.push(format!(
-        "traversal: {} rays a dispatch, {} repeats after {} s of warm-up (Mrays/s at the fastest / the median)",
-        b.rays, b.repeats, rep.warm_up.as_secs_f64()
+        "traversal: {} rays a dispatch, {} repeats after {} s of warm-up (Mrays/s at the fastest / the median); BVH build {}",
+        b.rays, b.repeats, rep.warm_up.as_secs_f64(), BvhBuild::from(b.bvh_build).name()
     ));
     lines.push("| scene | tris | shading | BVH ms | primary Mrays/s | diffuse Mrays/s | random Mrays/s | NO Mrays/s | PR Mrays/s | PR/NO | NO regen/close ms | PR regen/close ms | equal-time RMSE NO / PR |".into());
     lines.push("|---|---|---|---|---|---|---|---|---|---|---|---|---|".into());
     for (preset, sargs) in presets {
         let scene = load_scene(&sargs)?;
-        let bvh = SceneBvh::build(&scene);
+        let bvh = SceneBvh::build_with(&scene, b.bvh_build.into());
         let renderer = Renderer::with_bvh(&ctx, &scene, &bvh)?;
         let (w, h) = (a.width, a.height);
         let n = b.rays.max(1);
@@ -702,6 +721,7 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         results.push(json!({
             "scene": preset.name, "triangles": scene.triangles.len(), "bvh_nodes": bvh.stats.nodes, "bvh_depth": bvh.stats.depth, "bvh_stack_entries": bvh.stats.stack_entries,
             "bvh_build_ms": bvh.stats.build_time.as_secs_f64() * 1e3,
+            "bvh_build": BvhBuild::from(b.bvh_build).name(), "bvh_references": bvh.order.len(),
             "shading": renderer.features.to_string(),
             "primary": primary, "diffuse": diffuse, "random": random, "driver_rt": driver_rt,
             "persistent": persistent_json,
@@ -958,8 +978,9 @@ fn run_scaling(b: &BenchArgs, ctx: &pathregen::gpu::Context, counts: &[usize]) -
     let (spp, rep) = (a.spp(ctx), b.repetition(ctx));
     let mut lines = vec![
         format!(
-            "device: {} ({}); {}x{}, PR {} spp; {} random rays a dispatch, {} repeats after {} s of warm-up",
-            info.name, info.driver, a.width, a.height, spp, b.rays, b.repeats, rep.warm_up.as_secs_f64()
+            "device: {} ({}); {}x{}, PR {} spp; {} random rays a dispatch, {} repeats after {} s of warm-up; BVH build {}",
+            info.name, info.driver, a.width, a.height, spp, b.rays, b.repeats, rep.warm_up.as_secs_f64(),
+            BvhBuild::from(b.bvh_build).name()
         ),
         "| triangles | BVH build s | BVH nodes | GPU scene MiB | random Mrays/s (best / median) | PR Mrays/s | PR Mpaths/s |".into(),
         "|---|---|---|---|---|---|---|".into(),
@@ -967,7 +988,7 @@ fn run_scaling(b: &BenchArgs, ctx: &pathregen::gpu::Context, counts: &[usize]) -
     let mut rows = Vec::new();
     for &n in counts {
         let scene = pathregen::scene::sphere_lattice(n);
-        let bvh = SceneBvh::build(&scene);
+        let bvh = SceneBvh::build_with(&scene, b.bvh_build.into());
         let renderer = match Renderer::with_bvh(ctx, &scene, &bvh) {
             Ok(r) => r,
             Err(e) => {

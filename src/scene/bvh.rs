@@ -9,10 +9,38 @@ use obvhs::cwbvh::CwBvh;
 use obvhs::ray::{Ray, RayHit};
 use std::time::{Duration, Instant};
 
+/// How much build time the CWBVH spends on quality (obvhs's presets).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum BvhBuild {
+    /// obvhs `medium_build`: PLOC with a medium search and some reinsertion.
+    #[default]
+    Medium,
+    /// obvhs `slow_build`: a wider PLOC search, more reinsertion, and large triangles
+    /// split into several references first (a triangle may then sit in several leaves).
+    Slow,
+}
+
+impl BvhBuild {
+    pub fn name(self) -> &'static str {
+        match self {
+            BvhBuild::Medium => "medium",
+            BvhBuild::Slow => "slow",
+        }
+    }
+
+    fn params(self) -> obvhs::BvhBuildParams {
+        match self {
+            BvhBuild::Medium => obvhs::BvhBuildParams::medium_build(),
+            BvhBuild::Slow => obvhs::BvhBuildParams::slow_build(),
+        }
+    }
+}
+
 /// A built BVH and the order of its primitives.
 pub struct SceneBvh {
     pub cwbvh: CwBvh,
-    /// `order[slot]` is the scene triangle at BVH primitive slot `slot`.
+    /// `order[slot]` is the scene triangle at BVH primitive slot `slot`. A split build
+    /// (`BvhBuild::Slow`) can give one triangle several slots.
     pub order: Vec<u32>,
     /// Triangle positions in BVH order (what the GPU reads).
     pub positions: Vec<[Vec3; 3]>,
@@ -59,6 +87,10 @@ fn levels(nodes: &[CwBvhNode]) -> Vec<(u32, u32)> {
 impl SceneBvh {
     /// Builds the CWBVH of the scene's triangles (obvhs medium-quality preset).
     pub fn build(scene: &Scene) -> Self {
+        Self::build_with(scene, BvhBuild::default())
+    }
+
+    pub fn build_with(scene: &Scene, quality: BvhBuild) -> Self {
         let start = Instant::now();
         let tris: Vec<obvhs::triangle::Triangle> = scene
             .triangles
@@ -73,11 +105,7 @@ impl SceneBvh {
             CwBvh::default()
         } else {
             let mut core = Duration::ZERO;
-            obvhs::cwbvh::builder::build_cwbvh_from_tris(
-                &tris,
-                obvhs::BvhBuildParams::medium_build(),
-                &mut core,
-            )
+            obvhs::cwbvh::builder::build_cwbvh_from_tris(&tris, quality.params(), &mut core)
         };
         let order = cwbvh.primitive_indices.clone();
         let positions = order
@@ -249,5 +277,72 @@ mod tests {
                 assert!(bvh.stats.depth >= 2 && bvh.stats.stack_entries >= 1);
             }
         }
+    }
+
+    /// The split build gives large triangles several leaf references, keeps every
+    /// triangle, and finds what the default build finds: the same closest distance for
+    /// every ray, to the bit, on the same triangle or on one hit at that distance too.
+    #[test]
+    fn a_split_build_references_every_triangle_and_finds_the_same_hits() {
+        // The lattice's walls are axis-aligned: thin slivers across the box are what
+        // a split build splits.
+        let lattice = crate::scene::sphere_lattice(5000);
+        let mut triangles = lattice.triangles.clone();
+        for i in 0..24 {
+            let f = i as f32 / 24.0;
+            let mut t = triangles[0];
+            t.positions = [
+                Vec3::new(-1.0, -1.0 + 2.0 * f, -1.0),
+                Vec3::new(1.0, 1.0 - 2.0 * f, 1.0),
+                Vec3::new(1.0, 1.0 - 2.0 * f + 0.01, 0.98),
+            ];
+            triangles.push(t);
+        }
+        let scene = Scene::new("slivers", triangles, lattice.materials.clone(), None);
+        let medium = SceneBvh::build(&scene);
+        let split = SceneBvh::build_with(&scene, BvhBuild::Slow);
+        assert_eq!(medium.order.len(), scene.triangles.len());
+        assert!(
+            split.order.len() > scene.triangles.len(),
+            "nothing was split: a weak test"
+        );
+        let mut seen = vec![false; scene.triangles.len()];
+        for (slot, &t) in split.order.iter().enumerate() {
+            seen[t as usize] = true;
+            assert_eq!(split.positions[slot], scene.triangles[t as usize].positions);
+        }
+        assert!(seen.iter().all(|&s| s), "a triangle lost its reference");
+        let (lo, hi) = scene.bounds();
+        let mut state = 1u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let mut hits = 0;
+        for _ in 0..4000 {
+            let o = lo + (hi - lo) * Vec3::new(next(), next(), next());
+            let d = Vec3::new(next() - 0.5, next() - 0.5, next() - 0.5).normalize_or(Vec3::X);
+            let a = medium.trace_closest(o, d, 0.0, f32::INFINITY);
+            let b = split.trace_closest(o, d, 0.0, f32::INFINITY);
+            match (a, b) {
+                (None, None) => {}
+                (Some((ta, ia)), Some((tb, ib))) => {
+                    hits += 1;
+                    assert_eq!(ta.to_bits(), tb.to_bits(), "ray {o} {d}: {ta} against {tb}");
+                    if ia != ib {
+                        let w = WatertightRay::new(o, d);
+                        let positions = scene.triangles[ia as usize].positions;
+                        assert_eq!(
+                            intersect_triangle(&w, &positions, 0.0, f32::INFINITY),
+                            Some(tb)
+                        );
+                    }
+                }
+                _ => panic!("ray {o} {d}: {a:?} against {b:?}"),
+            }
+        }
+        assert!(hits > 3000, "only {hits} hits");
     }
 }
