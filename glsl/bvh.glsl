@@ -215,41 +215,23 @@ void bvh_visit(uint node, vec3 origin, vec3 inv_dir, uint oct_inv4, float tmin, 
     primitive_group = uvec2(primitive_base, mask & 0x00ffffffu);
 }
 
-// No hit yet over a ray's (tmin, tmax).
-TriangleHit bvh_miss(float tmax) {
-    return TriangleHit(tmax, 0xffffffffu, 0.0, 0.0);
-}
-
-// A ray for trace_pair: the interval (tmin, tmax) it is tested over.
-struct BvhRay {
-    vec3 origin;
-    float tmin;
-    vec3 direction;
-    float tmax;
-};
-
-// Two traversals, one after the other, in one loop with its state in local variables:
-// first an any-hit ray (a shadow ray) if `has_shadow`, then a closest-hit ray (an
-// extension ray) if `has_extension`. A lane starts its second ray the moment its first
-// ends, so that a subgroup waits for its longest pair of rays rather than its longest
-// shadow ray and then its longest extension ray. `shadow_hit` is the hit that occludes
-// the shadow ray (a miss if none, or no shadow ray), `extension_hit` the closest hit.
+// Closest hit (any_hit false) or any hit (true) in (tmin, tmax): one whole traversal,
+// its state in local variables (the megakernels, the wavefront, one lane per ray).
 // Traversal order and group bookkeeping follow obvhs's `traverse!` macro, so CPU and
 // GPU visit alike. bvh_step is the same loop, stepped; the megakernels keep this form,
 // 1.5-2% faster there than the step's private globals (docs/results/gpu/h100-wave7).
-void trace_pair(bool has_shadow, BvhRay shadow, bool has_extension, BvhRay extension, out TriangleHit shadow_hit,
-                out TriangleHit extension_hit) {
-    bool any_hit = has_shadow;
-    BvhRay ray = has_shadow ? shadow : extension;
-    TriangleHit hit = bvh_miss(ray.tmax);
-    shadow_hit = bvh_miss(shadow.tmax);
-    extension_hit = bvh_miss(extension.tmax);
-    if (bvh_node_count() == 0u || !(has_shadow || has_extension)) {
-        return;
+TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool any_hit) {
+    TriangleHit hit;
+    hit.t = tmax;
+    hit.triangle = 0xffffffffu;
+    hit.b1 = 0.0;
+    hit.b2 = 0.0;
+    if (bvh_node_count() == 0u) {
+        return hit;
     }
-    WatertightRay wray = make_watertight_ray(ray.origin, ray.direction);
-    vec3 inv_dir = safe_reciprocal(ray.direction);
-    uint oct_inv4 = ray_octant_inv4(ray.direction);
+    WatertightRay wray = make_watertight_ray(origin, direction);
+    vec3 inv_dir = safe_reciprocal(direction);
+    uint oct_inv4 = ray_octant_inv4(direction);
     uvec2 stack[BVH_STACK_ENTRIES];
     uint sp = 0u;
     uvec2 current_group = uvec2(0u, 0x80000000u);
@@ -266,69 +248,36 @@ void trace_pair(bool has_shadow, BvhRay shadow, bool has_extension, BvhRay exten
             primitive_group = uvec2(0u);
         }
 #endif
-        bool ended = false;
         while (primitive_group.y != 0u) {
             uint local = uint(findMSB(primitive_group.y));
             primitive_group.y &= ~(1u << local);
-            if (bvh_test_triangle(primitive_group.x + local, wray, ray.origin, ray.direction, ray.tmin, hit)
-                && any_hit) {
-                ended = true;
-                break;
+            if (bvh_test_triangle(primitive_group.x + local, wray, origin, direction, tmin, hit) && any_hit) {
+                return hit;
             }
         }
-        if (!ended) {
-            if ((current_group.y & 0xff000000u) != 0u) {
-                uint node = bvh_take_child(current_group, oct_inv4);
-                if ((current_group.y & 0xff000000u) != 0u && sp < BVH_STACK_ENTRIES) {
-                    stack[sp++] = current_group;
-                }
-                bvh_visit(node, ray.origin, inv_dir, oct_inv4, ray.tmin, hit.t, current_group, primitive_group);
-            } else {
+        if ((current_group.y & 0xff000000u) != 0u) {
+            uint node = bvh_take_child(current_group, oct_inv4);
+            if ((current_group.y & 0xff000000u) != 0u && sp < BVH_STACK_ENTRIES) {
+                stack[sp++] = current_group;
+            }
+            bvh_visit(node, origin, inv_dir, oct_inv4, tmin, hit.t, current_group, primitive_group);
+        } else {
+            current_group = uvec2(0u);
+        }
+        if (primitive_group.y == 0u && (current_group.y & 0xff000000u) == 0u) {
+            if (sp == 0u) {
+                break;
+            }
+            current_group = stack[--sp];
+#ifdef BVH_POSTPONE_TRIANGLES
+            if ((current_group.y & 0xff000000u) == 0u) {
+                primitive_group = current_group;
                 current_group = uvec2(0u);
             }
-            if (primitive_group.y == 0u && (current_group.y & 0xff000000u) == 0u) {
-                if (sp == 0u) {
-                    ended = true;
-                } else {
-                    current_group = stack[--sp];
-#ifdef BVH_POSTPONE_TRIANGLES
-                    if ((current_group.y & 0xff000000u) == 0u) {
-                        primitive_group = current_group;
-                        current_group = uvec2(0u);
-                    }
 #endif
-                }
-            }
-        }
-        if (ended) {
-            if (!any_hit) {
-                extension_hit = hit;
-                break;
-            }
-            // The shadow ray is resolved: go on with the extension ray, from the root.
-            shadow_hit = hit;
-            if (!has_extension) {
-                break;
-            }
-            any_hit = false;
-            ray = extension;
-            hit = bvh_miss(ray.tmax);
-            wray = make_watertight_ray(ray.origin, ray.direction);
-            inv_dir = safe_reciprocal(ray.direction);
-            oct_inv4 = ray_octant_inv4(ray.direction);
-            sp = 0u;
-            current_group = uvec2(0u, 0x80000000u);
-            primitive_group = uvec2(0u);
         }
     }
-}
-
-// Closest hit (any_hit false) or any hit (true) in (tmin, tmax): one traversal.
-TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool any_hit) {
-    BvhRay ray = BvhRay(origin, tmin, direction, tmax);
-    TriangleHit shadow_hit, extension_hit;
-    trace_pair(any_hit, ray, !any_hit, ray, shadow_hit, extension_hit);
-    return any_hit ? shadow_hit : extension_hit;
+    return hit;
 }
 
 // trace_bvh's loop as a state private to the invocation and a step, so that
@@ -350,7 +299,10 @@ void bvh_start(vec3 origin, vec3 direction, float tmin, float tmax) {
     bvh_origin = origin;
     bvh_direction = direction;
     bvh_tmin = tmin;
-    bvh_hit = bvh_miss(tmax);
+    bvh_hit.t = tmax;
+    bvh_hit.triangle = 0xffffffffu;
+    bvh_hit.b1 = 0.0;
+    bvh_hit.b2 = 0.0;
     bvh_wray = make_watertight_ray(origin, direction);
     bvh_inv_dir = safe_reciprocal(direction);
     bvh_oct_inv4 = ray_octant_inv4(direction);

@@ -4,12 +4,12 @@
 // bounce a live lane traces one extension ray (the camera ray on its first), adds
 // emission found by it, or the environment's if it escapes (MIS with next-event
 // estimation), samples one emitter (triangle, punctual light or environment), samples
-// the BSDF (one lobe, one-sample MIS) and plays Russian roulette. The emitter's shadow
-// ray is traced where the vertex is shaded; in the experiment PAIRED_SHADOW_RAYS
-// (build.rs PATHREGEN_GLSL_DEFINES), with the next bounce's extension ray in one loop
-// instead (bvh.glsl trace_pair), not yet measured on a GPU. A finished path writes its
-// radiance to its job's slot of SAMPLE_RESULTS; accumulate_film sums the slots in
-// sample order.
+// the BSDF (one lobe, one-sample MIS) and plays Russian roulette; the emitter's shadow
+// ray is traced where the vertex is shaded. A finished path writes its radiance to its
+// job's slot of SAMPLE_RESULTS; accumulate_film sums the slots in sample order.
+// Two other schedules were measured slower on an H100 and removed: the shadow ray traced
+// with the next extension ray in one loop, and bounces as persistent lanes that refill
+// (docs/results/gpu/h100-wave8).
 // Each job's random stream is seeded by (pixel, sample index, seed) alone, so the image
 // does not depend on which lane ran which job, and every pixel gets exactly the samples
 // of its batch whatever the path lengths: the estimate is unbiased at any spp.
@@ -37,15 +37,6 @@
 
 // Solid dielectrics are refracting volumes here (surface.glsl).
 #define TRACKS_MEDIA
-// The experiment MEGAKERNEL_REFILL (run_bounces_refilling) defers shadow rays too. It
-// has no bounce shared by a subgroup for PROFILE to count: profiling keeps the paper's
-// schedule.
-#if defined(MEGAKERNEL_REFILL) && defined(PROFILE)
-#undef MEGAKERNEL_REFILL
-#endif
-#if defined(MEGAKERNEL_REFILL) && !defined(PAIRED_SHADOW_RAYS)
-#define PAIRED_SHADOW_RAYS
-#endif
 #include "path_tracing.glsl"
 
 layout(local_size_x = WORKGROUP_SIZE) in;
@@ -67,71 +58,23 @@ bool reuses_primary_hit() {
     return (frame.flags & FRAME_REUSE_PRIMARY_HIT) != 0u;
 }
 
-// PAIRED_SHADOW_RAYS: the lane's shadow ray, traced with the next extension ray in one
-// loop (trace_pair): what it adds if unoccluded (throughput times the emitter's
-// contribution), and, if its path ended meanwhile, that path's radiance and job,
-// written once it is resolved. Without the experiment no shadow ray is ever pending.
-bool shadow_pending = false;
-NextEvent pending_shadow;
-vec3 pending_shadow_radiance;
-bool pending_ends_path = false;
-vec3 ended_path_radiance;
-uint ended_path_job;
-
-// Writes a finished path's radiance to its job's slot.
-void write_path(inout PathState s, uint job, vec3 path_radiance) {
-    vec3 radiance = finite_radiance(path_radiance);
-    if (reuses_primary_hit()) {
-        s.lane_radiance += radiance;  // written once per lane at the batch's end
-    } else {
-        sample_results[job] = SampleResult(radiance, 1u);
-    }
-}
-
 void end_path(inout PathState s) {
+    vec3 radiance = finite_radiance(s.path_radiance);
     s.paths_completed += 1u;
     s.segments_completed += s.depth;
     s.flags &= ~PATH_ALIVE;
-    if (shadow_pending) {
-        pending_ends_path = true;  // written with its last shadow ray's contribution
-        ended_path_radiance = s.path_radiance;
-        ended_path_job = s.job;
+    if (reuses_primary_hit()) {
+        s.lane_radiance += radiance;  // written once per lane at the batch's end
     } else {
-        write_path(s, s.job, s.path_radiance);
+        sample_results[s.job] = SampleResult(radiance, 1u);
     }
 }
 
-// The megakernel traces the shadow ray where the vertex is shaded, or, in the
-// experiment PAIRED_SHADOW_RAYS, defers it to the next bounce's trace_pair.
+// The megakernel traces the shadow ray where the vertex is shaded.
 void resolve_next_event(inout PathState s, NextEvent e) {
-#ifdef PAIRED_SHADOW_RAYS
-    shadow_pending = true;
-    pending_shadow = e;
-    pending_shadow_radiance = s.throughput * e.contribution;
-#else
     if (!trace_any(e.origin, e.direction, e.tmax)) {
         s.path_radiance += s.throughput * e.contribution;
     }
-#endif
-}
-
-// Adds the resolved shadow ray's contribution, to its path or to the path it ended.
-void finish_shadow(inout PathState s, bool occluded) {
-    if (!shadow_pending) {
-        return;
-    }
-    shadow_pending = false;
-    vec3 radiance = occluded ? vec3(0.0) : pending_shadow_radiance;
-    if (pending_ends_path) {
-        pending_ends_path = false;
-        write_path(s, ended_path_job, ended_path_radiance + radiance);
-    } else {
-        s.path_radiance += radiance;
-    }
-}
-
-BvhRay pending_shadow_ray() {
-    return BvhRay(pending_shadow.origin, 0.0, pending_shadow.direction, pending_shadow.tmax);
 }
 
 // A lane whose every path would be the same (a black back face, or lm of one: nothing
@@ -181,19 +124,25 @@ void regenerate_path(inout PathState s, bool ended) {
     }
 }
 
-// Shades the vertex at the end of the current segment: the cached primary hit of a
-// reused path (§3.2), or `h`, the segment just traced.
-void shade_vertex(inout PathState s, TriangleHit h) {
+// One bounce: find the vertex at the end of the current segment (traced, or the cached
+// primary hit of a reused path), then shade it at one place for every lane, so a
+// subgroup runs one shading step and one shadow-ray traversal per bounce.
+void trace_bounce(inout PathState s) {
+    TriangleHit h;
+    vec3 direction;
     if ((s.flags & PATH_PRIMARY_PENDING) != 0u) {
+        // The first segment of a regenerated path is the cached primary one (§3.2).
         s.flags &= ~PATH_PRIMARY_PENDING;
         h.t = s.primary_t;
         h.triangle = s.primary_triangle;
         h.b1 = s.primary_u;
         h.b2 = s.primary_v;
         s.depth = 1u;
-        shade_hit(s, s.primary_direction, h);
+        direction = s.primary_direction;
+        shade_hit(s, direction, h);
         return;
     }
+    h = trace_closest(s.ray_origin, s.ray_direction, INFINITY);
     if (reuses_primary_hit() && s.depth == 0u && (s.flags & PATH_HAS_PRIMARY) == 0u) {
         if (h.triangle == 0xffffffffu) {
             s.flags |= PATH_LANE_DONE;  // the pixel sample sees nothing: nothing to reuse
@@ -213,29 +162,6 @@ void shade_vertex(inout PathState s, TriangleHit h) {
     shade_traced(s, h);
 }
 
-// Whether the lane's live path has a segment to trace before its next vertex (not the
-// cached primary hit of a reused path).
-bool traces_segment(PathState s) {
-    return (s.flags & (PATH_ALIVE | PATH_PRIMARY_PENDING)) == PATH_ALIVE;
-}
-
-BvhRay segment_ray(PathState s) {
-    return BvhRay(s.ray_origin, 0.0, s.ray_direction, INFINITY);
-}
-
-// One bounce: trace the current segment (with PAIRED_SHADOW_RAYS, the last vertex's
-// shadow ray first, in the same loop: trace_pair), then shade the vertex at its end at
-// one place for every lane, so a subgroup runs one traversal loop and one shading step
-// per bounce.
-void trace_bounce(inout PathState s, bool lane_active) {
-    TriangleHit shadow_hit, h;
-    trace_pair(shadow_pending, pending_shadow_ray(), lane_active && traces_segment(s), segment_ray(s), shadow_hit, h);
-    finish_shadow(s, shadow_hit.triangle != 0xffffffffu);
-    if (lane_active) {
-        shade_vertex(s, h);
-    }
-}
-
 #ifdef PROFILE
 void count_bounce(uint bounce, bool lane_active) {
     uint active_lanes = subgroupBallotBitCount(subgroupBallot(lane_active));
@@ -248,77 +174,6 @@ void count_bounce(uint bounce, bool lane_active) {
         uint phase = ALLOW_REGENERATION ? 0u : 1u;
         atomicAdd(phase_lanes[phase].x, active_lanes);
         atomicAdd(phase_lanes[phase].y, total_lanes);
-    }
-}
-#endif
-
-#ifdef MEGAKERNEL_REFILL
-// Experiment (build.rs PATHREGEN_GLSL_DEFINES=MEGAKERNEL_REFILL=K, not yet measured on
-// a GPU): a dispatch's bounces as persistent lanes that refill (Aila and Laine 2009, §4,
-// as trace_rays.comp does for rays), in place of one bounce a subgroup at a time. Each
-// lane steps its own ray, its vertex's shadow ray and then its next segment; once K
-// eighths of the subgroup wait with a traced segment (or a cached primary hit), those
-// lanes shade their vertices together and start their next rays while the others go
-// on: fewer idle lanes in traversal, more in shading (K = 8: only once all wait). Each
-// lane counts its own bounces, at most bounce_count. Once the pool is empty (§3.3) lanes
-// only finish their shadow rays: a segment not yet shaded is traced again by the
-// closing dispatch from the stored state.
-void run_bounces_refilling(inout PathState s, bool in_range) {
-    uint refill_at = clamp(gl_SubgroupSize * uint(MEGAKERNEL_REFILL) / 8u, 1u, gl_SubgroupSize);
-    uint bounces = 0u;
-    bool tracing = false;
-    bool on_shadow = false;
-    bool segment_traced = false;
-    bool draining = false;
-    TriangleHit h = bvh_miss(INFINITY);
-    while (true) {
-        bool live = in_range && (s.flags & PATH_ALIVE) != 0u && bounces < dispatch.bounce_count && !draining;
-        bool waiting = live && !tracing && (segment_traced || !traces_segment(s));
-        uint waiting_lanes = subgroupBallotBitCount(subgroupBallot(waiting));
-        if (waiting_lanes > 0u && (waiting_lanes >= refill_at || subgroupAll(!tracing))) {
-            bool ended = false;
-            if (waiting) {
-                shade_vertex(s, h);
-                segment_traced = false;
-                bounces += 1u;
-                ended = (s.flags & PATH_ALIVE) == 0u;
-            }
-            if (ALLOW_REGENERATION) {
-                regenerate_path(s, ended);
-                draining = subgroupAny(pool_drained);
-            }
-            live = in_range && (s.flags & PATH_ALIVE) != 0u && bounces < dispatch.bounce_count && !draining;
-        }
-        if (draining && tracing && !on_shadow) {
-            tracing = false;  // traced again by the closing dispatch
-        }
-        if (!tracing) {
-            if (shadow_pending) {
-                bvh_start(pending_shadow.origin, pending_shadow.direction, 0.0, pending_shadow.tmax);
-                on_shadow = true;
-                tracing = true;
-            } else if (live && traces_segment(s) && !segment_traced) {
-                bvh_start(s.ray_origin, s.ray_direction, 0.0, INFINITY);
-                on_shadow = false;
-                tracing = true;
-            }
-        }
-        if (subgroupAll(!tracing)) {
-            bool more = live && (segment_traced || !traces_segment(s));
-            if (subgroupAll(!more)) {
-                break;
-            }
-            continue;
-        }
-        if (tracing && !bvh_step(on_shadow)) {
-            tracing = false;
-            if (on_shadow) {
-                finish_shadow(s, bvh_hit.triangle != 0xffffffffu);
-            } else {
-                h = bvh_hit;
-                segment_traced = true;
-            }
-        }
     }
 }
 #endif
@@ -353,9 +208,6 @@ void main() {
     uint segments_before = s.segments_completed;
     uint restarts_before = s.restarts;
 
-#ifdef MEGAKERNEL_REFILL
-    run_bounces_refilling(s, in_range);
-#else
     // Lanes stay in the loop until their whole subgroup is idle, as SIMD hardware does;
     // that is what the profiling counters measure.
     for (uint i = 0u; i < dispatch.bounce_count; i++) {
@@ -366,7 +218,9 @@ void main() {
         if (subgroupAll(!lane_active)) {
             break;
         }
-        trace_bounce(s, lane_active);
+        if (lane_active) {
+            trace_bounce(s);
+        }
         if (ALLOW_REGENERATION) {
             regenerate_path(s, lane_active && (s.flags & PATH_ALIVE) == 0u);
         }
@@ -376,12 +230,6 @@ void main() {
         if (ALLOW_REGENERATION && subgroupAny(pool_drained)) {
             break;
         }
-    }
-#endif
-
-    // The shadow rays of the last bounce, before the states are stored.
-    if (subgroupAny(shadow_pending)) {
-        trace_bounce(s, false);
     }
 
     if (in_range) {
