@@ -42,7 +42,7 @@ fi
 [ -z "$NOSTUDY" ] && for b in $BINS; do
   set_="--setting pr"; [ $b = base ] && set_="--setting no --setting pr --setting wavefront"
   mkdir -p $R/study-$b
-  timeout 100 $W/$b study $S/cornell-box/cornell-box.gltf --reference $S/reference/cornell-box/cornell-box-16k.exr $set_ --min-time 0.1 --max-time 1.6 --json $R/study-$b/study.json > $R/study-$b.out 2>&1
+  timeout 100 $W/$b study $S/scenes/cornell-box/cornell-box.gltf --reference $S/reference/cornell-box/cornell-box-16k.exr $set_ --min-time 0.1 --max-time 1.6 --json $R/study-$b/study.json > $R/study-$b.out 2>&1
   echo "study $b rc $?"
 done
 cd $W && tar czf $OUT/results.tar.gz res

@@ -114,21 +114,24 @@ pub struct BenchArgs {
     /// glsl/bvh.glsl, to time and profile it outside Vulkan.
     #[arg(long, value_name = "DIR")]
     pub export_traversal: Option<PathBuf>,
-    /// The BVH builder's quality: medium (the renderer's), or slow (obvhs's slow preset,
-    /// with large triangles split into several leaf references first).
-    #[arg(long, value_enum, default_value_t = BvhBuildArg::Medium)]
+    /// The BVH builder's quality: auto (the renderer's choice by scene size), medium, or
+    /// slow (obvhs's slow preset, with large triangles split into several leaf
+    /// references first).
+    #[arg(long, value_enum, default_value_t = BvhBuildArg::Auto)]
     pub bvh_build: BvhBuildArg,
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BvhBuildArg {
+    Auto,
     Medium,
     Slow,
 }
 
-impl From<BvhBuildArg> for BvhBuild {
-    fn from(a: BvhBuildArg) -> Self {
-        match a {
+impl BvhBuildArg {
+    fn for_scene(self, scene: &Scene) -> BvhBuild {
+        match self {
+            BvhBuildArg::Auto => BvhBuild::for_triangles(scene.triangles.len()),
             BvhBuildArg::Medium => BvhBuild::Medium,
             BvhBuildArg::Slow => BvhBuild::Slow,
         }
@@ -499,14 +502,14 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         }
     ));
     lines.push(format!(
-        "traversal: {} rays a dispatch, {} repeats after {} s of warm-up (Mrays/s at the fastest / the median); BVH build {}",
-        b.rays, b.repeats, rep.warm_up.as_secs_f64(), BvhBuild::from(b.bvh_build).name()
+        "traversal: {} rays a dispatch, {} repeats after {} s of warm-up (Mrays/s at the fastest / the median)",
+        b.rays, b.repeats, rep.warm_up.as_secs_f64()
     ));
-    lines.push("| scene | tris | shading | BVH ms | primary Mrays/s | diffuse Mrays/s | random Mrays/s | NO Mrays/s | PR Mrays/s | PR/NO | NO regen/close ms | PR regen/close ms | equal-time RMSE NO / PR |".into());
+    lines.push("| scene | tris | shading | BVH build ms | primary Mrays/s | diffuse Mrays/s | random Mrays/s | NO Mrays/s | PR Mrays/s | PR/NO | NO regen/close ms | PR regen/close ms | equal-time RMSE NO / PR |".into());
     lines.push("|---|---|---|---|---|---|---|---|---|---|---|---|---|".into());
     for (preset, sargs) in presets {
         let scene = load_scene(&sargs)?;
-        let bvh = SceneBvh::build_with(&scene, b.bvh_build.into());
+        let bvh = SceneBvh::build_with(&scene, b.bvh_build.for_scene(&scene));
         let renderer = Renderer::with_bvh(&ctx, &scene, &bvh)?;
         let (w, h) = (a.width, a.height);
         let n = b.rays.max(1);
@@ -689,11 +692,12 @@ pub fn run(b: BenchArgs) -> Result<i32> {
             "-".into()
         };
         lines.push(format!(
-            "| {} | {} | {} | {:.1} | {} | {} | {} | {:.2} | {:.2} | {:.2} | {:.1} / {:.1} | {:.1} / {:.1} | {} |",
+            "| {} | {} | {} | {:.1} {} | {} | {} | {} | {:.2} | {:.2} | {:.2} | {:.1} / {:.1} | {:.1} / {:.1} | {} |",
             preset.name,
             scene.triangles.len(),
             renderer.features,
             bvh.stats.build_time.as_secs_f64() * 1e3,
+            bvh.quality.name(),
             rays_cell(&primary),
             if diffuse.is_null() {
                 "-".into()
@@ -721,7 +725,7 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         results.push(json!({
             "scene": preset.name, "triangles": scene.triangles.len(), "bvh_nodes": bvh.stats.nodes, "bvh_depth": bvh.stats.depth, "bvh_stack_entries": bvh.stats.stack_entries,
             "bvh_build_ms": bvh.stats.build_time.as_secs_f64() * 1e3,
-            "bvh_build": BvhBuild::from(b.bvh_build).name(), "bvh_references": bvh.order.len(),
+            "bvh_build": bvh.quality.name(), "bvh_references": bvh.order.len(),
             "shading": renderer.features.to_string(),
             "primary": primary, "diffuse": diffuse, "random": random, "driver_rt": driver_rt,
             "persistent": persistent_json,
@@ -978,9 +982,8 @@ fn run_scaling(b: &BenchArgs, ctx: &pathregen::gpu::Context, counts: &[usize]) -
     let (spp, rep) = (a.spp(ctx), b.repetition(ctx));
     let mut lines = vec![
         format!(
-            "device: {} ({}); {}x{}, PR {} spp; {} random rays a dispatch, {} repeats after {} s of warm-up; BVH build {}",
-            info.name, info.driver, a.width, a.height, spp, b.rays, b.repeats, rep.warm_up.as_secs_f64(),
-            BvhBuild::from(b.bvh_build).name()
+            "device: {} ({}); {}x{}, PR {} spp; {} random rays a dispatch, {} repeats after {} s of warm-up",
+            info.name, info.driver, a.width, a.height, spp, b.rays, b.repeats, rep.warm_up.as_secs_f64()
         ),
         "| triangles | BVH build s | BVH nodes | GPU scene MiB | random Mrays/s (best / median) | PR Mrays/s | PR Mpaths/s |".into(),
         "|---|---|---|---|---|---|---|".into(),
@@ -988,14 +991,15 @@ fn run_scaling(b: &BenchArgs, ctx: &pathregen::gpu::Context, counts: &[usize]) -
     let mut rows = Vec::new();
     for &n in counts {
         let scene = pathregen::scene::sphere_lattice(n);
-        let bvh = SceneBvh::build_with(&scene, b.bvh_build.into());
+        let bvh = SceneBvh::build_with(&scene, b.bvh_build.for_scene(&scene));
         let renderer = match Renderer::with_bvh(ctx, &scene, &bvh) {
             Ok(r) => r,
             Err(e) => {
                 lines.push(format!(
-                    "| {} | {:.2} | {} | - | does not fit: {e} | - | - |",
+                    "| {} | {:.2} {} | {} | - | does not fit: {e} | - | - |",
                     scene.triangles.len(),
                     bvh.stats.build_time.as_secs_f64(),
+                    bvh.quality.name(),
                     bvh.stats.nodes
                 ));
                 continue;
@@ -1015,9 +1019,10 @@ fn run_scaling(b: &BenchArgs, ctx: &pathregen::gpu::Context, counts: &[usize]) -
         )?;
         let mpaths = pr.paths_completed as f64 / (pr.trace_ms() * 1e3).max(1e-12);
         lines.push(format!(
-            "| {} | {:.2} | {} | {:.1} | {} | {:.1} | {:.2} |",
+            "| {} | {:.2} {} | {} | {:.1} | {} | {:.1} | {:.2} |",
             scene.triangles.len(),
             bvh.stats.build_time.as_secs_f64(),
+            bvh.quality.name(),
             bvh.stats.nodes,
             mib,
             rays_cell(&random),

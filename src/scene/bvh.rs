@@ -10,17 +10,37 @@ use obvhs::ray::{Ray, RayHit};
 use std::time::{Duration, Instant};
 
 /// How much build time the CWBVH spends on quality (obvhs's presets).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+///
+/// Measured on an H100 (docs/results/gpu/h100-wave8, two alternating rounds), `Slow`
+/// against `Medium`: PR +10.9% on the Cornell box, +7.6% on Sibenik, +5.0% on Sponza
+/// and +3-4% on the 1M and 10M-triangle lattices, for 2.1-2.5x the build time (Sibenik
+/// 58 -> 122 ms; 1M triangles 0.9 -> 2.0 s, 10M 10.7 -> 27.2 s on 16 cores; 1.3 -> 2.4 s
+/// at 1M on 2). So the default, [`BvhBuild::for_triangles`], spends it up to
+/// [`SLOW_BUILD_MAX_TRIANGLES`], where it adds at most about half a second.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BvhBuild {
     /// obvhs `medium_build`: PLOC with a medium search and some reinsertion.
-    #[default]
     Medium,
     /// obvhs `slow_build`: a wider PLOC search, more reinsertion, and large triangles
     /// split into several references first (a triangle may then sit in several leaves).
     Slow,
 }
 
+/// The largest scene [`BvhBuild::for_triangles`] builds with [`BvhBuild::Slow`].
+pub const SLOW_BUILD_MAX_TRIANGLES: usize = 500_000;
+
 impl BvhBuild {
+    /// The default for a scene of `triangles`: `Slow` up to
+    /// [`SLOW_BUILD_MAX_TRIANGLES`], `Medium` above, where its build time would delay
+    /// the first image by seconds for a few percent.
+    pub fn for_triangles(triangles: usize) -> Self {
+        if triangles <= SLOW_BUILD_MAX_TRIANGLES {
+            BvhBuild::Slow
+        } else {
+            BvhBuild::Medium
+        }
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             BvhBuild::Medium => "medium",
@@ -45,6 +65,8 @@ pub struct SceneBvh {
     /// Triangle positions in BVH order (what the GPU reads).
     pub positions: Vec<[Vec3; 3]>,
     pub stats: BvhStats,
+    /// The builder's quality it was built with.
+    pub quality: BvhBuild,
 }
 
 #[derive(Clone, Copy, Debug, Default)]
@@ -85,9 +107,9 @@ fn levels(nodes: &[CwBvhNode]) -> Vec<(u32, u32)> {
 }
 
 impl SceneBvh {
-    /// Builds the CWBVH of the scene's triangles (obvhs medium-quality preset).
+    /// Builds the CWBVH of the scene's triangles at the default quality for its size.
     pub fn build(scene: &Scene) -> Self {
-        Self::build_with(scene, BvhBuild::default())
+        Self::build_with(scene, BvhBuild::for_triangles(scene.triangles.len()))
     }
 
     pub fn build_with(scene: &Scene, quality: BvhBuild) -> Self {
@@ -125,6 +147,7 @@ impl SceneBvh {
             order,
             positions,
             stats,
+            quality,
         }
     }
 
@@ -299,7 +322,7 @@ mod tests {
             triangles.push(t);
         }
         let scene = Scene::new("slivers", triangles, lattice.materials.clone(), None);
-        let medium = SceneBvh::build(&scene);
+        let medium = SceneBvh::build_with(&scene, BvhBuild::Medium);
         let split = SceneBvh::build_with(&scene, BvhBuild::Slow);
         assert_eq!(medium.order.len(), scene.triangles.len());
         assert!(
