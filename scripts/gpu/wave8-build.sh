@@ -1,8 +1,9 @@
 #!/bin/bash
 # Builds the binaries of scripts/gpu/wave8-run1.sh into .gpu/binz/NAME.gz, from the
-# project root: old (c9a0d55, in a git worktree with its own target folder), and base,
-# pair, refill4, refill8 from the working tree with PATHREGEN_GLSL_DEFINES. About 15 min
-# on 2 cores.
+# project root of a checkout of 289879e (the experiments' defines are gone since
+# d4e7873): old (c9a0d55, in a git worktree with its own target folder), and base, pair,
+# refill4, refill8 from the working tree with PATHREGEN_GLSL_DEFINES. About 15 min on 2
+# cores.
 set -euo pipefail
 root=$PWD
 mkdir -p .gpu/binz

@@ -1,7 +1,8 @@
 #!/bin/bash
 # One call (#13): the second wave's kernels as they land against c9a0d55 (old):
 # new = the megakernels of c9a0d55 again, with the BVH built by BvhBuild::for_triangles.
-# bench in two alternating rounds (kernel stats in the first), then Table 1 with each.
+# bench in two alternating rounds (kernel stats in the first, refilling lanes in the
+# second), then Table 1 with each.
 # Binaries: .gpu/binz/old.gz, new.gz.
 #   bash scripts/gpu/wave8-run3.sh     carry: .gl, .gpu
 for f in .gl/*.deb; do dpkg -x $f / >/dev/null 2>&1; done; ldconfig
@@ -11,7 +12,7 @@ for b in $BINS; do gzip -dc .gpu/binz/$b.gz > $W/$b; chmod +x $W/$b; done
 $W/old devices > /dev/null 2>&1 || export VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
 nvidia-smi --query-gpu=name,uuid --format=csv,noheader | tee $OUT/card.txt
 for r in 1 2; do for b in $BINS; do
-  ks=""; [ $r = 1 ] && ks="--kernel-stats"
+  ks="--persistent-lanes 135168"; [ $r = 1 ] && ks="--kernel-stats"
   timeout 100 $W/$b bench --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --time 0.5 $ks --json $R/bench-$b-$r.json > $R/bench-$b-$r.md 2>&1
   echo "$b $r rc $?" >> $OUT/ab.txt
   grep -E "^\| (cornell|sibenik|sponza)" $R/bench-$b-$r.md | sed "s/^/$b r$r /" >> $OUT/ab.txt
@@ -25,4 +26,5 @@ for b in $BINS; do echo "=== table1 $b: scene | variant | NO | PR | WF (Mrays/s)
 echo "=== bin round | scene | tris | shading | BVH ms | primary | diffuse | random | NO | PR"
 grep -v " rc " $OUT/ab.txt | sed -E 's/\| [a-z +,]*(textures|specular|lambert)[a-z +,]* \|/|/' | cut -d'|' -f1-10 | cut -c1-150
 grep rc $OUT/ab.txt | tr '\n' ' '; echo
+for b in $BINS; do grep -E "^\| [a-z-]+ \| (primary|diffuse|random) \|" $R/bench-$b-2.md | sed "s/^/$b refill /"; done
 grep -E "regenerate_paths|close_paths" $OUT/kernel-stats.txt | sed -E 's/, Binary Size [0-9]+, Stack Size 0//; s/, Local Memory Size ([0-9]+)/ local \1/; s/Shared Memory Size/smem/' | cut -c1-150
