@@ -10,31 +10,7 @@ mod common;
 use glam::Vec3;
 use pathregen::render::layout::Ray;
 use pathregen::render::{Renderer, Repetition, TraceLaunch};
-use pathregen::scene::{BvhBuild, Material, Scene, SceneBvh, SceneTriangle};
-
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f32 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((self.0 >> 40) as f32) / (1u64 << 24) as f32
-    }
-    fn dir(&mut self) -> Vec3 {
-        loop {
-            let v = Vec3::new(
-                self.next() * 2.0 - 1.0,
-                self.next() * 2.0 - 1.0,
-                self.next() * 2.0 - 1.0,
-            );
-            let l = v.length();
-            if l > 0.1 && l <= 1.0 {
-                return v / l;
-            }
-        }
-    }
-}
+use pathregen::scene::{BvhBuild, Lcg, Material, Scene, SceneBvh, SceneTriangle};
 
 /// A displaced grid (terrain) plus a cloud of small random triangles: > 100k triangles.
 fn generated_scene() -> Scene {
@@ -69,14 +45,18 @@ fn scene_of(name: &str, tris: Vec<[Vec3; 3]>) -> Scene {
 /// children.
 fn nested_clusters(scales: usize, ratio: f32, size: f32) -> Scene {
     let mut tris = Vec::new();
-    let mut rng = Rng(5);
+    let mut rng = Lcg(5);
     for i in 0..scales {
         let s = size * ratio.powi(i as i32);
         let angle = i as f32 * 2.4;
         let centre = Vec3::new(angle.cos(), 0.3 * angle.sin(), angle.sin()) * 0.6 * s;
         for _ in 0..8 {
-            let c = centre + rng.dir() * 0.08 * s;
-            tris.push([c, c + rng.dir() * 0.05 * s, c + rng.dir() * 0.05 * s]);
+            let c = centre + rng.unit_vector() * 0.08 * s;
+            tris.push([
+                c,
+                c + rng.unit_vector() * 0.05 * s,
+                c + rng.unit_vector() * 0.05 * s,
+            ]);
         }
     }
     scene_of("nested clusters", tris)
@@ -100,15 +80,19 @@ fn generated_triangles() -> Vec<[Vec3; 3]> {
             }
         }
     }
-    let mut rng = Rng(42);
+    let mut rng = Lcg(42);
     for _ in 0..30_000 {
         let centre = Vec3::new(
-            rng.next() * 4.0 - 2.0,
-            rng.next() * 1.5 + 0.2,
-            rng.next() * 4.0 - 2.0,
+            rng.next_f32() * 4.0 - 2.0,
+            rng.next_f32() * 1.5 + 0.2,
+            rng.next_f32() * 4.0 - 2.0,
         );
         let s = 0.05;
-        tris.push([centre, centre + rng.dir() * s, centre + rng.dir() * s]);
+        tris.push([
+            centre,
+            centre + rng.unit_vector() * s,
+            centre + rng.unit_vector() * s,
+        ]);
     }
     assert!(tris.len() >= 100_000);
     tris
@@ -116,7 +100,7 @@ fn generated_triangles() -> Vec<[Vec3; 3]> {
 
 fn rays_for(scene: &Scene, count: usize, seed: u64) -> (Vec<Ray>, Vec<Ray>) {
     let (lo, hi) = scene.bounds();
-    let mut rng = Rng(seed);
+    let mut rng = Lcg(seed);
     // Coherent: a pinhole grid from the scene's camera.
     let cam = &scene.camera;
     let (f, r, u) = cam.basis(1.0).unwrap();
@@ -139,8 +123,8 @@ fn rays_for(scene: &Scene, count: usize, seed: u64) -> (Vec<Ray>, Vec<Ray>) {
     // (exactly zero direction components).
     let mut incoherent = Vec::new();
     for i in 0..count {
-        let o = lo + (hi - lo) * Vec3::new(rng.next(), rng.next(), rng.next());
-        let mut d = rng.dir();
+        let o = lo + (hi - lo) * Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32());
+        let mut d = rng.unit_vector();
         if i % 16 == 0 {
             d = [Vec3::X, -Vec3::Y, Vec3::Z, -Vec3::X][i / 16 % 4];
         }
@@ -278,15 +262,19 @@ fn gpu_traversal_matches_obvhs_on_the_cornell_box() {
 fn gpu_traversal_matches_obvhs_on_a_bvh_with_split_triangles() {
     // Small triangles, and long slivers that a split build splits: the split is
     // judged against the mean triangle's bounds.
-    let mut rng = Rng(5);
+    let mut rng = Lcg(5);
     let mut tris = Vec::new();
     for _ in 0..20_000 {
-        let c = rng.dir() * rng.next();
-        tris.push([c, c + rng.dir() * 0.08, c + rng.dir() * 0.08]);
+        let c = rng.unit_vector() * rng.next_f32();
+        tris.push([
+            c,
+            c + rng.unit_vector() * 0.08,
+            c + rng.unit_vector() * 0.08,
+        ]);
     }
     for _ in 0..40 {
-        let (a, b) = (rng.dir() * 0.9, rng.dir() * 0.9);
-        tris.push([a, b, b + rng.dir() * 0.02]);
+        let (a, b) = (rng.unit_vector() * 0.9, rng.unit_vector() * 0.9);
+        tris.push([a, b, b + rng.unit_vector() * 0.02]);
     }
     let scene = scene_of("slivers", tris);
     let bvh = SceneBvh::build_with(&scene, BvhBuild::Slow);
@@ -305,15 +293,15 @@ fn gpu_traversal_matches_obvhs_on_a_generated_scene_of_100k_triangles() {
 /// Rays from a triangle of a cluster at a scale in `from` toward one of a larger
 /// scale, as their traversal descends through most of the nested BVH.
 fn rays_out_of_the_nest(scene: &Scene, from: std::ops::Range<usize>, count: usize) -> Vec<Ray> {
-    let mut rng = Rng(11);
+    let mut rng = Lcg(11);
     let centroid = |t: usize| scene.triangles[t].positions.iter().sum::<Vec3>() / 3.0;
     (0..count)
         .map(|_| {
             let pick = |r: f32| (r * 8.0) as usize % 8;
-            let i = from.start + (rng.next() * from.len() as f32) as usize % from.len();
-            let j = (rng.next() * i as f32) as usize;
-            let origin = centroid(i * 8 + pick(rng.next()));
-            let direction = (centroid(j * 8 + pick(rng.next())) - origin).normalize();
+            let i = from.start + (rng.next_f32() * from.len() as f32) as usize % from.len();
+            let j = (rng.next_f32() * i as f32) as usize;
+            let origin = centroid(i * 8 + pick(rng.next_f32()));
+            let direction = (centroid(j * 8 + pick(rng.next_f32())) - origin).normalize();
             Ray {
                 origin: origin.into(),
                 tmin: 0.0,

@@ -10,7 +10,7 @@ use glam::Vec3;
 use pathregen::gpu::{Context, GpuOptions, RayTracingSupport};
 use pathregen::render::layout::Ray;
 use pathregen::render::{HitAgreement, Renderer, Repetition, RtPeer};
-use pathregen::scene::{cornell_box, SceneBvh};
+use pathregen::scene::{cornell_box, Lcg, SceneBvh};
 
 fn gpu_with_ray_tracing() -> Context {
     Context::new(&GpuOptions {
@@ -39,13 +39,8 @@ fn rays(scene: &pathregen::scene::Scene, side: usize) -> Vec<Ray> {
         }
     }
     let (lo, hi) = scene.bounds();
-    let mut s = 1u64;
-    let mut next = || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((s >> 40) as f32) / (1u64 << 24) as f32
-    };
+    let mut rng = Lcg(1);
+    let mut next = || rng.next_f32();
     for _ in 0..side * side {
         let o = lo + (hi - lo) * Vec3::new(next(), next(), next());
         let z = 2.0 * next() - 1.0;

@@ -15,7 +15,7 @@ use pathregen::render::layout::{Hit, Ray};
 use pathregen::render::{
     HitAgreement, Mode, RenderSettings, Renderer, Repeated, Repetition, RtPeer, TraceLaunch,
 };
-use pathregen::scene::{BvhBuild, Scene, SceneBvh, ShadingFeatures};
+use pathregen::scene::{BvhBuild, Lcg, Scene, SceneBvh, ShadingFeatures};
 use serde_json::json;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -273,7 +273,7 @@ fn primary_rays(scene: &Scene, w: u32, h: u32, n: usize) -> Result<Vec<Ray>> {
         let (jx, jy) = if i < pixels {
             (0.5, 0.5)
         } else {
-            (rng.next(), rng.next())
+            (rng.next_f32(), rng.next_f32())
         };
         let sx = 2.0 * (x + jx) / w as f32 - 1.0;
         let sy = 1.0 - 2.0 * (y + jy) / h as f32;
@@ -297,9 +297,9 @@ fn random_rays(scene: &Scene, n: usize) -> Vec<Ray> {
     let mut rng = Lcg(1);
     (0..n)
         .map(|_| {
-            let o = lo + (hi - lo) * Vec3::new(rng.next(), rng.next(), rng.next());
-            let z = 2.0 * rng.next() - 1.0;
-            let phi = std::f32::consts::TAU * rng.next();
+            let o = lo + (hi - lo) * Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32());
+            let z = 2.0 * rng.next_f32() - 1.0;
+            let phi = std::f32::consts::TAU * rng.next_f32();
             let s = (1.0 - z * z).max(0.0).sqrt();
             Ray {
                 origin: o.into(),
@@ -339,7 +339,7 @@ fn diffuse_rays(scene: &Scene, rays: &[Ray], hits: &[Hit], n: usize) -> Vec<Ray>
         .map(|i| {
             let (origin, n) = surfaces[i % surfaces.len()];
             let (t, b) = n.any_orthonormal_pair();
-            let (u1, u2) = (rng.next(), rng.next());
+            let (u1, u2) = (rng.next_f32(), rng.next_f32());
             let r = u1.sqrt();
             let phi = std::f32::consts::TAU * u2;
             let d = r * phi.cos() * t + r * phi.sin() * b + (1.0 - u1).max(0.0).sqrt() * n;
@@ -427,17 +427,6 @@ fn kernel_stats(scene: &str, renderer: &Renderer) -> Result<serde_json::Value> {
         })).collect::<Vec<_>>()}));
     }
     Ok(json!(out))
-}
-
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self) -> f32 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((self.0 >> 40) as f32) / (1u64 << 24) as f32
-    }
 }
 
 pub fn run(b: BenchArgs) -> Result<i32> {

@@ -336,13 +336,8 @@ mod tests {
         }
         assert!(seen.iter().all(|&s| s), "a triangle lost its reference");
         let (lo, hi) = scene.bounds();
-        let mut state = 1u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rng = crate::scene::Lcg(1);
+        let mut next = || rng.next_f32();
         let mut hits = 0;
         for _ in 0..4000 {
             let o = lo + (hi - lo) * Vec3::new(next(), next(), next());

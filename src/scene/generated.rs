@@ -5,6 +5,37 @@
 use super::{cornell_box, Scene, SceneTriangle};
 use glam::Vec3;
 
+/// A deterministic stream of uniform numbers (a 64-bit LCG, Knuth's MMIX constants) for
+/// generated scenes, rays and tests: the same seed gives the same sequence everywhere.
+#[derive(Clone, Debug)]
+pub struct Lcg(pub u64);
+
+impl Lcg {
+    /// The next number, uniform in [0, 1) at 24-bit resolution.
+    pub fn next_f32(&mut self) -> f32 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((self.0 >> 40) as f32) / (1u64 << 24) as f32
+    }
+
+    /// A uniform direction, by rejection from the unit ball.
+    pub fn unit_vector(&mut self) -> Vec3 {
+        loop {
+            let v = Vec3::new(
+                self.next_f32() * 2.0 - 1.0,
+                self.next_f32() * 2.0 - 1.0,
+                self.next_f32() * 2.0 - 1.0,
+            );
+            let l = v.length();
+            if l > 0.1 && l <= 1.0 {
+                return v / l;
+            }
+        }
+    }
+}
+
 /// Triangles of a UV sphere of `segments` around and `segments / 2` rings.
 fn sphere_triangles(segments: u32) -> usize {
     let rings = (segments / 2).max(2) as usize;

@@ -21,7 +21,7 @@ pub use emitters::{
 };
 pub use features::ShadingFeatures;
 pub use framing::Framing;
-pub use generated::sphere_lattice;
+pub use generated::{sphere_lattice, Lcg};
 pub use gltf_loader::{
     load_gltf, load_gltf_bytes, load_gltf_bytes_with, load_gltf_with, LoadOptions,
 };
