@@ -239,11 +239,14 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         Some(path) => format!("cannot render {}", path.display()),
         None => "cannot render the built-in scene".to_string(),
     })?;
+    let bvh = &renderer.bvh_stats;
     eprintln!(
-        "BVH: {} nodes over {} triangles, built in {:.1} ms",
-        renderer.bvh_stats.nodes,
-        renderer.bvh_stats.triangles,
-        renderer.bvh_stats.build_time.as_secs_f64() * 1e3
+        "BVH: {} nodes over {} triangles ({} leaf references), {} build in {:.1} ms",
+        bvh.nodes,
+        bvh.triangles,
+        bvh.references,
+        bvh.quality.name(),
+        bvh.build_time.as_secs_f64() * 1e3
     );
 
     if let Some(aov) = a.aov {

@@ -65,15 +65,17 @@ pub struct SceneBvh {
     /// Triangle positions in BVH order (what the GPU reads).
     pub positions: Vec<[Vec3; 3]>,
     pub stats: BvhStats,
-    /// The builder's quality it was built with.
-    pub quality: BvhBuild,
 }
 
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug)]
 pub struct BvhStats {
+    /// The builder's quality it was built with.
+    pub quality: BvhBuild,
     pub build_time: Duration,
     pub nodes: usize,
     pub triangles: usize,
+    /// Leaf references: more than `triangles` where a split build split some.
+    pub references: usize,
     /// Levels of internal nodes on the longest root-to-leaf path (0 when empty).
     pub depth: u32,
     /// The most stack entries the GPU traversal can need: it holds one node group per
@@ -137,8 +139,10 @@ impl SceneBvh {
         let levels = levels(&cwbvh.nodes);
         let stats = BvhStats {
             build_time: start.elapsed(),
+            quality,
             nodes: cwbvh.nodes.len(),
             triangles: tris.len(),
+            references: order.len(),
             depth: levels.iter().map(|l| l.0).max().unwrap_or(0),
             stack_entries: levels.iter().map(|l| l.1).max().unwrap_or(0),
         };
@@ -147,7 +151,6 @@ impl SceneBvh {
             order,
             positions,
             stats,
-            quality,
         }
     }
 
