@@ -282,6 +282,22 @@ fn gpu_traversal_matches_obvhs_on_a_bvh_with_split_triangles() {
         bvh.order.len() > scene.triangles.len(),
         "nothing was split: a weak test"
     );
+    // Some of difftest's rays must end on a triangle with several references.
+    let mut references = vec![0u32; scene.triangles.len()];
+    for &t in &bvh.order {
+        references[t as usize] += 1;
+    }
+    let (coherent, incoherent) = rays_for(&scene, 10_000, 7);
+    let on_split = coherent
+        .iter()
+        .chain(&incoherent)
+        .filter_map(|r| bvh.trace_closest(r.origin.into(), r.direction.into(), r.tmin, r.tmax))
+        .filter(|&(_, t)| references[t as usize] > 1)
+        .count();
+    assert!(
+        on_split >= 20,
+        "{on_split} rays hit a split triangle: a weak test"
+    );
     difftest_built(&scene, &bvh, 10_000);
 }
 
