@@ -61,8 +61,8 @@ void start_job(inout PathState s, uint job) {
 
 
 // A shadow ray of next-event estimation and what it carries if unoccluded (the
-// emitter's radiance times f cos over the light pdf, MIS-weighted; not yet the
-// path's throughput).
+// emitter's radiance times f cos over the light pdf, MIS-weighted; shade_hit then
+// multiplies in the path's throughput at the vertex).
 struct NextEvent {
     bool valid;
     vec3 origin;
@@ -91,8 +91,8 @@ NextEvent shadow_query(vec3 origin, vec3 direction, float tmax, vec3 contributio
     return e;
 }
 
-// Defined by each kernel: the megakernel traces the shadow ray at once and adds
-// throughput * contribution if unoccluded; the wavefront queues it for its shadow stage.
+// Defined by each kernel: the megakernel traces the shadow ray at once and adds its
+// contribution if unoccluded; the wavefront queues it for its shadow stage.
 void resolve_next_event(inout PathState s, NextEvent e);
 // Defined by each kernel: the path is over (clears PATH_ALIVE); the megakernel writes
 // its radiance at once, the wavefront once its last shadow ray is resolved.
@@ -206,6 +206,47 @@ NextEvent next_event(inout PathState s, Surface surf, vec3 wo) {
     return shadow_query(origin, wi, dist * (1.0 - 1e-4), ls.radiance * f_cos * (w / light_pdf));
 }
 
+// BSDF sampling, one lobe by one-sample MIS (bsdf.glsl), then Russian roulette with
+// the throughput's growth this bounce as continuation probability: the largest channel
+// of T'/T = f cos / pdf, at most 1 (for Lambert, the albedo). Sets the next segment and
+// returns true, or returns false where the path ends here.
+bool scatter(inout PathState s, Surface surf, vec3 wo) {
+    float u_rr = random_float(s.rng);
+    if (!(HAS_SPECULAR || HAS_TRANSMISSION) && !(u_rr < bsdf_albedo_max(surf))) {
+        return false;  // Lambert-only kernel: the same test, before sampling
+    }
+    vec3 u;
+    u.x = random_float(s.rng);
+    u.y = random_float(s.rng);
+    u.z = HAS_SPECULAR || HAS_TRANSMISSION ? random_float(s.rng) : 0.0;
+    vec3 wi;
+    float pdf;
+    bool delta;
+    vec3 weight = bsdf_sample(surf, wo, u, wi, pdf, delta);
+    if (!(pdf > 0.0)) {
+        return false;
+    }
+    float q = clamp(max3(weight), 0.0, 1.0);
+    if (!(u_rr < q)) {
+        return false;
+    }
+    s.throughput *= weight / q;
+    bool behind = HAS_TRANSMISSION && dot(wi, surf.geometric_normal) < 0.0;
+    if (behind && !surf.thin_walled) {
+        // Through a solid's surface: into its medium, or out of it.
+        s.flags &= ~PATH_MEDIUM_BITS;
+        if (surf.entering && surf.material <= 0xffffu) {
+            s.flags |= PATH_IN_MEDIUM | (surf.material << PATH_MEDIUM_SHIFT);
+        }
+    }
+    s.ray_origin = offset_ray_origin(surf.position, behind ? -surf.geometric_normal : surf.geometric_normal);
+    s.ray_direction = wi;
+    // After a delta lobe the next emitter hit is not MIS-weighted (light sampling
+    // cannot find that path): bsdf_pdf 0 marks it, as for the camera ray.
+    s.bsdf_pdf = delta ? 0.0 : pdf;
+    return true;
+}
+
 // Shades the vertex at the end of the ray just traced (or the cached primary hit):
 // emission, the lm cut, NEE, BSDF sampling, Russian roulette.
 void shade_hit(inout PathState s, vec3 ray_dir, TriangleHit h) {
@@ -233,52 +274,22 @@ void shade_hit(inout PathState s, vec3 ray_dir, TriangleHit h) {
         end_path(s);  // the lm cut (§3.3)
         return;
     }
+    NextEvent e = no_next_event();
     if (frame.light_count > 0u) {
-        NextEvent e = next_event(s, surf, wo);
-        if (e.valid) {
-            shadow_rays += 1u;
-            resolve_next_event(s, e);
-        }
+        e = next_event(s, surf, wo);
+        e.contribution *= s.throughput;
     }
-    // BSDF sampling, one lobe by one-sample MIS (bsdf.glsl), then Russian roulette
-    // with the throughput's growth this bounce as continuation probability: the
-    // largest channel of T'/T = f cos / pdf, at most 1 (for Lambert, the albedo).
-    float u_rr = random_float(s.rng);
-    if (!(HAS_SPECULAR || HAS_TRANSMISSION) && !(u_rr < bsdf_albedo_max(surf))) {
-        end_path(s);  // Lambert-only kernel: the same test, before sampling
-        return;
+    bool scattered = scatter(s, surf, wo);
+    // The shadow ray is traced (or queued) once the surface is no longer needed, so
+    // that the megakernel's traversal does not keep it in registers; random numbers
+    // are drawn in the same order as if it were traced first.
+    if (e.valid) {
+        shadow_rays += 1u;
+        resolve_next_event(s, e);
     }
-    vec3 u;
-    u.x = random_float(s.rng);
-    u.y = random_float(s.rng);
-    u.z = HAS_SPECULAR || HAS_TRANSMISSION ? random_float(s.rng) : 0.0;
-    vec3 wi;
-    float pdf;
-    bool delta;
-    vec3 weight = bsdf_sample(surf, wo, u, wi, pdf, delta);
-    if (!(pdf > 0.0)) {
+    if (!scattered) {
         end_path(s);
-        return;
     }
-    float q = clamp(max3(weight), 0.0, 1.0);
-    if (!(u_rr < q)) {
-        end_path(s);
-        return;
-    }
-    s.throughput *= weight / q;
-    bool behind = HAS_TRANSMISSION && dot(wi, surf.geometric_normal) < 0.0;
-    if (behind && !surf.thin_walled) {
-        // Through a solid's surface: into its medium, or out of it.
-        s.flags &= ~PATH_MEDIUM_BITS;
-        if (surf.entering && surf.material <= 0xffffu) {
-            s.flags |= PATH_IN_MEDIUM | (surf.material << PATH_MEDIUM_SHIFT);
-        }
-    }
-    s.ray_origin = offset_ray_origin(surf.position, behind ? -surf.geometric_normal : surf.geometric_normal);
-    s.ray_direction = wi;
-    // After a delta lobe the next emitter hit is not MIS-weighted (light sampling
-    // cannot find that path): bsdf_pdf 0 marks it, as for the camera ray.
-    s.bsdf_pdf = delta ? 0.0 : pdf;
 }
 
 // The vertex at the end of the segment just traced (camera or extension ray): the

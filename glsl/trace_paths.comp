@@ -58,22 +58,61 @@ bool reuses_primary_hit() {
     return (frame.flags & FRAME_REUSE_PRIMARY_HIT) != 0u;
 }
 
+// A lane keeps in registers only what every bounce reads (the ray, throughput, path
+// radiance, bsdf pdf, random state, depth, flags and job). What a bounce seldom
+// touches, the primary-hit cache, the lane's radiance sum and its path counts, stays in
+// its PATH_STATES slot and is read and written there.
+uint state_slot;
+// The lane's paths, segments and restarts in this dispatch, added to its slot at the end.
+uint lane_paths = 0u;
+uint lane_segments = 0u;
+uint lane_restarts = 0u;
+
+PathState load_path_state(uint slot) {
+    PathState s;
+    s.ray_origin = path_states[slot].ray_origin;
+    s.ray_direction = path_states[slot].ray_direction;
+    s.throughput = path_states[slot].throughput;
+    s.path_radiance = path_states[slot].path_radiance;
+    s.bsdf_pdf = path_states[slot].bsdf_pdf;
+    s.rng = path_states[slot].rng;
+    s.depth = path_states[slot].depth;
+    s.flags = path_states[slot].flags;
+    s.job = path_states[slot].job;
+    return s;
+}
+
+void store_path_state(uint slot, PathState s) {
+    path_states[slot].ray_origin = s.ray_origin;
+    path_states[slot].ray_direction = s.ray_direction;
+    path_states[slot].throughput = s.throughput;
+    path_states[slot].path_radiance = s.path_radiance;
+    path_states[slot].bsdf_pdf = s.bsdf_pdf;
+    path_states[slot].rng = s.rng;
+    path_states[slot].depth = s.depth;
+    path_states[slot].flags = s.flags;
+    path_states[slot].job = s.job;
+    path_states[slot].paths_completed += lane_paths;
+    path_states[slot].segments_completed += lane_segments;
+    path_states[slot].restarts += lane_restarts;
+}
+
 void end_path(inout PathState s) {
     vec3 radiance = finite_radiance(s.path_radiance);
-    s.paths_completed += 1u;
-    s.segments_completed += s.depth;
+    lane_paths += 1u;
+    lane_segments += s.depth;
     s.flags &= ~PATH_ALIVE;
     if (reuses_primary_hit()) {
-        s.lane_radiance += radiance;  // written once per lane at the batch's end
+        path_states[state_slot].lane_radiance += radiance;  // written once per lane at the batch's end
     } else {
         sample_results[s.job] = SampleResult(radiance, 1u);
     }
 }
 
-// The megakernel traces the shadow ray where the vertex is shaded.
+// The megakernel traces the shadow ray at its vertex, once the BSDF is sampled.
 void resolve_next_event(inout PathState s, NextEvent e) {
     if (!trace_any(e.origin, e.direction, e.tmax)) {
-        s.path_radiance += s.throughput * e.contribution;
+        s.path_radiance += e.contribution;
     }
 }
 
@@ -95,7 +134,7 @@ void regenerate_path(inout PathState s, bool ended) {
         uint job = take_jobs(ended);
         if (ended) {
             if (job < job_count()) {
-                s.restarts += 1u;
+                lane_restarts += 1u;
                 start_job(s, job);
             } else {
                 pool_drained = true;
@@ -109,7 +148,7 @@ void regenerate_path(inout PathState s, bool ended) {
     if ((s.flags & PATH_LANE_DONE) != 0u) {
         return;
     }
-    s.restarts += 1u;
+    lane_restarts += 1u;
     if ((s.flags & PATH_HAS_PRIMARY) == 0u) {
         start_camera_path(s);
         return;
@@ -133,12 +172,12 @@ void trace_bounce(inout PathState s) {
     if ((s.flags & PATH_PRIMARY_PENDING) != 0u) {
         // The first segment of a regenerated path is the cached primary one (§3.2).
         s.flags &= ~PATH_PRIMARY_PENDING;
-        h.t = s.primary_t;
-        h.triangle = s.primary_triangle;
-        h.b1 = s.primary_u;
-        h.b2 = s.primary_v;
+        h.t = path_states[state_slot].primary_t;
+        h.triangle = path_states[state_slot].primary_triangle;
+        h.b1 = path_states[state_slot].primary_u;
+        h.b2 = path_states[state_slot].primary_v;
         s.depth = 1u;
-        direction = s.primary_direction;
+        direction = path_states[state_slot].primary_direction;
         shade_hit(s, direction, h);
         return;
     }
@@ -147,12 +186,12 @@ void trace_bounce(inout PathState s) {
         if (h.triangle == 0xffffffffu) {
             s.flags |= PATH_LANE_DONE;  // the pixel sample sees nothing: nothing to reuse
         } else {
-            s.primary_origin = s.ray_origin;
-            s.primary_direction = s.ray_direction;
-            s.primary_t = h.t;
-            s.primary_u = h.b1;
-            s.primary_v = h.b2;
-            s.primary_triangle = h.triangle;
+            path_states[state_slot].primary_origin = s.ray_origin;
+            path_states[state_slot].primary_direction = s.ray_direction;
+            path_states[state_slot].primary_t = h.t;
+            path_states[state_slot].primary_u = h.b1;
+            path_states[state_slot].primary_v = h.b2;
+            path_states[state_slot].primary_triangle = h.triangle;
             s.flags |= PATH_HAS_PRIMARY;
             if (primary_is_dead_end(h.triangle, s.ray_direction)) {
                 s.flags |= PATH_LANE_DONE;
@@ -181,32 +220,31 @@ void count_bounce(uint bounce, bool lane_active) {
 void main() {
     uint lane = gl_GlobalInvocationID.x;
     bool in_range = lane < dispatch.lane_count;
+    state_slot = lane;
 
     PathState s;
     if (in_range) {
         if ((dispatch.flags & DISPATCH_START_PATHS) != 0u) {
-            s.paths_completed = 0u;
-            s.segments_completed = 0u;
-            s.restarts = 0u;
+            path_states[lane].lane_radiance = vec3(0.0);
+            path_states[lane].primary_origin = vec3(0.0);
+            path_states[lane].primary_direction = vec3(0.0);
+            path_states[lane].primary_t = 0.0;
+            path_states[lane].primary_u = 0.0;
+            path_states[lane].primary_v = 0.0;
+            path_states[lane].primary_triangle = 0u;
+            path_states[lane].paths_completed = 0u;
+            path_states[lane].segments_completed = 0u;
+            path_states[lane].restarts = 0u;
             s.flags = 0u;
-            s.primary_origin = vec3(0.0);
-            s.primary_direction = vec3(0.0);
-            s.primary_t = 0.0;
-            s.primary_u = 0.0;
-            s.primary_v = 0.0;
-            s.primary_triangle = 0u;
             if (lane < job_count()) {
                 start_job(s, lane);  // the host starts the pool's counter past the lanes
             }
         } else {
-            s = path_states[lane];
+            s = load_path_state(lane);
         }
     } else {
         s.flags = 0u;
     }
-    uint paths_before = s.paths_completed;
-    uint segments_before = s.segments_completed;
-    uint restarts_before = s.restarts;
 
     // Lanes stay in the loop until their whole subgroup is idle, as SIMD hardware does;
     // that is what the profiling counters measure.
@@ -242,28 +280,28 @@ void main() {
             // a sample (ratio of sums, the paper's), or with DISPATCH_LANE_MEAN the lane
             // contributes the mean of its paths with weight one.
             if (reuses_primary_hit() && lane < job_count()) {
+                uint paths = path_states[lane].paths_completed + lane_paths;
+                vec3 lane_radiance = path_states[lane].lane_radiance;
                 SampleResult r;
-                if ((dispatch.flags & DISPATCH_LANE_MEAN) != 0u && s.paths_completed > 0u) {
-                    r.radiance_sum = s.lane_radiance / float(s.paths_completed);
+                if ((dispatch.flags & DISPATCH_LANE_MEAN) != 0u && paths > 0u) {
+                    r.radiance_sum = lane_radiance / float(paths);
                     r.paths = 1u;
                 } else {
-                    r.radiance_sum = s.lane_radiance;
-                    r.paths = s.paths_completed;
+                    r.radiance_sum = lane_radiance;
+                    r.paths = paths;
                 }
                 sample_results[s.job] = r;
             }
 #ifdef PROFILE
-            atomicAdd(restart_histogram[min(s.restarts, uint(PROFILE_RESTART_BINS) - 1u)], 1u);
+            uint restarts = path_states[lane].restarts + lane_restarts;
+            atomicAdd(restart_histogram[min(restarts, uint(PROFILE_RESTART_BINS) - 1u)], 1u);
 #endif
         }
-        path_states[lane] = s;
+        store_path_state(lane, s);
     }
 
-    uint paths = in_range ? s.paths_completed - paths_before : 0u;
-    uint segments = in_range ? s.segments_completed - segments_before : 0u;
-    uint restarts = in_range ? s.restarts - restarts_before : 0u;
-    uvec4 a = subgroupAdd(uvec4(camera_rays, extension_rays, shadow_rays, paths));
-    uvec4 b = subgroupAdd(uvec4(segments, restarts, nonfinite_paths, 0u));
+    uvec4 a = subgroupAdd(uvec4(camera_rays, extension_rays, shadow_rays, lane_paths));
+    uvec4 b = subgroupAdd(uvec4(lane_segments, lane_restarts, nonfinite_paths, 0u));
     if (subgroupElect()) {
         atomicAdd(counters.camera_rays, a.x);
         atomicAdd(counters.extension_rays, a.y);

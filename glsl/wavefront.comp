@@ -140,7 +140,7 @@ void resolve_next_event(inout PathState s, NextEvent e) {
     pending_ray.origin = e.origin;
     pending_ray.tmax = e.tmax;
     pending_ray.direction = e.direction;
-    pending_ray.contribution = s.throughput * e.contribution;
+    pending_ray.contribution = e.contribution;
 }
 
 // The path's radiance is written by the refill stage, after its last shadow ray.
