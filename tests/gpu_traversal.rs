@@ -255,7 +255,7 @@ fn gpu_traversal_matches_obvhs_on_the_cornell_box() {
     difftest(&pathregen::scene::cornell_box(), 10_000);
 }
 
-/// A split build (BvhBuild::Slow) puts a triangle in several leaves, each bounding a
+/// A split build (BvhPreset::Slow) puts a triangle in several leaves, each bounding a
 /// part of it: the kernels must still find its closest hits and map every reference
 /// back to its triangle.
 #[test]
@@ -277,7 +277,7 @@ fn gpu_traversal_matches_obvhs_on_a_bvh_with_split_triangles() {
         tris.push([a, b, b + rng.unit_vector() * 0.02]);
     }
     let scene = scene_of("slivers", tris);
-    let bvh = SceneBvh::build_with(&scene, BvhBuild::Slow);
+    let bvh = SceneBvh::build_with(&scene, BvhBuild::SLOW);
     assert!(
         bvh.order.len() > scene.triangles.len(),
         "nothing was split: a weak test"

@@ -15,7 +15,9 @@ use pathregen::render::layout::{Hit, Ray};
 use pathregen::render::{
     HitAgreement, Mode, RenderSettings, Renderer, Repeated, Repetition, RtPeer, TraceLaunch,
 };
-use pathregen::scene::{BvhBuild, Lcg, Scene, SceneBvh, ShadingFeatures};
+use pathregen::scene::{
+    BvhBuild, BvhPreset, Lcg, Scene, SceneBvh, ShadingFeatures, MAX_LEAF_TRIANGLES,
+};
 use serde_json::json;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -114,11 +116,15 @@ pub struct BenchArgs {
     /// glsl/bvh.glsl, to time and profile it outside Vulkan.
     #[arg(long, value_name = "DIR")]
     pub export_traversal: Option<PathBuf>,
-    /// The BVH builder's quality: auto (the renderer's choice by scene size), medium, or
+    /// The BVH builder's quality: auto (the renderer's choice by scene size), medium,
     /// slow (obvhs's slow preset, with large triangles split into several leaf
-    /// references first).
+    /// references first) or very-slow (slow's splits, with reinsertion over every node).
     #[arg(long, value_enum, default_value_t = BvhBuildArg::Auto)]
     pub bvh_build: BvhBuildArg,
+    /// The most triangles a BVH leaf holds (1 to 3; the default, 3, is obvhs's largest).
+    #[arg(long, value_name = "N", default_value_t = MAX_LEAF_TRIANGLES,
+          value_parser = clap::value_parser!(u32).range(1..=MAX_LEAF_TRIANGLES as i64))]
+    pub bvh_leaf_triangles: u32,
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -126,14 +132,20 @@ pub enum BvhBuildArg {
     Auto,
     Medium,
     Slow,
+    VerySlow,
 }
 
-impl BvhBuildArg {
-    fn for_scene(self, scene: &Scene) -> BvhBuild {
-        match self {
-            BvhBuildArg::Auto => BvhBuild::for_triangles(scene.triangles.len()),
-            BvhBuildArg::Medium => BvhBuild::Medium,
-            BvhBuildArg::Slow => BvhBuild::Slow,
+impl BenchArgs {
+    fn bvh_build_for(&self, scene: &Scene) -> BvhBuild {
+        let preset = match self.bvh_build {
+            BvhBuildArg::Auto => BvhBuild::for_triangles(scene.triangles.len()).preset,
+            BvhBuildArg::Medium => BvhPreset::Medium,
+            BvhBuildArg::Slow => BvhPreset::Slow,
+            BvhBuildArg::VerySlow => BvhPreset::VerySlow,
+        };
+        BvhBuild {
+            preset,
+            leaf_triangles: self.bvh_leaf_triangles,
         }
     }
 }
@@ -498,7 +510,7 @@ pub fn run(b: BenchArgs) -> Result<i32> {
     lines.push("|---|---|---|---|---|---|---|---|---|---|---|---|---|".into());
     for (preset, sargs) in presets {
         let scene = load_scene(&sargs)?;
-        let bvh = SceneBvh::build_with(&scene, b.bvh_build.for_scene(&scene));
+        let bvh = SceneBvh::build_with(&scene, b.bvh_build_for(&scene));
         let renderer = Renderer::with_bvh(&ctx, &scene, &bvh)?;
         let (w, h) = (a.width, a.height);
         let n = b.rays.max(1);
@@ -980,7 +992,7 @@ fn run_scaling(b: &BenchArgs, ctx: &pathregen::gpu::Context, counts: &[usize]) -
     let mut rows = Vec::new();
     for &n in counts {
         let scene = pathregen::scene::sphere_lattice(n);
-        let bvh = SceneBvh::build_with(&scene, b.bvh_build.for_scene(&scene));
+        let bvh = SceneBvh::build_with(&scene, b.bvh_build_for(&scene));
         let renderer = match Renderer::with_bvh(ctx, &scene, &bvh) {
             Ok(r) => r,
             Err(e) => {

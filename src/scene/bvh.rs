@@ -9,50 +9,100 @@ use obvhs::cwbvh::CwBvh;
 use obvhs::ray::{Ray, RayHit};
 use std::time::{Duration, Instant};
 
-/// How much build time the CWBVH spends on quality (obvhs's presets).
+/// How the CWBVH is built: an obvhs preset, which spends build time on tree quality,
+/// and the largest leaf.
 ///
-/// Measured on an H100 (docs/results/gpu/h100-wave8, two alternating rounds), `Slow`
-/// against `Medium`: PR +10.9% on the Cornell box, +7.6% on Sibenik, +5.0% on Sponza
-/// and +3-4% on the 1M and 10M-triangle lattices, for 2.1-2.5x the build time (Sibenik
-/// 58 -> 122 ms; 1M triangles 0.9 -> 2.0 s, 10M 10.7 -> 27.2 s on 16 cores; 1.3 -> 2.4 s
-/// at 1M on 2). So the default, [`BvhBuild::for_triangles`], spends it up to
-/// [`SLOW_BUILD_MAX_TRIANGLES`], where it adds at most about half a second.
+/// Measured (docs/results/gpu/h100-wave8, h200-wave9), PR Mrays/s:
+/// - `Slow` against `Medium` on an H100: +10.9% on the Cornell box, +7.6% on Sibenik,
+///   +5.0% on Sponza and +3-4% on the 1M and 10M-triangle lattices, for 2.1-2.5x the
+///   build time (1M triangles 1.3 -> 2.4 s on 2 cores).
+/// - `VerySlow` against `Slow` on an H200: +6.2% on Sponza, +1.2% on Sibenik, -0.5% on
+///   the Cornell box, for 2.3-3x the build time (on 2 cores: Sibenik 0.15 -> 0.36 s,
+///   200k triangles 0.38 -> 0.89 s, 500k 1.2 -> 3.6 s).
+/// - Leaves of at most 2 triangles: within 1% of 3; of 1: up to 37% slower.
+///
+/// So the default, [`BvhBuild::for_triangles`], takes `VerySlow` up to
+/// [`VERY_SLOW_BUILD_MAX_TRIANGLES`] and `Slow` up to [`SLOW_BUILD_MAX_TRIANGLES`],
+/// where each adds at most about half a second to a 2-core build, and `Medium` above.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum BvhBuild {
+pub struct BvhBuild {
+    pub preset: BvhPreset,
+    /// The most triangles a CWBVH leaf holds, 1 to 3 (obvhs's collapse weighs each
+    /// against the node it would save by its SAH).
+    pub leaf_triangles: u32,
+}
+
+/// obvhs's build presets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BvhPreset {
     /// obvhs `medium_build`: PLOC with a medium search and some reinsertion.
     Medium,
     /// obvhs `slow_build`: a wider PLOC search, more reinsertion, and large triangles
     /// split into several references first (a triangle may then sit in several leaves).
     Slow,
+    /// obvhs `very_slow_build`: `Slow`'s splits, reinsertion over every node, and a
+    /// medium PLOC search.
+    VerySlow,
 }
 
-/// The largest scene [`BvhBuild::for_triangles`] builds with [`BvhBuild::Slow`].
+/// The largest scene [`BvhBuild::for_triangles`] builds with [`BvhPreset::VerySlow`].
+pub const VERY_SLOW_BUILD_MAX_TRIANGLES: usize = 200_000;
+
+/// The largest scene [`BvhBuild::for_triangles`] builds with [`BvhPreset::Slow`].
 pub const SLOW_BUILD_MAX_TRIANGLES: usize = 500_000;
 
+/// The largest leaf obvhs's CWBVH allows, and the default.
+pub const MAX_LEAF_TRIANGLES: u32 = 3;
+
 impl BvhBuild {
-    /// The default for a scene of `triangles`: `Slow` up to
-    /// [`SLOW_BUILD_MAX_TRIANGLES`], `Medium` above, where its build time would delay
-    /// the first image by seconds for a few percent.
-    pub fn for_triangles(triangles: usize) -> Self {
-        if triangles <= SLOW_BUILD_MAX_TRIANGLES {
-            BvhBuild::Slow
-        } else {
-            BvhBuild::Medium
+    pub const MEDIUM: BvhBuild = BvhBuild::new(BvhPreset::Medium);
+    pub const SLOW: BvhBuild = BvhBuild::new(BvhPreset::Slow);
+
+    /// `preset` with leaves of up to [`MAX_LEAF_TRIANGLES`].
+    pub const fn new(preset: BvhPreset) -> Self {
+        BvhBuild {
+            preset,
+            leaf_triangles: MAX_LEAF_TRIANGLES,
         }
     }
 
-    pub fn name(self) -> &'static str {
-        match self {
-            BvhBuild::Medium => "medium",
-            BvhBuild::Slow => "slow",
+    /// The default for a scene of `triangles`: `VerySlow` up to
+    /// [`VERY_SLOW_BUILD_MAX_TRIANGLES`], `Slow` up to [`SLOW_BUILD_MAX_TRIANGLES`] and
+    /// `Medium` above, where a slower build would delay the first image by seconds for a
+    /// few percent.
+    pub fn for_triangles(triangles: usize) -> Self {
+        let preset = if triangles <= VERY_SLOW_BUILD_MAX_TRIANGLES {
+            BvhPreset::VerySlow
+        } else if triangles <= SLOW_BUILD_MAX_TRIANGLES {
+            BvhPreset::Slow
+        } else {
+            BvhPreset::Medium
+        };
+        BvhBuild::new(preset)
+    }
+
+    /// The preset's name, with the leaf size where it is not the default.
+    pub fn name(self) -> String {
+        let preset = match self.preset {
+            BvhPreset::Medium => "medium",
+            BvhPreset::Slow => "slow",
+            BvhPreset::VerySlow => "very-slow",
+        };
+        if self.leaf_triangles == MAX_LEAF_TRIANGLES {
+            preset.to_string()
+        } else {
+            format!("{preset}/leaf{}", self.leaf_triangles)
         }
     }
 
     fn params(self) -> obvhs::BvhBuildParams {
-        match self {
-            BvhBuild::Medium => obvhs::BvhBuildParams::medium_build(),
-            BvhBuild::Slow => obvhs::BvhBuildParams::slow_build(),
-        }
+        let mut params = match self.preset {
+            BvhPreset::Medium => obvhs::BvhBuildParams::medium_build(),
+            BvhPreset::Slow => obvhs::BvhBuildParams::slow_build(),
+            BvhPreset::VerySlow => obvhs::BvhBuildParams::very_slow_build(),
+        };
+        params.max_prims_per_leaf = self.leaf_triangles.clamp(1, MAX_LEAF_TRIANGLES);
+        params
     }
 }
 
@@ -60,7 +110,7 @@ impl BvhBuild {
 pub struct SceneBvh {
     pub cwbvh: CwBvh,
     /// `order[slot]` is the scene triangle at BVH primitive slot `slot`. A split build
-    /// (`BvhBuild::Slow`) can give one triangle several slots.
+    /// (`BvhPreset::Slow`) can give one triangle several slots.
     pub order: Vec<u32>,
     /// Triangle positions in BVH order (what the GPU reads).
     pub positions: Vec<[Vec3; 3]>,
@@ -309,7 +359,7 @@ mod tests {
     /// triangle, and finds what the default build finds: the same closest distance for
     /// every ray, to the bit, on the same triangle or on one hit at that distance too.
     #[test]
-    fn a_split_build_references_every_triangle_and_finds_the_same_hits() {
+    fn every_build_references_every_triangle_keeps_its_leaf_size_and_finds_the_same_hits() {
         // The lattice's walls are axis-aligned: thin slivers across the box are what
         // a split build splits.
         let lattice = crate::scene::sphere_lattice(5000);
@@ -325,19 +375,49 @@ mod tests {
             triangles.push(t);
         }
         let scene = Scene::new("slivers", triangles, lattice.materials.clone(), None);
-        let medium = SceneBvh::build_with(&scene, BvhBuild::Medium);
-        let split = SceneBvh::build_with(&scene, BvhBuild::Slow);
+        let medium = SceneBvh::build_with(&scene, BvhBuild::MEDIUM);
         assert_eq!(medium.order.len(), scene.triangles.len());
+        let builds = [
+            BvhBuild::SLOW,
+            BvhBuild::new(BvhPreset::VerySlow),
+            BvhBuild {
+                preset: BvhPreset::Slow,
+                leaf_triangles: 2,
+            },
+            BvhBuild {
+                preset: BvhPreset::VerySlow,
+                leaf_triangles: 1,
+            },
+        ];
+        for build in builds {
+            check_build_against(&scene, &medium, build);
+        }
+    }
+
+    /// `build` (a split build) references every triangle of `scene`, keeps its leaves
+    /// within its size, and finds, bit for bit, the closest distances `medium` finds.
+    fn check_build_against(scene: &Scene, medium: &SceneBvh, build: BvhBuild) {
+        let split = SceneBvh::build_with(scene, build);
+        let name = build.name();
+        for node in split.nodes() {
+            for c in (0..8).filter(|&c| !node.is_child_empty(c) && node.is_leaf(c)) {
+                let (_, count) = node.child_primitives(c);
+                assert!(count <= build.leaf_triangles, "{name}: a leaf of {count}");
+            }
+        }
         assert!(
             split.order.len() > scene.triangles.len(),
-            "nothing was split: a weak test"
+            "{name}: nothing was split: a weak test"
         );
         let mut seen = vec![false; scene.triangles.len()];
         for (slot, &t) in split.order.iter().enumerate() {
             seen[t as usize] = true;
             assert_eq!(split.positions[slot], scene.triangles[t as usize].positions);
         }
-        assert!(seen.iter().all(|&s| s), "a triangle lost its reference");
+        assert!(
+            seen.iter().all(|&s| s),
+            "{name}: a triangle lost its reference"
+        );
         let (lo, hi) = scene.bounds();
         let mut rng = crate::scene::Lcg(1);
         let mut next = || rng.next_f32();
@@ -351,7 +431,11 @@ mod tests {
                 (None, None) => {}
                 (Some((ta, ia)), Some((tb, ib))) => {
                     hits += 1;
-                    assert_eq!(ta.to_bits(), tb.to_bits(), "ray {o} {d}: {ta} against {tb}");
+                    assert_eq!(
+                        ta.to_bits(),
+                        tb.to_bits(),
+                        "{name}: ray {o} {d}: {ta} against {tb}"
+                    );
                     if ia != ib {
                         let w = WatertightRay::new(o, d);
                         let positions = scene.triangles[ia as usize].positions;
@@ -361,9 +445,9 @@ mod tests {
                         );
                     }
                 }
-                _ => panic!("ray {o} {d}: {a:?} against {b:?}"),
+                _ => panic!("{name}: ray {o} {d}: {a:?} against {b:?}"),
             }
         }
-        assert!(hits > 3000, "only {hits} hits");
+        assert!(hits > 3000, "{name}: only {hits} hits");
     }
 }

@@ -12,7 +12,7 @@ mod gltf_loader;
 mod gltf_textures;
 
 pub use builtin::cornell_box;
-pub use bvh::{BvhBuild, BvhStats, SceneBvh};
+pub use bvh::{BvhBuild, BvhPreset, BvhStats, SceneBvh, MAX_LEAF_TRIANGLES};
 pub use camera::{Camera, Projection, SceneCamera};
 pub use emitters::{
     direction_to_uv, luminance, srgb_to_linear, uv_to_direction, Environment,
