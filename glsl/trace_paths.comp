@@ -59,11 +59,15 @@ bool reuses_primary_hit() {
 }
 
 // A lane keeps in registers only what every bounce reads (the ray, throughput, path
-// radiance, bsdf pdf, random state, depth, flags and job). What a bounce seldom
-// touches, the primary-hit cache, the lane's radiance sum and its path counts, stays in
-// its PATH_STATES slot and is read and written there.
+// radiance, bsdf pdf, random state, depth, flags and job): the megakernels then take
+// 80-96 registers, not 125-128 (docs/results/gpu/h200-wave9). What a bounce seldom
+// touches stays in the lane's PATH_STATES slot and is read and written there: the
+// primary-hit cache and, under primary-hit reuse, the lane's radiance sum and path
+// count (its sample's weight); profiling, its restarts. The slot's segment count, and
+// its path count without reuse, are not kept: the dispatch's counters hold the totals.
 uint state_slot;
-// The lane's paths, segments and restarts in this dispatch, added to its slot at the end.
+// This bounce's paths ended, their segments, and restarts (with camera_rays ...
+// nonfinite_paths of path_tracing.glsl), until fold_counts sums them.
 uint lane_paths = 0u;
 uint lane_segments = 0u;
 uint lane_restarts = 0u;
@@ -92,9 +96,29 @@ void store_path_state(uint slot, PathState s) {
     path_states[slot].depth = s.depth;
     path_states[slot].flags = s.flags;
     path_states[slot].job = s.job;
-    path_states[slot].paths_completed += lane_paths;
-    path_states[slot].segments_completed += lane_segments;
-    path_states[slot].restarts += lane_restarts;
+}
+
+// Each bounce's counts are summed over the subgroup at once, in uniform control flow,
+// so that no lane carries counters through the next bounce's traversals: 2-3% more
+// rays/s on Sibenik and Sponza, and 80 registers for Sibenik's regeneration pipeline
+// (96 before; h200-wave9 run 4). A lane has at most one event of each kind a bounce (one
+// segment, shadow ray, path end, restart), so a ballot counts them.
+uvec4 subgroup_counts = uvec4(0u);   // camera, extension and shadow rays, paths
+uvec3 subgroup_counts2 = uvec3(0u);  // segments, restarts, non-finite paths
+void fold_counts() {
+    subgroup_counts += uvec4(subgroupBallotBitCount(subgroupBallot(camera_rays != 0u)),
+                             subgroupBallotBitCount(subgroupBallot(extension_rays != 0u)),
+                             subgroupBallotBitCount(subgroupBallot(shadow_rays != 0u)),
+                             subgroupBallotBitCount(subgroupBallot(lane_paths != 0u)));
+    subgroup_counts2 += uvec3(subgroupAdd(lane_segments), subgroupBallotBitCount(subgroupBallot(lane_restarts != 0u)),
+                              subgroupBallotBitCount(subgroupBallot(nonfinite_paths != 0u)));
+    camera_rays = 0u;
+    extension_rays = 0u;
+    shadow_rays = 0u;
+    lane_paths = 0u;
+    lane_segments = 0u;
+    lane_restarts = 0u;
+    nonfinite_paths = 0u;
 }
 
 void end_path(inout PathState s) {
@@ -103,7 +127,9 @@ void end_path(inout PathState s) {
     lane_segments += s.depth;
     s.flags &= ~PATH_ALIVE;
     if (reuses_primary_hit()) {
-        path_states[state_slot].lane_radiance += radiance;  // written once per lane at the batch's end
+        // Written once per lane at the batch's end.
+        path_states[state_slot].lane_radiance += radiance;
+        path_states[state_slot].paths_completed += 1u;
     } else {
         sample_results[s.job] = SampleResult(radiance, 1u);
     }
@@ -135,6 +161,9 @@ void regenerate_path(inout PathState s, bool ended) {
         if (ended) {
             if (job < job_count()) {
                 lane_restarts += 1u;
+#ifdef PROFILE
+                path_states[state_slot].restarts += 1u;
+#endif
                 start_job(s, job);
             } else {
                 pool_drained = true;
@@ -149,6 +178,9 @@ void regenerate_path(inout PathState s, bool ended) {
         return;
     }
     lane_restarts += 1u;
+#ifdef PROFILE
+    path_states[state_slot].restarts += 1u;
+#endif
     if ((s.flags & PATH_HAS_PRIMARY) == 0u) {
         start_camera_path(s);
         return;
@@ -262,6 +294,7 @@ void main() {
         if (ALLOW_REGENERATION) {
             regenerate_path(s, lane_active && (s.flags & PATH_ALIVE) == 0u);
         }
+        fold_counts();
         // Once the pool is empty, lanes would only idle as their paths end: the
         // subgroup leaves the regeneration phase and the closing phase (§3.3) finishes
         // its paths, so the regeneration dispatch keeps its lanes busy.
@@ -280,7 +313,7 @@ void main() {
             // a sample (ratio of sums, the paper's), or with DISPATCH_LANE_MEAN the lane
             // contributes the mean of its paths with weight one.
             if (reuses_primary_hit() && lane < job_count()) {
-                uint paths = path_states[lane].paths_completed + lane_paths;
+                uint paths = path_states[lane].paths_completed;
                 vec3 lane_radiance = path_states[lane].lane_radiance;
                 SampleResult r;
                 if ((dispatch.flags & DISPATCH_LANE_MEAN) != 0u && paths > 0u) {
@@ -293,15 +326,16 @@ void main() {
                 sample_results[s.job] = r;
             }
 #ifdef PROFILE
-            uint restarts = path_states[lane].restarts + lane_restarts;
+            uint restarts = path_states[lane].restarts;
             atomicAdd(restart_histogram[min(restarts, uint(PROFILE_RESTART_BINS) - 1u)], 1u);
 #endif
         }
         store_path_state(lane, s);
     }
 
-    uvec4 a = subgroupAdd(uvec4(camera_rays, extension_rays, shadow_rays, lane_paths));
-    uvec4 b = subgroupAdd(uvec4(lane_segments, lane_restarts, nonfinite_paths, 0u));
+    fold_counts();
+    uvec4 a = subgroup_counts;
+    uvec4 b = uvec4(subgroup_counts2, 0u);
     if (subgroupElect()) {
         atomicAdd(counters.camera_rays, a.x);
         atomicAdd(counters.extension_rays, a.y);

@@ -129,6 +129,24 @@ fn pr_renders_exactly_the_samples_of_no() {
         assert_eq!(st_pr.samples_per_pixel, 7);
         assert_eq!(st_pr.paths_completed, 40 * 24 * 7, "one path per sample");
         assert_eq!(st_no.paths_completed, st_pr.paths_completed);
+        // The same paths: the same rays, and each path's segments are the rays it traced
+        // (the megakernel sums its counts over a subgroup each bounce).
+        for st in [&st_no, &st_pr] {
+            assert_eq!(
+                st.camera_rays, st.paths_completed,
+                "Tr {tr}: a camera ray a path"
+            );
+            assert_eq!(
+                st.path_segments,
+                st.camera_rays + st.extension_rays,
+                "Tr {tr}"
+            );
+        }
+        assert_eq!(
+            (st_pr.extension_rays, st_pr.shadow_rays),
+            (st_no.extension_rays, st_no.shadow_rays),
+            "Tr {tr}"
+        );
         assert_eq!(img_no, img_pr, "Tr {tr}: PR and NO differ");
     }
     // Passes of 3 + 4 samples equal one of 7.

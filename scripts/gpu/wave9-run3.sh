@@ -1,11 +1,13 @@
 #!/bin/bash
 # One call (#13): what lands (final: the megakernel's live state cut, the BVH preset by
-# scene size) against base (97cbc78, the kernels of 71180b4). bench in two alternating
+# scene size) against base (97cbc78, the kernels of 71180b4), and fold (final with
+# PATHREGEN_GLSL_DEFINES=FOLD_COUNTS: each bounce's ray and path counts summed over the
+# subgroup at once, not carried per lane). bench in two alternating
 # rounds (kernel stats in the first, refilling lanes in the second), Table 1 with each,
 # then final's scaling scenes: 200k triangles with slow and very-slow, and 1M / 10M with
-# the default. Binaries: .gpu/binz/{base,final}.gz.
+# the default. Binaries: .gpu/binz/{base,final,fold}.gz.
 #   bash scripts/gpu/wave9-run3.sh     carry: .gl, .gpu
-W=/tmp/w3; BINS="base final"
+W=/tmp/w3; BINS="base final fold"
 . scripts/gpu/common.sh
 gpu_setup
 gpu_bench_rounds

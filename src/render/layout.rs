@@ -234,7 +234,8 @@ pub struct PathState {
     pub throughput: [f32; 3],
     /// Radiance gathered by the current path so far.
     pub path_radiance: [f32; 3],
-    /// Sum of the radiance of this lane's completed paths in this pass.
+    /// Sum of the radiance of this lane's completed paths in this pass (kept under
+    /// primary-hit reuse).
     pub lane_radiance: [f32; 3],
     /// Camera ray of this lane's pixel sample and its first hit, reused when a path
     /// is regenerated (§3.2).
@@ -250,6 +251,9 @@ pub struct PathState {
     pub rng: u32,
     /// Segments the current path has traced.
     pub depth: u32,
+    /// The lane's completed paths, segments and restarts. The megakernel keeps in the
+    /// slot only what it reads back: paths under primary-hit reuse (the lane's sample
+    /// weight) and restarts when profiling (trace_paths.comp).
     pub paths_completed: u32,
     pub segments_completed: u32,
     pub restarts: u32,
