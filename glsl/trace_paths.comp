@@ -59,12 +59,13 @@ bool reuses_primary_hit() {
 }
 
 // A lane keeps in registers only what every bounce reads (the ray, throughput, path
-// radiance, bsdf pdf, random state, depth, flags and job): the megakernels then take
-// 80-96 registers, not 125-128 (docs/results/gpu/h200-wave9). What a bounce seldom
-// touches stays in the lane's PATH_STATES slot and is read and written there: the
-// primary-hit cache and, under primary-hit reuse, the lane's radiance sum and path
-// count (its sample's weight); profiling, its restarts. The slot's segment count, and
-// its path count without reuse, are not kept: the dispatch's counters hold the totals.
+// radiance, bsdf pdf, random state, depth, flags and job): with fold_counts below,
+// the megakernels take 80 registers, not 125-128 (docs/results/gpu/h200-wave9). What
+// a bounce seldom touches stays in the lane's PATH_STATES slot and is read and written
+// there: the primary-hit cache and, under primary-hit reuse, the lane's radiance sum
+// and path count (its sample's weight); profiling, its restarts. The slot's segment
+// count, and its path count without reuse, are not kept: the dispatch's counters hold
+// the totals.
 uint state_slot;
 // This bounce's paths ended, their segments, and restarts (with camera_rays ...
 // nonfinite_paths of path_tracing.glsl), until fold_counts sums them.
