@@ -16,23 +16,24 @@ gpu_setup() {
 # Packs the results so far into $OUT/results.tar.gz (a call returns few files).
 gpu_pack() { (cd $W && tar czf $OUT/results.tar.gz res); }
 
-# bench on the three shared scenes with each of BINS in two alternating rounds: kernel
-# statistics in the first, refilling lanes in the second.
+# bench on the three shared scenes with each of BINS in ROUNDS (2) alternating rounds:
+# kernel statistics in the first, BENCH_ROUND2 in the others (default: refilling lanes;
+# set it empty for none). BENCH_TIMEOUT: seconds a bench may take (100).
 gpu_bench_rounds() {
   local r b ks
-  for r in 1 2; do for b in $BINS; do
-    ks="--persistent-lanes 135168"; [ $r = 1 ] && ks="--kernel-stats"
-    timeout 100 $W/$b bench --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --time 0.5 $ks --json $R/bench-$b-$r.json > $R/bench-$b-$r.md 2>&1
+  for r in $(seq ${ROUNDS:-2}); do for b in $BINS; do
+    ks=${BENCH_ROUND2---persistent-lanes 135168}; [ $r = 1 ] && ks="--kernel-stats"
+    timeout ${BENCH_TIMEOUT:-100} $W/$b bench --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --time 0.5 $ks --json $R/bench-$b-$r.json > $R/bench-$b-$r.md 2>&1
     echo "$b $r rc $?" >> $OUT/ab.txt
     grep -E "^\| (cornell|sibenik|sponza)" $R/bench-$b-$r.md | sed "s/^/$b r$r /" >> $OUT/ab.txt
     grep -E "Register Count" $R/bench-$b-$r.md | sed "s/^/$b /" >> $OUT/kernel-stats.txt
   done; gpu_pack; done
 }
 
-# Table 1 on the three shared scenes with each of BINS.
+# Table 1 on the three shared scenes with each of BINS (TABLE1_TIMEOUT: 100 s each).
 gpu_table1() {
   local b; for b in $BINS; do
-    timeout 100 $W/$b table1 --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --markdown $R/table1-$b.md > $R/table1-$b.out 2>&1; echo "table1 $b rc $?"
+    timeout ${TABLE1_TIMEOUT:-100} $W/$b table1 --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --markdown $R/table1-$b.md > $R/table1-$b.out 2>&1; echo "table1 $b rc $?"
   done; gpu_pack
 }
 
@@ -44,6 +45,6 @@ gpu_summary() {
   echo "=== bin round | scene | tris | shading | BVH ms | primary | diffuse | random | NO | PR"
   grep -v " rc " $OUT/ab.txt | sed -E 's/\| [a-z +,]*(textures|specular|lambert)[a-z +,]* \|/|/' | cut -d'|' -f1-10 | cut -c1-150
   grep rc $OUT/ab.txt | tr '\n' ' '; echo
-  for b in $BINS; do grep -E "^\| [a-z-]+ \| (primary|diffuse|random) \|" $R/bench-$b-2.md | sed "s/^/$b refill /"; done
+  for b in $BINS; do grep -E "^\| [a-z-]+ \| (primary|diffuse|random) \|" $R/bench-$b-2.md 2>/dev/null | sed "s/^/$b refill /"; done
   grep -E "regenerate_paths|close_paths" $OUT/kernel-stats.txt | sed -E 's/, Binary Size [0-9]+, Stack Size 0//; s/, Local Memory Size ([0-9]+)/ local \1/; s/Shared Memory Size/smem/' | cut -c1-150
 }
