@@ -698,7 +698,7 @@ pub fn run(b: BenchArgs) -> Result<i32> {
             scene.triangles.len(),
             renderer.features,
             bvh.stats.build_time.as_secs_f64() * 1e3,
-            bvh.stats.quality.name(),
+            bvh.stats.build.name(),
             rays_cell(&primary),
             if diffuse.is_null() {
                 "-".into()
@@ -726,7 +726,7 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         results.push(json!({
             "scene": preset.name, "triangles": scene.triangles.len(), "bvh_nodes": bvh.stats.nodes, "bvh_depth": bvh.stats.depth, "bvh_stack_entries": bvh.stats.stack_entries,
             "bvh_build_ms": bvh.stats.build_time.as_secs_f64() * 1e3,
-            "bvh_build": bvh.stats.quality.name(), "bvh_references": bvh.stats.references,
+            "bvh_build": bvh.stats.build.name(), "bvh_references": bvh.stats.references,
             "shading": renderer.features.to_string(),
             "primary": primary, "diffuse": diffuse, "random": random, "driver_rt": driver_rt,
             "persistent": persistent_json,
@@ -1000,7 +1000,7 @@ fn run_scaling(b: &BenchArgs, ctx: &pathregen::gpu::Context, counts: &[usize]) -
                     "| {} | {:.2} {} | {} | - | does not fit: {e} | - | - |",
                     scene.triangles.len(),
                     bvh.stats.build_time.as_secs_f64(),
-                    bvh.stats.quality.name(),
+                    bvh.stats.build.name(),
                     bvh.stats.nodes
                 ));
                 continue;
@@ -1023,7 +1023,7 @@ fn run_scaling(b: &BenchArgs, ctx: &pathregen::gpu::Context, counts: &[usize]) -
             "| {} | {:.2} {} | {} | {:.1} | {} | {:.1} | {:.2} |",
             scene.triangles.len(),
             bvh.stats.build_time.as_secs_f64(),
-            bvh.stats.quality.name(),
+            bvh.stats.build.name(),
             bvh.stats.nodes,
             mib,
             rays_cell(&random),

@@ -245,7 +245,7 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         bvh.nodes,
         bvh.triangles,
         bvh.references,
-        bvh.quality.name(),
+        bvh.build.name(),
         bvh.build_time.as_secs_f64() * 1e3
     );
 

@@ -119,8 +119,8 @@ pub struct SceneBvh {
 
 #[derive(Clone, Copy, Debug)]
 pub struct BvhStats {
-    /// The builder's quality it was built with.
-    pub quality: BvhBuild,
+    /// How it was built.
+    pub build: BvhBuild,
     pub build_time: Duration,
     pub nodes: usize,
     pub triangles: usize,
@@ -159,12 +159,12 @@ fn levels(nodes: &[CwBvhNode]) -> Vec<(u32, u32)> {
 }
 
 impl SceneBvh {
-    /// Builds the CWBVH of the scene's triangles at the default quality for its size.
+    /// Builds the CWBVH of the scene's triangles with the default build for its size.
     pub fn build(scene: &Scene) -> Self {
         Self::build_with(scene, BvhBuild::for_triangles(scene.triangles.len()))
     }
 
-    pub fn build_with(scene: &Scene, quality: BvhBuild) -> Self {
+    pub fn build_with(scene: &Scene, build: BvhBuild) -> Self {
         let start = Instant::now();
         let tris: Vec<obvhs::triangle::Triangle> = scene
             .triangles
@@ -179,7 +179,7 @@ impl SceneBvh {
             CwBvh::default()
         } else {
             let mut core = Duration::ZERO;
-            obvhs::cwbvh::builder::build_cwbvh_from_tris(&tris, quality.params(), &mut core)
+            obvhs::cwbvh::builder::build_cwbvh_from_tris(&tris, build.params(), &mut core)
         };
         let order = cwbvh.primitive_indices.clone();
         let positions = order
@@ -189,7 +189,7 @@ impl SceneBvh {
         let levels = levels(&cwbvh.nodes);
         let stats = BvhStats {
             build_time: start.elapsed(),
-            quality,
+            build,
             nodes: cwbvh.nodes.len(),
             triangles: tris.len(),
             references: order.len(),
