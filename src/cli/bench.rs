@@ -54,6 +54,9 @@ pub struct SuiteArgs {
     /// cornell-box-mcguire); default: all. An unknown or missing scene is an error.
     #[arg(long, value_delimiter = ',', value_name = "NAMES")]
     pub scenes: Option<Vec<String>>,
+    /// Lanes of a megakernel batch (NO, PR) [default: by mode and device].
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub lanes: Option<u64>,
 }
 
 impl SuiteArgs {
@@ -79,6 +82,10 @@ pub struct BenchArgs {
     /// Write all figures as JSON.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// Bounces of the PR regeneration phase (§3.1), as `render --tr`.
+    #[arg(long, default_value_t = RenderSettings::default().tr,
+          value_parser = clap::value_parser!(u32).range(1..))]
+    pub tr: u32,
     /// Rays traced by each measured traversal dispatch (enough to fill a large GPU many
     /// times over, so launch and tail do not dominate).
     #[arg(long, default_value_t = 1 << 23)]
@@ -506,6 +513,13 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         "traversal: {} rays a dispatch, {} repeats after {} s of warm-up (Mrays/s at the fastest / the median)",
         b.rays, b.repeats, rep.warm_up.as_secs_f64()
     ));
+    lines.push(format!(
+        "path tracers: {} spp, Tr = {}, lanes {}",
+        spp,
+        b.tr,
+        a.lanes
+            .map_or("by mode and device".to_string(), |l| l.to_string())
+    ));
     lines.push("| scene | tris | shading | BVH build ms | primary Mrays/s | diffuse Mrays/s | random Mrays/s | NO Mrays/s | PR Mrays/s | PR/NO | NO regen/close ms | PR regen/close ms | equal-time RMSE NO / PR |".into());
     lines.push("|---|---|---|---|---|---|---|---|---|---|---|---|---|".into());
     for (preset, sargs) in presets {
@@ -630,6 +644,7 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         let mut modes = Vec::new();
         for mode in [Mode::No, Mode::Pr] {
             modes.push(measure_mode(
+                &b,
                 &renderer,
                 &scene,
                 mode,
@@ -640,7 +655,7 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         // The same PR render with every shading feature compiled in.
         let all_features = if b.all_features {
             let all = Renderer::with_features(&ctx, &scene, &bvh, ShadingFeatures::ALL)?;
-            let st = measure_mode(&all, &scene, Mode::Pr, (w, h, spp), rep.warm_up)?;
+            let st = measure_mode(&b, &all, &scene, Mode::Pr, (w, h, spp), rep.warm_up)?;
             lines.push(format!(
                 "{}: PR {:.2} Mrays/s specialized ({}) vs {:.2} all features",
                 preset.name,
@@ -961,6 +976,7 @@ fn driver_rt_report(
 
 /// NO or PR at `spp` after a one-pass warm-up.
 fn measure_mode(
+    b: &BenchArgs,
     renderer: &Renderer,
     scene: &Scene,
     mode: Mode,
@@ -971,6 +987,8 @@ fn measure_mode(
         mode,
         width: w,
         height: h,
+        tr: b.tr,
+        lanes: b.common.lanes,
         ..Default::default()
     };
     Ok(renderer.render_warm(&s, &scene.camera, spp, warm_up)?)
@@ -1012,6 +1030,7 @@ fn run_scaling(b: &BenchArgs, ctx: &pathregen::gpu::Context, counts: &[usize]) -
         let mib = renderer.scene_bytes() as f64 / 1048576.0;
         let (random, _) = time_rays(&renderer, &random_rays(&scene, b.rays.max(1)), rep)?;
         let pr = measure_mode(
+            b,
             &renderer,
             &scene,
             Mode::Pr,

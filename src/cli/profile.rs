@@ -331,6 +331,7 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
                     tr: t.tr,
                     c: t.c,
                     reuse_primary: t.reuse_primary && !bdpt,
+                    lanes: a.lanes,
                     ..Default::default()
                 };
                 // Unprofiled for the throughput (after the warm-up), profiled (one

@@ -138,6 +138,10 @@ pub struct RenderArgs {
     /// Lane-bounces per dispatch (default by device: 2^24 GPU, 2^20 CPU).
     #[arg(long)]
     pub dispatch_budget: Option<u64>,
+    /// Lanes of one batch of the megakernels (NO, PR, BDPT) [default: by mode and
+    /// device].
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub lanes: Option<u64>,
     #[command(flatten)]
     pub filter: FilterArgs,
     #[command(flatten)]
@@ -224,6 +228,7 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         bdpt_debug: None,
         profile: false,
         dispatch_budget: a.dispatch_budget,
+        lanes: a.lanes,
         normalization: match a.normalize {
             NormalizeArg::Pixel => pathregen::render::Normalization::Pixel,
             NormalizeArg::Lane => pathregen::render::Normalization::Lane,

@@ -245,6 +245,10 @@ impl<'r, 'c> Session<'r, 'c> {
             (true, false) => CPU_LANES_NO,
             (false, true) => GPU_LANES_PR,
             (false, false) => GPU_LANES_NO,
+        };
+        let lane_cap = match settings.lanes {
+            Some(lanes) if !is_wavefront => lanes.max(1),
+            _ => lane_cap,
         }
         .min(max_lanes);
         // NO and reuse give each lane one job; the pool holds many jobs per lane.

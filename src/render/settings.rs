@@ -115,6 +115,9 @@ pub struct RenderSettings {
     /// Lane-bounces per dispatch (lanes x bounces); `None` picks by device type so a
     /// dispatch stays well under a watchdog (tens of ms on a GPU, < 2 s on lavapipe).
     pub dispatch_budget: Option<u64>,
+    /// Lanes of one batch (path state slots the megakernels run); `None` picks by mode
+    /// and device. Megakernel modes only: the wavefront sizes its own path slots.
+    pub lanes: Option<u64>,
     /// How primary-hit reuse normalizes a pixel (docs/estimator.md).
     pub normalization: Normalization,
     /// Index of every pixel's first sample: a render of samples `first_sample ..
@@ -149,6 +152,7 @@ impl Default for RenderSettings {
             bdpt_debug: None,
             profile: false,
             dispatch_budget: None,
+            lanes: None,
             normalization: Normalization::Pixel,
             first_sample: 0,
             debug_stall: false,
