@@ -8,8 +8,15 @@
 
 #include "layout.glsl"
 
-// Next job to hand out; the host sets it to the lane count before a batch.
-layout(scalar, set = 0, binding = BINDING_SAMPLE_POOL) buffer SamplePool { uint next_job; };
+// Next job to hand out: the host sets it before a batch, to the lane count where lane i
+// starts with job i, else to 0. With DISPATCH_RESIDENT_LANES (trace_paths.comp), the
+// subgroups that have left the batch's first dispatch, and the lanes that started a path
+// in it (both 0 at the start).
+layout(scalar, set = 0, binding = BINDING_SAMPLE_POOL) buffer SamplePool {
+    uint next_job;
+    uint first_dispatch_exits;
+    uint resident_lanes;
+};
 
 // The pool's next jobs for the lanes that `wants` one: one atomic per subgroup, each
 // lane's job by the ballot's prefix count (the lanes' order), where an atomic per lane

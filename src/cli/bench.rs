@@ -57,6 +57,10 @@ pub struct SuiteArgs {
     /// Lanes of a megakernel batch (NO, PR) [default: by mode and device].
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub lanes: Option<u64>,
+    /// PR: whether only the lanes the GPU runs at once start paths (true or false)
+    /// [default: false].
+    #[arg(long, value_name = "BOOL")]
+    pub resident_lanes: Option<bool>,
 }
 
 impl SuiteArgs {
@@ -514,11 +518,13 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         b.rays, b.repeats, rep.warm_up.as_secs_f64()
     ));
     lines.push(format!(
-        "path tracers: {} spp, Tr = {}, lanes {}",
+        "path tracers: {} spp, Tr = {}, lanes {}, resident lanes only: {}",
         spp,
         b.tr,
         a.lanes
-            .map_or("by mode and device".to_string(), |l| l.to_string())
+            .map_or("by mode and device".to_string(), |l| l.to_string()),
+        a.resident_lanes
+            .map_or("by device".to_string(), |r| r.to_string())
     ));
     lines.push("| scene | tris | shading | BVH build ms | primary Mrays/s | diffuse Mrays/s | random Mrays/s | NO Mrays/s | PR Mrays/s | PR/NO | NO regen/close ms | PR regen/close ms | equal-time RMSE NO / PR |".into());
     lines.push("|---|---|---|---|---|---|---|---|---|---|---|---|---|".into());
@@ -736,6 +742,7 @@ pub fn run(b: BenchArgs) -> Result<i32> {
                 "gpu_ms": st.gpu_ms().iter().map(|(n, v)| json!({"name": n, "ms": v})).collect::<Vec<_>>(),
                 "paths_completed": st.paths_completed, "mean_path_length": st.mean_path_length(),
                 "dispatches": st.dispatches, "max_dispatch_ms": st.max_dispatch_ms, "spp": st.passes,
+                "resident_lanes": st.resident_lanes,
             })
         };
         results.push(json!({
@@ -989,6 +996,7 @@ fn measure_mode(
         height: h,
         tr: b.tr,
         lanes: b.common.lanes,
+        resident_lanes: b.common.resident_lanes,
         ..Default::default()
     };
     Ok(renderer.render_warm(&s, &scene.camera, spp, warm_up)?)

@@ -229,6 +229,7 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         profile: false,
         dispatch_budget: a.dispatch_budget,
         lanes: a.lanes,
+        resident_lanes: None,
         normalization: match a.normalize {
             NormalizeArg::Pixel => pathregen::render::Normalization::Pixel,
             NormalizeArg::Lane => pathregen::render::Normalization::Lane,

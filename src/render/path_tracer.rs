@@ -101,6 +101,9 @@ pub struct Session<'r, 'c> {
     film: Buffer,
     lane_cap: u32,
     slot_cap: u32,
+    /// PR drawing from the pool: only the lanes the GPU runs at once start paths
+    /// (RenderSettings::resident_lanes).
+    resident_lanes: bool,
     budget: u64,
     /// The most bounces of one dispatch (CPU_MAX_DISPATCH_BOUNCES on CPU devices).
     max_dispatch_bounces: u32,
@@ -144,8 +147,8 @@ impl<'r> Tracer<'r> {
         scopes: (Scope, Scope),
         accumulates: bool,
     ) -> Result<Self, RenderError> {
-        let pool = ctx.create_buffer("job pool", 4)?;
-        let pool_readback = ctx.create_readback("job pool (readback)", 4)?;
+        let pool = ctx.create_buffer("job pool", SAMPLE_POOL_BYTES)?;
+        let pool_readback = ctx.create_readback("job pool (readback)", SAMPLE_POOL_BYTES)?;
         let mut bindings = bindings.to_vec();
         bindings.push((b::SAMPLE_POOL, &pool));
         // The regeneration and closing pipelines have identically defined set layouts,
@@ -179,7 +182,21 @@ struct Dispatcher<'r, 'c> {
     /// until released, recorded once before the first batch's last dispatch.
     stall: Option<&'r Kernel>,
     stall_pending: bool,
+    /// Lanes the GPU ran at once in the first RESIDENT_LANES dispatch, once measured.
+    resident_lanes: Option<u32>,
 }
+
+/// The job pool's words (glsl/job_pool.glsl `SamplePool`) after a dispatch.
+#[derive(Clone, Copy, Debug)]
+struct PoolWords {
+    /// Jobs handed out, counting takes past the pool's end.
+    next_job: u32,
+    /// Lanes that started a path in a RESIDENT_LANES dispatch.
+    resident_lanes: u32,
+}
+
+/// Bytes of glsl/job_pool.glsl's `SamplePool`: three words.
+pub(super) const SAMPLE_POOL_BYTES: u64 = 12;
 
 /// How one batch runs through a [`Tracer`].
 #[derive(Clone, Copy, Debug)]
@@ -191,6 +208,8 @@ struct PhasePlan {
     /// Under primary-hit reuse: the regeneration phase's bounces.
     reuse_bounces: Option<u32>,
     lane_mean: bool,
+    /// Only the lanes the GPU runs at once start paths (dispatch_flag::RESIDENT_LANES).
+    resident_lanes: bool,
 }
 
 impl<'r, 'c> Session<'r, 'c> {
@@ -440,11 +459,15 @@ impl<'r, 'c> Session<'r, 'c> {
                 profile_data: ProfileData::default(),
                 stall,
                 stall_pending: stall.is_some(),
+                resident_lanes: None,
             },
             _buffers: vec![frame, states, results],
             film,
             lane_cap: lane_cap as u32,
             slot_cap: slot_cap as u32,
+            resident_lanes: settings.mode == Mode::Pr
+                && !reuse
+                && settings.resident_lanes.unwrap_or(false),
             budget,
             max_dispatch_bounces: if info.is_cpu {
                 CPU_MAX_DISPATCH_BOUNCES
@@ -484,9 +507,18 @@ impl<'r, 'c> Session<'r, 'c> {
     }
 
     /// How the next pass is cut, adding at most `max_samples` samples per pixel.
+    /// Lanes that run a batch's paths: the lane cap, or under `resident_lanes` the lanes
+    /// the GPU ran at once in the first batch, once measured.
+    fn running_lanes(&self) -> u64 {
+        match self.dispatcher.resident_lanes {
+            Some(r) if self.resident_lanes => (r as u64).min(self.lane_cap as u64),
+            _ => self.lane_cap as u64,
+        }
+    }
+
     fn plan(&self, max_samples: u32) -> PassPlan {
         let pixels = self.settings.width as u64 * self.settings.height as u64;
-        let lanes = self.lane_cap as u64;
+        let lanes = self.running_lanes();
         let max_samples = max_samples.max(1) as u64;
         let (block, samples) = if !self.settings.mode.regenerates() || self.reuse {
             // One job per lane: as many samples per pixel as fill the lanes.
@@ -599,13 +631,17 @@ impl<'r, 'c> Session<'r, 'c> {
         let jobs = batch.pixel_count as u64 * batch.sample_count as u64;
         let lanes = jobs.min(self.lane_cap as u64) as u32;
         batch.lane_count = lanes;
-        let per = (self.budget / lanes as u64).clamp(1, self.max_dispatch_bounces as u64) as u32;
+        // The dispatch budget over the lanes that run: where only resident lanes start
+        // paths, as many as the first batch measured.
+        let running = self.running_lanes().min(lanes as u64);
+        let per = (self.budget / running).clamp(1, self.max_dispatch_bounces as u64) as u32;
         if let Some(light) = &mut self.light {
             let plan = PhasePlan {
                 bounces_per_dispatch: per,
                 closing_bounces: light.max_segments(),
                 reuse_bounces: None,
                 lane_mean: false,
+                resident_lanes: false,
             };
             // Light subpaths splat their t = 1 strategy into the film as they go, so
             // their phase is never cut short: a cancel lands before it or in the eye
@@ -622,6 +658,7 @@ impl<'r, 'c> Session<'r, 'c> {
             closing_bounces: self.cut.lm,
             reuse_bounces: self.reuse.then_some(reuse_bounces),
             lane_mean: self.lane_mean,
+            resident_lanes: self.resident_lanes,
         };
         match &self.eye {
             EyePaths::Phases(eye) => self.dispatcher.run_phases(eye, batch, &plan, cancel),
@@ -725,13 +762,18 @@ impl Dispatcher<'_, '_> {
                     Some(total) => (total - done).min(per),
                     None => per,
                 };
+                let flags = match (first, plan.resident_lanes) {
+                    (true, true) => dispatch_flag::START_PATHS | dispatch_flag::RESIDENT_LANES,
+                    (true, false) => dispatch_flag::START_PATHS,
+                    _ => 0,
+                };
                 let push = DispatchParams {
                     bounce_base: bounce,
                     bounce_count: n,
-                    flags: if first { dispatch_flag::START_PATHS } else { 0 },
+                    flags,
                     ..batch
                 };
-                let fetched = self.submit_trace(
+                let pool = self.submit_trace(
                     tracer,
                     regenerate,
                     tracer.regeneration_scope,
@@ -739,12 +781,22 @@ impl Dispatcher<'_, '_> {
                     first,
                     false,
                 )?;
+                // Where some lanes were late, the others are what the GPU holds at once
+                // (where none was, it holds at least the batch's lanes: no measure).
+                if first && plan.resident_lanes && pool.resident_lanes < batch.lane_count {
+                    let r = self
+                        .resident_lanes
+                        .unwrap_or(0)
+                        .max(pool.resident_lanes.max(1));
+                    self.resident_lanes = Some(r);
+                    self.stats.resident_lanes = Some(r);
+                }
                 first = false;
                 bounce += n;
                 done += n;
                 let finished = match plan.reuse_bounces {
                     Some(total) => done >= total,
-                    None => fetched as u64 >= jobs,
+                    None => pool.next_job as u64 >= jobs,
                 };
                 if finished {
                     break;
@@ -788,7 +840,7 @@ impl Dispatcher<'_, '_> {
     }
 
     /// Submits one trace dispatch (and, after the batch's last, the accumulation), reads
-    /// back the counters; returns how many jobs the pool has handed out.
+    /// back the counters; returns the job pool's words.
     fn submit_trace(
         &mut self,
         tracer: &Tracer,
@@ -797,7 +849,7 @@ impl Dispatcher<'_, '_> {
         push: DispatchParams,
         start: bool,
         accumulate: bool,
-    ) -> Result<u32, RenderError> {
+    ) -> Result<PoolWords, RenderError> {
         let (counters, counters_rb) = (&self.counters, &self.counters_readback);
         let (pool, pool_rb) = (&tracer.pool, &tracer.pool_readback);
         let profile = &self.profile;
@@ -815,8 +867,10 @@ impl Dispatcher<'_, '_> {
         let timings = self.ctx.submit(|rec| {
             rec.fill(counters, 0);
             if start {
-                // Lane i starts with job i; restarts take jobs from lane_count on.
-                rec.fill(pool, push.lane_count);
+                // Lane i starts with job i and restarts take jobs from lane_count on;
+                // or, with RESIDENT_LANES, every first job comes from the pool.
+                let resident = push.flags & dispatch_flag::RESIDENT_LANES != 0;
+                rec.fill(pool, if resident { 0 } else { push.lane_count });
             }
             if let Some((p, _)) = profile {
                 rec.fill(p, 0);
@@ -846,7 +900,11 @@ impl Dispatcher<'_, '_> {
         // accumulation if recorded.
         self.add_timings(&[scope, Scope::Accumulate], &timings);
         self.take_counters();
-        Ok(tracer.pool_readback.read::<u32>()[0])
+        let words = tracer.pool_readback.read::<u32>();
+        Ok(PoolWords {
+            next_job: words[0],
+            resident_lanes: words[2],
+        })
     }
 
     /// Adds the GPU times of a submission's scopes, `kinds` in recording order.

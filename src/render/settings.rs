@@ -118,6 +118,12 @@ pub struct RenderSettings {
     /// Lanes of one batch (path state slots the megakernels run); `None` picks by mode
     /// and device. Megakernel modes only: the wavefront sizes its own path slots.
     pub lanes: Option<u64>,
+    /// PR drawing from the pool: only the lanes the GPU runs at once start paths, so a
+    /// batch of more lanes than the GPU holds runs in one wave rather than in waves with
+    /// a partly empty last one (dispatch_flag::RESIDENT_LANES). `None`: off (not yet
+    /// measured on a GPU). Not for CPU devices, which run a dispatch's workgroups a few
+    /// at a time to their end: there the resident lanes are a few subgroups.
+    pub resident_lanes: Option<bool>,
     /// How primary-hit reuse normalizes a pixel (docs/estimator.md).
     pub normalization: Normalization,
     /// Index of every pixel's first sample: a render of samples `first_sample ..
@@ -153,6 +159,7 @@ impl Default for RenderSettings {
             profile: false,
             dispatch_budget: None,
             lanes: None,
+            resident_lanes: None,
             normalization: Normalization::Pixel,
             first_sample: 0,
             debug_stall: false,

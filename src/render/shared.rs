@@ -139,6 +139,11 @@ pub mod dispatch_flag {
     pub const FINISH_BATCH: u32 = 2;
     /// The lane's paths reused one primary hit: write their mean with weight one.
     pub const LANE_MEAN: u32 = 4;
+    /// With START_PATHS, in a regeneration dispatch drawing from the pool: only the
+    /// subgroups the GPU runs at once start paths, each lane's first job taken from the
+    /// pool. A subgroup that begins after another has left the dispatch was not resident
+    /// with it, and stays idle for the whole batch (trace_paths.comp).
+    pub const RESIDENT_LANES: u32 = 8;
 }
 
 /// Bits of `PathState::flags`.
@@ -367,6 +372,7 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("DISPATCH_START_PATHS", dispatch_flag::START_PATHS),
     ("DISPATCH_FINISH_BATCH", dispatch_flag::FINISH_BATCH),
     ("DISPATCH_LANE_MEAN", dispatch_flag::LANE_MEAN),
+    ("DISPATCH_RESIDENT_LANES", dispatch_flag::RESIDENT_LANES),
     ("PATH_ALIVE", path_flag::ALIVE),
     ("PATH_LANE_DONE", path_flag::LANE_DONE),
     ("PATH_HAS_PRIMARY", path_flag::HAS_PRIMARY),

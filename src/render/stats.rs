@@ -92,6 +92,9 @@ pub struct RenderStats {
     pub stage_lanes: [[u64; 2]; WAVE_STAGES],
     /// The wavefront: waves run.
     pub waves: u64,
+    /// PR with resident lanes only (RenderSettings::resident_lanes): the lanes that
+    /// started paths in the first batch's first dispatch, those the GPU ran at once.
+    pub resident_lanes: Option<u32>,
 }
 
 /// Stages of the wavefront that run on many lanes (generate, extend, shade, shadow,

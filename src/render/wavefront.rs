@@ -89,7 +89,7 @@ impl<'r> Wavefront<'r> {
         let queues = ctx.create_buffer("wavefront queues", queue_words * 4)?;
         let header =
             ctx.create_readback("wavefront queues (readback)", wave::HEADER_WORDS as u64 * 4)?;
-        let pool = ctx.create_buffer("job pool", 4)?;
+        let pool = ctx.create_buffer("job pool", super::path_tracer::SAMPLE_POOL_BYTES)?;
         let hits = ctx.create_buffer(
             "wavefront hits",
             lanes * std::mem::size_of::<TriangleHit>() as u64,
