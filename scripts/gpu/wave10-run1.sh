@@ -9,7 +9,7 @@
 # depth, flags, job and, during a shadow ray, the next segment's ray and the
 # contribution, through relaxed shared atomics) and park2 (also the subgroup's counter
 # sums), both built before RESIDENT_LANES, against resi --resident-lanes false. bench
-# (512x512, 64 spp) on the three shared scenes, 2M rays a traversal set.
+# (512x512, 64 spp) on the three shared scenes, 1M rays a traversal set.
 # Binaries: .gpu/binz/{resi,park1,park2}.gz.
 #   bash scripts/gpu/wave10-run1.sh     carry: .gl, .gpu
 W=/tmp/w10; BINS="resi park1 park2"
@@ -17,7 +17,7 @@ W=/tmp/w10; BINS="resi park1 park2"
 gpu_setup
 run() {  # $1: binary, $2: tag, then bench flags
   local b=$1 tag=$2; shift 2
-  timeout 80 $W/$b bench --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --rays 2097152 --repeats 3 --time 0.5 "$@" --json $R/bench-$tag.json > $R/bench-$tag.md 2>&1
+  timeout 80 $W/$b bench --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --rays 1048576 --repeats 2 --time 0.3 "$@" --json $R/bench-$tag.json > $R/bench-$tag.md 2>&1
   echo "$tag rc $?" >> $OUT/ab.txt
   grep -E "^\| (cornell|sibenik|sponza)" $R/bench-$tag.md | cut -d'|' -f2,6,7,8,9,10,11,12,13 | sed "s/^/$tag |/" >> $OUT/ab.txt
   grep -E "Register Count" $R/bench-$tag.md | grep -E "regenerate|close" | sed -E 's/, Binary Size [0-9]+, Stack Size 0//' | sed "s/^/$tag /" >> $OUT/kernel-stats.txt
