@@ -506,7 +506,6 @@ impl<'r, 'c> Session<'r, 'c> {
         (1.0 / (1.0 - self.cut.rho_used)).clamp(1.0, self.cut.lm as f64)
     }
 
-    /// How the next pass is cut, adding at most `max_samples` samples per pixel.
     /// Lanes that run a batch's paths: the lane cap, or under `resident_lanes` the lanes
     /// the GPU ran at once in the first batch, once measured.
     fn running_lanes(&self) -> u64 {
@@ -516,6 +515,7 @@ impl<'r, 'c> Session<'r, 'c> {
         }
     }
 
+    /// How the next pass is cut, adding at most `max_samples` samples per pixel.
     fn plan(&self, max_samples: u32) -> PassPlan {
         let pixels = self.settings.width as u64 * self.settings.height as u64;
         let lanes = self.running_lanes();
