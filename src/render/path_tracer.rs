@@ -182,8 +182,6 @@ struct Dispatcher<'r, 'c> {
     /// until released, recorded once before the first batch's last dispatch.
     stall: Option<&'r Kernel>,
     stall_pending: bool,
-    /// Lanes the GPU ran at once in the first RESIDENT_LANES dispatch, once measured.
-    resident_lanes: Option<u32>,
 }
 
 /// The job pool's words (glsl/job_pool.glsl `SamplePool`) after a dispatch.
@@ -459,7 +457,6 @@ impl<'r, 'c> Session<'r, 'c> {
                 profile_data: ProfileData::default(),
                 stall,
                 stall_pending: stall.is_some(),
-                resident_lanes: None,
             },
             _buffers: vec![frame, states, results],
             film,
@@ -509,7 +506,7 @@ impl<'r, 'c> Session<'r, 'c> {
     /// Lanes that run a batch's paths: the lane cap, or under `resident_lanes` the lanes
     /// the GPU ran at once in the first batch, once measured.
     fn running_lanes(&self) -> u64 {
-        match self.dispatcher.resident_lanes {
+        match self.dispatcher.stats.resident_lanes {
             Some(r) if self.resident_lanes => (r as u64).min(self.lane_cap as u64),
             _ => self.lane_cap as u64,
         }
@@ -784,11 +781,11 @@ impl Dispatcher<'_, '_> {
                 // Where some lanes were late, the others are what the GPU holds at once
                 // (where none was, it holds at least the batch's lanes: no measure).
                 if first && plan.resident_lanes && pool.resident_lanes < batch.lane_count {
+                    let measured = pool.resident_lanes.max(1);
                     let r = self
+                        .stats
                         .resident_lanes
-                        .unwrap_or(0)
-                        .max(pool.resident_lanes.max(1));
-                    self.resident_lanes = Some(r);
+                        .map_or(measured, |r| r.max(measured));
                     self.stats.resident_lanes = Some(r);
                 }
                 first = false;

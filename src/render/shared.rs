@@ -132,7 +132,8 @@ const _: () = assert!(wave::EXTEND_TRACE_ARGS + 3 <= wave::HEADER_WORDS);
 
 /// Bits of `DispatchParams::flags`.
 pub mod dispatch_flag {
-    /// Give every lane its first pool job (lane i takes job i) before the first bounce.
+    /// Give every lane its first pool job before the first bounce (lane i takes job i;
+    /// with RESIDENT_LANES, the pool's next).
     pub const START_PATHS: u32 = 1;
     /// The batch's last dispatch: end any path still alive and, under primary-hit
     /// reuse, write each lane's sum to SAMPLE_RESULTS.

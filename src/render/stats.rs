@@ -92,8 +92,9 @@ pub struct RenderStats {
     pub stage_lanes: [[u64; 2]; WAVE_STAGES],
     /// The wavefront: waves run.
     pub waves: u64,
-    /// PR with resident lanes only (RenderSettings::resident_lanes): the lanes that
-    /// started paths in the first batch's first dispatch, those the GPU ran at once.
+    /// PR with resident lanes only (RenderSettings::resident_lanes): the most lanes that
+    /// started paths in a batch's first dispatch where some were late, those the GPU ran
+    /// at once; later batches are sized by it.
     pub resident_lanes: Option<u32>,
 }
 
