@@ -88,7 +88,11 @@ fn the_wavefront_renders_path_tracing_s_samples_under_an_environment() {
 /// ballot-compacted queue): past the 63-lane tail of each dispatch no lane idles. A
 /// dispatch sized for all slots would leave most lanes idle once paths thin out. The
 /// extend and shadow stages' persistent lanes count lanes tracing per traversal step:
-/// they refill, so they idle only in each dispatch's tail.
+/// they refill, so they idle only in each dispatch's tail, while its last rays finish.
+/// On lavapipe that tail is 4-5% of their steps (shadow 94.9-95.3% over nine runs,
+/// extend 95.5-95.8% over five, alike at b54f1c0 and after it), and which workgroup
+/// claims which rays varies from run to run: a CI run fell to 94.9% against the 95% all
+/// stages were held to. They are held to 90%, the others to 95%.
 #[test]
 fn every_stage_runs_only_as_many_lanes_as_its_queue_holds() {
     let scene = pathregen::scene::cornell_box();
@@ -105,10 +109,16 @@ fn every_stage_runs_only_as_many_lanes_as_its_queue_holds() {
     let stages = stats.stage_utilizations();
     assert_eq!(stages.len(), 5, "{stages:?}");
     for (name, u) in stages {
+        let least = if name == "extend" || name == "shadow" {
+            0.90
+        } else {
+            0.95
+        };
         assert!(
-            u > 0.95 && u <= 1.0,
-            "{name}: {:.1}% of lanes active",
-            100.0 * u
+            u > least && u <= 1.0,
+            "{name}: {:.1}% of lanes active (at least {:.0}% expected)",
+            100.0 * u,
+            100.0 * least
         );
     }
 }
