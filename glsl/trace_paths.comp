@@ -34,9 +34,6 @@
 #extension GL_KHR_shader_subgroup_ballot : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #extension GL_KHR_shader_subgroup_vote : require
-#ifdef PARK_PATH_STATE
-#extension GL_KHR_memory_scope_semantics : require
-#endif
 
 // Solid dielectrics are refracting volumes here (surface.glsl).
 #define TRACKS_MEDIA
@@ -107,36 +104,15 @@ void store_path_state(uint slot, PathState s) {
 // rays/s on Sibenik and Sponza, and 80 registers for Sibenik's regeneration pipeline
 // (96 before; h200-wave9 run 4). A lane has at most one event of each kind a bounce (one
 // segment, shadow ray, path end, restart), so a ballot counts them.
-#if defined(PARK_PATH_STATE) && PARK_PATH_STATE >= 2
-// Experiment (PARK_PATH_STATE=2): the subgroup's sums in shared memory too, one slot
-// per subgroup that only its elected lane touches.
-shared uint subgroup_totals[7][WORKGROUP_SIZE];
-void add_totals(uvec4 a, uvec3 b) {
-    if (subgroupElect()) {
-        uint[7] v = uint[7](a.x, a.y, a.z, a.w, b.x, b.y, b.z);
-        for (uint k = 0u; k < 7u; k++) {
-            uint t = atomicLoad(subgroup_totals[k][gl_SubgroupID], gl_ScopeWorkgroup, gl_StorageSemanticsShared,
-                                gl_SemanticsRelaxed);
-            atomicStore(subgroup_totals[k][gl_SubgroupID], t + v[k], gl_ScopeWorkgroup, gl_StorageSemanticsShared,
-                        gl_SemanticsRelaxed);
-        }
-    }
-}
-#else
 uvec4 subgroup_counts = uvec4(0u);   // camera, extension and shadow rays, paths
 uvec3 subgroup_counts2 = uvec3(0u);  // segments, restarts, non-finite paths
-void add_totals(uvec4 a, uvec3 b) {
-    subgroup_counts += a;
-    subgroup_counts2 += b;
-}
-#endif
 void fold_counts() {
-    add_totals(uvec4(subgroupBallotBitCount(subgroupBallot(camera_rays != 0u)),
-                     subgroupBallotBitCount(subgroupBallot(extension_rays != 0u)),
-                     subgroupBallotBitCount(subgroupBallot(shadow_rays != 0u)),
-                     subgroupBallotBitCount(subgroupBallot(lane_paths != 0u))),
-               uvec3(subgroupAdd(lane_segments), subgroupBallotBitCount(subgroupBallot(lane_restarts != 0u)),
-                     subgroupBallotBitCount(subgroupBallot(nonfinite_paths != 0u))));
+    subgroup_counts += uvec4(subgroupBallotBitCount(subgroupBallot(camera_rays != 0u)),
+                             subgroupBallotBitCount(subgroupBallot(extension_rays != 0u)),
+                             subgroupBallotBitCount(subgroupBallot(shadow_rays != 0u)),
+                             subgroupBallotBitCount(subgroupBallot(lane_paths != 0u)));
+    subgroup_counts2 += uvec3(subgroupAdd(lane_segments), subgroupBallotBitCount(subgroupBallot(lane_restarts != 0u)),
+                              subgroupBallotBitCount(subgroupBallot(nonfinite_paths != 0u)));
     camera_rays = 0u;
     extension_rays = 0u;
     shadow_rays = 0u;
@@ -145,63 +121,6 @@ void fold_counts() {
     lane_restarts = 0u;
     nonfinite_paths = 0u;
 }
-
-#ifdef PARK_PATH_STATE
-// Experiment (PATHREGEN_GLSL_DEFINES=PARK_PATH_STATE): while a lane traverses, what
-// the traversal does not read waits in shared memory, not in registers. The words go
-// through relaxed atomics, which the compiler does not forward from store to load
-// (shared variables take no volatile); word k of lane i is parked[k][i], so a
-// subgroup's accesses hit distinct banks.
-const uint PARKED_WORDS = 20u;
-shared uint parked[PARKED_WORDS][WORKGROUP_SIZE];
-
-void park_word(uint k, uint v) {
-    atomicStore(parked[k][gl_LocalInvocationIndex], v, gl_ScopeWorkgroup, gl_StorageSemanticsShared,
-                gl_SemanticsRelaxed);
-}
-uint unpark_word(uint k) {
-    return atomicLoad(parked[k][gl_LocalInvocationIndex], gl_ScopeWorkgroup, gl_StorageSemanticsShared,
-                      gl_SemanticsRelaxed);
-}
-void park_vec3(uint k, vec3 v) {
-    park_word(k, floatBitsToUint(v.x));
-    park_word(k + 1u, floatBitsToUint(v.y));
-    park_word(k + 2u, floatBitsToUint(v.z));
-}
-vec3 unpark_vec3(uint k) {
-    return uintBitsToFloat(uvec3(unpark_word(k), unpark_word(k + 1u), unpark_word(k + 2u)));
-}
-
-// Words 0-10: what no traversal reads; 11-16 the next segment's ray, parked only while
-// the shadow ray traverses; 17-19 its contribution.
-void park_path_state(PathState s, bool with_ray) {
-    park_vec3(0u, s.throughput);
-    park_vec3(3u, s.path_radiance);
-    park_word(6u, floatBitsToUint(s.bsdf_pdf));
-    park_word(7u, s.rng);
-    park_word(8u, s.depth);
-    park_word(9u, s.flags);
-    park_word(10u, s.job);
-    if (with_ray) {
-        park_vec3(11u, s.ray_origin);
-        park_vec3(14u, s.ray_direction);
-    }
-}
-
-void unpark_path_state(inout PathState s, bool with_ray) {
-    s.throughput = unpark_vec3(0u);
-    s.path_radiance = unpark_vec3(3u);
-    s.bsdf_pdf = uintBitsToFloat(unpark_word(6u));
-    s.rng = unpark_word(7u);
-    s.depth = unpark_word(8u);
-    s.flags = unpark_word(9u);
-    s.job = unpark_word(10u);
-    if (with_ray) {
-        s.ray_origin = unpark_vec3(11u);
-        s.ray_direction = unpark_vec3(14u);
-    }
-}
-#endif
 
 void end_path(inout PathState s) {
     vec3 radiance = finite_radiance(s.path_radiance);
@@ -219,19 +138,9 @@ void end_path(inout PathState s) {
 
 // The megakernel traces the shadow ray at its vertex, once the BSDF is sampled.
 void resolve_next_event(inout PathState s, NextEvent e) {
-#ifdef PARK_PATH_STATE
-    park_path_state(s, true);
-    park_vec3(17u, e.contribution);
-    bool occluded = trace_any(e.origin, e.direction, e.tmax);
-    unpark_path_state(s, true);
-    if (!occluded) {
-        s.path_radiance += unpark_vec3(17u);
-    }
-#else
     if (!trace_any(e.origin, e.direction, e.tmax)) {
         s.path_radiance += e.contribution;
     }
-#endif
 }
 
 // A lane whose every path would be the same (a black back face, or lm of one: nothing
@@ -294,7 +203,9 @@ void regenerate_path(inout PathState s, bool ended) {
 // tail. Instead, a subgroup that begins after another has left the batch's first
 // dispatch was not resident with it, and stays idle through the batch: the pool's jobs
 // go to the resident lanes only, which the GPU then runs in one wave. The host sets
-// DISPATCH_RESIDENT_LANES with START_PATHS where lanes draw from the pool.
+// DISPATCH_RESIDENT_LANES with START_PATHS where lanes draw from the pool: in the first
+// batch, which measures the resident lanes for later batches to have as many
+// (ResidentLanes::FirstBatch), or in every batch.
 bool resident_lanes_only() {
     return ALLOW_REGENERATION && (dispatch.flags & (DISPATCH_START_PATHS | DISPATCH_RESIDENT_LANES))
         == (DISPATCH_START_PATHS | DISPATCH_RESIDENT_LANES);
@@ -337,13 +248,7 @@ void trace_bounce(inout PathState s) {
         shade_hit(s, direction, h);
         return;
     }
-#ifdef PARK_PATH_STATE
-    park_path_state(s, false);
     h = trace_closest(s.ray_origin, s.ray_direction, INFINITY);
-    unpark_path_state(s, false);
-#else
-    h = trace_closest(s.ray_origin, s.ray_direction, INFINITY);
-#endif
     if (reuses_primary_hit() && s.depth == 0u && (s.flags & PATH_HAS_PRIMARY) == 0u) {
         if (h.triangle == 0xffffffffu) {
             s.flags |= PATH_LANE_DONE;  // the pixel sample sees nothing: nothing to reuse
@@ -384,14 +289,6 @@ void main() {
     bool in_range = lane < dispatch.lane_count;
     state_slot = lane;
 
-#if defined(PARK_PATH_STATE) && PARK_PATH_STATE >= 2
-    if (subgroupElect()) {
-        for (uint k = 0u; k < 7u; k++) {
-            atomicStore(subgroup_totals[k][gl_SubgroupID], 0u, gl_ScopeWorkgroup, gl_StorageSemanticsShared,
-                        gl_SemanticsRelaxed);
-        }
-    }
-#endif
     PathState s;
     if (in_range) {
         if ((dispatch.flags & DISPATCH_START_PATHS) != 0u) {
@@ -478,18 +375,8 @@ void main() {
         atomicAdd(first_dispatch_exits, 1u);
     }
     fold_counts();
-#if defined(PARK_PATH_STATE) && PARK_PATH_STATE >= 2
-    uint t[7];
-    for (uint k = 0u; k < 7u; k++) {
-        t[k] = atomicLoad(subgroup_totals[k][gl_SubgroupID], gl_ScopeWorkgroup, gl_StorageSemanticsShared,
-                          gl_SemanticsRelaxed);
-    }
-    uvec4 a = uvec4(t[0], t[1], t[2], t[3]);
-    uvec4 b = uvec4(t[4], t[5], t[6], 0u);
-#else
     uvec4 a = subgroup_counts;
     uvec4 b = uvec4(subgroup_counts2, 0u);
-#endif
     if (subgroupElect()) {
         atomicAdd(counters.camera_rays, a.x);
         atomicAdd(counters.extension_rays, a.y);
