@@ -6,7 +6,7 @@
 
 mod common;
 
-use pathregen::render::{Mode, RenderSettings, Renderer};
+use pathregen::render::{Mode, RenderSettings, Renderer, ResidentLanes};
 
 #[test]
 fn only_resident_lanes_start_paths_and_the_image_is_pr_s_to_the_bit() {
@@ -23,11 +23,11 @@ fn only_resident_lanes_start_paths_and_the_image_is_pr_s_to_the_bit() {
         seed: 3,
         tr: 1000,
         lanes: Some(lanes as u64),
-        resident_lanes: Some(false),
+        resident_lanes: Some(ResidentLanes::Off),
         ..Default::default()
     };
     let resident = RenderSettings {
-        resident_lanes: Some(true),
+        resident_lanes: Some(ResidentLanes::EveryBatch),
         ..every_lane.clone()
     };
     let (a, sa) = renderer.render(&every_lane, &scene.camera, 24).unwrap();
@@ -68,4 +68,72 @@ fn only_resident_lanes_start_paths_and_the_image_is_pr_s_to_the_bit() {
         a.pixels == b.pixels,
         "the images differ: each sample must be the same whichever lane ran it"
     );
+}
+
+/// `FirstBatch`: the first batch measures the resident lanes, and later batches have
+/// that many lanes (in whole workgroups). Batches of fewer lanes take other jobs in
+/// other lanes, so the image is still PR's to the bit.
+#[test]
+fn later_batches_have_as_many_lanes_as_the_first_batch_found_resident() {
+    let ctx = common::gpu();
+    let scene = pathregen::scene::cornell_box();
+    let renderer = Renderer::new(&ctx, &scene).unwrap();
+    let lanes = 256u32;
+    // Tr 12: a pass of about one sample per pixel, so the 8 samples take several batches.
+    let every_lane = RenderSettings {
+        mode: Mode::Pr,
+        width: 32,
+        height: 32,
+        seed: 5,
+        tr: 12,
+        lanes: Some(lanes as u64),
+        resident_lanes: Some(ResidentLanes::Off),
+        ..Default::default()
+    };
+    let first_batch = RenderSettings {
+        resident_lanes: Some(ResidentLanes::FirstBatch),
+        ..every_lane.clone()
+    };
+    let (a, sa) = renderer.render(&every_lane, &scene.camera, 8).unwrap();
+    let (b, sb) = renderer.render(&first_batch, &scene.camera, 8).unwrap();
+    common::assert_clean(&ctx);
+    assert!(
+        sa.passes > 1 && sb.passes > 1,
+        "{} and {} passes",
+        sa.passes,
+        sb.passes
+    );
+    assert_eq!(sa.lane_cap, lanes, "every lane: the lanes stay");
+    let r = sb
+        .resident_lanes
+        .expect("some lanes of the first batch were late, so the rest were measured");
+    assert!(r < lanes, "{r} resident lanes of {lanes}");
+    let group = pathregen::render::shared::WORKGROUP_SIZE;
+    assert!(
+        sb.lane_cap < lanes && sb.lane_cap % group == 0 && sb.lane_cap >= r.min(group),
+        "later batches: {} lanes, {r} resident",
+        sb.lane_cap
+    );
+    assert_eq!(
+        (
+            sb.camera_rays,
+            sb.extension_rays,
+            sb.shadow_rays,
+            sb.paths_completed
+        ),
+        (
+            sa.camera_rays,
+            sa.extension_rays,
+            sa.shadow_rays,
+            sa.paths_completed
+        ),
+        "rays and paths"
+    );
+    assert_eq!(
+        sb.camera_rays,
+        32 * 32 * 8,
+        "one camera ray per pixel sample"
+    );
+    assert!(a.mean().iter().all(|&m| m > 0.0), "a black image");
+    assert!(a.pixels == b.pixels, "the images differ");
 }

@@ -13,7 +13,8 @@ use pathregen::gpu::{Context, GpuOptions, RayTracingSupport};
 use pathregen::output::Image;
 use pathregen::render::layout::{Hit, Ray};
 use pathregen::render::{
-    HitAgreement, Mode, RenderSettings, Renderer, Repeated, Repetition, RtPeer, TraceLaunch,
+    HitAgreement, Mode, RenderSettings, Renderer, Repeated, Repetition, ResidentLanes, RtPeer,
+    TraceLaunch,
 };
 use pathregen::scene::{
     BvhBuild, BvhPreset, Lcg, Scene, SceneBvh, ShadingFeatures, MAX_LEAF_TRIANGLES,
@@ -57,10 +58,29 @@ pub struct SuiteArgs {
     /// Lanes of a megakernel batch (NO, PR) [default: by mode and device].
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub lanes: Option<u64>,
-    /// PR: whether only the lanes the GPU runs at once start paths (true or false)
-    /// [default: false].
-    #[arg(long, value_name = "BOOL")]
-    pub resident_lanes: Option<bool>,
+    /// PR: which lanes of a batch start paths: every lane (off); in the first batch the
+    /// lanes the GPU runs at once, and later batches have that many lanes
+    /// (first-batch); or in every batch only those (every-batch) [default: off].
+    #[arg(long, value_enum, value_name = "WHICH")]
+    pub resident_lanes: Option<ResidentLanesArg>,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ResidentLanesArg {
+    Off,
+    FirstBatch,
+    EveryBatch,
+}
+
+impl SuiteArgs {
+    /// The library's setting for `--resident-lanes` (`None`: the default).
+    pub fn resident_lanes(&self) -> Option<ResidentLanes> {
+        self.resident_lanes.map(|r| match r {
+            ResidentLanesArg::Off => ResidentLanes::Off,
+            ResidentLanesArg::FirstBatch => ResidentLanes::FirstBatch,
+            ResidentLanesArg::EveryBatch => ResidentLanes::EveryBatch,
+        })
+    }
 }
 
 impl SuiteArgs {
@@ -518,13 +538,14 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         b.rays, b.repeats, rep.warm_up.as_secs_f64()
     ));
     lines.push(format!(
-        "path tracers: {} spp, Tr = {}, lanes {}, resident lanes only: {}",
+        "path tracers: {} spp, Tr = {}, lanes {}, resident lanes: {}",
         spp,
         b.tr,
         a.lanes
             .map_or("by mode and device".to_string(), |l| l.to_string()),
         a.resident_lanes
-            .map_or("by device".to_string(), |r| r.to_string())
+            .and_then(|r| r.to_possible_value())
+            .map_or("by device".to_string(), |v| v.get_name().to_string())
     ));
     lines.push("| scene | tris | shading | BVH build ms | primary Mrays/s | diffuse Mrays/s | random Mrays/s | NO Mrays/s | PR Mrays/s | PR/NO | NO regen/close ms | PR regen/close ms | equal-time RMSE NO / PR |".into());
     lines.push("|---|---|---|---|---|---|---|---|---|---|---|---|---|".into());
@@ -743,6 +764,7 @@ pub fn run(b: BenchArgs) -> Result<i32> {
                 "paths_completed": st.paths_completed, "mean_path_length": st.mean_path_length(),
                 "dispatches": st.dispatches, "max_dispatch_ms": st.max_dispatch_ms, "spp": st.passes,
                 "resident_lanes": st.resident_lanes,
+                "lane_cap": st.lane_cap,
             })
         };
         results.push(json!({
@@ -996,7 +1018,7 @@ fn measure_mode(
         height: h,
         tr: b.tr,
         lanes: b.common.lanes,
-        resident_lanes: b.common.resident_lanes,
+        resident_lanes: b.common.resident_lanes(),
         ..Default::default()
     };
     Ok(renderer.render_warm(&s, &scene.camera, spp, warm_up)?)

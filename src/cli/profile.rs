@@ -332,7 +332,7 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
                     c: t.c,
                     reuse_primary: t.reuse_primary && !bdpt,
                     lanes: a.lanes,
-                    resident_lanes: a.resident_lanes,
+                    resident_lanes: a.resident_lanes(),
                     ..Default::default()
                 };
                 // Unprofiled for the throughput (after the warm-up), profiled (one

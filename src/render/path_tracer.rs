@@ -17,7 +17,7 @@ use super::shared::{
 };
 use super::stats::{ProfileData, RenderStats, Scope};
 use super::wavefront::{self, Wavefront};
-use super::{Mode, Normalization, RenderError, RenderSettings};
+use super::{Mode, Normalization, RenderError, RenderSettings, ResidentLanes};
 use crate::gpu::{BindGroup, Buffer, Context, Kernel, Readback};
 use crate::output::Image;
 use crate::scene::Camera;
@@ -101,9 +101,9 @@ pub struct Session<'r, 'c> {
     film: Buffer,
     lane_cap: u32,
     slot_cap: u32,
-    /// PR drawing from the pool: only the lanes the GPU runs at once start paths
-    /// (RenderSettings::resident_lanes).
-    resident_lanes: bool,
+    /// PR drawing from the pool: which lanes start paths (RenderSettings::resident_lanes);
+    /// `FirstBatch` turns to `Off` once the first batch has run.
+    resident_lanes: ResidentLanes,
     budget: u64,
     /// The most bounces of one dispatch (CPU_MAX_DISPATCH_BOUNCES on CPU devices).
     max_dispatch_bounces: u32,
@@ -462,9 +462,11 @@ impl<'r, 'c> Session<'r, 'c> {
             film,
             lane_cap: lane_cap as u32,
             slot_cap: slot_cap as u32,
-            resident_lanes: settings.mode == Mode::Pr
-                && !reuse
-                && settings.resident_lanes.unwrap_or(false),
+            resident_lanes: if settings.mode == Mode::Pr && !reuse {
+                settings.resident_lanes.unwrap_or(ResidentLanes::Off)
+            } else {
+                ResidentLanes::Off
+            },
             budget,
             max_dispatch_bounces: if info.is_cpu {
                 CPU_MAX_DISPATCH_BOUNCES
@@ -503,11 +505,13 @@ impl<'r, 'c> Session<'r, 'c> {
         (1.0 / (1.0 - self.cut.rho_used)).clamp(1.0, self.cut.lm as f64)
     }
 
-    /// Lanes that run a batch's paths: the lane cap, or under `resident_lanes` the lanes
-    /// the GPU ran at once in the first batch, once measured.
+    /// Lanes that run a batch's paths: the lane cap, or with every batch on resident
+    /// lanes only, the lanes the GPU ran at once in the first batch, once measured.
     fn running_lanes(&self) -> u64 {
         match self.dispatcher.stats.resident_lanes {
-            Some(r) if self.resident_lanes => (r as u64).min(self.lane_cap as u64),
+            Some(r) if self.resident_lanes == ResidentLanes::EveryBatch => {
+                (r as u64).min(self.lane_cap as u64)
+            }
             _ => self.lane_cap as u64,
         }
     }
@@ -524,8 +528,14 @@ impl<'r, 'c> Session<'r, 'c> {
         } else {
             // §3.1: enough jobs that the regeneration phase lasts about Tr bounces.
             let block = pixels.min(self.slot_cap as u64);
-            let per_lane = self.settings.tr as f64 / self.mean_path_length();
-            let wanted = (per_lane * lanes as f64 / block as f64).round() as u64;
+            let wanted = if self.resident_lanes == ResidentLanes::FirstBatch {
+                // A short first batch that measures the resident lanes: a job for every
+                // lane, so that the late ones would find the pool full.
+                lanes.div_ceil(block)
+            } else {
+                let per_lane = self.settings.tr as f64 / self.mean_path_length();
+                (per_lane * lanes as f64 / block as f64).round() as u64
+            };
             let samples = wanted.clamp(1, (self.slot_cap as u64 / block).max(1));
             (block, samples.min(max_samples))
         };
@@ -655,12 +665,24 @@ impl<'r, 'c> Session<'r, 'c> {
             closing_bounces: self.cut.lm,
             reuse_bounces: self.reuse.then_some(reuse_bounces),
             lane_mean: self.lane_mean,
-            resident_lanes: self.resident_lanes,
+            resident_lanes: self.resident_lanes != ResidentLanes::Off,
         };
-        match &self.eye {
-            EyePaths::Phases(eye) => self.dispatcher.run_phases(eye, batch, &plan, cancel),
-            EyePaths::Waves(waves) => self.dispatcher.run_waves(waves, batch, cancel),
+        let outcome = match &self.eye {
+            EyePaths::Phases(eye) => self.dispatcher.run_phases(eye, batch, &plan, cancel)?,
+            EyePaths::Waves(waves) => self.dispatcher.run_waves(waves, batch, cancel)?,
+        };
+        if self.resident_lanes == ResidentLanes::FirstBatch && outcome == PassOutcome::Completed {
+            // Later batches have as many lanes as the GPU ran at once, in whole
+            // workgroups, so that each of their dispatches runs in one wave. Where no
+            // lane was late, the GPU holds the batch's lanes: they stay.
+            if let Some(r) = self.dispatcher.stats.resident_lanes {
+                let whole = r / WORKGROUP_SIZE * WORKGROUP_SIZE;
+                self.lane_cap = self.lane_cap.min(whole.max(WORKGROUP_SIZE));
+            }
+            self.resident_lanes = ResidentLanes::Off;
         }
+        self.dispatcher.stats.lane_cap = self.lane_cap;
+        Ok(outcome)
     }
 
     /// The image so far: per pixel, the radiance sum of its samples over their number

@@ -118,12 +118,9 @@ pub struct RenderSettings {
     /// Lanes of one batch (path state slots the megakernels run); `None` picks by mode
     /// and device. Megakernel modes only: the wavefront sizes its own path slots.
     pub lanes: Option<u64>,
-    /// PR drawing from the pool: only the lanes the GPU runs at once start paths, so a
-    /// batch of more lanes than the GPU holds runs in one wave rather than in waves with
-    /// a partly empty last one (dispatch_flag::RESIDENT_LANES). `None`: off (not yet
-    /// measured on a GPU). Not for CPU devices, which run a dispatch's workgroups a few
-    /// at a time to their end: there the resident lanes are a few subgroups.
-    pub resident_lanes: Option<bool>,
+    /// PR drawing from the pool: whether batches start paths on the lanes the GPU runs
+    /// at once only ([`ResidentLanes`]). `None`: off (not yet measured on a GPU).
+    pub resident_lanes: Option<ResidentLanes>,
     /// How primary-hit reuse normalizes a pixel (docs/estimator.md).
     pub normalization: Normalization,
     /// Index of every pixel's first sample: a render of samples `first_sample ..
@@ -132,6 +129,25 @@ pub struct RenderSettings {
     /// Debugging crash markers: the first batch's last trace dispatch spins until the
     /// host sets the context's `debug_control` release word (its watchdog does).
     pub debug_stall: bool,
+}
+
+/// Which lanes of a PR batch start paths from the pool (dispatch_flag::RESIDENT_LANES).
+/// A regeneration dispatch of more lanes than the GPU holds at once runs them in waves,
+/// each workgroup to its bounce count, and the last wave is partly empty: 2^18 lanes are
+/// 2.59 waves of an H100's or H200's 101 376 at the megakernel's 80 registers. A subgroup
+/// that begins after another has left a batch's first dispatch was not resident with the
+/// others; under `FirstBatch` and `EveryBatch` it stays idle, and the pool's jobs go to
+/// the lanes the GPU ran at once. Not for CPU devices, which run a dispatch's workgroups
+/// a few at a time to their end: there the resident lanes are a few subgroups.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ResidentLanes {
+    /// Every lane of the batch starts paths.
+    Off,
+    /// The first batch measures the lanes the GPU runs at once; later batches have that
+    /// many lanes, so that every dispatch of theirs runs in one wave.
+    FirstBatch,
+    /// Every batch dispatches its lanes and only the resident ones start paths.
+    EveryBatch,
 }
 
 /// How completed paths become a pixel value under primary-hit reuse (the pool's

@@ -92,10 +92,13 @@ pub struct RenderStats {
     pub stage_lanes: [[u64; 2]; WAVE_STAGES],
     /// The wavefront: waves run.
     pub waves: u64,
-    /// PR with resident lanes only (RenderSettings::resident_lanes): the most lanes that
-    /// started paths in a batch's first dispatch where some were late, those the GPU ran
-    /// at once; later batches are sized by it.
+    /// PR on resident lanes (RenderSettings::resident_lanes): the most lanes that started
+    /// paths in a batch's first dispatch where some were late, those the GPU ran at once;
+    /// later batches are sized by it.
     pub resident_lanes: Option<u32>,
+    /// The megakernels: the most lanes a batch has, as of the last batch (the lane cap,
+    /// which `ResidentLanes::FirstBatch` lowers to the resident lanes after the first).
+    pub lane_cap: u32,
 }
 
 /// Stages of the wavefront that run on many lanes (generate, extend, shade, shadow,
