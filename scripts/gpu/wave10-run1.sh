@@ -12,6 +12,7 @@
 # (512x512, 64 spp) on the three shared scenes, 1M rays a traversal set.
 # Binaries: .gpu/binz/{resi,park1,park2}.gz.
 #   bash scripts/gpu/wave10-run1.sh     carry: .gl, .gpu
+# (--resident-lanes true|false is 3adbc25's flag; 60d3cb8 on take off|first-batch|every-batch.)
 W=/tmp/w10; BINS="resi park1 park2"
 . scripts/gpu/common.sh
 gpu_setup

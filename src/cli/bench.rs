@@ -60,7 +60,8 @@ pub struct SuiteArgs {
     pub lanes: Option<u64>,
     /// PR: which lanes of a batch start paths: every lane (off); in the first batch the
     /// lanes the GPU runs at once, and later batches have that many lanes
-    /// (first-batch); or in every batch only those (every-batch) [default: off].
+    /// (first-batch); or in every batch only those (every-batch) [default: first-batch on
+    /// a GPU unless --lanes is given, else off].
     #[arg(long, value_enum, value_name = "WHICH")]
     pub resident_lanes: Option<ResidentLanesArg>,
 }

@@ -42,7 +42,8 @@ const CPU_BUDGET: u64 = 1 << 20;
 const CPU_MAX_DISPATCH_BOUNCES: u32 = 32;
 /// Lanes of one batch (path state is 132 bytes a lane). NO gives each lane one sample,
 /// so it wants many; PR lanes take samples from the pool until it is empty, so about
-/// as many as the device keeps resident do (persistent threads, Aila and Laine 2009).
+/// as many as the device keeps resident do (persistent threads, Aila and Laine 2009):
+/// on a GPU, PR's first batch has GPU_LANES_PR and measures them (ResidentLanes).
 const GPU_LANES_NO: u64 = 1 << 20;
 const GPU_LANES_PR: u64 = 1 << 18;
 const CPU_LANES_NO: u64 = 1 << 15;
@@ -52,6 +53,19 @@ const CPU_LANES_NO: u64 = 1 << 15;
 /// 256x256: 3.85 against 3.33 Mrays/s). 32768 lanes keep dispatches at 8 bounces, so
 /// every lane draws from the pool.
 const CPU_LANES_PR: u64 = 1 << 15;
+/// PR's batches on a GPU, unless their lanes are set: the first measures the lanes the
+/// GPU runs at once and later ones have that many, one wave a dispatch. On an H200
+/// (docs/results/gpu/h200-wave10 run 3) that is 101 376 lanes, 2^18 being 2.59 waves,
+/// and PR gains 1.5% on the Cornell box and 3.7% on Sponza, Sibenik within 0.3%. CPU
+/// devices run a dispatch's workgroups a few at a time, so every lane starts there.
+fn default_resident_lanes(is_cpu: bool, settings: &RenderSettings) -> ResidentLanes {
+    if is_cpu || settings.lanes.is_some() {
+        ResidentLanes::Off
+    } else {
+        ResidentLanes::FirstBatch
+    }
+}
+
 /// Path slots of the wavefront: Laine et al. (2013) keep about a million paths in
 /// flight on a GPU, so that every stage's queue fills the device.
 const GPU_LANES_WAVEFRONT: u64 = 1 << 20;
@@ -463,7 +477,9 @@ impl<'r, 'c> Session<'r, 'c> {
             lane_cap: lane_cap as u32,
             slot_cap: slot_cap as u32,
             resident_lanes: if settings.mode == Mode::Pr && !reuse {
-                settings.resident_lanes.unwrap_or(ResidentLanes::Off)
+                settings
+                    .resident_lanes
+                    .unwrap_or(default_resident_lanes(info.is_cpu, settings))
             } else {
                 ResidentLanes::Off
             },

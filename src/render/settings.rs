@@ -119,7 +119,8 @@ pub struct RenderSettings {
     /// and device. Megakernel modes only: the wavefront sizes its own path slots.
     pub lanes: Option<u64>,
     /// PR drawing from the pool: whether batches start paths on the lanes the GPU runs
-    /// at once only ([`ResidentLanes`]). `None`: off (not yet measured on a GPU).
+    /// at once only ([`ResidentLanes`]). `None`: `FirstBatch` on GPU devices unless
+    /// `lanes` is set, else `Off`.
     pub resident_lanes: Option<ResidentLanes>,
     /// How primary-hit reuse normalizes a pixel (docs/estimator.md).
     pub normalization: Normalization,
