@@ -6,7 +6,18 @@
 
 mod common;
 
-use pathregen::render::{Mode, RenderSettings, Renderer, ResidentLanes};
+use pathregen::render::{Mode, RenderSettings, RenderStats, Renderer, ResidentLanes};
+
+/// What every lane schedule traces: the same samples take the same rays and paths.
+fn rays_and_paths(s: &RenderStats) -> [u64; 5] {
+    [
+        s.camera_rays,
+        s.extension_rays,
+        s.shadow_rays,
+        s.paths_completed,
+        s.path_segments,
+    ]
+}
 
 #[test]
 fn only_resident_lanes_start_paths_and_the_image_is_pr_s_to_the_bit() {
@@ -41,23 +52,7 @@ fn only_resident_lanes_start_paths_and_the_image_is_pr_s_to_the_bit() {
         .expect("some lanes were late, so the rest were measured");
     assert!(r > 0 && r < lanes, "{r} resident lanes of {lanes}");
     assert_eq!(sb.samples_per_pixel, 24);
-    assert_eq!(
-        (
-            sb.camera_rays,
-            sb.extension_rays,
-            sb.shadow_rays,
-            sb.paths_completed,
-            sb.path_segments
-        ),
-        (
-            sa.camera_rays,
-            sa.extension_rays,
-            sa.shadow_rays,
-            sa.paths_completed,
-            sa.path_segments
-        ),
-        "rays and paths"
-    );
+    assert_eq!(rays_and_paths(&sb), rays_and_paths(&sa), "rays and paths");
     assert_eq!(
         sb.camera_rays,
         32 * 32 * 24,
@@ -114,21 +109,7 @@ fn later_batches_have_as_many_lanes_as_the_first_batch_found_resident() {
         "later batches: {} lanes, {r} resident",
         sb.lane_cap
     );
-    assert_eq!(
-        (
-            sb.camera_rays,
-            sb.extension_rays,
-            sb.shadow_rays,
-            sb.paths_completed
-        ),
-        (
-            sa.camera_rays,
-            sa.extension_rays,
-            sa.shadow_rays,
-            sa.paths_completed
-        ),
-        "rays and paths"
-    );
+    assert_eq!(rays_and_paths(&sb), rays_and_paths(&sa), "rays and paths");
     assert_eq!(
         sb.camera_rays,
         32 * 32 * 8,
