@@ -118,3 +118,65 @@ fn later_batches_have_as_many_lanes_as_the_first_batch_found_resident() {
     assert!(a.mean().iter().all(|&m| m > 0.0), "a black image");
     assert!(a.pixels == b.pixels, "the images differ");
 }
+
+/// A renderer measures the resident lanes once per kernel: its later `FirstBatch`
+/// sessions start with the lanes the first one found, with no short batch, and render
+/// PR's image to the bit. A new renderer, or the profiled kernel, measures anew.
+#[test]
+fn later_sessions_of_a_renderer_start_with_the_lanes_it_measured() {
+    let ctx = common::gpu();
+    let scene = pathregen::scene::cornell_box();
+    let renderer = Renderer::new(&ctx, &scene).unwrap();
+    let lanes = 256u32;
+    let every_lane = RenderSettings {
+        mode: Mode::Pr,
+        width: 32,
+        height: 32,
+        seed: 9,
+        tr: 12,
+        lanes: Some(lanes as u64),
+        resident_lanes: Some(ResidentLanes::Off),
+        ..Default::default()
+    };
+    let first_batch = RenderSettings {
+        resident_lanes: Some(ResidentLanes::FirstBatch),
+        ..every_lane.clone()
+    };
+    let (a, sa) = renderer.render(&every_lane, &scene.camera, 8).unwrap();
+    let fresh = renderer.session(&first_batch, &scene.camera).unwrap();
+    assert_eq!(fresh.stats().lane_cap, lanes, "nothing measured yet");
+    drop(fresh);
+    let (_, s1) = renderer.render(&first_batch, &scene.camera, 8).unwrap();
+    let r = s1.resident_lanes.expect("the first batch measured");
+    let later = s1.lane_cap;
+    assert!(later < lanes, "{later} lanes after {r} resident of {lanes}");
+
+    let mut second = renderer.session(&first_batch, &scene.camera).unwrap();
+    assert_eq!(
+        (second.stats().lane_cap, second.stats().resident_lanes),
+        (later, Some(r)),
+        "a later session starts with the measured lanes"
+    );
+    second.run_until(8).unwrap();
+    let (b, sb) = (second.image().unwrap(), second.stats().clone());
+    assert_eq!(sb.lane_cap, later);
+    assert_eq!(rays_and_paths(&sb), rays_and_paths(&sa), "rays and paths");
+    assert!(a.pixels == b.pixels, "the images differ");
+
+    let profiled = RenderSettings {
+        profile: true,
+        ..first_batch.clone()
+    };
+    let s = renderer.session(&profiled, &scene.camera).unwrap();
+    assert_eq!(
+        s.stats().lane_cap,
+        lanes,
+        "the profiled kernel: not measured"
+    );
+    drop(s);
+    let other = Renderer::new(&ctx, &scene).unwrap();
+    let s = other.session(&first_batch, &scene.camera).unwrap();
+    assert_eq!(s.stats().lane_cap, lanes, "a new renderer: not measured");
+    drop(s);
+    common::assert_clean(&ctx);
+}

@@ -56,14 +56,31 @@ const CPU_LANES_PR: u64 = 1 << 15;
 /// PR's batches on a GPU, unless their lanes are set: the first measures the lanes the
 /// GPU runs at once and later ones have that many, one wave a dispatch. On an H200
 /// (docs/results/gpu/h200-wave10 run 3) that is 101 376 lanes, 2^18 being 2.59 waves,
-/// and PR gains 1.5% on the Cornell box and 3.7% on Sponza, Sibenik within 0.3%. CPU
-/// devices run a dispatch's workgroups a few at a time, so every lane starts there.
+/// and PR gains 1.5% on the Cornell box and 3.7% on Sponza, Sibenik within 0.3%; later
+/// sessions of the renderer skip the short batch (ResidentMeasure), as `--lanes 101376`
+/// does there (+4-5% on the Cornell box and Sponza). CPU devices run a dispatch's
+/// workgroups a few at a time, so every lane starts there.
 fn default_resident_lanes(is_cpu: bool, settings: &RenderSettings) -> ResidentLanes {
     if is_cpu || settings.lanes.is_some() {
         ResidentLanes::Off
     } else {
         ResidentLanes::FirstBatch
     }
+}
+
+/// What a renderer's first batch on resident lanes found (`ResidentLanes::FirstBatch`),
+/// kept for its later sessions with the same kernel, which so skip the short batch: the
+/// lanes that batch had, and the lanes the GPU ran at once where some were late.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct ResidentMeasure {
+    batch_lanes: u32,
+    resident: Option<u32>,
+}
+
+/// Lanes of the batches after a measure of `resident` lanes, in whole workgroups, so
+/// that each of their dispatches runs in one wave.
+fn lanes_after_measure(resident: u32) -> u32 {
+    (resident / WORKGROUP_SIZE * WORKGROUP_SIZE).max(WORKGROUP_SIZE)
 }
 
 /// Path slots of the wavefront: Laine et al. (2013) keep about a million paths in
@@ -306,6 +323,31 @@ impl<'r, 'c> Session<'r, 'c> {
         let slot_cap = slot_cap
             .min(pixels * u32::MAX as u64 / pixels.max(1))
             .max(lane_cap);
+        let mut resident_lanes = if settings.mode == Mode::Pr && !reuse {
+            settings
+                .resident_lanes
+                .unwrap_or(default_resident_lanes(info.is_cpu, settings))
+        } else {
+            ResidentLanes::Off
+        };
+        // An earlier session of this renderer and kernel measured the resident lanes.
+        let mut lane_cap = lane_cap;
+        let mut resident_measured = None;
+        if resident_lanes == ResidentLanes::FirstBatch {
+            match renderer.resident_measure[settings.profile as usize].get() {
+                Some(ResidentMeasure {
+                    resident: Some(r), ..
+                }) => {
+                    lane_cap = lane_cap.min(lanes_after_measure(r) as u64);
+                    resident_measured = Some(r);
+                    resident_lanes = ResidentLanes::Off;
+                }
+                Some(m) if m.resident.is_none() && lane_cap <= m.batch_lanes as u64 => {
+                    resident_lanes = ResidentLanes::Off;
+                }
+                _ => {}
+            }
+        }
         let state_size = if is_bdpt {
             std::mem::size_of::<SubpathState>() as u64
         } else if is_wavefront {
@@ -467,7 +509,11 @@ impl<'r, 'c> Session<'r, 'c> {
                 counters,
                 counters_readback,
                 profile,
-                stats: RenderStats::default(),
+                stats: RenderStats {
+                    resident_lanes: resident_measured,
+                    lane_cap: lane_cap as u32,
+                    ..Default::default()
+                },
                 profile_data: ProfileData::default(),
                 stall,
                 stall_pending: stall.is_some(),
@@ -476,13 +522,7 @@ impl<'r, 'c> Session<'r, 'c> {
             film,
             lane_cap: lane_cap as u32,
             slot_cap: slot_cap as u32,
-            resident_lanes: if settings.mode == Mode::Pr && !reuse {
-                settings
-                    .resident_lanes
-                    .unwrap_or(default_resident_lanes(info.is_cpu, settings))
-            } else {
-                ResidentLanes::Off
-            },
+            resident_lanes,
             budget,
             max_dispatch_bounces: if info.is_cpu {
                 CPU_MAX_DISPATCH_BOUNCES
@@ -688,14 +728,22 @@ impl<'r, 'c> Session<'r, 'c> {
             EyePaths::Waves(waves) => self.dispatcher.run_waves(waves, batch, cancel)?,
         };
         if self.resident_lanes == ResidentLanes::FirstBatch && outcome == PassOutcome::Completed {
-            // Later batches have as many lanes as the GPU ran at once, in whole
-            // workgroups, so that each of their dispatches runs in one wave. Where no
-            // lane was late, the GPU holds the batch's lanes: they stay.
-            if let Some(r) = self.dispatcher.stats.resident_lanes {
-                let whole = r / WORKGROUP_SIZE * WORKGROUP_SIZE;
-                self.lane_cap = self.lane_cap.min(whole.max(WORKGROUP_SIZE));
+            // Later batches, and later sessions of the renderer, have as many lanes as
+            // the GPU ran at once. Where no lane was late, the GPU holds the batch's
+            // lanes: they stay, unless the batch had fewer than later ones will, which
+            // measure again.
+            let resident = self.dispatcher.stats.resident_lanes;
+            if resident.is_some() || lanes >= self.lane_cap {
+                let measure = ResidentMeasure {
+                    batch_lanes: lanes,
+                    resident,
+                };
+                self.renderer.resident_measure[self.settings.profile as usize].set(Some(measure));
+                if let Some(r) = resident {
+                    self.lane_cap = self.lane_cap.min(lanes_after_measure(r));
+                }
+                self.resident_lanes = ResidentLanes::Off;
             }
-            self.resident_lanes = ResidentLanes::Off;
         }
         self.dispatcher.stats.lane_cap = self.lane_cap;
         Ok(outcome)

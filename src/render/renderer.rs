@@ -9,6 +9,7 @@ use super::layout::{
     DispatchParams, FrameParams, Hit, Material, Ray, TextureRef, Triangle, TriangleShading,
     TriangleUvs,
 };
+use super::path_tracer::ResidentMeasure;
 use super::repetition::{repeat, Repeated, Repetition};
 use super::shared::{
     binding as b, material_flag, projection, scene_feature, texture_flag, WORKGROUP_SIZE,
@@ -19,7 +20,7 @@ use crate::output::Image;
 use crate::scene::{
     AlphaMode, Camera, Projection, Scene, SceneBvh, ShadingFeatures, TriangleUv, Wrap,
 };
-use std::cell::OnceCell;
+use std::cell::{Cell, OnceCell};
 
 /// The scene on the GPU, ready for any number of render sessions.
 pub struct Renderer<'c> {
@@ -36,6 +37,9 @@ pub struct Renderer<'c> {
     /// Pipelines, built on first use and shared by every session (lavapipe compiles
     /// them on creation, which must not land in a measured pass).
     pub(super) kernels: KernelCache,
+    /// PR's resident lanes as first measured, for the regeneration kernel unprofiled
+    /// and profiled (`ResidentLanes::FirstBatch`).
+    pub(super) resident_measure: [Cell<Option<ResidentMeasure>>; 2],
 }
 
 /// What the tracing kernels read of the scene (bindings BVH_NODES .. LIGHTS,
@@ -289,6 +293,7 @@ impl<'c> Renderer<'c> {
             features,
             scene_bytes,
             kernels: KernelCache::default(),
+            resident_measure: Default::default(),
         })
     }
 

@@ -145,7 +145,8 @@ pub enum ResidentLanes {
     /// Every lane of the batch starts paths.
     Off,
     /// The first batch measures the lanes the GPU runs at once; later batches have that
-    /// many lanes, so that every dispatch of theirs runs in one wave.
+    /// many lanes, so that every dispatch of theirs runs in one wave. The renderer keeps
+    /// the count: its later sessions start with that many lanes.
     FirstBatch,
     /// Every batch dispatches its lanes and only the resident ones start paths.
     EveryBatch,

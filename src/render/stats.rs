@@ -94,7 +94,8 @@ pub struct RenderStats {
     pub waves: u64,
     /// PR on resident lanes (RenderSettings::resident_lanes): the most lanes that started
     /// paths in a batch's first dispatch where some were late, those the GPU ran at once;
-    /// later batches are sized by it.
+    /// later batches are sized by it. Under `FirstBatch`, measured by this session or by
+    /// an earlier one of the same renderer.
     pub resident_lanes: Option<u32>,
     /// The megakernels: the most lanes a batch has, as of the last batch (the lane cap,
     /// which `ResidentLanes::FirstBatch` lowers to the resident lanes after the first).
