@@ -8,6 +8,23 @@ mod common;
 
 use pathregen::render::{Mode, RenderSettings, RenderStats, Renderer, ResidentLanes};
 
+/// Lanes of every test's batches: lavapipe holds fewer at once.
+const LANES: u32 = 256;
+
+/// PR on the Cornell box at 32x32 with `LANES` lanes and the given lanes starting paths.
+fn pr(seed: u32, tr: u32, resident_lanes: ResidentLanes) -> RenderSettings {
+    RenderSettings {
+        mode: Mode::Pr,
+        width: 32,
+        height: 32,
+        seed,
+        tr,
+        lanes: Some(LANES as u64),
+        resident_lanes: Some(resident_lanes),
+        ..Default::default()
+    }
+}
+
 /// What every lane schedule traces: the same samples take the same rays and paths.
 fn rays_and_paths(s: &RenderStats) -> [u64; 5] {
     [
@@ -24,23 +41,11 @@ fn only_resident_lanes_start_paths_and_the_image_is_pr_s_to_the_bit() {
     let ctx = common::gpu();
     let scene = pathregen::scene::cornell_box();
     let renderer = Renderer::new(&ctx, &scene).unwrap();
+    let lanes = LANES;
     // A pool of many jobs a lane (Tr 1000), so that a late lane, were it to draw from
     // the pool, would find jobs in it.
-    let lanes = 256u32;
-    let every_lane = RenderSettings {
-        mode: Mode::Pr,
-        width: 32,
-        height: 32,
-        seed: 3,
-        tr: 1000,
-        lanes: Some(lanes as u64),
-        resident_lanes: Some(ResidentLanes::Off),
-        ..Default::default()
-    };
-    let resident = RenderSettings {
-        resident_lanes: Some(ResidentLanes::EveryBatch),
-        ..every_lane.clone()
-    };
+    let every_lane = pr(3, 1000, ResidentLanes::Off);
+    let resident = pr(3, 1000, ResidentLanes::EveryBatch);
     let (a, sa) = renderer.render(&every_lane, &scene.camera, 24).unwrap();
     let (b, sb) = renderer.render(&resident, &scene.camera, 24).unwrap();
     common::assert_clean(&ctx);
@@ -73,22 +78,10 @@ fn later_batches_have_as_many_lanes_as_the_first_batch_found_resident() {
     let ctx = common::gpu();
     let scene = pathregen::scene::cornell_box();
     let renderer = Renderer::new(&ctx, &scene).unwrap();
-    let lanes = 256u32;
+    let lanes = LANES;
     // Tr 12: a pass of about one sample per pixel, so the 8 samples take several batches.
-    let every_lane = RenderSettings {
-        mode: Mode::Pr,
-        width: 32,
-        height: 32,
-        seed: 5,
-        tr: 12,
-        lanes: Some(lanes as u64),
-        resident_lanes: Some(ResidentLanes::Off),
-        ..Default::default()
-    };
-    let first_batch = RenderSettings {
-        resident_lanes: Some(ResidentLanes::FirstBatch),
-        ..every_lane.clone()
-    };
+    let every_lane = pr(5, 12, ResidentLanes::Off);
+    let first_batch = pr(5, 12, ResidentLanes::FirstBatch);
     let (a, sa) = renderer.render(&every_lane, &scene.camera, 8).unwrap();
     let (b, sb) = renderer.render(&first_batch, &scene.camera, 8).unwrap();
     common::assert_clean(&ctx);
@@ -127,21 +120,9 @@ fn later_sessions_of_a_renderer_start_with_the_lanes_it_measured() {
     let ctx = common::gpu();
     let scene = pathregen::scene::cornell_box();
     let renderer = Renderer::new(&ctx, &scene).unwrap();
-    let lanes = 256u32;
-    let every_lane = RenderSettings {
-        mode: Mode::Pr,
-        width: 32,
-        height: 32,
-        seed: 9,
-        tr: 12,
-        lanes: Some(lanes as u64),
-        resident_lanes: Some(ResidentLanes::Off),
-        ..Default::default()
-    };
-    let first_batch = RenderSettings {
-        resident_lanes: Some(ResidentLanes::FirstBatch),
-        ..every_lane.clone()
-    };
+    let lanes = LANES;
+    let every_lane = pr(9, 12, ResidentLanes::Off);
+    let first_batch = pr(9, 12, ResidentLanes::FirstBatch);
     let (a, sa) = renderer.render(&every_lane, &scene.camera, 8).unwrap();
     let fresh = renderer.session(&first_batch, &scene.camera).unwrap();
     assert_eq!(fresh.stats().lane_cap, lanes, "nothing measured yet");
