@@ -138,8 +138,8 @@ pub struct RenderArgs {
     /// Lane-bounces per dispatch (default by device: 2^24 GPU, 2^20 CPU).
     #[arg(long)]
     pub dispatch_budget: Option<u64>,
-    /// Lanes of one batch of the megakernels (NO, PR, BDPT) [default: by mode and
-    /// device].
+    /// Lanes of one batch of the megakernels (NO, PR, BDPT), every lane starting paths
+    /// [default: by mode and device; PR on a GPU measures the lanes it runs at once].
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub lanes: Option<u64>,
     #[command(flatten)]
