@@ -24,10 +24,26 @@ use super::{kernels, RenderError, RenderSettings, Scope};
 use crate::gpu::{Buffer, Context, DeviceInfo};
 use crate::scene::{Camera, Projection};
 
-/// Bytes of light vertices one batch may hold (lavapipe's memory is the host's; a GPU
-/// has more).
+/// Bytes of light vertices one batch may hold: on lavapipe (whose memory is the host's)
+/// CPU_LIGHT_VERTEX_BYTES; on a GPU a sixteenth of its memory, at least
+/// GPU_LIGHT_VERTEX_BYTES, and at most what one storage buffer can address. Each light
+/// subpath takes lm - 1 vertex slots, so this bounds the jobs of a batch, and so how
+/// many jobs each lane draws from the pool: with too few, the regeneration phase (§3.1)
+/// ends after a few paths a lane and the closing phase's lm bounces take a large part
+/// of the batch. On an H200 (docs/results/gpu/h200-wave11) 4 GiB in place of 1 made BDPT
+/// PR 12-32% faster on the Table 1 variants of lm 11-41, 1-6% on the darker ones.
 const CPU_LIGHT_VERTEX_BYTES: u64 = 128 << 20;
 const GPU_LIGHT_VERTEX_BYTES: u64 = 1 << 30;
+const GPU_LIGHT_VERTEX_SHARE: u64 = 16;
+
+fn light_vertex_bytes(info: &DeviceInfo) -> u64 {
+    let bytes = if info.is_cpu {
+        CPU_LIGHT_VERTEX_BYTES
+    } else {
+        (info.device_local_bytes / GPU_LIGHT_VERTEX_SHARE).max(GPU_LIGHT_VERTEX_BYTES)
+    };
+    bytes.min(info.max_storage_buffer_range - std::mem::size_of::<BdptParams>() as u64)
+}
 
 /// BDPT handles what the path tracer does except a thin lens or an orthographic
 /// camera (light tracing needs the pinhole's importance and raster projection),
@@ -98,12 +114,7 @@ fn vertex_stride(lm: u32) -> u64 {
 
 /// The most light subpaths (so the most jobs) one batch may have.
 pub(super) fn max_light_paths(info: &DeviceInfo, settings: &RenderSettings, lm: u32) -> u64 {
-    let bytes = if info.is_cpu {
-        CPU_LIGHT_VERTEX_BYTES
-    } else {
-        GPU_LIGHT_VERTEX_BYTES
-    }
-    .min(info.max_storage_buffer_range - std::mem::size_of::<BdptParams>() as u64);
+    let bytes = light_vertex_bytes(info);
     let per_path = (vertex_stride(lm) + record_slots(settings, lm))
         * std::mem::size_of::<LightVertex>() as u64;
     (bytes / per_path).max(crate::render::shared::WORKGROUP_SIZE as u64)
@@ -326,5 +337,42 @@ fn params(settings: &RenderSettings, plan: &LightPlan) -> BdptParams {
         record_base: record_base as u32,
         record_slots: records as u32,
         _pad: 0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn device(is_cpu: bool, device_local_bytes: u64) -> DeviceInfo {
+        DeviceInfo {
+            index: 0,
+            name: "test".into(),
+            device_type: String::new(),
+            driver: String::new(),
+            api_version: String::new(),
+            subgroup_size: 32,
+            timestamp_period_ns: 1.0,
+            max_storage_buffer_range: u32::MAX as u64,
+            max_texel_buffer_elements: 1 << 27,
+            max_workgroup_count_x: 1 << 31,
+            device_local_bytes,
+            is_cpu,
+        }
+    }
+
+    #[test]
+    fn light_vertices_take_a_share_of_a_gpu_within_one_buffer() {
+        let header = std::mem::size_of::<BdptParams>() as u64;
+        // An 8 GiB GPU keeps the 1 GiB floor; a 32 GiB one gets its sixteenth.
+        assert_eq!(light_vertex_bytes(&device(false, 8 << 30)), 1 << 30);
+        assert_eq!(light_vertex_bytes(&device(false, 32 << 30)), 2 << 30);
+        // An 80 GiB H100's sixteenth is more than one storage buffer addresses.
+        assert_eq!(
+            light_vertex_bytes(&device(false, 80 << 30)),
+            u32::MAX as u64 - header
+        );
+        // lavapipe's memory is the host's: a fixed share.
+        assert_eq!(light_vertex_bytes(&device(true, 64 << 30)), 128 << 20);
     }
 }
