@@ -83,8 +83,8 @@ impl Image {
             channels,
         );
         let image = exr::prelude::Image::from_layer(layer);
-        write_atomically(path, |tmp| {
-            image.write().to_file(tmp).map_err(|e| e.to_string())
+        write_encoded(path, |bytes| {
+            image.write().to_buffered(bytes).map_err(|e| e.to_string())
         })
     }
 
@@ -107,10 +107,7 @@ impl Image {
             let p = self.get(x, y);
             image::Rgb(p.map(|c| encode_srgb(c * scale)))
         });
-        write_atomically(path, |tmp| {
-            img.save_with_format(tmp, image::ImageFormat::Png)
-                .map_err(|e| e.to_string())
-        })
+        write_png_image(path, &img)
     }
 
     /// The text attributes of an EXR file's header (what [`Self::write_exr_with_metadata`]
@@ -224,7 +221,7 @@ fn temporary_path(path: &Path) -> PathBuf {
     dir.join(format!(".{name}.{}.tmp", std::process::id()))
 }
 
-pub(crate) fn write_atomically(
+fn write_atomically(
     path: &Path,
     write: impl FnOnce(&Path) -> Result<(), String>,
 ) -> Result<(), OutputError> {
@@ -243,11 +240,15 @@ pub(crate) fn write_atomically(
     })
 }
 
-/// Writes `bytes` to `path` atomically (a temporary file in the same folder, renamed),
-/// so the file is whole or absent.
+/// Writes `bytes` to `path` atomically (a temporary file in the same folder, synced to
+/// disk, then renamed), so the file is whole or absent.
 pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    use std::io::Write;
     write_atomically(path, |tmp| {
-        std::fs::write(tmp, bytes).map_err(|e| e.to_string())
+        let mut file = std::fs::File::create(tmp).map_err(|e| e.to_string())?;
+        file.write_all(bytes)
+            .and_then(|()| file.sync_all())
+            .map_err(|e| e.to_string())
     })
 }
 
@@ -258,10 +259,25 @@ pub fn write_text(path: &Path, text: &str) -> Result<(), OutputError> {
 
 /// Writes an 8-bit RGB image as a PNG, atomically.
 pub fn write_png_image(path: &Path, img: &image::RgbImage) -> Result<(), OutputError> {
-    write_atomically(path, |tmp| {
-        img.save_with_format(tmp, image::ImageFormat::Png)
+    write_encoded(path, |bytes| {
+        img.write_to(bytes, image::ImageFormat::Png)
             .map_err(|e| e.to_string())
     })
+}
+
+/// Encodes a file in memory with `encode`, then writes it whole ([`write_file`]). The
+/// encoders' own buffered file writers can drop the error of their last flush, which
+/// left an empty PNG behind on a full disk.
+pub(crate) fn write_encoded(
+    path: &Path,
+    encode: impl FnOnce(&mut std::io::Cursor<Vec<u8>>) -> Result<(), String>,
+) -> Result<(), OutputError> {
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    encode(&mut bytes).map_err(|message| OutputError::Write {
+        path: path.to_path_buf(),
+        message,
+    })?;
+    write_file(path, bytes.get_ref())
 }
 
 /// Checks that `path` can be written (its folder exists and accepts a file) without
@@ -558,10 +574,7 @@ impl BarChart<'_> {
             }
             draw_text(&mut img, lx + 14, ly, name, 1, black);
         }
-        write_atomically(path, |tmp| {
-            img.save_with_format(tmp, image::ImageFormat::Png)
-                .map_err(|e| e.to_string())
-        })
+        write_png_image(path, &img)
     }
 
     /// Writes the chart as SVG with title, axis labels and a legend, atomically.
@@ -640,9 +653,7 @@ impl BarChart<'_> {
             ));
         }
         s.push_str("</svg>\n");
-        write_atomically(path, |tmp| {
-            std::fs::write(tmp, s.as_bytes()).map_err(|e| e.to_string())
-        })
+        write_text(path, &s)
     }
 }
 

@@ -6,7 +6,7 @@
 //! Samples are seeded by (pixel, sample index, seed) only (`docs/estimator.md`), so the
 //! merge of samples 0..a and a..b is the render of 0..b, to float rounding.
 
-use crate::output::{write_atomically, Image};
+use crate::output::{write_encoded, Image};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -109,8 +109,8 @@ pub fn write_part(
         channels,
     );
     let image = exr::prelude::Image::from_layer(layer);
-    write_atomically(path, |tmp| {
-        image.write().to_file(tmp).map_err(|e| e.to_string())
+    write_encoded(path, |bytes| {
+        image.write().to_buffered(bytes).map_err(|e| e.to_string())
     })?;
     Ok(())
 }
