@@ -392,3 +392,30 @@ fn sigint_writes_the_image_so_far_and_exits_130() {
     let img = pathregen::output::Image::read_exr(&out).expect("the image so far, whole");
     assert!(img.all_finite() && img.mean()[0] > 0.0);
 }
+
+#[test]
+fn a_scene_too_small_for_single_precision_is_refused() {
+    let d = dir("tiny");
+    let scene = write_gltf(
+        &d,
+        "tiny.gltf",
+        triangle_gltf(|json, _| {
+            json["nodes"][0]["scale"] = serde_json::json!([1e-12, 1e-12, 1e-12])
+        }),
+    );
+    assert_rejected("tiny scene", &scene, "single precision");
+    // A micrometre-sized scene still renders, lit by its emitter.
+    let scene = write_gltf(
+        &d,
+        "small.gltf",
+        triangle_gltf(|json, _| json["nodes"][0]["scale"] = serde_json::json!([1e-5, 1e-5, 1e-5])),
+    );
+    let o = Command::new(env!("CARGO_BIN_EXE_pathregen"))
+        .args(["info"])
+        .arg(&scene)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(text.contains("lights: 1 emissive triangles"), "{text}");
+}

@@ -506,7 +506,7 @@ fn textured_emission_lights_as_the_emitters_it_paints() {
     split.quad([-1.0, 1.0], [-1.0, 1.0], 0.0, true, floor);
     let a = load(textured.g, "emissive");
     let b = load(split.g, "emissive-split");
-    let power = |s: &Scene| s.lights.iter().map(|l| l.power as f64).sum::<f64>();
+    let power = |s: &Scene| s.lights.iter().map(|l| l.power).sum::<f64>();
     // The stratified 4 x 4 estimate over each half of the quad: within 10 %.
     let (pa, pb) = (power(&a), power(&b));
     assert!((pa / pb - 1.0).abs() < 0.1, "light power {pa} vs {pb}");

@@ -63,7 +63,7 @@ fn report(scene: &Scene) -> String {
         }
         out.push(line);
     }
-    let power = scene.lights.iter().fold(0.0, |a, l| a + l.power as f64); // not -0.0
+    let power = scene.lights.iter().fold(0.0, |a, l| a + l.power); // not -0.0
     out.push(format!(
         "lights: {} emissive triangles, power {power:.4} W",
         scene.lights.len()

@@ -28,11 +28,11 @@ impl EmitterTables {
         // (kind, index, power, area)
         let mut emitters: Vec<(u32, u32, f64, f32)> = Vec::new();
         for l in &scene.lights {
-            emitters.push((light_kind::TRIANGLE, l.triangle, l.power as f64, l.area));
+            emitters.push((light_kind::TRIANGLE, l.triangle, l.power, l.area));
         }
         let mut punctual = Vec::new();
         for (i, l) in scene.punctual_lights.iter().enumerate() {
-            emitters.push((light_kind::PUNCTUAL, i as u32, l.power(radius) as f64, 0.0));
+            emitters.push((light_kind::PUNCTUAL, i as u32, l.power(radius), 0.0));
             let (cone_scale, cone_offset) = l.cone_scale_offset();
             punctual.push(PunctualLight {
                 position: l.position.into(),
@@ -120,8 +120,5 @@ impl EmitterTables {
 
 /// The environment's power into the bounding sphere (0 without one).
 fn scene_power(scene: &Scene, radius: f32) -> f64 {
-    scene
-        .environment
-        .as_ref()
-        .map_or(0.0, |e| e.power(radius) as f64)
+    scene.environment.as_ref().map_or(0.0, |e| e.power(radius))
 }

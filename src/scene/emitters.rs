@@ -1,7 +1,7 @@
 //! Emitters beyond emissive triangles: KHR_lights_punctual lights and the environment.
 
 use super::SceneError;
-use glam::{Vec2, Vec3, Vec4};
+use glam::{DVec3, Vec2, Vec3, Vec4};
 use std::f32::consts::PI;
 use std::path::Path;
 
@@ -67,18 +67,21 @@ impl PunctualLight {
     /// falloff, 2 pi ((1 - cos inner) + (cos inner - cos outer) / 3) exactly for the
     /// squared linear ramp in cos; E pi r² for a directional light through the scene's
     /// bounding sphere of radius `scene_radius`.
-    pub fn power(&self, scene_radius: f32) -> f32 {
-        let mean = self.radiometric().dot(Vec3::ONE) / 3.0;
+    /// In double precision, so that the brightest lights single precision holds keep a
+    /// finite power.
+    pub fn power(&self, scene_radius: f32) -> f64 {
+        let mean = self.radiometric().as_dvec3().dot(DVec3::ONE) / 3.0;
+        let pi = std::f64::consts::PI;
         let p = match self.kind {
-            PunctualKind::Point => 4.0 * PI * mean,
+            PunctualKind::Point => 4.0 * pi * mean,
             PunctualKind::Spot { .. } => {
                 let (scale, offset) = self.cone_scale_offset();
                 // The falloff reaches 1 at c1 and 0 at c0 = cos(outer).
-                let c0 = (-offset / scale).clamp(-1.0, 1.0);
-                let c1 = ((1.0 - offset) / scale).clamp(-1.0, 1.0);
-                2.0 * PI * mean * ((1.0 - c1) + (c1 - c0) / 3.0)
+                let c0 = (-offset / scale).clamp(-1.0, 1.0) as f64;
+                let c1 = ((1.0 - offset) / scale).clamp(-1.0, 1.0) as f64;
+                2.0 * pi * mean * ((1.0 - c1) + (c1 - c0) / 3.0)
             }
-            PunctualKind::Directional => PI * scene_radius * scene_radius * mean,
+            PunctualKind::Directional => pi * (scene_radius as f64).powi(2) * mean,
         };
         if p.is_finite() && p > 0.0 {
             p
@@ -102,14 +105,14 @@ impl Environment {
     /// Power (W, mean over RGB) it sends into the scene's bounding sphere of radius r:
     /// pi r² times the integral of its radiance over the sphere of directions (pbrt's
     /// infinite light), for light selection.
-    pub fn power(&self, scene_radius: f32) -> f32 {
+    pub fn power(&self, scene_radius: f32) -> f64 {
         let integral = match self {
             Environment::Constant(l) => (4.0 * PI * l.dot(Vec3::ONE) / 3.0) as f64,
             Environment::Map(m) => m.radiance_integral(),
         };
         let p = PI as f64 * (scene_radius as f64).powi(2) * integral;
         if p.is_finite() && p > 0.0 {
-            p as f32
+            p
         } else {
             0.0
         }
@@ -701,8 +704,28 @@ mod tests {
         }
         let want = 2.0 * omega;
         assert!(
-            (l.power(1.0) as f64 - want).abs() < 1e-3 * want,
+            (l.power(1.0) - want).abs() < 1e-3 * want,
             "{} vs {want}",
+            l.power(1.0)
+        );
+    }
+
+    #[test]
+    fn the_brightest_light_single_precision_holds_keeps_its_power() {
+        // 4 pi x 1e38 overflows f32: such a light was dropped as powerless.
+        let l = PunctualLight {
+            name: String::new(),
+            kind: PunctualKind::Point,
+            position: Vec3::ZERO,
+            direction: Vec3::NEG_Y,
+            color: Vec3::ONE,
+            intensity: 1e38,
+            range: None,
+        };
+        let want = 4.0 * std::f64::consts::PI * 1e38;
+        assert!(
+            (l.power(1.0) - want).abs() < 1e-6 * want,
+            "{}",
             l.power(1.0)
         );
     }

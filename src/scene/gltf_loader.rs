@@ -43,7 +43,12 @@ const MAX_TRIANGLES: u64 = if cfg!(fuzzing) { 1 << 20 } else { 1 << 26 };
 const MAX_NODE_DEPTH: usize = 1024;
 /// Largest |coordinate| of a rebased vertex or camera position: the watertight
 /// ray-triangle test multiplies three coordinates, which must stay inside f32 range.
-const MAX_COORDINATE: f32 = 1e10;
+pub const MAX_COORDINATE: f32 = 1e10;
+/// Smallest extent of a scene (its bounding box's longest side): triangles of edge e
+/// have areas and normals from squared lengths of about e^4, which single precision
+/// keeps above 1e-38, so down to edges of 1e-9; a scene a thousand times larger than
+/// that keeps its fine detail.
+const MIN_EXTENT: f64 = 1e-6;
 
 struct Loader<'a> {
     path: &'a Path,
@@ -401,6 +406,16 @@ pub fn load_gltf_bytes_with(
         |(lo, hi), p| (lo.min(*p), hi.max(*p)),
     );
     let mut offset = DVec3::ZERO;
+    let extent = (hi - lo).max_element();
+    // (A scene collapsed to one point has no surface at all: its triangles are
+    // degenerate, which the loader already handles.)
+    if lo.x <= hi.x && extent > 0.0 && extent < MIN_EXTENT {
+        return Err(invalid(format!(
+            "the scene spans {extent:.2e} units after its node transforms: below {MIN_EXTENT:e}, \
+             single precision loses its surfaces' areas and normals (squared edges \
+             underflow); scale it up, e.g. with a root node's scale"
+        )));
+    }
     if lo.x <= hi.x {
         let centre = (lo + hi) * 0.5;
         if centre.length() > (hi - lo).max_element() {

@@ -23,7 +23,7 @@ pub use features::ShadingFeatures;
 pub use framing::Framing;
 pub use generated::{sphere_lattice, Lcg};
 pub use gltf_loader::{
-    load_gltf, load_gltf_bytes, load_gltf_bytes_with, load_gltf_with, LoadOptions,
+    load_gltf, load_gltf_bytes, load_gltf_bytes_with, load_gltf_with, LoadOptions, MAX_COORDINATE,
 };
 
 use glam::{DVec3, Vec2, Vec3, Vec4};
@@ -329,8 +329,9 @@ impl SceneTriangle {
 pub struct AreaLight {
     pub triangle: u32,
     pub area: f32,
-    /// Emitted power (W, mean over RGB): L * area * pi, twice that if double-sided.
-    pub power: f32,
+    /// Emitted power (W, mean over RGB): L * area * pi, twice that if double-sided (in
+    /// double precision: the brightest radiance single precision holds overflows it).
+    pub power: f64,
 }
 
 /// Material features a scene uses that pathregen does not model yet, one per name.
@@ -619,8 +620,8 @@ fn find_lights(
                     emission *= mean_over_triangle(tex, r, &uv);
                 }
             }
-            let radiance = (emission.x + emission.y + emission.z) / 3.0;
-            let power = radiance * area * std::f32::consts::PI * sides;
+            let radiance = emission.as_dvec3().dot(DVec3::ONE) / 3.0;
+            let power = radiance * area as f64 * std::f64::consts::PI * sides;
             (power > 0.0 && power.is_finite()).then_some(AreaLight {
                 triangle: i as u32,
                 area,

@@ -393,10 +393,10 @@ pub fn surface_vertex(
 /// Light sampling's area pdf per triangle (scene order): a light picked by power
 /// (`Scene::lights`), then a uniform point on it (src/render/emitters.rs).
 pub fn light_pdf_areas(scene: &pathregen::scene::Scene) -> Vec<f64> {
-    let total: f64 = scene.lights.iter().map(|l| l.power as f64).sum();
+    let total: f64 = scene.lights.iter().map(|l| l.power).sum();
     let mut pdf = vec![0.0; scene.triangles.len()];
     for l in &scene.lights {
-        pdf[l.triangle as usize] = l.power as f64 / total / l.area as f64;
+        pdf[l.triangle as usize] = l.power / total / l.area as f64;
     }
     pdf
 }
