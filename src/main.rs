@@ -2,10 +2,8 @@
 
 mod cli;
 
-use clap::Parser;
-
 fn main() {
-    let args = cli::Cli::parse();
+    let args = cli::parse();
     let code = match cli::run(args) {
         Ok(code) => code,
         Err(e) => {

@@ -111,13 +111,14 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = RenderSettings::default().tr,
           value_parser = clap::value_parser!(u32).range(1..))]
     pub tr: u32,
-    /// Rays traced by each measured traversal dispatch (enough to fill a large GPU many
-    /// times over, so launch and tail do not dominate).
-    #[arg(long, default_value_t = 1 << 23)]
-    pub rays: usize,
+    /// Rays traced by each measured traversal dispatch [default: 2^23 on a GPU, enough
+    /// to fill a large one many times over so that launch and tail do not dominate;
+    /// 2^20 on a CPU device, whose buffers are smaller].
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub rays: Option<u64>,
     /// Measured repetitions of each traversal dispatch (min and median are reported).
-    #[arg(long, default_value_t = 5)]
-    pub repeats: usize,
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..))]
+    pub repeats: u64,
     /// Print each kernel's driver statistics (registers, spills, instructions) where the
     /// device offers VK_KHR_pipeline_executable_properties.
     #[arg(long)]
@@ -243,7 +244,7 @@ impl BenchArgs {
     /// How each measured dispatch set is repeated on `ctx` (`--repeats`, `--warm-up`).
     fn repetition(&self, ctx: &Context) -> Repetition {
         Repetition {
-            measured: self.repeats,
+            measured: self.repeats as usize,
             warm_up: self.common.warm_up(ctx),
         }
     }
@@ -473,7 +474,18 @@ fn kernel_stats(scene: &str, renderer: &Renderer) -> Result<serde_json::Value> {
     Ok(json!(out))
 }
 
-pub fn run(b: BenchArgs) -> Result<i32> {
+/// `--rays`' defaults, on a GPU and on a CPU device.
+const RAYS: [u64; 2] = [1 << 23, 1 << 20];
+
+impl BenchArgs {
+    /// Rays of a measured traversal dispatch (`--rays`; `run` sets the device's default).
+    fn ray_count(&self) -> usize {
+        self.rays.unwrap_or(RAYS[0]) as usize
+    }
+}
+
+pub fn run(mut b: BenchArgs) -> Result<i32> {
+    super::check_seconds("--time", b.time)?;
     let a = &b.common;
     // The scaling run generates its scenes: it needs none of the shared folder's.
     let (shared, presets) = if b.scaling.is_some() {
@@ -491,6 +503,9 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         ..Default::default()
     })?;
     let info = ctx.info().clone();
+    b.rays.get_or_insert(RAYS[info.is_cpu as usize]);
+    let b = b;
+    let a = &b.common;
     if let Some(counts) = &b.scaling {
         if b.peer.is_some() || a.scenes.is_some() {
             eprintln!("notice: --peer and --scenes are for the shared scenes, not --scaling");
@@ -536,7 +551,7 @@ pub fn run(b: BenchArgs) -> Result<i32> {
     ));
     lines.push(format!(
         "traversal: {} rays a dispatch, {} repeats after {} s of warm-up (Mrays/s at the fastest / the median)",
-        b.rays, b.repeats, rep.warm_up.as_secs_f64()
+        b.ray_count(), b.repeats, rep.warm_up.as_secs_f64()
     ));
     lines.push(format!(
         "path tracers: {} spp, Tr = {}, lanes {}, resident lanes: {}",
@@ -555,7 +570,7 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         let bvh = SceneBvh::build_with(&scene, b.bvh_build_for(&scene));
         let renderer = Renderer::with_bvh(&ctx, &scene, &bvh)?;
         let (w, h) = (a.width, a.height);
-        let n = b.rays.max(1);
+        let n = b.ray_count();
         let peer_on = *ctx.ray_tracing_support() == RayTracingSupport::Enabled;
         // With the peer, each set's rays and our hits are kept for it to trace the same.
         // Persistent threads on the same rays, when asked: (set, ours, persistent).
@@ -812,7 +827,7 @@ pub fn run(b: BenchArgs) -> Result<i32> {
         "device": info.name, "driver": info.driver, "subgroup_size": info.subgroup_size,
         "texel_reads": ctx.texel_reads(),
         "width": a.width, "height": a.height, "spp": spp, "equal_time_seconds": b.time,
-        "rays_per_dispatch": b.rays, "repeats": b.repeats, "warm_up_s": rep.warm_up.as_secs_f64(),
+        "rays_per_dispatch": b.ray_count(), "repeats": b.repeats, "warm_up_s": rep.warm_up.as_secs_f64(),
         "peer": b.peer.map(|_| json!({
             "name": "driver-rt",
             "offered": *ctx.ray_tracing_support() == RayTracingSupport::Enabled,
@@ -1033,7 +1048,7 @@ fn run_scaling(b: &BenchArgs, ctx: &pathregen::gpu::Context, counts: &[usize]) -
     let mut lines = vec![
         format!(
             "device: {} ({}); {}x{}, PR {} spp; {} random rays a dispatch, {} repeats after {} s of warm-up",
-            info.name, info.driver, a.width, a.height, spp, b.rays, b.repeats, rep.warm_up.as_secs_f64()
+            info.name, info.driver, a.width, a.height, spp, b.ray_count(), b.repeats, rep.warm_up.as_secs_f64()
         ),
         "| triangles | BVH build s | BVH nodes | GPU scene MiB | random Mrays/s (best / median) | PR Mrays/s | PR Mpaths/s |".into(),
         "|---|---|---|---|---|---|---|".into(),
@@ -1059,7 +1074,7 @@ fn run_scaling(b: &BenchArgs, ctx: &pathregen::gpu::Context, counts: &[usize]) -
             kernel_stats(&scene.name, &renderer)?; // the same kernels for every size
         }
         let mib = renderer.scene_bytes() as f64 / 1048576.0;
-        let (random, _) = time_rays(&renderer, &random_rays(&scene, b.rays.max(1)), rep)?;
+        let (random, _) = time_rays(&renderer, &random_rays(&scene, b.ray_count()), rep)?;
         let pr = measure_mode(
             b,
             &renderer,
@@ -1090,7 +1105,7 @@ fn run_scaling(b: &BenchArgs, ctx: &pathregen::gpu::Context, counts: &[usize]) -
         super::profile::write_json(
             p,
             &json!({"device": info.name, "driver": info.driver, "width": a.width, "height": a.height,
-                "spp": spp, "rays_per_dispatch": b.rays, "repeats": b.repeats, "warm_up_s": rep.warm_up.as_secs_f64(),
+                "spp": spp, "rays_per_dispatch": b.ray_count(), "repeats": b.repeats, "warm_up_s": rep.warm_up.as_secs_f64(),
                 "command": std::env::args().collect::<Vec<_>>().join(" "), "scaling": rows}),
         )?;
     }

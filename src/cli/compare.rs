@@ -45,6 +45,7 @@ pub fn run(a: CompareArgs) -> Result<i32> {
             );
         }
         check_writable(d)?;
+        super::outputs::check_not_an_input("--diff", d, &[&a.image, &a.reference])?;
     }
     let img = read(&a.image)?;
     let reference = read(&a.reference)?;

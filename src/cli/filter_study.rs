@@ -33,7 +33,7 @@ pub struct FilterStudyArgs {
     #[arg(long, value_delimiter = ',', default_value = "512x512,1920x1080")]
     pub timing: Vec<String>,
     /// Timed runs per size (the median is reported).
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..))]
     pub timing_runs: u32,
     /// A label for the tables (default: the scene's name).
     #[arg(long)]
@@ -303,7 +303,7 @@ pub fn run(a: FilterStudyArgs) -> Result<i32> {
         )?;
         filter.apply(&img, &g, &base)?; // pipeline, buffers, guides upload
         let (mut gpu, mut wall) = (Vec::new(), Vec::new());
-        for _ in 0..a.timing_runs.max(1) {
+        for _ in 0..a.timing_runs {
             let f = filter.apply(&img, &g, &base)?;
             gpu.push(f.gpu_ms);
             wall.push(f.wall.as_secs_f64() * 1e3);
@@ -353,7 +353,7 @@ pub fn run(a: FilterStudyArgs) -> Result<i32> {
     if !timings.is_empty() {
         println!(
             "\n| size | GPU ms (median of {}) | ms with upload + download |",
-            a.timing_runs.max(1)
+            a.timing_runs
         );
         println!("|---|---|---|");
         for t in &timings {

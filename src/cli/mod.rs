@@ -16,8 +16,8 @@ use anyhow::{bail, Context as _, Result};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use glam::Vec3;
 use pathregen::gpu::{Context, GpuOptions};
-use pathregen::scene::{Environment, EnvironmentMap, Framing, Projection, Scene};
-use std::path::PathBuf;
+use pathregen::scene::{Environment, EnvironmentMap, Framing, Projection, Scene, MAX_COORDINATE};
+use std::path::{Path, PathBuf};
 
 /// GPU path tracer with path regeneration (Novák, Havran, Dachsbacher 2010).
 ///
@@ -80,7 +80,27 @@ pub struct MergeArgs {
 const BESIDE: &str = "(beside the output)";
 
 fn merge(a: MergeArgs) -> Result<i32> {
-    pathregen::output::check_writable(&a.output)?;
+    if outputs::extension(&a.output).as_deref() != Some("exr") {
+        bail!(
+            "-o {}: the merged frame is a linear EXR: its name must end in .exr",
+            a.output.display()
+        );
+    }
+    let png = a.png.map(|png| match png.as_os_str() == BESIDE {
+        true => a.output.with_extension("png"),
+        false => png,
+    });
+    if let Some(p) = png
+        .as_ref()
+        .filter(|p| outputs::extension(p).as_deref() != Some("png"))
+    {
+        bail!("--png {}: a PNG's name must end in .png", p.display());
+    }
+    let inputs: Vec<&Path> = a.parts.iter().map(PathBuf::as_path).collect();
+    for (flag, p) in std::iter::once(("-o", &a.output)).chain(png.iter().map(|p| ("--png", p))) {
+        pathregen::output::check_writable(p)?;
+        outputs::check_not_an_input(flag, p, &inputs)?;
+    }
     let mut parts = Vec::new();
     for p in &a.parts {
         parts.push((p.clone(), pathregen::part::read_part(p)?));
@@ -96,12 +116,7 @@ fn merge(a: MergeArgs) -> Result<i32> {
         a.output.display(),
         parts.len()
     );
-    if let Some(png) = a.png {
-        let png = if png.as_os_str() == BESIDE {
-            a.output.with_extension("png")
-        } else {
-            png
-        };
+    if let Some(png) = png {
         image.write_png(&png, 0.0)?;
         eprintln!("wrote {}", png.display());
     }
@@ -304,11 +319,23 @@ pub fn load_scene(args: &SceneArgs) -> Result<Scene> {
         );
     }
     let offset = scene.world_offset.as_vec3();
+    // As for a scene's own cameras: coordinates pathregen traces in single precision.
+    let traceable = |flag: &str, p: Vec3| -> Result<Vec3> {
+        if p.abs().max_element() > MAX_COORDINATE {
+            bail!(
+                "{flag} {},{},{}: beyond the +-{MAX_COORDINATE:e} pathregen can trace",
+                p.x,
+                p.y,
+                p.z
+            );
+        }
+        Ok(p)
+    };
     if let Some(p) = args.camera_pos {
-        scene.camera.position = p - offset;
+        scene.camera.position = traceable("--camera-pos", p - offset)?;
     }
     if let Some(t) = args.camera_target {
-        scene.camera.target = t - offset;
+        scene.camera.target = traceable("--camera-target", t - offset)?;
     }
     if let Some(u) = args.camera_up {
         scene.camera.up = u;
@@ -324,8 +351,9 @@ pub fn load_scene(args: &SceneArgs) -> Result<Scene> {
         }
     }
     if let Some(a) = args.aperture {
-        if !(a >= 0.0 && a.is_finite()) {
-            bail!("--aperture {a}: must be a finite radius >= 0");
+        // The lens' points are camera ray origins, bounded as the camera's position is.
+        if !(0.0..=MAX_COORDINATE).contains(&a) {
+            bail!("--aperture {a}: must be a radius from 0 to {MAX_COORDINATE:e}");
         }
         if a > 0.0 && scene.camera.projection != Projection::Perspective {
             bail!("--aperture {a}: a thin lens needs a perspective camera (add --fov DEGREES)");
@@ -333,10 +361,19 @@ pub fn load_scene(args: &SceneArgs) -> Result<Scene> {
         scene.camera.aperture_radius = a;
     }
     if let Some(d) = args.focus_distance {
-        if !(d > 0.0 && d.is_finite()) {
+        if d.is_nan() || d <= 0.0 {
             bail!("--focus-distance {d}: must be positive");
         }
-        scene.camera.focus_distance = d;
+        // Farther than any traceable point is in focus at infinity: the lens' rays
+        // differ from it by aperture / distance radians. (Past about 1e19 the focus
+        // point's squared length overflows single precision.)
+        if d > MAX_COORDINATE {
+            eprintln!(
+                "notice: --focus-distance {d}: focused at {MAX_COORDINATE:e}, as far as \
+                 pathregen traces (alike to infinity)"
+            );
+        }
+        scene.camera.focus_distance = d.min(MAX_COORDINATE);
     } else if args.camera_pos.is_some() || args.camera_target.is_some() {
         scene.camera.focus_distance = (scene.camera.target - scene.camera.position)
             .length()
@@ -394,6 +431,43 @@ pub fn fmt_point(p: glam::Vec3) -> String {
     format!("({:.2}, {:.2}, {:.2})", p.x, p.y, p.z)
 }
 
+/// The longest time a flag may ask for (a year): past about 1.8e19 s a time is no
+/// `Duration` at all, and no render runs that long.
+pub(crate) const MAX_SECONDS: f64 = 365.0 * 24.0 * 3600.0;
+
+/// Checks a number of seconds given to `flag`: positive, finite, at most MAX_SECONDS.
+pub(crate) fn check_seconds(flag: &str, seconds: f64) -> Result<()> {
+    if !(seconds > 0.0 && seconds <= MAX_SECONDS) {
+        bail!("{flag} {seconds}: must be a positive number of seconds, at most {MAX_SECONDS} (a year)");
+    }
+    Ok(())
+}
+
+/// Checks an `--exposure` in stops: finite, and within ±100 (2^100 already turns any
+/// radiance white or black).
+pub(crate) fn check_exposure(stops: f32) -> Result<()> {
+    if !(-100.0..=100.0).contains(&stops) {
+        bail!("--exposure {stops}: must be a number of stops from -100 to 100");
+    }
+    Ok(())
+}
+
+/// Parses the command line. A negative number after a flag is taken as its value, so
+/// that `--seed -1` is refused as a seed rather than read as a flag of its own.
+pub fn parse() -> Cli {
+    use clap::{CommandFactory, FromArgMatches};
+    fn negatives(command: clap::Command) -> clap::Command {
+        command
+            .mut_args(|a| match a.get_action().takes_values() {
+                true => a.allow_negative_numbers(true),
+                false => a,
+            })
+            .mut_subcommands(negatives)
+    }
+    let matches = negatives(Cli::command()).get_matches();
+    Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
+}
+
 pub fn open_gpu(device: &Option<String>) -> Result<Context> {
     open_gpu_with(device, false, None)
 }
@@ -416,7 +490,10 @@ pub fn open_gpu_with(
 
 /// Opens the device `options` describe and prints what it is.
 pub fn open_gpu_options(options: &GpuOptions) -> Result<Context> {
-    let ctx = Context::new(options).context("cannot open a Vulkan device")?;
+    let ctx = Context::new(options).with_context(|| match &options.device {
+        Some(d) => format!("--device {d}: cannot open a Vulkan device"),
+        None => "cannot open a Vulkan device".to_string(),
+    })?;
     eprintln!("device: {}", ctx.info());
     Ok(ctx)
 }

@@ -27,8 +27,25 @@ pub struct Outputs {
     png_named: bool,
 }
 
-fn extension(path: &Path) -> Option<String> {
+pub(super) fn extension(path: &Path) -> Option<String> {
     path.extension().map(|e| e.to_string_lossy().to_lowercase())
+}
+
+/// Refuses an output (`flag` PATH) that is one of the command's inputs: writing it would
+/// destroy what was read. Paths are compared as the files they name where they exist.
+pub(super) fn check_not_an_input(flag: &str, output: &Path, inputs: &[&Path]) -> Result<()> {
+    let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => a == b,
+    };
+    if let Some(input) = inputs.iter().find(|i| same(output, i)) {
+        bail!(
+            "{flag} {}: is the input {}, which writing it would destroy: give another name",
+            output.display(),
+            input.display()
+        );
+    }
+    Ok(())
 }
 
 impl Outputs {

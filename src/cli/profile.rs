@@ -28,7 +28,7 @@ pub struct ProfileArgs {
     #[arg(long, default_value_t = 256)]
     pub height: u32,
     /// Profiled passes (samples per pixel), after the warm-up.
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..))]
     pub spp: u32,
     /// Bounces of the PR regeneration phase (Tr, §3.1).
     #[arg(long, default_value_t = 100)]

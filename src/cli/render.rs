@@ -185,10 +185,9 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         );
     }
     if let Some(t) = a.time {
-        if !(t > 0.0 && t.is_finite()) {
-            bail!("--time {t}: must be a positive number of seconds");
-        }
+        super::check_seconds("--time", t)?;
     }
+    super::check_exposure(a.exposure)?;
     if a.tr == 0 && matches!(a.mode, ModeArg::Pr | ModeArg::Bdpt) {
         bail!("--tr 0: the regeneration phase needs at least one bounce");
     }
@@ -196,12 +195,22 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         bail!("--snapshot-every 0: must be at least 1");
     }
     // Reject --c before loading the scene and opening the device (any ρS will do).
-    pathregen::render::cut_depth(0.5, a.c).map_err(anyhow::Error::msg)?;
+    pathregen::render::cut_depth(0.5, a.c).map_err(|e| anyhow::anyhow!("--c {}: {e}", a.c))?;
     let mut outputs = Outputs::decide(&a.output, a.png.clone(), a.no_png)?;
     if let Some(aov) = a.aov {
         outputs = outputs.for_aov(aov.name());
     }
     outputs.check_writable()?;
+    let inputs: Vec<&std::path::Path> = a
+        .scene
+        .scene
+        .iter()
+        .chain(&a.scene.env)
+        .map(|p| p.as_path())
+        .collect();
+    for p in outputs.exr.iter().chain(&outputs.png) {
+        super::outputs::check_not_an_input("-o", p, &inputs)?;
+    }
     if a.sample_range.is_some() && outputs.exr.as_deref() != Some(a.output.as_path()) {
         bail!(
             "--sample-range writes a part, an EXR: -o {} must end in .exr",
@@ -325,12 +334,13 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         let spp = session.samples_per_pixel();
         if target_spp.is_some_and(|n| spp >= n)
             || a.passes.is_some_and(|p| session.passes() >= p)
-            || deadline.is_some_and(|d| Instant::now() >= d)
+            || (spp > 0 && deadline.is_some_and(|d| Instant::now() >= d))
             || interrupted.load(Ordering::SeqCst)
         {
             break;
         }
-        // Past the deadline, a pass in flight is dropped, unless it would be the first.
+        // Past the deadline, a pass in flight is dropped, unless it would be the first:
+        // however short a --time, the image has one pass.
         let has_image = spp > 0;
         let cancel = || {
             interrupted.load(Ordering::SeqCst)
@@ -699,7 +709,10 @@ fn srgb_to_linear(c: f32) -> f32 {
 
 fn parse_timeout(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {
-        Ok(v) if v > 0.0 && v.is_finite() => Ok(v),
-        _ => Err(format!("'{s}' is not a positive number of seconds")),
+        Ok(v) if v > 0.0 && v <= super::MAX_SECONDS => Ok(v),
+        _ => Err(format!(
+            "'{s}' is not a positive number of seconds, at most {} (a year)",
+            super::MAX_SECONDS
+        )),
     }
 }

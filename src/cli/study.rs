@@ -194,8 +194,14 @@ struct Point {
 }
 
 pub fn run(a: StudyArgs) -> Result<i32> {
-    if !(a.min_time > 0.0 && a.max_time >= a.min_time && a.max_time.is_finite()) {
-        bail!("--min-time and --max-time must be positive, min <= max");
+    super::check_seconds("--min-time", a.min_time)?;
+    super::check_seconds("--max-time", a.max_time)?;
+    if a.max_time < a.min_time {
+        bail!(
+            "--min-time {} --max-time {}: the longest budget is shorter than the first",
+            a.min_time,
+            a.max_time
+        );
     }
     let settings: Vec<Setting> = if a.settings.is_empty() {
         Setting::default_sweep()

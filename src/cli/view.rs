@@ -110,6 +110,11 @@ impl ViewFilter<'_> {
     }
 }
 
+/// The largest window side: X11 takes sizes up to 32767, and GPUs' images up to 16384.
+const MAX_WINDOW_SIDE: u32 = 16384;
+/// The most samples per pixel one pass of the viewer adds.
+const MAX_SPP_PER_FRAME: u32 = 1 << 16;
+
 /// Longest wait between presents of a resting camera.
 const MAX_INTERVAL: Duration = Duration::from_secs(10);
 const FIRST_INTERVAL: Duration = Duration::from_millis(100);
@@ -122,9 +127,21 @@ pub fn run(a: ViewArgs) -> Result<i32> {
             a.height
         );
     }
-    if a.spp_per_frame == 0 {
-        bail!("--spp-per-frame 0: at least one sample per pass is needed");
+    if a.width > MAX_WINDOW_SIDE || a.height > MAX_WINDOW_SIDE {
+        bail!(
+            "--width/--height {}x{}: a window is at most {MAX_WINDOW_SIDE} pixels a side",
+            a.width,
+            a.height
+        );
     }
+    if a.spp_per_frame == 0 || a.spp_per_frame > MAX_SPP_PER_FRAME {
+        bail!(
+            "--spp-per-frame {}: from 1 to {MAX_SPP_PER_FRAME} samples per pass (a pass \
+             must end for the window to answer)",
+            a.spp_per_frame
+        );
+    }
+    super::check_exposure(a.exposure)?;
     if a.frames == Some(0) {
         bail!("--frames 0: at least one frame is needed");
     }
@@ -440,7 +457,9 @@ impl Viewer<'_, '_> {
         };
         event_loop.set_control_flow(ControlFlow::Poll);
         let started = Instant::now();
-        let target = session.samples_per_pixel() + self.spp_per_frame;
+        let target = session
+            .samples_per_pixel()
+            .saturating_add(self.spp_per_frame);
         session.run_until(target)?;
         self.pass_ms = started.elapsed().as_secs_f64() * 1e3;
         let due = self.scripted() || self.schedule.due(Instant::now());

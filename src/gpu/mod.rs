@@ -35,7 +35,7 @@ pub enum GpuError {
          (Debian: apt-get install mesa-vulkan-drivers)"
     )]
     NoDevice,
-    #[error("--device {requested}: no such Vulkan device; available: {available}")]
+    #[error("no Vulkan device matches '{requested}'; available: {available}")]
     DeviceNotFound {
         requested: String,
         available: String,

@@ -30,7 +30,7 @@ pub struct CutDepth {
 pub fn cut_depth(rho_s: f64, c: f64) -> Result<CutDepth, String> {
     if !(c > 0.0 && c < 1.0) {
         return Err(format!(
-            "--c {c}: the cut fraction must lie strictly between 0 and 1"
+            "the cut fraction c = {c} must lie strictly between 0 and 1"
         ));
     }
     let mut notes = Vec::new();
