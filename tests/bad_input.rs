@@ -419,3 +419,45 @@ fn a_scene_too_small_for_single_precision_is_refused() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(text.contains("lights: 1 emissive triangles"), "{text}");
 }
+
+#[test]
+fn a_folder_named_as_a_scene_is_not_a_regular_file() {
+    let d = dir("folder-scene");
+    let scene = d.join("folder.gltf");
+    std::fs::create_dir(&scene).unwrap();
+    assert_rejected("folder", &scene, "not a regular file");
+}
+
+#[test]
+fn buffer_uris_that_name_a_folder_or_hold_no_base64_say_so() {
+    let d = dir("buffer-uris");
+    let folder = write_gltf(
+        &d,
+        "folder.gltf",
+        triangle_gltf(|json, _| json["buffers"][0]["uri"] = serde_json::json!(".")),
+    );
+    assert_rejected("buffer URI '.'", &folder, "buffer 0 refers to");
+    assert_rejected("buffer URI '.'", &folder, "not a regular file");
+    let text = write_gltf(
+        &d,
+        "text.gltf",
+        triangle_gltf(|json, _| {
+            json["buffers"][0]["uri"] =
+                serde_json::json!("data:application/octet-stream;base64,@@@@")
+        }),
+    );
+    assert_rejected("non-base64 data URI", &text, "buffer 0: its data: URI");
+}
+
+#[test]
+fn a_byte_order_mark_before_the_json_is_ignored() {
+    let d = dir("bom");
+    let plain = write_gltf(&d, "plain.gltf", triangle_gltf(|_, _| {}));
+    let mut bytes = b"\xef\xbb\xbf".to_vec();
+    bytes.extend(std::fs::read(&plain).unwrap());
+    let bom = d.join("bom.gltf");
+    std::fs::write(&bom, bytes).unwrap();
+    let o = render(&bom, &d);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(d.join("out.exr").exists());
+}

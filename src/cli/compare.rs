@@ -89,6 +89,17 @@ pub fn run(a: CompareArgs) -> Result<i32> {
 }
 
 /// The statistics as aligned rows, with notes for what is undefined.
+/// A statistic in a 14-character cell: five decimals, or five significant digits in
+/// exponent form where the value is too large for fixed decimals.
+fn cell(v: f64, signed: bool) -> String {
+    match (v.abs() >= 1e6, signed) {
+        (true, true) => format!("{v:+.4e}"),
+        (true, false) => format!("{v:.4e}"),
+        (false, true) => format!("{v:+.5}"),
+        (false, false) => format!("{v:.5}"),
+    }
+}
+
 fn table(c: &Comparison) -> String {
     let mut out = String::new();
     let mut row = |name: &str, cells: [String; 3]| {
@@ -99,12 +110,12 @@ fn table(c: &Comparison) -> String {
     };
     let each = |f: &dyn Fn(usize) -> String| [0, 1, 2].map(f);
     row("channel", ["R".into(), "G".into(), "B".into()]);
-    row("mean", each(&|i| format!("{:.5}", c.mean[i])));
+    row("mean", each(&|i| cell(c.mean[i], false)));
     row(
         "reference mean",
-        each(&|i| format!("{:.5}", c.reference_mean[i])),
+        each(&|i| cell(c.reference_mean[i], false)),
     );
-    row("bias", each(&|i| format!("{:+.5}", c.bias[i])));
+    row("bias", each(&|i| cell(c.bias[i], true)));
     row(
         "relative bias",
         each(&|i| match c.relative_bias[i] {
@@ -112,11 +123,8 @@ fn table(c: &Comparison) -> String {
             None => "undefined".into(),
         }),
     );
-    row("rmse", each(&|i| format!("{:.5}", c.rmse_channels[i])));
-    row(
-        "relative mse",
-        each(&|i| format!("{:.5}", c.relative_mse[i])),
-    );
+    row("rmse", each(&|i| cell(c.rmse_channels[i], false)));
+    row("relative mse", each(&|i| cell(c.relative_mse[i], false)));
     row(
         "psnr (dB)",
         each(&|i| match c.psnr[i] {
@@ -125,7 +133,7 @@ fn table(c: &Comparison) -> String {
             None => "undefined".into(),
         }),
     );
-    out.push_str(&format!("rmse (all)      {:.5}\n", c.rmse));
+    out.push_str(&format!("rmse (all)      {}\n", cell(c.rmse, false)));
     let zero: Vec<&str> = ["R", "G", "B"]
         .iter()
         .zip(c.reference_mean)

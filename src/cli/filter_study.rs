@@ -197,6 +197,9 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 pub fn run(a: FilterStudyArgs) -> Result<i32> {
+    if let Some(p) = &a.json {
+        pathregen::output::check_writable(p)?;
+    }
     let base = a.filter.settings()?;
     if a.spp.is_empty() || a.spp.contains(&0) {
         bail!("--spp: give positive samples per pixel, e.g. 1,4,16,64");

@@ -128,8 +128,8 @@ pub struct RenderArgs {
     /// OUTPUT-<spp>spp.exr (§4).
     #[arg(long)]
     pub snapshot_every: Option<u32>,
-    /// Instead of rendering, write a primary-ray AOV.
-    #[arg(long, value_enum)]
+    /// Instead of rendering, write a primary-ray AOV (exact, so never filtered).
+    #[arg(long, value_enum, conflicts_with = "filter")]
     pub aov: Option<Aov>,
     /// Pixel normalization under --reuse-primary: pixel (all completed paths are
     /// samples of the pixel) or lane (each lane's mean, weight one); docs/estimator.md.

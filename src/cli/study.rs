@@ -194,6 +194,8 @@ struct Point {
 }
 
 pub fn run(a: StudyArgs) -> Result<i32> {
+    // The JSON (and the charts beside it) are written after minutes of renders.
+    pathregen::output::check_writable(&a.json)?;
     super::check_seconds("--min-time", a.min_time)?;
     super::check_seconds("--max-time", a.max_time)?;
     if a.max_time < a.min_time {

@@ -163,16 +163,32 @@ pub fn load_gltf(path: &Path) -> Result<Scene, SceneError> {
 
 /// [`load_gltf`] with options.
 pub fn load_gltf_with(path: &Path, options: &LoadOptions) -> Result<Scene, SceneError> {
-    let bytes = std::fs::read(path).map_err(|source| SceneError::Io {
+    let io = |source| SceneError::Io {
         path: path.to_path_buf(),
         source,
-    })?;
+    };
+    // A folder or a device (a link to /dev/zero reads for ever) is no scene file.
+    if !std::fs::metadata(path).map_err(io)?.is_file() {
+        return Err(SceneError::Invalid {
+            path: path.to_path_buf(),
+            message: "is not a regular file".into(),
+        });
+    }
+    let bytes = std::fs::read(path).map_err(io)?;
     load_gltf_bytes_with(path, &bytes, options)
 }
 
 /// Loads glTF/GLB from memory; `path` names the file in errors and anchors relative URIs.
 pub fn load_gltf_bytes(path: &Path, bytes: &[u8]) -> Result<Scene, SceneError> {
     load_gltf_bytes_with(path, bytes, &LoadOptions::default())
+}
+
+/// Whether a `data:` URI holds base64 after its `;base64,` marker, as glTF requires.
+fn is_base64_data_uri(uri: &str) -> bool {
+    uri.split_once(";base64,").is_some_and(|(_, b64)| {
+        b64.bytes()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, b'+' | b'/' | b'='))
+    })
 }
 
 /// The file a relative URI names inside `base`, or why it may not be read: outside the
@@ -229,6 +245,9 @@ pub fn load_gltf_bytes_with(
         message,
     };
     check_glb_header(bytes).map_err(parse_error)?;
+    // glTF forbids a byte order mark before its JSON, but editors write one; JSON parsers
+    // may ignore it (RFC 8259 §8.1), and so does this one.
+    let bytes = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
     // Parse, check what gltf-json's validation would index unchecked, then validate. The
     // unwind guard is a last resort for panics in the gltf crate that no check foresaw.
     let parsed = std::panic::catch_unwind(|| -> Result<gltf::Gltf, String> {
@@ -264,12 +283,21 @@ pub fn load_gltf_bytes_with(
                 let file = resolve_uri(base, &decoded, options)
                     .map_err(|e| invalid(format!("buffer {}: {e}", buffer.index())))?;
                 if !file.is_file() {
+                    let what = match file.exists() {
+                        true => "which is not a regular file",
+                        false => "which does not exist",
+                    };
                     return Err(invalid(format!(
-                        "buffer {} refers to {}, which does not exist",
+                        "buffer {} refers to {}, {what}",
                         buffer.index(),
                         file.display()
                     )));
                 }
+            } else if !is_base64_data_uri(uri) {
+                return Err(invalid(format!(
+                    "buffer {}: its data: URI is not ';base64,' followed by base64 text",
+                    buffer.index()
+                )));
             }
         }
     }
