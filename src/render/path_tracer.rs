@@ -83,6 +83,13 @@ fn lanes_after_measure(resident: u32) -> u32 {
     (resident / WORKGROUP_SIZE * WORKGROUP_SIZE).max(WORKGROUP_SIZE)
 }
 
+/// BDPT PR's batch on a GPU (its pool is a batch's light subpaths, so there are a
+/// quarter as many lanes as jobs at most): fewer lanes than PR's 2^18, as each takes
+/// more jobs before the pool is empty and the closing phase's share shrinks. On an H200
+/// (docs/results/gpu/h200-wave11 run 2) 135 168 lanes ran Table 1's BDPT 0.3-8.0%
+/// faster than 2^18, and 67 584 within 2% of 135 168, but 33 792 lost 9-26% against
+/// 2^18: too few lanes cost more than too many, so the larger of the two.
+const GPU_LANES_BDPT_PR: u64 = 135_168;
 /// Path slots of the wavefront: Laine et al. (2013) keep about a million paths in
 /// flight on a GPU, so that every stage's queue fills the device.
 const GPU_LANES_WAVEFRONT: u64 = 1 << 20;
@@ -291,6 +298,7 @@ impl<'r, 'c> Session<'r, 'c> {
             }
             (true, true) => CPU_LANES_PR,
             (true, false) => CPU_LANES_NO,
+            (false, true) if is_bdpt => GPU_LANES_BDPT_PR,
             (false, true) => GPU_LANES_PR,
             (false, false) => GPU_LANES_NO,
         };
