@@ -4,7 +4,7 @@
 use super::{fmt_point, framing_notice};
 use anyhow::Result;
 use clap::Args;
-use pathregen::scene::{Projection, Scene};
+use pathregen::scene::{Projection, PunctualKind, Scene};
 use std::path::PathBuf;
 
 #[derive(Args, Debug, Clone)]
@@ -65,9 +65,40 @@ fn report(scene: &Scene) -> String {
     }
     let power = scene.lights.iter().fold(0.0, |a, l| a + l.power); // not -0.0
     out.push(format!(
-        "lights: {} emissive triangles, power {power:.4} W",
-        scene.lights.len()
+        "lights: {} emissive triangles, power {} W",
+        scene.lights.len(),
+        watts(power)
     ));
+    if !scene.punctual_lights.is_empty() {
+        out.push(format!("punctual lights: {}", scene.punctual_lights.len()));
+    }
+    let radius = scene.bounding_radius();
+    for (i, l) in scene.punctual_lights.iter().enumerate() {
+        let (kind, unit) = match l.kind {
+            PunctualKind::Point => ("point".to_string(), "cd"),
+            PunctualKind::Spot {
+                inner_cone,
+                outer_cone,
+            } => (
+                format!(
+                    "spot (cone {:.1} to {:.1} degrees)",
+                    inner_cone.to_degrees(),
+                    outer_cone.to_degrees()
+                ),
+                "cd",
+            ),
+            PunctualKind::Directional => ("directional".to_string(), "lux"),
+        };
+        out.push(format!(
+            "  {i} '{}': {kind}, intensity {} {unit}, colour ({:.3}, {:.3}, {:.3}), power {} W",
+            l.name,
+            compact(l.intensity as f64),
+            l.color.x,
+            l.color.y,
+            l.color.z,
+            watts(l.power(radius))
+        ));
+    }
     if scene.cameras.is_empty() {
         out.push("cameras: none".into());
     } else {
@@ -119,4 +150,22 @@ fn report(scene: &Scene) -> String {
         list(scene.warnings.iter().cloned())
     ));
     out.join("\n") + "\n"
+}
+
+/// Watts with four decimals, or in exponent form where that would be a long number.
+fn watts(p: f64) -> String {
+    if p >= 1e6 {
+        format!("{p:.4e}")
+    } else {
+        format!("{p:.4}")
+    }
+}
+
+/// A value as given, or in exponent form where that would be a long number.
+fn compact(v: f64) -> String {
+    if v.abs() >= 1e6 {
+        format!("{v:.4e}")
+    } else {
+        format!("{v}")
+    }
 }
