@@ -207,6 +207,30 @@ fn a_point_light_gives_rho_over_pi_i_cos_over_d2_with_the_range_window() {
     }
 }
 
+/// A point light of 1e38 cd, whose power 4 pi I overflows single precision, lights the
+/// plane as a light of 2 cd does, 5e37 times brighter (it was dropped as powerless).
+#[test]
+fn the_brightest_point_light_single_precision_holds_still_lights() {
+    let image = |intensity: f64| {
+        let light = json!({"type": "point", "color": [1.0, 1.0, 1.0], "intensity": intensity});
+        let path = plane_gltf("bright", &[(light, [0.0, 1.0, 0.0], rotation_to(Vec3::Y))]);
+        render(&load_gltf(&path).unwrap(), Mode::Pr, 4)
+    };
+    let (dim, bright) = (image(2.0), image(1e38));
+    let scale = 1e38f32 as f64 / 2.0;
+    for (d, b) in dim.pixels.iter().zip(&bright.pixels) {
+        for c in 0..3 {
+            let want = d[c] as f64 * scale;
+            assert!(
+                (b[c] as f64 - want).abs() <= 1e-4 * want,
+                "{} against {want}",
+                b[c]
+            );
+        }
+    }
+    assert!(dim.mean()[0] > 0.01, "{:?}", dim.mean());
+}
+
 #[test]
 fn a_spot_light_falls_off_between_its_cones_as_the_spec_defines() {
     let h = 0.5f64;
