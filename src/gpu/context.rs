@@ -50,6 +50,8 @@ pub struct DeviceInfo {
     /// Nanoseconds per timestamp tick.
     pub timestamp_period_ns: f32,
     pub max_storage_buffer_range: u64,
+    /// The largest single memory allocation (Vulkan 1.1's maxMemoryAllocationSize).
+    pub max_allocation_bytes: u64,
     /// The most texels one uniform texel buffer may hold.
     pub max_texel_buffer_elements: u64,
     pub max_workgroup_count_x: u32,
@@ -631,9 +633,11 @@ fn describe_device(
 ) -> DeviceInfo {
     let mut subgroup = vk::PhysicalDeviceSubgroupProperties::default();
     let mut driver = vk::PhysicalDeviceDriverProperties::default();
+    let mut maintenance3 = vk::PhysicalDeviceMaintenance3Properties::default();
     let mut props2 = vk::PhysicalDeviceProperties2::default()
         .push_next(&mut subgroup)
-        .push_next(&mut driver);
+        .push_next(&mut driver)
+        .push_next(&mut maintenance3);
     // SAFETY: physical belongs to instance; props2 chain lives across the call.
     unsafe { instance.get_physical_device_properties2(physical, &mut props2) };
     let props = props2.properties;
@@ -669,6 +673,7 @@ fn describe_device(
         subgroup_size: subgroup.subgroup_size,
         timestamp_period_ns: props.limits.timestamp_period,
         max_storage_buffer_range: props.limits.max_storage_buffer_range as u64,
+        max_allocation_bytes: maintenance3.max_memory_allocation_size,
         max_texel_buffer_elements: props.limits.max_texel_buffer_elements as u64,
         max_workgroup_count_x: props.limits.max_compute_work_group_count[0],
         device_local_bytes,

@@ -26,11 +26,11 @@ use crate::scene::{Camera, Projection};
 
 /// Bytes of light vertices one batch may hold: on lavapipe (whose memory is the host's)
 /// CPU_LIGHT_VERTEX_BYTES; on a GPU a sixteenth of its memory, at least
-/// GPU_LIGHT_VERTEX_BYTES, and at most what one storage buffer can address. Each light
-/// subpath takes lm - 1 vertex slots, so this bounds the jobs of a batch, and so how
-/// many jobs each lane draws from the pool: with too few, the regeneration phase (§3.1)
-/// ends after a few paths a lane and the closing phase's lm bounces take a large part
-/// of the batch. On an H200 (docs/results/gpu/h200-wave11) 4 GiB in place of 1 made BDPT
+/// GPU_LIGHT_VERTEX_BYTES, and at most what one storage buffer (and one allocation) can
+/// hold. Each light subpath takes lm - 1 vertex slots, so this bounds the jobs of a
+/// batch, and so how many jobs each lane draws from the pool: with too few, the
+/// regeneration phase (§3.1) ends after a few paths a lane and the closing phase's lm
+/// bounces take a large part of the batch. On an H200 (docs/results/gpu/h200-wave11) 4 GiB in place of 1 made BDPT
 /// PR 12-32% faster on the Table 1 variants of lm 11-41, 1-6% on the darker ones.
 const CPU_LIGHT_VERTEX_BYTES: u64 = 128 << 20;
 const GPU_LIGHT_VERTEX_BYTES: u64 = 1 << 30;
@@ -42,7 +42,8 @@ fn light_vertex_bytes(info: &DeviceInfo) -> u64 {
     } else {
         (info.device_local_bytes / GPU_LIGHT_VERTEX_SHARE).max(GPU_LIGHT_VERTEX_BYTES)
     };
-    bytes.min(info.max_storage_buffer_range - std::mem::size_of::<BdptParams>() as u64)
+    let buffer = info.max_storage_buffer_range.min(info.max_allocation_bytes);
+    bytes.min(buffer - std::mem::size_of::<BdptParams>() as u64)
 }
 
 /// BDPT handles what the path tracer does except a thin lens or an orthographic
@@ -354,6 +355,7 @@ mod tests {
             subgroup_size: 32,
             timestamp_period_ns: 1.0,
             max_storage_buffer_range: u32::MAX as u64,
+            max_allocation_bytes: 1 << 40,
             max_texel_buffer_elements: 1 << 27,
             max_workgroup_count_x: 1 << 31,
             device_local_bytes,
@@ -374,5 +376,11 @@ mod tests {
         );
         // lavapipe's memory is the host's: a fixed share.
         assert_eq!(light_vertex_bytes(&device(true, 64 << 30)), 128 << 20);
+        // A driver whose allocations are smaller than its storage buffers.
+        let small = DeviceInfo {
+            max_allocation_bytes: 2 << 30,
+            ..device(false, 80 << 30)
+        };
+        assert_eq!(light_vertex_bytes(&small), (2 << 30) - header);
     }
 }

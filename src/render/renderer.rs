@@ -706,7 +706,10 @@ pub(super) fn groups(lanes: u64) -> u32 {
 /// Errors before any allocation if `bytes` cannot fit one storage buffer or the device.
 pub(super) fn check_fits(ctx: &Context, what: &str, bytes: u64) -> Result<(), RenderError> {
     let info = ctx.info();
-    let limit = info.max_storage_buffer_range.min(info.device_local_bytes);
+    let limit = info
+        .max_storage_buffer_range
+        .min(info.max_allocation_bytes)
+        .min(info.device_local_bytes);
     if bytes > limit {
         return Err(RenderError::TooLarge(format!(
             "{what} needs {:.1} MiB, more than the device allows in one buffer ({:.1} MiB on {})",
