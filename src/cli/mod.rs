@@ -324,9 +324,9 @@ pub fn load_scene(args: &SceneArgs) -> Result<Scene> {
         if p.abs().max_element() > MAX_COORDINATE {
             bail!(
                 "{flag} {},{},{}: beyond the +-{MAX_COORDINATE:e} pathregen can trace",
-                p.x,
-                p.y,
-                p.z
+                shown(p.x),
+                shown(p.y),
+                shown(p.z)
             );
         }
         Ok(p)
@@ -353,7 +353,10 @@ pub fn load_scene(args: &SceneArgs) -> Result<Scene> {
     if let Some(a) = args.aperture {
         // The lens' points are camera ray origins, bounded as the camera's position is.
         if !(0.0..=MAX_COORDINATE).contains(&a) {
-            bail!("--aperture {a}: must be a radius from 0 to {MAX_COORDINATE:e}");
+            bail!(
+                "--aperture {}: must be a radius from 0 to {MAX_COORDINATE:e}",
+                shown(a)
+            );
         }
         if a > 0.0 && scene.camera.projection != Projection::Perspective {
             bail!("--aperture {a}: a thin lens needs a perspective camera (add --fov DEGREES)");
@@ -369,8 +372,9 @@ pub fn load_scene(args: &SceneArgs) -> Result<Scene> {
         // point's squared length overflows single precision.)
         if d > MAX_COORDINATE {
             eprintln!(
-                "notice: --focus-distance {d}: focused at {MAX_COORDINATE:e}, as far as \
-                 pathregen traces (alike to infinity)"
+                "notice: --focus-distance {}: focused at {MAX_COORDINATE:e}, as far as \
+                 pathregen traces (alike to infinity)",
+                shown(d)
             );
         }
         scene.camera.focus_distance = d.min(MAX_COORDINATE);
@@ -431,6 +435,20 @@ pub fn fmt_point(p: glam::Vec3) -> String {
     format!("({:.2}, {:.2}, {:.2})", p.x, p.y, p.z)
 }
 
+/// A number as a message quotes it: as given, or in exponent form where that would be
+/// long (1e300 is not worth three hundred digits).
+pub(crate) fn shown<T>(v: T) -> String
+where
+    T: Copy + Into<f64> + std::fmt::Display + std::fmt::LowerExp,
+{
+    let x: f64 = v.into();
+    if x != 0.0 && x.is_finite() && !(1e-4..1e9).contains(&x.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// The longest time a flag may ask for (a year): past about 1.8e19 s a time is no
 /// `Duration` at all, and no render runs that long.
 pub(crate) const MAX_SECONDS: f64 = 365.0 * 24.0 * 3600.0;
@@ -438,7 +456,10 @@ pub(crate) const MAX_SECONDS: f64 = 365.0 * 24.0 * 3600.0;
 /// Checks a number of seconds given to `flag`: positive, finite, at most MAX_SECONDS.
 pub(crate) fn check_seconds(flag: &str, seconds: f64) -> Result<()> {
     if !(seconds > 0.0 && seconds <= MAX_SECONDS) {
-        bail!("{flag} {seconds}: must be a positive number of seconds, at most {MAX_SECONDS} (a year)");
+        bail!(
+            "{flag} {}: must be a positive number of seconds, at most {MAX_SECONDS} (a year)",
+            shown(seconds)
+        );
     }
     Ok(())
 }
@@ -447,7 +468,10 @@ pub(crate) fn check_seconds(flag: &str, seconds: f64) -> Result<()> {
 /// radiance white or black).
 pub(crate) fn check_exposure(stops: f32) -> Result<()> {
     if !(-100.0..=100.0).contains(&stops) {
-        bail!("--exposure {stops}: must be a number of stops from -100 to 100");
+        bail!(
+            "--exposure {}: must be a number of stops from -100 to 100",
+            shown(stops)
+        );
     }
     Ok(())
 }
