@@ -89,15 +89,11 @@ pub fn run(a: CompareArgs) -> Result<i32> {
 }
 
 /// The statistics as aligned rows, with notes for what is undefined.
-/// A statistic in a 14-character cell: five decimals, or five significant digits in
-/// exponent form where the value is too large for fixed decimals.
+/// A statistic in a 14-character cell (five decimals, or exponent form when huge),
+/// with its sign where `signed`.
 fn cell(v: f64, signed: bool) -> String {
-    match (v.abs() >= 1e6, signed) {
-        (true, true) => format!("{v:+.4e}"),
-        (true, false) => format!("{v:.4e}"),
-        (false, true) => format!("{v:+.5}"),
-        (false, false) => format!("{v:.5}"),
-    }
+    let sign = if signed && v >= 0.0 { "+" } else { "" };
+    format!("{sign}{}", super::fixed(v, 5))
 }
 
 fn table(c: &Comparison) -> String {

@@ -1,7 +1,7 @@
 //! `pathregen info SCENE`: what a scene holds and how pathregen will render it, without
 //! opening a device.
 
-use super::{fmt_point, framing_notice};
+use super::{fixed, fmt_point, framing_notice, shown};
 use anyhow::Result;
 use clap::Args;
 use pathregen::scene::{Projection, PunctualKind, Scene};
@@ -67,7 +67,7 @@ fn report(scene: &Scene) -> String {
     out.push(format!(
         "lights: {} emissive triangles, power {} W",
         scene.lights.len(),
-        watts(power)
+        fixed(power, 4)
     ));
     if !scene.punctual_lights.is_empty() {
         out.push(format!("punctual lights: {}", scene.punctual_lights.len()));
@@ -92,11 +92,11 @@ fn report(scene: &Scene) -> String {
         out.push(format!(
             "  {i} '{}': {kind}, intensity {} {unit}, colour ({:.3}, {:.3}, {:.3}), power {} W",
             l.name,
-            compact(l.intensity as f64),
+            shown(l.intensity),
             l.color.x,
             l.color.y,
             l.color.z,
-            watts(l.power(radius))
+            fixed(l.power(radius), 4)
         ));
     }
     if scene.cameras.is_empty() {
@@ -150,22 +150,4 @@ fn report(scene: &Scene) -> String {
         list(scene.warnings.iter().cloned())
     ));
     out.join("\n") + "\n"
-}
-
-/// Watts with four decimals, or in exponent form where that would be a long number.
-fn watts(p: f64) -> String {
-    if p >= 1e6 {
-        format!("{p:.4e}")
-    } else {
-        format!("{p:.4}")
-    }
-}
-
-/// A value as given, or in exponent form where that would be a long number.
-fn compact(v: f64) -> String {
-    if v.abs() >= 1e6 {
-        format!("{v:.4e}")
-    } else {
-        format!("{v}")
-    }
 }

@@ -449,6 +449,16 @@ where
     }
 }
 
+/// A statistic with `decimals` fixed decimals, or five significant digits in exponent
+/// form where fixed decimals would be a long number (1e6 and up).
+pub(crate) fn fixed(v: f64, decimals: usize) -> String {
+    if v.abs() >= 1e6 && v.is_finite() {
+        format!("{v:.4e}")
+    } else {
+        format!("{v:.decimals$}")
+    }
+}
+
 /// The longest time a flag may ask for (a year): past about 1.8e19 s a time is no
 /// `Duration` at all, and no render runs that long.
 pub(crate) const MAX_SECONDS: f64 = 365.0 * 24.0 * 3600.0;
