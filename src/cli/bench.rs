@@ -220,6 +220,9 @@ pub fn parse_warm_up(s: &str) -> Result<f64, String> {
     }
 }
 
+/// `--rays`' defaults, on a GPU and on a CPU device.
+const RAYS: [u64; 2] = [1 << 23, 1 << 20];
+
 /// `--warm-up`'s and `--spp`'s defaults, on a GPU and on a CPU device.
 const WARM_UP_S: [f64; 2] = [0.3, 0.0];
 const SPP: [u32; 2] = [64, 4];
@@ -241,6 +244,11 @@ impl SuiteArgs {
 }
 
 impl BenchArgs {
+    /// Rays of a measured traversal dispatch (`--rays`; `run` sets the device's default).
+    fn ray_count(&self) -> usize {
+        self.rays.unwrap_or(RAYS[0]) as usize
+    }
+
     /// How each measured dispatch set is repeated on `ctx` (`--repeats`, `--warm-up`).
     fn repetition(&self, ctx: &Context) -> Repetition {
         Repetition {
@@ -474,16 +482,6 @@ fn kernel_stats(scene: &str, renderer: &Renderer) -> Result<serde_json::Value> {
     Ok(json!(out))
 }
 
-/// `--rays`' defaults, on a GPU and on a CPU device.
-const RAYS: [u64; 2] = [1 << 23, 1 << 20];
-
-impl BenchArgs {
-    /// Rays of a measured traversal dispatch (`--rays`; `run` sets the device's default).
-    fn ray_count(&self) -> usize {
-        self.rays.unwrap_or(RAYS[0]) as usize
-    }
-}
-
 pub fn run(mut b: BenchArgs) -> Result<i32> {
     super::check_seconds("--time", b.time)?;
     let a = &b.common;
@@ -504,7 +502,6 @@ pub fn run(mut b: BenchArgs) -> Result<i32> {
     })?;
     let info = ctx.info().clone();
     b.rays.get_or_insert(RAYS[info.is_cpu as usize]);
-    let b = b;
     let a = &b.common;
     if let Some(counts) = &b.scaling {
         if b.peer.is_some() || a.scenes.is_some() {
