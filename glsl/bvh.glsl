@@ -25,23 +25,10 @@ layout(constant_id = SPEC_BVH_STACK_ENTRIES) const uint BVH_STACK_ENTRIES = BVH_
 // TriangleHit (layout.glsl): t, the BVH-order triangle (0xffffffff on a miss), and
 // the barycentric weights b1, b2 of v1, v2.
 
-// Per-ray constants of the watertight test (§3 of Woop et al.).
-//
-// Experiments (build.rs PATHREGEN_GLSL_DEFINES), both bit-identical to the default:
-// the default reads a[kx], a[ky], a[kz] of each vertex by dynamic index, which glslang
-// emits as access chains into function-local vectors;
-//   BVH_TRI_SELECT: picks each component by explicit selects on the ray's axes;
-//   BVH_TRI_ROWS: the ray-space coordinates as sums of products with per-ray rows
-//   (1 at kx, -Sx at kz, 0 elsewhere: a[kx] * 1 + 0 + a[kz] * -Sx rounds as
-//   a[kx] - Sx a[kz], as `precise` keeps each product and sum apart).
-#if defined(BVH_TRI_ROWS)
-struct WatertightRay {
-    vec3 origin;
-    vec3 row_x;  // ax = dot(a, row_x): a[kx] - Sx a[kz]
-    vec3 row_y;  // ay: a[ky] - Sy a[kz]
-    vec3 row_z;  // az: Sz a[kz]
-};
-#else
+// Per-ray constants of the watertight test (§3 of Woop et al.). The test reads a[kx],
+// a[ky], a[kz] by dynamic index; two bit-identical forms without it (selects; sums of
+// products with per-ray rows) took 64 bytes off trace_rays' local memory but moved PR
+// by -2% to +2% on an H100, and are not kept (docs/results/gpu/h100-wave12, 211655e).
 struct WatertightRay {
     vec3 origin;
     int kx;
@@ -49,45 +36,23 @@ struct WatertightRay {
     int kz;
     vec3 shear;  // Sx, Sy, Sz
 };
-#endif
 
 int max_dimension(vec3 v) {
     return (v.x > v.y) ? ((v.x > v.z) ? 0 : 2) : ((v.y > v.z) ? 1 : 2);
 }
 
-// Component k (0, 1 or 2) of v, by selects rather than a dynamic index.
-float vec3_component(vec3 v, int k) {
-    return k == 0 ? v.x : (k == 1 ? v.y : v.z);
-}
-
-// The unit vector along axis k.
-vec3 unit_axis(int k) {
-    return vec3(k == 0 ? 1.0 : 0.0, k == 1 ? 1.0 : 0.0, k == 2 ? 1.0 : 0.0);
-}
-
 WatertightRay make_watertight_ray(vec3 origin, vec3 direction) {
     WatertightRay r;
     r.origin = origin;
-    int kz = max_dimension(abs(direction));
-    int kx = (kz + 1) % 3;
-    int ky = (kx + 1) % 3;
-    float dz = vec3_component(direction, kz);
-    if (dz < 0.0) {
-        int t = kx;
-        kx = ky;
-        ky = t;
+    r.kz = max_dimension(abs(direction));
+    r.kx = (r.kz + 1) % 3;
+    r.ky = (r.kx + 1) % 3;
+    if (direction[r.kz] < 0.0) {
+        int t = r.kx;
+        r.kx = r.ky;
+        r.ky = t;
     }
-    vec3 shear = vec3(vec3_component(direction, kx), vec3_component(direction, ky), 1.0) / dz;
-#if defined(BVH_TRI_ROWS)
-    r.row_x = unit_axis(kx) - shear.x * unit_axis(kz);
-    r.row_y = unit_axis(ky) - shear.y * unit_axis(kz);
-    r.row_z = shear.z * unit_axis(kz);
-#else
-    r.kx = kx;
-    r.ky = ky;
-    r.kz = kz;
-    r.shear = shear;
-#endif
+    r.shear = vec3(direction[r.kx], direction[r.ky], 1.0) / direction[r.kz];
     return r;
 }
 
@@ -104,31 +69,12 @@ float intersect_triangle(WatertightRay r, Triangle tri, float tmin, float tmax, 
     PRECISE vec3 a = tri.v0.xyz - r.origin;
     PRECISE vec3 b = tri.v1.xyz - r.origin;
     PRECISE vec3 c = tri.v2.xyz - r.origin;
-#if defined(BVH_TRI_ROWS)
-    PRECISE float ax = a.x * r.row_x.x + a.y * r.row_x.y + a.z * r.row_x.z;
-    PRECISE float ay = a.x * r.row_y.x + a.y * r.row_y.y + a.z * r.row_y.z;
-    PRECISE float bx = b.x * r.row_x.x + b.y * r.row_x.y + b.z * r.row_x.z;
-    PRECISE float by = b.x * r.row_y.x + b.y * r.row_y.y + b.z * r.row_y.z;
-    PRECISE float cx = c.x * r.row_x.x + c.y * r.row_x.y + c.z * r.row_x.z;
-    PRECISE float cy = c.x * r.row_y.x + c.y * r.row_y.y + c.z * r.row_y.z;
-#elif defined(BVH_TRI_SELECT)
-    PRECISE float a_z = vec3_component(a, r.kz);
-    PRECISE float b_z = vec3_component(b, r.kz);
-    PRECISE float c_z = vec3_component(c, r.kz);
-    PRECISE float ax = vec3_component(a, r.kx) - r.shear.x * a_z;
-    PRECISE float ay = vec3_component(a, r.ky) - r.shear.y * a_z;
-    PRECISE float bx = vec3_component(b, r.kx) - r.shear.x * b_z;
-    PRECISE float by = vec3_component(b, r.ky) - r.shear.y * b_z;
-    PRECISE float cx = vec3_component(c, r.kx) - r.shear.x * c_z;
-    PRECISE float cy = vec3_component(c, r.ky) - r.shear.y * c_z;
-#else
     PRECISE float ax = a[r.kx] - r.shear.x * a[r.kz];
     PRECISE float ay = a[r.ky] - r.shear.y * a[r.kz];
     PRECISE float bx = b[r.kx] - r.shear.x * b[r.kz];
     PRECISE float by = b[r.ky] - r.shear.y * b[r.kz];
     PRECISE float cx = c[r.kx] - r.shear.x * c[r.kz];
     PRECISE float cy = c[r.ky] - r.shear.y * c[r.kz];
-#endif
     PRECISE float u = cx * by - cy * bx;
     PRECISE float v = ax * cy - ay * cx;
     PRECISE float w = bx * ay - by * ax;
@@ -145,19 +91,9 @@ float intersect_triangle(WatertightRay r, Triangle tri, float tmin, float tmax, 
     if (det == 0.0) {
         return -1.0;  // degenerate (zero-area) triangle, or the ray lies in its plane
     }
-#if defined(BVH_TRI_ROWS)
-    PRECISE float az = a.x * r.row_z.x + a.y * r.row_z.y + a.z * r.row_z.z;
-    PRECISE float bz = b.x * r.row_z.x + b.y * r.row_z.y + b.z * r.row_z.z;
-    PRECISE float cz = c.x * r.row_z.x + c.y * r.row_z.y + c.z * r.row_z.z;
-#elif defined(BVH_TRI_SELECT)
-    PRECISE float az = r.shear.z * a_z;
-    PRECISE float bz = r.shear.z * b_z;
-    PRECISE float cz = r.shear.z * c_z;
-#else
     PRECISE float az = r.shear.z * a[r.kz];
     PRECISE float bz = r.shear.z * b[r.kz];
     PRECISE float cz = r.shear.z * c[r.kz];
-#endif
     PRECISE float t_scaled = u * az + v * bz + w * cz;
     float sign_det = det < 0.0 ? -1.0 : 1.0;
     float ts = t_scaled * sign_det;
