@@ -141,7 +141,23 @@ fn bench_scaling_reports_every_repeat_and_the_kernel_statistics() {
     );
     assert_ok(&o, "bench --scaling");
     let out = stdout(&o);
-    assert!(out.contains("regenerate_paths"), "{out}");
+    // Every tracing kernel, or one line saying the device reports none (lavapipe).
+    let kernels = [
+        "regenerate_paths",
+        "close_paths",
+        "regenerate_eye_paths",
+        "close_eye_paths",
+        "regenerate_light_paths",
+        "close_light_paths",
+        "trace_rays (any hit, refill)",
+    ];
+    assert!(
+        kernels.iter().all(|k| out.contains(k))
+            || out.contains(
+                "does not report kernel statistics (no VK_KHR_pipeline_executable_properties)"
+            ),
+        "{out}"
+    );
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("s.json")).unwrap()).unwrap();
     assert_eq!(v["warm_up_s"], 0.02);

@@ -455,12 +455,11 @@ fn export_traversal(
 /// Prints the kernels' driver statistics and returns them as JSON.
 fn kernel_stats(scene: &str, renderer: &Renderer) -> Result<serde_json::Value> {
     let mut out = Vec::new();
-    for (kernel, exes) in renderer.kernel_statistics()? {
-        let Some(exes) = exes else {
-            println!("{scene} {kernel}: the device does not report kernel statistics (no VK_KHR_pipeline_executable_properties)");
-            out.push(json!({"kernel": kernel, "statistics": null}));
-            continue;
-        };
+    let kernels = renderer.kernel_statistics()?;
+    if kernels.is_empty() {
+        println!("{scene}: the device does not report kernel statistics (no VK_KHR_pipeline_executable_properties)");
+    }
+    for (kernel, exes) in kernels {
         for e in &exes {
             let stats: Vec<String> = e
                 .statistics

@@ -485,6 +485,13 @@ impl Context {
         &self.info
     }
 
+    /// Whether kernels report the driver's statistics (`Kernel::statistics`): the device
+    /// offers VK_KHR_pipeline_executable_properties and the context was opened with
+    /// `GpuOptions::kernel_statistics`.
+    pub fn reports_kernel_statistics(&self) -> bool {
+        self.shared.pipeline_executables.is_some()
+    }
+
     /// Whether kernels should read their read-only arrays through uniform texel buffers
     /// (`GpuOptions::texel_reads`, resolved when the device was opened).
     pub fn texel_reads(&self) -> bool {

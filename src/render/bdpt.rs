@@ -18,9 +18,9 @@
 
 use super::layout::{BdptParams, LightVertex, SplatPixel, SubpathState};
 use super::path_tracer::Tracer;
-use super::renderer::{cached, check_fits, Renderer};
+use super::renderer::{check_fits, Renderer};
 use super::shared::{bdpt_flag, binding as b};
-use super::{kernels, RenderError, RenderSettings, Scope};
+use super::{RenderError, RenderSettings, Scope};
 use crate::gpu::{Buffer, Context, DeviceInfo};
 use crate::scene::{Camera, Projection};
 
@@ -162,17 +162,11 @@ impl<'r> LightSubpaths<'r> {
         plan: LightPlan,
     ) -> Result<Self, RenderError> {
         let ctx = renderer.ctx;
-        let spec = renderer.specialization();
-        let cells = &renderer.kernels.bdpt_light_paths;
         let regenerate = match settings.mode.regenerates() {
-            true => Some(cached(&cells[0], || {
-                kernels::bdpt_trace_light_paths(ctx, true, spec)
-            })?),
+            true => Some(renderer.light_path_kernel(true)?),
             false => None,
         };
-        let close = cached(&cells[1], || {
-            kernels::bdpt_trace_light_paths(ctx, false, spec)
-        })?;
+        let close = renderer.light_path_kernel(false)?;
         let params = params(settings, &plan);
         let slots = plan.slots * (vertex_stride(plan.lm) + params.record_slots as u64);
         let vertex_bytes = slots * std::mem::size_of::<LightVertex>() as u64;

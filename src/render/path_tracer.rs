@@ -412,45 +412,15 @@ impl<'r, 'c> Session<'r, 'c> {
             None
         };
         let cache = &renderer.kernels;
-        let spec = renderer.specialization();
-        let profiled = settings.profile;
         let (regenerate, close) = if is_wavefront {
             (None, None)
-        } else if is_bdpt {
-            let cells = if profiled {
-                &cache.bdpt_eye_paths_profiled
-            } else {
-                &cache.bdpt_eye_paths
-            };
-            let regenerate = match regenerates {
-                true => Some(cached(&cells[0], || {
-                    kernels::bdpt_trace_eye_paths(ctx, true, profiled, spec)
-                })?),
-                false => None,
-            };
-            let close = cached(&cells[1], || {
-                kernels::bdpt_trace_eye_paths(ctx, false, profiled, spec)
-            })?;
-            (regenerate, Some(close))
         } else {
-            let (regenerate_cell, close_cell) = if profiled {
-                (
-                    &cache.regenerate_paths_profiled,
-                    &cache.close_paths_profiled,
-                )
-            } else {
-                (&cache.regenerate_paths, &cache.close_paths)
-            };
+            let eye = |regenerate| renderer.eye_path_kernel(is_bdpt, regenerate, settings.profile);
             let regenerate = match regenerates {
-                true => Some(cached(regenerate_cell, || {
-                    kernels::trace_paths(ctx, true, profiled, spec)
-                })?),
+                true => Some(eye(true)?),
                 false => None,
             };
-            let close = cached(close_cell, || {
-                kernels::trace_paths(ctx, false, profiled, spec)
-            })?;
-            (regenerate, Some(close))
+            (regenerate, Some(eye(false)?))
         };
         let accumulate = cached(&cache.accumulate_film, || kernels::accumulate_film(ctx))?;
         let stall = if settings.debug_stall {

@@ -400,36 +400,88 @@ impl<'c> Renderer<'c> {
         Ok((s.image()?, s.stats().clone()))
     }
 
-    /// The driver's statistics (registers, spills, instructions) of the path-tracing
-    /// and traversal kernels as specialized for this scene, building them if needed;
-    /// each entry's list is `None` where the device lacks
-    /// VK_KHR_pipeline_executable_properties or the context was opened without
-    /// `GpuOptions::kernel_statistics`.
-    #[allow(clippy::type_complexity)]
+    /// The eye-path megakernel of the path tracer (`bdpt` false) or of BDPT: the
+    /// regeneration (§3.1) or the closing/NO pipeline, unprofiled or profiled.
+    pub(super) fn eye_path_kernel(
+        &self,
+        bdpt: bool,
+        regenerate: bool,
+        profiled: bool,
+    ) -> Result<&Kernel, RenderError> {
+        let (ctx, f, c) = (self.ctx, self.specialization(), &self.kernels);
+        let i = usize::from(!regenerate);
+        if bdpt {
+            let cells = match profiled {
+                true => &c.bdpt_eye_paths_profiled,
+                false => &c.bdpt_eye_paths,
+            };
+            return cached(&cells[i], || {
+                kernels::bdpt_trace_eye_paths(ctx, regenerate, profiled, f)
+            });
+        }
+        let cell = match (regenerate, profiled) {
+            (true, false) => &c.regenerate_paths,
+            (false, false) => &c.close_paths,
+            (true, true) => &c.regenerate_paths_profiled,
+            (false, true) => &c.close_paths_profiled,
+        };
+        cached(cell, || kernels::trace_paths(ctx, regenerate, profiled, f))
+    }
+
+    /// BDPT's light-subpath kernel, with regeneration (PR) or without.
+    pub(super) fn light_path_kernel(&self, regenerate: bool) -> Result<&Kernel, RenderError> {
+        let (ctx, f) = (self.ctx, self.specialization());
+        let cell = &self.kernels.bdpt_light_paths[usize::from(!regenerate)];
+        cached(cell, || kernels::bdpt_trace_light_paths(ctx, regenerate, f))
+    }
+
+    /// `trace_rays`: closest or any hit, one lane per ray or refilling lanes.
+    fn trace_rays_kernel(&self, any_hit: bool, refill: bool) -> Result<&Kernel, RenderError> {
+        let (ctx, f) = (self.ctx, self.specialization());
+        let cell = match (any_hit, refill) {
+            (true, false) => &self.kernels.trace_any,
+            (false, false) => &self.kernels.trace_closest,
+            (true, true) => &self.kernels.trace_any_refill,
+            (false, true) => &self.kernels.trace_closest_refill,
+        };
+        cached(cell, || kernels::trace_rays(ctx, any_hit, refill, f))
+    }
+
+    /// The driver's statistics (registers, spills, instructions) of every tracing
+    /// kernel as specialized for this scene, building them if needed: the path
+    /// tracer's and BDPT's megakernels, BDPT's light subpaths, the wavefront's stages
+    /// (on GPUs: a CPU device's refilling lanes depend on the render) and trace_rays.
+    /// Empty, and nothing built, where the context does not report them
+    /// (`Context::reports_kernel_statistics`).
     pub fn kernel_statistics(
         &self,
-    ) -> Result<Vec<(String, Option<Vec<crate::gpu::KernelExecutable>>)>, RenderError> {
-        let ctx = self.ctx;
-        let f = self.specialization();
-        let c = &self.kernels;
-        let list = [
-            cached(&c.regenerate_paths, || {
-                kernels::trace_paths(ctx, true, false, f)
-            })?,
-            cached(&c.close_paths, || {
-                kernels::trace_paths(ctx, false, false, f)
-            })?,
-            cached(&c.trace_closest, || {
-                kernels::trace_rays(ctx, false, false, f)
-            })?,
-            cached(&c.trace_any, || kernels::trace_rays(ctx, true, false, f))?,
-            cached(&c.trace_closest_refill, || {
-                kernels::trace_rays(ctx, false, true, f)
-            })?,
-        ];
+    ) -> Result<Vec<(String, Vec<crate::gpu::KernelExecutable>)>, RenderError> {
+        if !self.ctx.reports_kernel_statistics() {
+            return Ok(Vec::new());
+        }
+        let mut list = Vec::new();
+        for bdpt in [false, true] {
+            for regenerate in [true, false] {
+                list.push(self.eye_path_kernel(bdpt, regenerate, false)?);
+            }
+        }
+        for regenerate in [true, false] {
+            list.push(self.light_path_kernel(regenerate)?);
+        }
+        if !self.ctx.info().is_cpu {
+            list.extend(super::wavefront::stage_kernels(
+                self,
+                super::wavefront::GPU_REFILL_LANES,
+            )?);
+        }
+        for (any_hit, refill) in [(false, false), (true, false), (false, true), (true, true)] {
+            list.push(self.trace_rays_kernel(any_hit, refill)?);
+        }
         let mut out = Vec::new();
         for k in list {
-            out.push((k.name().to_string(), k.statistics()?));
+            if let Some(exes) = k.statistics()? {
+                out.push((k.name().to_string(), exes));
+            }
         }
         Ok(out)
     }
@@ -451,15 +503,8 @@ impl<'c> Renderer<'c> {
         launch: TraceLaunch,
     ) -> Result<(Vec<Hit>, Repeated), RenderError> {
         let ctx = self.ctx;
-        let f = self.specialization();
         let refill = matches!(launch, TraceLaunch::Persistent { .. });
-        let cell = match (any_hit, refill) {
-            (true, false) => &self.kernels.trace_any,
-            (false, false) => &self.kernels.trace_closest,
-            (true, true) => &self.kernels.trace_any_refill,
-            (false, true) => &self.kernels.trace_closest_refill,
-        };
-        let kernel = cached(cell, || kernels::trace_rays(ctx, any_hit, refill, f))?;
+        let kernel = self.trace_rays_kernel(any_hit, refill)?;
         let frame = ctx.create_buffer_with(
             "frame",
             &[FrameParams {

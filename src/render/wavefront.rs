@@ -25,7 +25,7 @@ const WAVES_PER_SUBMIT: u32 = 16;
 /// on a GPU about as many as it keeps resident (an H100: 132 SMs x 1 024); on a CPU
 /// device few enough that each traces several entries, within llvmpipe's loop limit
 /// (`renderer::cpu_persistent_lanes`).
-const GPU_REFILL_LANES: u32 = 1 << 17;
+pub(super) const GPU_REFILL_LANES: u32 = 1 << 17;
 const CPU_REFILL_LANES: u32 = 1 << 11;
 
 /// Bytes of one slot's path state (structure of arrays, `wave::STATE_GROUPS`).
@@ -58,6 +58,23 @@ pub(super) struct Wavefront<'r> {
     _shadow_rays: Buffer,
 }
 
+/// The stage kernels, `wave::GENERATE` .. `wave::ROTATE`, whose extend and shadow
+/// stages trace with at most `refill_lanes` refilling lanes a dispatch (built once per
+/// renderer: its first wavefront's count holds).
+pub(super) fn stage_kernels<'r>(
+    renderer: &'r Renderer,
+    refill_lanes: u32,
+) -> Result<Vec<&'r Kernel>, RenderError> {
+    let (ctx, spec) = (renderer.ctx, renderer.specialization());
+    let mut stages = Vec::new();
+    for (stage, cell) in renderer.kernels.wavefront.iter().enumerate() {
+        stages.push(cached(cell, || {
+            super::kernels::wavefront_stage(ctx, stage as u32, spec, refill_lanes)
+        })?);
+    }
+    Ok(stages)
+}
+
 impl<'r> Wavefront<'r> {
     /// `bindings`: the scene's, the path states, sample results and counters.
     pub(super) fn new(
@@ -66,7 +83,6 @@ impl<'r> Wavefront<'r> {
         bindings: &[(u32, &Buffer)],
     ) -> Result<Self, RenderError> {
         let ctx = renderer.ctx;
-        let spec = renderer.specialization();
         // A CPU device's lanes each take their share of a queue at most: their capacity
         // holds the longest queue (`lanes` entries).
         let (refill_lanes, rays_per_lane) = if ctx.info().is_cpu {
@@ -79,12 +95,7 @@ impl<'r> Wavefront<'r> {
         } else {
             (GPU_REFILL_LANES, 0)
         };
-        let mut stages = Vec::new();
-        for (stage, cell) in renderer.kernels.wavefront.iter().enumerate() {
-            stages.push(cached(cell, || {
-                super::kernels::wavefront_stage(ctx, stage as u32, spec, refill_lanes)
-            })?);
-        }
+        let stages = stage_kernels(renderer, refill_lanes)?;
         let queue_words = wave::HEADER_WORDS as u64 + 3 * lanes;
         let queues = ctx.create_buffer("wavefront queues", queue_words * 4)?;
         let header =
