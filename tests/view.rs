@@ -229,6 +229,33 @@ fn a_png_screenshot_is_the_srgb_encoding_of_the_displayed_image() {
     assert_eq!(decode(&shot), decode(&reference), "PNG pixels differ");
 }
 
+/// A screenshot's format follows its extension, as render's -o does: a name that is
+/// neither .exr nor .png is refused before anything runs, display or not.
+#[test]
+fn a_screenshot_named_other_than_exr_or_png_is_refused() {
+    let dir = tmp("view-screenshot-name");
+    for name in ["shot.jpg", "shot"] {
+        let out = bin()
+            .current_dir(&dir)
+            .env_remove("DISPLAY")
+            .env_remove("WAYLAND_DISPLAY")
+            .args(["view", "--frames", "1", "--exit", "--screenshot", name])
+            .output()
+            .unwrap();
+        let err = assert_fails(
+            &out,
+            name,
+            &format!("--screenshot {name}: the name must end in .exr"),
+        );
+        assert!(!err.contains("no display:"), "{err}");
+    }
+    assert_eq!(
+        std::fs::read_dir(&dir).unwrap().count(),
+        0,
+        "nothing written"
+    );
+}
+
 #[test]
 fn without_a_display_view_exits_1_with_a_clear_message() {
     let dir = tmp("view-no-display");

@@ -111,10 +111,11 @@ fn merge(a: MergeArgs) -> Result<i32> {
         attributes,
     } = pathregen::part::merge(&parts)?;
     image.write_exr_with_metadata(&a.output, &attributes)?;
+    let n = parts.len();
     eprintln!(
-        "wrote {} ({} parts, samples {from}..{to})",
+        "wrote {} ({n} part{}, samples {from}..{to})",
         a.output.display(),
-        parts.len()
+        if n == 1 { "" } else { "s" }
     );
     if let Some(png) = png {
         image.write_png(&png, 0.0)?;

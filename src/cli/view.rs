@@ -57,7 +57,8 @@ pub struct ViewArgs {
     /// samples each, then --screenshot (and --exit).
     #[arg(long, allow_hyphen_values = true)]
     pub frames: Option<u32>,
-    /// With --frames: the last displayed image, linear EXR if FILE ends .exr, else PNG.
+    /// With --frames: the last displayed image, linear EXR if FILE ends .exr, an sRGB
+    /// PNG if it ends .png (any other extension is an error).
     #[arg(long, value_name = "FILE", requires = "frames")]
     pub screenshot: Option<PathBuf>,
     /// With --frames: quit after them (exit 0).
@@ -150,6 +151,13 @@ pub fn run(a: ViewArgs) -> Result<i32> {
     }
     pathregen::render::cut_depth(0.5, a.c).map_err(|e| anyhow::anyhow!("--c {}: {e}", a.c))?;
     if let Some(s) = &a.screenshot {
+        if !matches!(super::outputs::extension(s).as_deref(), Some("exr" | "png")) {
+            bail!(
+                "--screenshot {}: the name must end in .exr (linear OpenEXR) or .png (sRGB PNG): \
+                 the format follows the extension",
+                s.display()
+            );
+        }
         pathregen::output::check_writable(s)?;
     }
     let set = |v: &str| std::env::var_os(v).is_some_and(|s| !s.is_empty());
@@ -674,7 +682,8 @@ impl Viewer<'_, '_> {
     }
 }
 
-/// The screenshot: linear EXR if the name ends .exr, else an sRGB PNG.
+/// The screenshot: linear EXR if the name ends .exr, else (.png, checked at the start)
+/// an sRGB PNG.
 fn save(image: &Image, path: &Path, exposure: f32) -> Result<()> {
     let exr = path
         .extension()
