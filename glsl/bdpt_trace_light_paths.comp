@@ -32,9 +32,50 @@ layout(scalar, set = 0, binding = BINDING_SPLAT_FILM) buffer SplatFilm { SplatPi
 
 #define INFINITY uintBitsToFloat(0x7f800000u)
 
+// This bounce's counts, summed over the subgroup at each bounce's end (fold_counts),
+// so that no lane carries them through the next bounce's traversal.
 uint extension_rays = 0u;
 uint shadow_rays = 0u;
 uint light_paths = 0u;
+uvec3 subgroup_counts = uvec3(0u);  // extension rays, shadow rays, light paths
+
+// Called in uniform control flow. A lane traces at most one ray of each kind a bounce;
+// it may end two light subpaths (its own, and a restart that has no first segment).
+void fold_counts() {
+    subgroup_counts += uvec3(subgroupBallotBitCount(subgroupBallot(extension_rays != 0u)),
+                             subgroupBallotBitCount(subgroupBallot(shadow_rays != 0u)), subgroupAdd(light_paths));
+    extension_rays = 0u;
+    shadow_rays = 0u;
+    light_paths = 0u;
+}
+
+// A lane keeps in registers only what its bounces read: not the slot's radiance (an
+// eye subpath's) nor its counters, which the dispatch's counters total.
+SubpathState load_subpath_state(uint slot) {
+    SubpathState s;
+    s.ray_origin = path_states[slot].ray_origin;
+    s.ray_direction = path_states[slot].ray_direction;
+    s.throughput = path_states[slot].throughput;
+    s.d_vcm = path_states[slot].d_vcm;
+    s.d_vc = path_states[slot].d_vc;
+    s.rng = path_states[slot].rng;
+    s.depth = path_states[slot].depth;
+    s.job = path_states[slot].job;
+    s.flags = path_states[slot].flags;
+    return s;
+}
+
+void store_subpath_state(uint slot, SubpathState s) {
+    path_states[slot].ray_origin = s.ray_origin;
+    path_states[slot].ray_direction = s.ray_direction;
+    path_states[slot].throughput = s.throughput;
+    path_states[slot].d_vcm = s.d_vcm;
+    path_states[slot].d_vc = s.d_vc;
+    path_states[slot].rng = s.rng;
+    path_states[slot].depth = s.depth;
+    path_states[slot].job = s.job;
+    path_states[slot].flags = s.flags;
+}
 
 uint job_count() {
     return dispatch.pixel_count * dispatch.sample_count;
@@ -171,7 +212,6 @@ void trace_light_bounce(inout SubpathState s) {
         return;
     }
     s.depth += 1u;
-    s.segments_completed += 1u;
     uint i = s.depth;
     vec3 w_light = -s.ray_direction;
     // Complete the MIS quantities with the area-measure factor at y_i.
@@ -227,16 +267,16 @@ void main() {
     SubpathState s;
     if (in_range) {
         if ((dispatch.flags & DISPATCH_START_PATHS) != 0u) {
-            s.paths_completed = 0u;
-            s.segments_completed = 0u;
-            s.restarts = 0u;
+            path_states[lane].radiance = vec3(0.0);
+            path_states[lane].paths_completed = 0u;
+            path_states[lane].segments_completed = 0u;
+            path_states[lane].restarts = 0u;
             s.flags = 0u;
-            s.radiance = vec3(0.0);
             if (lane < job_count()) {
                 start_light_path(s, lane);
             }
         } else {
-            s = path_states[lane];
+            s = load_subpath_state(lane);
         }
     } else {
         s.flags = 0u;
@@ -254,18 +294,19 @@ void main() {
         if (ALLOW_REGENERATION) {
             uint job = take_jobs(ended);
             if (ended && job < job_count()) {
-                s.restarts += 1u;
                 start_light_path(s, job);
             }
         }
+        fold_counts();
     }
     if (in_range) {
         if ((dispatch.flags & DISPATCH_FINISH_BATCH) != 0u && (s.flags & PATH_ALIVE) != 0u) {
             end_light_path(s);
         }
-        path_states[lane] = s;
+        store_subpath_state(lane, s);
     }
-    uvec4 a = subgroupAdd(uvec4(extension_rays, shadow_rays, light_paths, 0u));
+    fold_counts();
+    uvec3 a = subgroup_counts;
     if (subgroupElect()) {
         atomicAdd(counters.extension_rays, a.x);
         atomicAdd(counters.shadow_rays, a.y);
