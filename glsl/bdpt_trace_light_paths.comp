@@ -103,14 +103,28 @@ void splat_channel(uint pixel, uint c, float v) {
     }
 }
 
+// A connection of light vertex y_i to the camera whose shadow ray is yet to be traced:
+// it is traced once the vertex's BSDF is sampled, so that the surface record is dead
+// while the ray traverses (as trace_paths' shadow rays are, docs/results/gpu/h200-wave9).
+struct CameraConnection {
+    bool valid;
+    vec3 origin;
+    uint pixel;
+    vec3 value;
+    float w;
+    uint i;
+};
+
 // Strategy t = 1 (light tracing): light vertex y_i seen by the camera. The value splatted
 // is alpha_i f G We w over the whole image's importance; the host scales the splat film
 // by pixels / light subpaths (docs/bdpt.md).
-void connect_to_camera(SubpathState s, Surface surf, vec3 w_light, uint i) {
+CameraConnection connect_to_camera(SubpathState s, Surface surf, vec3 w_light, uint i) {
+    CameraConnection cc;
+    cc.valid = false;
     uint pixel;
     float cos_camera;
     if (!camera_raster(surf.position, pixel, cos_camera)) {
-        return;
+        return cc;
     }
     vec3 to_camera = frame.camera_origin - surf.position;
     float dist2 = dot(to_camera, to_camera);
@@ -118,7 +132,7 @@ void connect_to_camera(SubpathState s, Surface surf, vec3 w_light, uint i) {
     vec3 w_camera = to_camera / dist;
     vec3 f = adjoint_bsdf_cos(surf, w_light, w_camera);
     if (all(equal(f, vec3(0.0)))) {
-        return;
+        return cc;
     }
     float we = camera_importance(cos_camera);
     // MIS (docs/bdpt.md): the strategies with fewer light vertices, relative to this one,
@@ -130,26 +144,40 @@ void connect_to_camera(SubpathState s, Surface surf, vec3 w_light, uint i) {
     float w = strategy_weight(i + 1u, 1u, 1.0 / (1.0 + w_light_side));
     bool recorded = wants_record(s.job, i + 1u, 1u);
     if (!(w > 0.0) && !recorded) {
-        return;
+        return cc;
     }
     vec3 value = s.throughput * f * (we * w / dist2);
     if (!recorded && (any(isnan(value)) || any(isinf(value)) || all(equal(value, vec3(0.0))))) {
+        return cc;
+    }
+    cc.valid = true;
+    cc.origin = offset_toward(surf, w_camera);
+    cc.pixel = pixel;
+    cc.value = value;
+    cc.w = w;
+    cc.i = i;
+    return cc;
+}
+
+// Traces the connection's shadow ray and splats its value if the camera is unoccluded.
+void resolve_camera_connection(SubpathState s, CameraConnection cc) {
+    if (!cc.valid) {
         return;
     }
     shadow_rays += 1u;
-    if (!segment_unoccluded(offset_toward(surf, w_camera), frame.camera_origin)) {
+    if (!segment_unoccluded(cc.origin, frame.camera_origin)) {
         return;
     }
-    if (recorded) {
-        record_light_subpath(s.job, s.job, i);
-        finish_record(s.job, i + 1u, 1u, i + 1u, w, value);
+    if (wants_record(s.job, cc.i + 1u, 1u)) {
+        record_light_subpath(s.job, s.job, cc.i);
+        finish_record(s.job, cc.i + 1u, 1u, cc.i + 1u, cc.w, cc.value);
     }
-    if (!(w > 0.0) || any(isnan(value)) || any(isinf(value))) {
+    if (!(cc.w > 0.0) || any(isnan(cc.value)) || any(isinf(cc.value))) {
         return;
     }
-    splat_channel(pixel, 0u, value.r);
-    splat_channel(pixel, 1u, value.g);
-    splat_channel(pixel, 2u, value.b);
+    splat_channel(cc.pixel, 0u, cc.value.r);
+    splat_channel(cc.pixel, 1u, cc.value.g);
+    splat_channel(cc.pixel, 2u, cc.value.b);
 }
 
 void end_light_path(inout SubpathState s) {
@@ -196,8 +224,11 @@ void start_light_path(inout SubpathState s, uint job) {
     s.d_vc = mis(cos_light / emission_pdf);
 }
 
+void scatter_light(inout SubpathState s, Surface surf, vec3 w_light, float cos_in, uint i);
+
 // One segment of a light subpath: the hit y_i, stored, connected to the camera, then
-// Russian roulette and the adjoint BSDF sample for the next segment.
+// Russian roulette and the adjoint BSDF sample for the next segment; the connection's
+// shadow ray is traced last.
 void trace_light_bounce(inout SubpathState s) {
     TriangleHit h = trace_closest(s.ray_origin, s.ray_direction, INFINITY);
     extension_rays += 1u;
@@ -232,7 +263,14 @@ void trace_light_bounce(inout SubpathState s) {
     v._pad = 0u;
     // path_vertices of y_1's slot is written when the subpath ends.
     light_vertices[light_vertex_index(s.job, i)] = v;
-    connect_to_camera(s, surf, w_light, i);
+    CameraConnection cc = connect_to_camera(s, surf, w_light, i);
+    scatter_light(s, surf, w_light, cos_in, i);
+    resolve_camera_connection(s, cc);
+}
+
+// Russian roulette and the adjoint BSDF sample of the segment after y_i, or the end of
+// the light subpath.
+void scatter_light(inout SubpathState s, Surface surf, vec3 w_light, float cos_in, uint i) {
     if (i >= max_light_segments()) {
         end_light_path(s);
         return;
