@@ -44,66 +44,14 @@ layout(scalar, set = 0, binding = BINDING_PROFILE_COUNTERS) buffer ProfileCounte
 
 #define INFINITY uintBitsToFloat(0x7f800000u)
 
-// This bounce's counts (rays; paths ended, their segments; restarts), summed over the
-// subgroup at each bounce's end by fold_counts, so that no lane carries counters
-// through the next bounce's traversals (as trace_paths.comp does).
+// The lane's counts over the dispatch. Folding them per bounce, as trace_paths.comp and
+// the light kernel do, measured -2.2% to -2.3% on the Cornell box and +0.3% to +1.3% on
+// Sibenik and Sponza on an H100, with the kernel at 127-128 registers either way: its
+// connections trace while the surface record is live (docs/results/gpu/h100-wave12).
 uint camera_rays = 0u;
 uint extension_rays = 0u;
 uint shadow_rays = 0u;
 uint nonfinite_paths = 0u;
-uint lane_paths = 0u;
-uint lane_segments = 0u;
-uint lane_restarts = 0u;
-uvec4 subgroup_counts = uvec4(0u);   // camera, extension and shadow rays, paths
-uvec3 subgroup_counts2 = uvec3(0u);  // segments, restarts, non-finite paths
-
-// Called in uniform control flow. A bounce may trace many shadow rays (one per
-// connection), so they are added; the other counts are 0 or 1 a lane.
-void fold_counts() {
-    subgroup_counts += uvec4(subgroupBallotBitCount(subgroupBallot(camera_rays != 0u)),
-                             subgroupBallotBitCount(subgroupBallot(extension_rays != 0u)),
-                             subgroupAdd(shadow_rays), subgroupBallotBitCount(subgroupBallot(lane_paths != 0u)));
-    subgroup_counts2 += uvec3(subgroupAdd(lane_segments), subgroupBallotBitCount(subgroupBallot(lane_restarts != 0u)),
-                              subgroupBallotBitCount(subgroupBallot(nonfinite_paths != 0u)));
-    camera_rays = 0u;
-    extension_rays = 0u;
-    shadow_rays = 0u;
-    nonfinite_paths = 0u;
-    lane_paths = 0u;
-    lane_segments = 0u;
-    lane_restarts = 0u;
-}
-
-// A lane keeps in registers only what every bounce reads: its PATH_STATES slot's
-// counters (paths_completed, segments_completed) are not kept, and restarts only when
-// profiling, in the slot itself.
-SubpathState load_subpath_state(uint slot) {
-    SubpathState s;
-    s.ray_origin = path_states[slot].ray_origin;
-    s.ray_direction = path_states[slot].ray_direction;
-    s.throughput = path_states[slot].throughput;
-    s.radiance = path_states[slot].radiance;
-    s.d_vcm = path_states[slot].d_vcm;
-    s.d_vc = path_states[slot].d_vc;
-    s.rng = path_states[slot].rng;
-    s.depth = path_states[slot].depth;
-    s.job = path_states[slot].job;
-    s.flags = path_states[slot].flags;
-    return s;
-}
-
-void store_subpath_state(uint slot, SubpathState s) {
-    path_states[slot].ray_origin = s.ray_origin;
-    path_states[slot].ray_direction = s.ray_direction;
-    path_states[slot].throughput = s.throughput;
-    path_states[slot].radiance = s.radiance;
-    path_states[slot].d_vcm = s.d_vcm;
-    path_states[slot].d_vc = s.d_vc;
-    path_states[slot].rng = s.rng;
-    path_states[slot].depth = s.depth;
-    path_states[slot].job = s.job;
-    path_states[slot].flags = s.flags;
-}
 
 uint job_count() {
     return dispatch.pixel_count * dispatch.sample_count;
@@ -150,8 +98,8 @@ void end_path(inout SubpathState s) {
         nonfinite_paths += 1u;
         radiance = vec3(0.0);
     }
-    lane_paths += 1u;
-    lane_segments += s.depth;
+    s.paths_completed += 1u;
+    s.segments_completed += s.depth;
     s.flags &= ~PATH_ALIVE;
     sample_results[s.job] = SampleResult(radiance, 1u);
 }
@@ -369,19 +317,22 @@ void main() {
     SubpathState s;
     if (in_range) {
         if ((dispatch.flags & DISPATCH_START_PATHS) != 0u) {
-            path_states[lane].paths_completed = 0u;
-            path_states[lane].segments_completed = 0u;
-            path_states[lane].restarts = 0u;
+            s.paths_completed = 0u;
+            s.segments_completed = 0u;
+            s.restarts = 0u;
             s.flags = 0u;
             if (lane < job_count()) {
                 start_job(s, lane);
             }
         } else {
-            s = load_subpath_state(lane);
+            s = path_states[lane];
         }
     } else {
         s.flags = 0u;
     }
+    uint paths_before = s.paths_completed;
+    uint segments_before = s.segments_completed;
+    uint restarts_before = s.restarts;
 
     for (uint i = 0u; i < dispatch.bounce_count; i++) {
         bool lane_active = in_range && (s.flags & PATH_ALIVE) != 0u;
@@ -401,17 +352,13 @@ void main() {
             uint job = take_jobs(ended);
             if (ended) {
                 if (job < job_count()) {
-                    lane_restarts += 1u;
-#ifdef PROFILE
-                    path_states[lane].restarts += 1u;
-#endif
+                    s.restarts += 1u;
                     start_job(s, job);
                 } else {
                     pool_drained = true;
                 }
             }
         }
-        fold_counts();
         // As in trace_paths.comp: once the pool is empty the subgroup leaves the
         // regeneration phase, and the closing phase (§3.3) ends its paths.
         if (ALLOW_REGENERATION && subgroupAny(pool_drained)) {
@@ -425,15 +372,17 @@ void main() {
                 end_path(s);
             }
 #ifdef PROFILE
-            atomicAdd(restart_histogram[min(path_states[lane].restarts, uint(PROFILE_RESTART_BINS) - 1u)], 1u);
+            atomicAdd(restart_histogram[min(s.restarts, uint(PROFILE_RESTART_BINS) - 1u)], 1u);
 #endif
         }
-        store_subpath_state(lane, s);
+        path_states[lane] = s;
     }
 
-    fold_counts();
-    uvec4 a = subgroup_counts;
-    uvec3 b = subgroup_counts2;
+    uint paths = in_range ? s.paths_completed - paths_before : 0u;
+    uint segments = in_range ? s.segments_completed - segments_before : 0u;
+    uint restarts = in_range ? s.restarts - restarts_before : 0u;
+    uvec4 a = subgroupAdd(uvec4(camera_rays, extension_rays, shadow_rays, paths));
+    uvec4 b = subgroupAdd(uvec4(segments, restarts, nonfinite_paths, 0u));
     if (subgroupElect()) {
         atomicAdd(counters.camera_rays, a.x);
         atomicAdd(counters.extension_rays, a.y);

@@ -452,9 +452,9 @@ pub struct SubpathState {
     /// The pool job: the pixel sample (eye) or the light subpath index (light).
     pub job: u32,
     pub flags: u32,
-    /// Zeroed at a batch's start; the kernels total completed paths, segments and
-    /// restarts in the dispatch's counters instead, and the eye kernel counts the lane's
-    /// restarts here only when profiling (its restart histogram).
+    /// The eye subpath's lane: its completed paths, segments and restarts over the
+    /// batch (restarts feed the profile's histogram). The light kernel only zeroes
+    /// them: it totals its counts in the dispatch's counters.
     pub paths_completed: u32,
     pub segments_completed: u32,
     pub restarts: u32,
