@@ -33,13 +33,6 @@ layout(scalar, set = 0, binding = BINDING_PATH_STATES) buffer EyePathStates { Su
 layout(scalar, set = 0, binding = BINDING_SAMPLE_RESULTS) writeonly buffer SampleResults { SampleResult sample_results[]; };
 #include "job_pool.glsl"
 layout(scalar, set = 0, binding = BINDING_COUNTERS) buffer CounterBuffer { Counters counters; };
-// Each lane's connections to its light subpath, computed at the vertex and traced once
-// its BSDF is sampled (trace_bounce): connection_slots() entries of
-// PENDING_CONNECTION_VEC4S vec4s a lane, (contribution, MIS weight) and (shadow ray
-// origin, traced flag).
-layout(scalar, set = 0, binding = BINDING_PENDING_CONNECTIONS) buffer PendingConnections {
-    vec4 pending_connections[];
-};
 #ifdef PROFILE
 layout(scalar, set = 0, binding = BINDING_PROFILE_COUNTERS) buffer ProfileCounters {
     BounceCounters bounce_counters[PROFILE_MAX_BOUNCES];
@@ -59,19 +52,6 @@ uint camera_rays = 0u;
 uint extension_rays = 0u;
 uint shadow_rays = 0u;
 uint nonfinite_paths = 0u;
-
-// This invocation's lane: its PATH_STATES slot and its pending connections.
-uint lane_slot;
-
-// An eye vertex at depth d >= 1 joins at most lm - d - 1 light vertices
-// (src/render/bdpt.rs pending_connection_slots).
-uint connection_slots() {
-    return max(frame.max_depth, 3u) - 2u;
-}
-
-uint pending_connection(uint i) {
-    return (lane_slot * connection_slots() + i - 1u) * uint(PENDING_CONNECTION_VEC4S);
-}
 
 uint job_count() {
     return dispatch.pixel_count * dispatch.sample_count;
@@ -124,23 +104,9 @@ void end_path(inout SubpathState s) {
     sample_results[s.job] = SampleResult(radiance, 1u);
 }
 
-// A shadow ray of strategy s = 1 and what it carries if unoccluded (before the vertex's
-// throughput), traced once the vertex's BSDF is sampled so that the surface record is
-// dead while it traverses (as trace_paths' shadow rays, docs/results/gpu/h200-wave9).
-struct PendingLightSample {
-    bool valid;
-    vec3 origin;
-    vec3 direction;
-    float tmax;
-    vec3 contribution;
-    float w;
-};
-
 // Strategy s = 1, t = depth + 1: a point on a light, weighted against every other
 // strategy of the path (s = 0 by BSDF sampling, s >= 2 and t = 1 through d_vcm, d_vc).
-PendingLightSample next_event(inout SubpathState s, Surface surf, vec3 wo, float q, uint t) {
-    PendingLightSample p;
-    p.valid = false;
+vec3 next_event(inout SubpathState s, Surface surf, vec3 wo, float q, uint t) {
     float u_pick = random_float(s.rng);
     vec2 u;
     u.x = random_float(s.rng);
@@ -151,7 +117,7 @@ PendingLightSample next_event(inout SubpathState s, Surface surf, vec3 wo, float
     vec3 d = ls.position - origin;
     float dist2 = dot(d, d);
     if (!(ls.pdf_area > 0.0) || !(dist2 > 0.0) || all(equal(ls.radiance, vec3(0.0)))) {
-        return p;
+        return vec3(0.0);
     }
     float dist = sqrt(dist2);
     vec3 wi = d / dist;
@@ -159,7 +125,7 @@ PendingLightSample next_event(inout SubpathState s, Surface surf, vec3 wo, float
     vec3 f = bsdf_eval_cos(surf, wo, wi);
     float light_pdf = light_pdf_solid_angle(ls.pdf_area, dist2, cos_light);
     if (all(equal(f, vec3(0.0))) || !(light_pdf > 0.0)) {
-        return p;
+        return vec3(0.0);
     }
     bool double_sided = is_double_sided(load_triangle_shading(light.index).material);
     float bsdf_dir = bsdf_pdf(surf, wo, wi) * q;
@@ -172,58 +138,38 @@ PendingLightSample next_event(inout SubpathState s, Surface surf, vec3 wo, float
     float w_eye_side = mis(emitted_pdf_area) * (s.d_vcm + s.d_vc * mis(bsdf_rev));
     float w = strategy_weight(1u, t, 1.0 / (w_light_side + 1.0 + w_eye_side));
     // (A recorded path keeps its weight, whatever it is, for the test to check.)
-    bool recorded = wants_record(s.job, 1u, t);
-    if (!(w > 0.0) && !recorded) {
-        return p;
-    }
-    if (recorded) {
-        // Its light point now; the record is closed only if the shadow ray is free.
-        light_vertices[record_path_slot(s.job, 0u)] = record_point(ls.position, light.index, ls.b);
-    }
-    p.valid = true;
-    p.origin = origin;
-    p.direction = wi;
-    p.tmax = dist * (1.0 - 1e-4);
-    p.contribution = ls.radiance * f * (w / light_pdf);
-    p.w = w;
-    return p;
-}
-
-// Traces p's shadow ray; its contribution at the vertex of throughput `throughput`, or
-// 0 where the light point is occluded.
-vec3 resolve_light_sample(SubpathState s, PendingLightSample p, vec3 throughput, uint t) {
-    if (!p.valid) {
+    if (!(w > 0.0) && !wants_record(s.job, 1u, t)) {
         return vec3(0.0);
     }
     shadow_rays += 1u;
-    if (trace_any(p.origin, p.direction, p.tmax)) {
+    if (trace_any(origin, wi, dist * (1.0 - 1e-4))) {
         return vec3(0.0);
     }
     if (wants_record(s.job, 1u, t)) {
+        light_vertices[record_path_slot(s.job, 0u)] = record_point(ls.position, light.index, ls.b);
         record_eye_vertices(s.job, 1u, t - 1u);
-        finish_record(s.job, 1u, t, t, p.w, throughput * p.contribution);
+        finish_record(s.job, 1u, t, t, w, s.throughput * ls.radiance * f * (w / light_pdf));
     }
-    return p.w > 0.0 ? p.contribution : vec3(0.0);
+    return w > 0.0 ? ls.radiance * f * (w / light_pdf) : vec3(0.0);
 }
 
 // Strategies s >= 2, t = depth + 1: the eye vertex z joined to y_1, y_2, ... of one
 // light subpath drawn uniformly from the batch's pool with the eye path's own stream.
-// Computes the connections and stores them in the lane's pending slots (their shadow
-// rays are traced by resolve_connections); returns how many slots it wrote and, in
-// `path`, the light subpath.
-uint connect_to_light_subpath(inout SubpathState s, Surface surf, vec3 wo, float q, uint depth, out uint path) {
-    path = 0u;
+// Each connection is traced where it is made. Computing them all first, into a per-lane
+// buffer, and tracing them after the BSDF sample (b99e46e) left the kernel at 128
+// registers and measured +6% to +12% on Sibenik, +1% to +2% on Sponza and -14% to -19%
+// on the Cornell box on an H100 (docs/results/gpu/h100-wave12 run 5): not kept.
+vec3 connect_to_light_subpath(inout SubpathState s, Surface surf, vec3 wo, float q, uint depth) {
     // k = i + depth + 1 <= lm segments.
     if (frame.max_depth < depth + 2u) {
-        return 0u;
+        return vec3(0.0);
     }
     uint last = frame.max_depth - depth - 1u;
     uint jobs = job_count();
-    path = min(uint(random_float(s.rng) * float(jobs)), jobs - 1u);
+    uint path = min(uint(random_float(s.rng) * float(jobs)), jobs - 1u);
     uint count = min(light_vertices[light_vertex_index(path, 1u)].path_vertices, last);
+    vec3 sum = vec3(0.0);
     for (uint i = 1u; i <= count; i++) {
-        uint slot = pending_connection(i);
-        pending_connections[slot + 1u].w = 0.0;  // not traced, unless set below
         LightVertex v = light_vertices[light_vertex_index(path, i)];
         vec3 d = v.position - surf.position;
         float dist2 = dot(d, d);
@@ -260,38 +206,19 @@ uint connect_to_light_subpath(inout SubpathState s, Surface surf, vec3 wo, float
         if (!recorded && (!(w > 0.0) || all(equal(c, vec3(0.0))))) {
             continue;
         }
-        pending_connections[slot] = vec4(c, w);
-        pending_connections[slot + 1u] = vec4(offset_toward(surf, w_zy), 1.0);
-    }
-    return count;
-}
-
-// Traces the pending connections' shadow rays to light subpath `path`'s vertices; the
-// sum of the unoccluded ones' contributions, before the vertex's `throughput`.
-vec3 resolve_connections(SubpathState s, uint path, uint count, vec3 throughput, uint depth) {
-    vec3 sum = vec3(0.0);
-    for (uint i = 1u; i <= count; i++) {
-        uint slot = pending_connection(i);
-        vec4 ray = pending_connections[slot + 1u];
-        if (ray.w == 0.0) {
-            continue;
-        }
         shadow_rays += 1u;
-        if (!segment_unoccluded(ray.xyz, light_vertices[light_vertex_index(path, i)].position)) {
+        if (!segment_unoccluded(offset_toward(surf, w_zy), v.position)) {
             continue;
         }
-        vec4 cw = pending_connections[slot];
-        if (wants_record(s.job, i + 1u, depth + 1u)) {
+        if (recorded) {
             record_light_subpath(s.job, path, i);
             record_eye_vertices(s.job, i + 1u, depth);
-            finish_record(s.job, i + 1u, depth + 1u, i + 1u + depth, cw.w, throughput * cw.xyz);
+            finish_record(s.job, i + 1u, depth + 1u, i + 1u + depth, w, s.throughput * c);
         }
-        sum += cw.w > 0.0 ? cw.xyz : vec3(0.0);
+        sum += w > 0.0 ? c : vec3(0.0);
     }
     return sum;
 }
-
-bool scatter(inout SubpathState s, Surface surf, vec3 wo, float q, float cos_in);
 
 // One eye vertex: the MIS quantities completed, then every strategy that ends here,
 // Russian roulette and the BSDF sample of the next segment.
@@ -343,29 +270,13 @@ void trace_bounce(inout SubpathState s) {
         return;
     }
     float q = continuation_probability(surf);
-    PendingLightSample light_sample;
-    light_sample.valid = false;
-    uint connections = 0u;
-    uint path = 0u;
     if (frame.light_count > 0u) {
-        light_sample = next_event(s, surf, wo, q, t);
-        connections = connect_to_light_subpath(s, surf, wo, q, s.depth, path);
+        s.radiance += s.throughput * next_event(s, surf, wo, q, t);
+        s.radiance += s.throughput * connect_to_light_subpath(s, surf, wo, q, s.depth);
     }
-    // The strategies' shadow rays are traced once the BSDF is sampled, with the
-    // throughput of this vertex; the random numbers are drawn in the same order.
-    vec3 throughput = s.throughput;
-    bool scattered = scatter(s, surf, wo, q, cos_in);
-    s.radiance += throughput * resolve_light_sample(s, light_sample, throughput, t);
-    s.radiance += throughput * resolve_connections(s, path, connections, throughput, t - 1u);
-    if (!scattered) {
-        end_path(s);
-    }
-}
-
-// Russian roulette and the BSDF sample of the next segment; false where the path ends.
-bool scatter(inout SubpathState s, Surface surf, vec3 wo, float q, float cos_in) {
     if (!(random_float(s.rng) < q)) {
-        return false;
+        end_path(s);
+        return;
     }
     vec3 u;
     u.x = random_float(s.rng);
@@ -376,7 +287,8 @@ bool scatter(inout SubpathState s, Surface surf, vec3 wo, float q, float cos_in)
     bool delta;
     vec3 weight = bsdf_sample(surf, wo, u, wi, pdf, delta);
     if (!(pdf > 0.0)) {
-        return false;
+        end_path(s);
+        return;
     }
     float pdf_rev = delta ? bsdf_delta_lobe_probability(surf, wi, wo) : bsdf_pdf(surf, wi, wo);
     mis_scatter(s.d_vcm, s.d_vc, delta, pdf * q, pdf_rev * q, cos_in, abs(dot(surf.geometric_normal, wi)),
@@ -385,7 +297,6 @@ bool scatter(inout SubpathState s, Surface surf, vec3 wo, float q, float cos_in)
     s.flags = with_medium(s.flags, medium_entered(surf, wi));
     s.ray_origin = offset_toward(surf, wi);
     s.ray_direction = wi;
-    return true;
 }
 
 #ifdef PROFILE
@@ -406,7 +317,6 @@ void count_bounce(uint bounce, bool lane_active) {
 
 void main() {
     uint lane = gl_GlobalInvocationID.x;
-    lane_slot = lane;
     bool in_range = lane < dispatch.lane_count;
     SubpathState s;
     if (in_range) {

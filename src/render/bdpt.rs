@@ -130,24 +130,12 @@ pub(super) struct LightPlan {
     pub lm: u32,
 }
 
-/// Pending connections a lane holds: an eye vertex at depth d >= 1 joins at most
-/// lm - d - 1 light vertices (glsl/bdpt_trace_eye_paths.comp's `connection_slots`).
-pub(super) fn pending_connection_slots(lm: u32) -> u64 {
-    lm.saturating_sub(2).max(1) as u64
-}
-
-fn pending_connection_bytes(lanes: u64, lm: u32) -> u64 {
-    lanes * pending_connection_slots(lm) * super::shared::PENDING_CONNECTION_VEC4S as u64 * 16
-}
-
-/// GPU memory of BDPT's own buffers: light vertices, light lane states, the splat film
-/// and the eye lanes' pending connections.
+/// GPU memory of the light subpaths: vertices, lane states, splat film.
 pub(super) fn buffer_bytes(slots: u64, lanes: u64, pixels: u64, lm: u32) -> u64 {
     std::mem::size_of::<BdptParams>() as u64
         + slots * vertex_stride(lm) * std::mem::size_of::<LightVertex>() as u64
         + lanes * std::mem::size_of::<SubpathState>() as u64
         + pixels * std::mem::size_of::<SplatPixel>() as u64
-        + pending_connection_bytes(lanes, lm)
 }
 
 /// The light subpaths of a BDPT session: their kernels and pool, vertices, lane states
@@ -156,8 +144,6 @@ pub(super) struct LightSubpaths<'r> {
     tracer: Tracer<'r>,
     vertices: Buffer,
     splat: Buffer,
-    /// The eye lanes' pending connections (PENDING_CONNECTIONS), for the eye kernels.
-    pending: Buffer,
     _states: Buffer,
     params: BdptParams,
     lm: u32,
@@ -200,9 +186,6 @@ impl<'r> LightSubpaths<'r> {
             plan.pixels * std::mem::size_of::<SplatPixel>() as u64,
         )?;
         ctx.fill_buffer(&splat, 0)?;
-        let pending_bytes = pending_connection_bytes(plan.lanes, plan.lm);
-        check_fits(ctx, "pending connections", pending_bytes)?;
-        let pending = ctx.create_buffer("pending connections", pending_bytes)?;
         let mut bindings = renderer.scene_bindings(frame);
         bindings.extend([
             (b::PATH_STATES, &states),
@@ -222,7 +205,6 @@ impl<'r> LightSubpaths<'r> {
             tracer,
             vertices,
             splat,
-            pending,
             _states: states,
             params,
             lm: plan.lm,
@@ -238,11 +220,6 @@ impl<'r> LightSubpaths<'r> {
     /// LIGHT_VERTICES, which the eye kernels read.
     pub(super) fn vertices(&self) -> &Buffer {
         &self.vertices
-    }
-
-    /// PENDING_CONNECTIONS, the eye kernels' scratch.
-    pub(super) fn pending_connections(&self) -> &Buffer {
-        &self.pending
     }
 
     /// Bounces that end every light subpath: y_{lm-1} is the last vertex used.

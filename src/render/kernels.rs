@@ -224,7 +224,7 @@ pub fn bdpt_trace_eye_paths(
         ctx,
         "eye_paths",
         (BDPT_TRACE_EYE_PATHS, BDPT_TRACE_EYE_PATHS_PROFILE),
-        &[b::LIGHT_VERTICES, b::PENDING_CONNECTIONS],
+        &[b::LIGHT_VERTICES],
         regenerate,
         profile,
         scene,

@@ -458,7 +458,6 @@ impl<'r, 'c> Session<'r, 'c> {
         }
         if let Some(l) = &light {
             bindings.push((b::LIGHT_VERTICES, l.vertices()));
-            bindings.push((b::PENDING_CONNECTIONS, l.pending_connections()));
         }
         let eye = match close {
             Some(close) => EyePaths::Phases(Tracer::new(

@@ -86,16 +86,7 @@ pub mod binding {
     pub const TRIANGLE_SOURCE: u32 = 33;
     /// `trace_rays` with refilling lanes: the next unclaimed ray (one `u32`).
     pub const RAY_FETCH: u32 = 34;
-    /// BDPT's eye kernel: each lane's connections to a light subpath, computed before
-    /// the vertex's BSDF sample and traced after it (`PENDING_CONNECTION_VEC4S` vec4s
-    /// each, `bdpt::pending_connection_slots` of them a lane).
-    pub const PENDING_CONNECTIONS: u32 = 35;
 }
-
-/// vec4s of one pending connection of BDPT's eye kernel (binding PENDING_CONNECTIONS,
-/// private to glsl/bdpt_trace_eye_paths.comp): its contribution and MIS weight, then
-/// its shadow ray's origin and whether to trace it.
-pub const PENDING_CONNECTION_VEC4S: u32 = 2;
 
 /// The wavefront path tracer (glsl/wavefront.comp): its stages (specialization
 /// constant 0) and the words of the WAVE_QUEUES header.
@@ -353,8 +344,6 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("BINDING_WAVE_HITS", binding::WAVE_HITS),
     ("BINDING_WAVE_SHADOW_RAYS", binding::WAVE_SHADOW_RAYS),
     ("BINDING_WAVE_STATES", binding::WAVE_STATES),
-    ("BINDING_PENDING_CONNECTIONS", binding::PENDING_CONNECTIONS),
-    ("PENDING_CONNECTION_VEC4S", PENDING_CONNECTION_VEC4S),
     ("WAVE_STATE_GROUPS", wave::STATE_GROUPS),
     ("WAVE_GENERATE", wave::GENERATE),
     ("WAVE_EXTEND", wave::EXTEND),
