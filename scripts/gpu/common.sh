@@ -48,3 +48,24 @@ gpu_summary() {
   for b in $BINS; do grep -E "^\| [a-z-]+ \| (primary|diffuse|random) \|" $R/bench-$b-2.md 2>/dev/null | sed "s/^/$b refill /"; done
   grep -E "regenerate_paths|close_paths" $OUT/kernel-stats.txt | sed -E 's/, Binary Size [0-9]+, Stack Size 0//; s/, Local Memory Size ([0-9]+)/ local \1/; s/Shared Memory Size/smem/' | cut -c1-150
 }
+
+# Each of BINS' driver statistics of BDPT's kernels, from a short bench on the three
+# shared scenes, into $OUT/regs.txt.
+gpu_bdpt_kernel_stats() {
+  local b; for b in $BINS; do
+    timeout 60 $W/$b bench --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --kernel-stats --rays 65536 --repeats 1 --spp 1 --time 0.1 --warm-up 0 > $R/stats-$b.md 2>&1
+    echo "stats $b rc $?" >> $OUT/ab.txt
+    grep -E "eye_paths|light_paths" $R/stats-$b.md | sed -E "s/, Binary Size [0-9]+, Stack Size 0//; s/^/$b /" >> $OUT/regs.txt
+  done; gpu_pack
+}
+
+# Table 1 of BDPT on the three shared scenes with each of BINS in two alternating
+# rounds, then its short table in $OUT/bdpt.txt.
+gpu_bdpt_table1_rounds() {
+  local r b f
+  for r in 1 2; do for b in $BINS; do
+    timeout 110 $W/$b table1 --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --integrator bdpt --markdown $R/table1-bdpt-$b-$r.md > $R/table1-bdpt-$b-$r.out 2>&1
+    echo "table1 bdpt $b $r rc $?" >> $OUT/ab.txt
+  done; gpu_pack; done
+  for f in $R/table1-bdpt-*.md; do echo "=== $(basename $f .md): scene | variant | lm | NO | PR | S | PR regen util"; grep -E "^\| (cornell|sib|spo)" $f | cut -d'|' -f2,3,7,8,9,10,13; done > $OUT/bdpt.txt
+}

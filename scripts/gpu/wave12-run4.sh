@@ -10,9 +10,5 @@
 W=/tmp/w12d; BINS="head defer eyehead"
 . scripts/gpu/common.sh
 gpu_setup
-for r in 1 2; do for b in $BINS; do
-  timeout 110 $W/$b table1 --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --integrator bdpt --markdown $R/table1-bdpt-$b-$r.md > $R/table1-bdpt-$b-$r.out 2>&1
-  echo "table1 bdpt $b $r rc $?" >> $OUT/ab.txt
-done; gpu_pack; done
-for f in $R/table1-bdpt-*.md; do echo "=== $(basename $f .md): scene | variant | NO | PR"; grep -E "^\| (cornell|sib|spo)" $f | cut -d'|' -f2,3,8,9; done > $OUT/bdpt.txt
+gpu_bdpt_table1_rounds
 cat $OUT/ab.txt | tr '\n' ' '; echo; cat $OUT/bdpt.txt

@@ -11,15 +11,6 @@
 W=/tmp/w12e; BINS="base conn"
 . scripts/gpu/common.sh
 gpu_setup
-for b in $BINS; do
-  timeout 60 $W/$b bench --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --kernel-stats --rays 65536 --repeats 1 --spp 1 --time 0.1 --warm-up 0 > $R/stats-$b.md 2>&1
-  echo "stats $b rc $?" >> $OUT/ab.txt
-  grep -E "eye_paths|light_paths" $R/stats-$b.md | sed -E "s/, Binary Size [0-9]+, Stack Size 0//; s/^/$b /" >> $OUT/regs.txt
-done
-gpu_pack
-for r in 1 2; do for b in $BINS; do
-  timeout 110 $W/$b table1 --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --integrator bdpt --markdown $R/table1-bdpt-$b-$r.md > $R/table1-bdpt-$b-$r.out 2>&1
-  echo "table1 bdpt $b $r rc $?" >> $OUT/ab.txt
-done; gpu_pack; done
-for f in $R/table1-bdpt-*.md; do echo "=== $(basename $f .md): scene | variant | lm | NO | PR | S | PR regen util"; grep -E "^\| (cornell|sib|spo)" $f | cut -d'|' -f2,3,7,8,9,10,13; done > $OUT/bdpt.txt
+gpu_bdpt_kernel_stats
+gpu_bdpt_table1_rounds
 cat $OUT/ab.txt | tr '\n' ' '; echo; grep -E "cornell|sibenik" $OUT/regs.txt | cut -c1-120; cat $OUT/bdpt.txt
