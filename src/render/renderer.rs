@@ -63,19 +63,20 @@ struct SceneBuffers {
     environment_tables: Buffer,
 }
 
-/// A pipeline per kernel variant, built on first use.
+/// A pipeline per kernel variant, built on first use (the megakernels through
+/// `Renderer::eye_path_kernel` and `light_path_kernel`).
 #[derive(Default)]
 pub(super) struct KernelCache {
-    pub(super) regenerate_paths: OnceCell<Kernel>,
-    pub(super) close_paths: OnceCell<Kernel>,
-    pub(super) regenerate_paths_profiled: OnceCell<Kernel>,
-    pub(super) close_paths_profiled: OnceCell<Kernel>,
+    regenerate_paths: OnceCell<Kernel>,
+    close_paths: OnceCell<Kernel>,
+    regenerate_paths_profiled: OnceCell<Kernel>,
+    close_paths_profiled: OnceCell<Kernel>,
     pub(super) accumulate_film: OnceCell<Kernel>,
     /// BDPT: [regeneration, closing] of light subpaths; of eye subpaths, unprofiled and
     /// profiled.
-    pub(super) bdpt_light_paths: [OnceCell<Kernel>; 2],
-    pub(super) bdpt_eye_paths: [OnceCell<Kernel>; 2],
-    pub(super) bdpt_eye_paths_profiled: [OnceCell<Kernel>; 2],
+    bdpt_light_paths: [OnceCell<Kernel>; 2],
+    bdpt_eye_paths: [OnceCell<Kernel>; 2],
+    bdpt_eye_paths_profiled: [OnceCell<Kernel>; 2],
     /// The wavefront's stage kernels, indexed by `wave::GENERATE` .. `wave::ROTATE`.
     pub(super) wavefront: [OnceCell<Kernel>; super::shared::wave::STAGES as usize],
     /// `trace_rays`: closest hit, any hit, and both with persistent refilling lanes.
