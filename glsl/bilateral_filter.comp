@@ -15,7 +15,7 @@
 #version 460
 #include "layout.glsl"
 
-layout(local_size_x = WORKGROUP_SIZE) in;
+layout(local_size_x = FILTER_TILE * FILTER_TILE) in;
 layout(constant_id = FILTER_SPEC_DEMODULATE) const bool DEMODULATE = false;
 layout(constant_id = FILTER_SPEC_COLOR_WEIGHT) const bool COLOR_WEIGHT = false;
 layout(push_constant) uniform Push { FilterDispatchParams params; };

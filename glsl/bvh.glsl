@@ -17,9 +17,38 @@ layout(constant_id = SPEC_BVH_STACK_ENTRIES) const uint BVH_STACK_ENTRIES = BVH_
 // postponing (Ylitie et al. 2017 §4): a lane with triangles to test while fewer than
 // P% of its subgroup's active lanes have any pushes them and goes on with its nodes,
 // so that the subgroup tests triangles together. Off: 4-18% slower on an H200 except
-// Sponza's primary rays (2x), and it halves the megakernels (docs/results/gpu/h200-wave2).
-#ifdef BVH_POSTPONE_TRIANGLES
+// Sponza's primary rays (2x), and it halves the megakernels (docs/results/gpu/h200-wave2);
+// on an H100, PR 49-63% slower at 20% and 50% with the triangle tests no better filled:
+// its ballots in the loop are what costs (docs/results/gpu/h100-wave13).
+#if defined(BVH_POSTPONE_TRIANGLES) || defined(PROFILE_CYCLES)
 #extension GL_KHR_shader_subgroup_ballot : require
+#endif
+
+#ifdef PROFILE_CYCLES
+// What the cycle profile's pipeline counts (shared.rs profile_cycles): bit 0 its
+// sections' cycles (trace_paths.comp), bit 1 its traversal steps. Counting steps costs
+// more than timing: a pipeline does one or the other, or both.
+layout(constant_id = 2) const uint CYCLE_PROFILE = 0u;
+const bool TIMES_SECTIONS = (CYCLE_PROFILE & CYCLE_PROFILE_SECTIONS) != 0u;
+const bool COUNTS_STEPS = (CYCLE_PROFILE & CYCLE_PROFILE_STEPS) != 0u;
+// The traversal steps: each node visit and triangle test counts once for the lanes
+// that run it together, with their number, so that lanes / steps is the traversal's
+// SIMD width. The counts are the elected lane's; trace_paths.comp sums them over the
+// subgroup.
+uint bvh_node_steps = 0u;
+uint bvh_node_lanes = 0u;
+uint bvh_triangle_steps = 0u;
+uint bvh_triangle_lanes = 0u;
+#define BVH_COUNT_STEP(steps, lanes)                                      \
+    if (COUNTS_STEPS) {                                                   \
+        uint running = subgroupBallotBitCount(subgroupBallot(true));     \
+        if (subgroupElect()) {                                            \
+            steps += 1u;                                                  \
+            lanes += running;                                             \
+        }                                                                 \
+    }
+#else
+#define BVH_COUNT_STEP(steps, lanes)
 #endif
 
 // TriangleHit (layout.glsl): t, the BVH-order triangle (0xffffffff on a miss), and
@@ -252,6 +281,7 @@ TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool 
         }
 #endif
         while (primitive_group.y != 0u) {
+            BVH_COUNT_STEP(bvh_triangle_steps, bvh_triangle_lanes)
             uint local = uint(findMSB(primitive_group.y));
             primitive_group.y &= ~(1u << local);
             if (bvh_test_triangle(primitive_group.x + local, wray, origin, direction, tmin, hit) && any_hit) {
@@ -263,6 +293,7 @@ TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool 
             if ((current_group.y & 0xff000000u) != 0u && sp < BVH_STACK_ENTRIES) {
                 stack[sp++] = current_group;
             }
+            BVH_COUNT_STEP(bvh_node_steps, bvh_node_lanes)
             bvh_visit(node, origin, inv_dir, oct_inv4, tmin, hit.t, current_group, primitive_group);
         } else {
             current_group = uvec2(0u);

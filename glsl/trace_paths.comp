@@ -20,7 +20,9 @@
 //       FRAME_REUSE_PRIMARY_HIT, restarts from its cached primary hit (§3.2);
 //   close_paths (false): the closing phase, Tc = lm bounces (§3.3) with no restarts,
 //       and also the NO baseline (one job per lane).
-// With PROFILE defined, per-bounce subgroup occupancy is counted (§5, Figures 1 and 2).
+// With PROFILE defined, per-bounce subgroup occupancy is counted (§5, Figures 1 and 2);
+// with PROFILE_CYCLES too, the subgroup clock's cycles by section and/or the
+// traversal's SIMD width (shared.rs profile_cycles; bvh.glsl CYCLE_PROFILE).
 //
 // Solid dielectrics (KHR_materials_volume): a path that refracts into one carries the
 // medium in its flags (PATH_IN_MEDIUM, the material index above PATH_MEDIUM_SHIFT) and
@@ -34,6 +36,9 @@
 #extension GL_KHR_shader_subgroup_ballot : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #extension GL_KHR_shader_subgroup_vote : require
+#ifdef PROFILE_CYCLES
+#extension GL_ARB_shader_clock : require
+#endif
 
 // Solid dielectrics are refracting volumes here (surface.glsl).
 #define TRACKS_MEDIA
@@ -49,7 +54,60 @@ layout(scalar, set = 0, binding = BINDING_PROFILE_COUNTERS) buffer ProfileCounte
     uint restart_histogram[PROFILE_RESTART_BINS];
     // (active, total) lanes of the regeneration [0] and closing [1] dispatches.
     uvec2 phase_lanes[2];
+    // Per phase, CYCLES_* counters as (lo, hi) words of 64-bit sums (PROFILE_CYCLES).
+    uvec2 phase_cycles[2][CYCLES_COUNT];
 };
+#endif
+
+#ifdef PROFILE_CYCLES
+// The subgroup clock's low word: a difference of less than 2^32 cycles wraps right.
+uint cycle_clock() {
+    return clock2x32ARB().x;
+}
+// This bounce's cycles of this lane in its vertex and its traversals (the lanes that run
+// a section together read alike), and the subgroup's sums since the dispatch began.
+uint lane_vertex_cycles = 0u;
+uint lane_extension_cycles = 0u;
+uint lane_shadow_cycles = 0u;
+uint subgroup_vertex_cycles = 0u;
+uint subgroup_extension_cycles = 0u;
+uint subgroup_shadow_cycles = 0u;
+uint subgroup_restart_cycles = 0u;  // uniform where read: regenerate_path runs uniformly
+uvec4 subgroup_steps = uvec4(0u);  // node steps and lanes, triangle steps and lanes
+#define CYCLES_BEGIN(t) uint t = TIMES_SECTIONS ? cycle_clock() : 0u
+#define CYCLES_END(t, sum)                 \
+    if (TIMES_SECTIONS) {                  \
+        sum += cycle_clock() - t;          \
+    }
+
+// Called in uniform control flow after each bounce, as fold_counts.
+void fold_cycles() {
+    subgroup_vertex_cycles += subgroupMax(lane_vertex_cycles);
+    subgroup_extension_cycles += subgroupMax(lane_extension_cycles);
+    subgroup_shadow_cycles += subgroupMax(lane_shadow_cycles);
+    subgroup_steps += uvec4(subgroupAdd(bvh_node_steps), subgroupAdd(bvh_node_lanes),
+                            subgroupAdd(bvh_triangle_steps), subgroupAdd(bvh_triangle_lanes));
+    lane_vertex_cycles = 0u;
+    lane_extension_cycles = 0u;
+    lane_shadow_cycles = 0u;
+    bvh_node_steps = 0u;
+    bvh_node_lanes = 0u;
+    bvh_triangle_steps = 0u;
+    bvh_triangle_lanes = 0u;
+}
+
+// Adds `value` to the 64-bit counter k of this dispatch's phase: a carry out of the low
+// word goes to the high one.
+void add_cycles(uint k, uint value) {
+    uint phase = ALLOW_REGENERATION ? 0u : 1u;
+    uint before = atomicAdd(phase_cycles[phase][k].x, value);
+    if (before + value < before) {
+        atomicAdd(phase_cycles[phase][k].y, 1u);
+    }
+}
+#else
+#define CYCLES_BEGIN(t)
+#define CYCLES_END(t, sum)
 #endif
 
 // Whether restarts reuse the lane's primary hit (§3.2); the host sets
@@ -138,7 +196,10 @@ void end_path(inout PathState s) {
 
 // The megakernel traces the shadow ray at its vertex, once the BSDF is sampled.
 void resolve_next_event(inout PathState s, NextEvent e) {
-    if (!trace_any(e.origin, e.direction, e.tmax)) {
+    CYCLES_BEGIN(t);
+    bool occluded = trace_any(e.origin, e.direction, e.tmax);
+    CYCLES_END(t, lane_shadow_cycles);
+    if (!occluded) {
         s.path_radiance += e.contribution;
     }
 }
@@ -248,7 +309,9 @@ void trace_bounce(inout PathState s) {
         shade_hit(s, direction, h);
         return;
     }
+    CYCLES_BEGIN(t);
     h = trace_closest(s.ray_origin, s.ray_direction, INFINITY);
+    CYCLES_END(t, lane_extension_cycles);
     if (reuses_primary_hit() && s.depth == 0u && (s.flags & PATH_HAS_PRIMARY) == 0u) {
         if (h.triangle == 0xffffffffu) {
             s.flags |= PATH_LANE_DONE;  // the pixel sample sees nothing: nothing to reuse
@@ -285,6 +348,7 @@ void count_bounce(uint bounce, bool lane_active) {
 #endif
 
 void main() {
+    CYCLES_BEGIN(dispatch_start);
     uint lane = gl_GlobalInvocationID.x;
     bool in_range = lane < dispatch.lane_count;
     state_slot = lane;
@@ -326,13 +390,20 @@ void main() {
         if (subgroupAll(!lane_active)) {
             break;
         }
+        CYCLES_BEGIN(vertex_start);
         if (lane_active) {
             trace_bounce(s);
         }
+        CYCLES_END(vertex_start, lane_vertex_cycles);
         if (ALLOW_REGENERATION) {
+            CYCLES_BEGIN(restart_start);
             regenerate_path(s, lane_active && (s.flags & PATH_ALIVE) == 0u);
+            CYCLES_END(restart_start, subgroup_restart_cycles);
         }
         fold_counts();
+#ifdef PROFILE_CYCLES
+        fold_cycles();
+#endif
         // Once the pool is empty, lanes would only idle as their paths end: the
         // subgroup leaves the regeneration phase and the closing phase (§3.3) finishes
         // its paths, so the regeneration dispatch keeps its lanes busy.
@@ -386,4 +457,21 @@ void main() {
         atomicAdd(counters.restarts, b.y);
         atomicAdd(counters.nonfinite_paths, b.z);
     }
+#ifdef PROFILE_CYCLES
+    uint dispatch_cycles = 0u;
+    CYCLES_END(dispatch_start, dispatch_cycles);
+    dispatch_cycles = subgroupMax(dispatch_cycles);
+    uint restart_cycles = subgroupMax(subgroup_restart_cycles);
+    if (subgroupElect()) {
+        add_cycles(CYCLES_DISPATCH, dispatch_cycles);
+        add_cycles(CYCLES_VERTEX, subgroup_vertex_cycles);
+        add_cycles(CYCLES_EXTENSION, subgroup_extension_cycles);
+        add_cycles(CYCLES_SHADOW, subgroup_shadow_cycles);
+        add_cycles(CYCLES_RESTART, restart_cycles);
+        add_cycles(CYCLES_NODE_STEPS, subgroup_steps.x);
+        add_cycles(CYCLES_NODE_LANES, subgroup_steps.y);
+        add_cycles(CYCLES_TRIANGLE_STEPS, subgroup_steps.z);
+        add_cycles(CYCLES_TRIANGLE_LANES, subgroup_steps.w);
+    }
+#endif
 }

@@ -4,7 +4,7 @@
 
 mod common;
 
-use pathregen::render::{Mode, RenderSettings, Renderer};
+use pathregen::render::{CycleCounts, Mode, RenderSettings, Renderer};
 
 fn profile(
     renderer: &Renderer,
@@ -121,6 +121,128 @@ fn subgroup_counters_are_consistent() {
             }
         }
     }
+    common::assert_clean(&ctx);
+}
+
+/// The cycle profile (`profile_cycles`): its sections nest within each phase's dispatch
+/// cycles, every traced ray visits the root at least, a step's lanes are 1 to a subgroup,
+/// NO has no regeneration phase, and the estimate is the unprofiled one bit for bit.
+#[test]
+fn cycle_profile_is_consistent() {
+    use pathregen::render::shared::profile_cycles as c;
+    let ctx = common::gpu();
+    if !ctx.has_subgroup_clock() {
+        eprintln!(
+            "SKIPPED: {} offers no subgroup clock (VK_KHR_shader_clock), so the cycle \
+             profile cannot run here",
+            ctx.info().name
+        );
+        return;
+    }
+    let sg = ctx.info().subgroup_size as u64;
+    let scene = pathregen::scene::cornell_box();
+    let renderer = Renderer::new(&ctx, &scene).unwrap();
+    for mode in [Mode::No, Mode::Pr] {
+        let plain = RenderSettings {
+            mode,
+            width: 32,
+            height: 32,
+            tr: 30,
+            ..Default::default()
+        };
+        let timed = RenderSettings {
+            profile: true,
+            profile_cycles: CycleCounts {
+                sections: true,
+                steps: true,
+            },
+            ..plain.clone()
+        };
+        let mut session = renderer.session(&timed, &scene.camera).unwrap();
+        session.run_pass(u32::MAX).unwrap();
+        session.run_pass(u32::MAX).unwrap();
+        let cycles = session.profile().cycles.expect("cycles were asked for");
+        let st = session.stats();
+        let rays = st.camera_rays + st.extension_rays + st.shadow_rays;
+        let node_lanes = cycles.counter(None, c::NODE_LANES);
+        assert!(
+            node_lanes >= rays,
+            "{mode:?}: {node_lanes} node visits for {rays} rays, each visits the root"
+        );
+        for phase in [0, 1] {
+            let n = |k| cycles.counter(Some(phase), k);
+            if mode == Mode::No && phase == 0 {
+                assert!(cycles.phases[0].iter().all(|&v| v == 0), "NO regenerates");
+                continue;
+            }
+            let what = format!("{mode:?} phase {phase}: {:?}", cycles.phases[phase]);
+            assert!(n(c::DISPATCH) > 0, "{what}");
+            assert!(n(c::VERTEX) <= n(c::DISPATCH), "{what}");
+            assert!(n(c::EXTENSION) <= n(c::VERTEX), "{what}");
+            assert!(n(c::SHADOW) <= n(c::VERTEX), "{what}");
+            assert!(n(c::VERTEX) + n(c::RESTART) <= n(c::DISPATCH), "{what}");
+            assert_eq!(
+                n(c::RESTART) > 0,
+                phase == 0,
+                "restarts in PR's regeneration only: {what}"
+            );
+            for (steps, lanes) in [
+                (n(c::NODE_STEPS), n(c::NODE_LANES)),
+                (n(c::TRIANGLE_STEPS), n(c::TRIANGLE_LANES)),
+            ] {
+                assert!(steps > 0 && steps <= lanes && lanes <= steps * sg, "{what}");
+            }
+        }
+        let shares = cycles.shares(None).unwrap();
+        assert!(shares.other >= 0.0 && shares.other <= 1.0, "{shares:?}");
+        let bits = |s: &pathregen::render::Session| -> Vec<u32> {
+            let image = s.image().unwrap();
+            image.pixels.iter().flatten().map(|v| v.to_bits()).collect()
+        };
+        let mut unprofiled = renderer.session(&plain, &scene.camera).unwrap();
+        unprofiled.run_pass(u32::MAX).unwrap();
+        unprofiled.run_pass(u32::MAX).unwrap();
+        assert!(
+            bits(&session) == bits(&unprofiled),
+            "{mode:?}: the cycle profile changed the image"
+        );
+    }
+    // Each half alone counts only its own counters.
+    for (sections, steps) in [(true, false), (false, true)] {
+        let s = RenderSettings {
+            width: 32,
+            height: 32,
+            tr: 30,
+            profile: true,
+            profile_cycles: CycleCounts { sections, steps },
+            ..Default::default()
+        };
+        let mut session = renderer.session(&s, &scene.camera).unwrap();
+        session.run_pass(u32::MAX).unwrap();
+        let cycles = session.profile().cycles.unwrap();
+        assert_eq!(
+            cycles.counter(None, c::DISPATCH) > 0,
+            sections,
+            "{cycles:?}"
+        );
+        assert_eq!(cycles.counter(None, c::NODE_STEPS) > 0, steps, "{cycles:?}");
+    }
+    let bdpt = RenderSettings {
+        mode: Mode::Bdpt,
+        width: 32,
+        height: 32,
+        profile: true,
+        profile_cycles: CycleCounts {
+            sections: true,
+            steps: false,
+        },
+        ..Default::default()
+    };
+    let err = renderer
+        .session(&bdpt, &scene.camera)
+        .err()
+        .expect("BDPT has no cycle profile");
+    assert!(err.to_string().contains("cycle profile"), "{err}");
     common::assert_clean(&ctx);
 }
 

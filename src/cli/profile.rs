@@ -8,7 +8,9 @@ use anyhow::Result;
 use clap::Args;
 use pathregen::gpu::Context;
 use pathregen::output::{check_writable, write_file, BarChart};
-use pathregen::render::{Mode, ProfileData, RenderSettings, RenderStats, Renderer};
+use pathregen::render::{
+    CycleCounts, CycleProfile, Mode, ProfileData, RenderSettings, RenderStats, Renderer,
+};
 use pathregen::scene::Scene;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
@@ -42,6 +44,16 @@ pub struct ProfileArgs {
     /// Skip the unprofiled run that measures the cost of profiling.
     #[arg(long)]
     pub no_overhead: bool,
+    /// Also time the path tracer's megakernels (no, pr) with the subgroup clock: the
+    /// shares of their cycles in extension and shadow traversal, shading and the rest
+    /// (VK_KHR_shader_clock).
+    #[arg(long)]
+    pub cycles: bool,
+    /// Also count the path tracer's traversal steps: the lanes active per node visit
+    /// and per triangle test (VK_KHR_shader_clock). Slows the traversal more than
+    /// --cycles does, so that it is best measured apart.
+    #[arg(long)]
+    pub traversal_steps: bool,
     /// Seconds of GPU time of unmeasured passes before the profiled and the unprofiled
     /// render, as `bench --warm-up` [default: 0.3 on GPUs, 0 on CPU devices].
     #[arg(long, value_name = "SECONDS", value_parser = super::bench::parse_warm_up)]
@@ -126,6 +138,9 @@ pub fn profile_json(
     if settings.mode.regenerates() {
         v["restarts_histogram"] = json!(profile.restarts_histogram);
     }
+    if let Some(cycles) = &profile.cycles {
+        v["cycles"] = cycle_json(cycles);
+    }
     v
 }
 
@@ -197,6 +212,10 @@ pub fn run_profile(a: ProfileArgs) -> Result<i32> {
         tr: a.tr,
         c: a.c,
         profile: true,
+        profile_cycles: CycleCounts {
+            sections: a.cycles,
+            steps: a.traversal_steps,
+        },
         ..Default::default()
     };
     let warm_up = super::bench::warm_up_on(&ctx, a.warm_up);
@@ -218,6 +237,7 @@ pub fn run_profile(a: ProfileArgs) -> Result<i32> {
     if !a.no_overhead {
         let plain = RenderSettings {
             profile: false,
+            profile_cycles: CycleCounts::default(),
             ..settings.clone()
         };
         let st = renderer.render_warm(&plain, &scene.camera, a.spp, warm_up)?;
@@ -239,7 +259,69 @@ pub fn run_profile(a: ProfileArgs) -> Result<i32> {
             .unwrap_or_default(),
         session.stats().mean_path_length()
     );
+    if let Some(cycles) = &profile.cycles {
+        println!("{}", cycle_table(cycles, ctx.info().subgroup_size));
+    }
     Ok(0)
+}
+
+const PHASES: [(&str, Option<usize>); 3] = [
+    ("regeneration", Some(0)),
+    ("closing", Some(1)),
+    ("all", None),
+];
+
+/// The cycle profile as JSON: each phase's counters, shares and traversal widths.
+fn cycle_json(cycles: &CycleProfile) -> Value {
+    use pathregen::render::shared::profile_cycles as c;
+    let mut v = json!({});
+    for (name, phase) in PHASES {
+        let s = cycles.shares(phase);
+        let (node, triangle) = cycles.traversal_widths(phase);
+        if s.is_none() && node.is_none() {
+            continue;
+        }
+        let n = |k| cycles.counter(phase, k);
+        let s = s.map(|s| json!({"extension": s.extension, "shadow": s.shadow, "shading": s.shading, "restart": s.restart, "other": s.other}));
+        v[name] = json!({
+            "dispatch_cycles": n(c::DISPATCH), "vertex_cycles": n(c::VERTEX),
+            "extension_cycles": n(c::EXTENSION), "shadow_cycles": n(c::SHADOW), "restart_cycles": n(c::RESTART),
+            "node_steps": n(c::NODE_STEPS), "node_lanes": n(c::NODE_LANES),
+            "triangle_steps": n(c::TRIANGLE_STEPS), "triangle_lanes": n(c::TRIANGLE_LANES),
+            "shares": s,
+            "node_visit_lanes": node, "triangle_test_lanes": triangle,
+        });
+    }
+    v
+}
+
+/// The cycle profile as a Markdown table, a row per phase that ran.
+fn cycle_table(cycles: &CycleProfile, subgroup: u32) -> String {
+    let pct = |x: f64| format!("{:.1}%", 100.0 * x);
+    let width = |w: Option<f64>| w.map_or("-".into(), |w| format!("{w:.1} of {subgroup}"));
+    let mut out = vec![
+        "cycle profile: shares of each phase's dispatch cycles (subgroup clock), lanes active per traversal step:".to_string(),
+        "| phase | extension traversal | shadow traversal | shading | restarts | other | lanes a node visit | lanes a triangle test |".into(),
+        "|---|---|---|---|---|---|---|---|".into(),
+    ];
+    for (name, phase) in PHASES {
+        let shares = cycles.shares(phase);
+        let (node, triangle) = cycles.traversal_widths(phase);
+        if shares.is_none() && node.is_none() {
+            continue;
+        }
+        let cells = match shares {
+            Some(s) => [s.extension, s.shadow, s.shading, s.restart, s.other].map(pct),
+            None => ["-"; 5].map(String::from),
+        };
+        out.push(format!(
+            "| {name} | {} | {} | {} |",
+            cells.join(" | "),
+            width(node),
+            width(triangle)
+        ));
+    }
+    out.join("\n")
 }
 
 /// Writes `v` as pretty JSON, whole or not at all, and says so.

@@ -236,6 +236,7 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         reuse_primary: a.reuse_primary,
         bdpt_debug: None,
         profile: false,
+        profile_cycles: Default::default(),
         dispatch_budget: a.dispatch_budget,
         lanes: a.lanes,
         resident_lanes: None,

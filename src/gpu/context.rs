@@ -159,6 +159,7 @@ pub struct Context {
     pub(crate) poisoned: std::cell::Cell<bool>,
     pub(crate) ray_tracing_support: RayTracingSupport,
     texel_reads: bool,
+    subgroup_clock: bool,
     info: DeviceInfo,
 }
 
@@ -328,6 +329,12 @@ impl Context {
         if executable_stats {
             device_extensions.push(ash::khr::pipeline_executable_properties::NAME.as_ptr());
         }
+        // The subgroup clock (the path tracer's cycle profile) wherever it is offered:
+        // enabling it costs nothing.
+        let subgroup_clock = has_subgroup_clock(&instance, physical);
+        if subgroup_clock {
+            device_extensions.push(ash::khr::shader_clock::NAME.as_ptr());
+        }
         // The driver's ray tracing only when asked for and wholly offered; otherwise
         // nothing of it is enabled.
         let ray_tracing_offer = if options.ray_tracing {
@@ -358,11 +365,16 @@ impl Context {
         let mut executable_features =
             vk::PhysicalDevicePipelineExecutablePropertiesFeaturesKHR::default()
                 .pipeline_executable_info(true);
+        let mut clock_features =
+            vk::PhysicalDeviceShaderClockFeaturesKHR::default().shader_subgroup_clock(true);
         let mut device_info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
             .enabled_extension_names(&device_extensions)
             .enabled_features(&features)
             .push_next(&mut features12);
+        if subgroup_clock {
+            device_info = device_info.push_next(&mut clock_features);
+        }
         if executable_stats {
             device_info = device_info.push_next(&mut executable_features);
         }
@@ -477,6 +489,7 @@ impl Context {
             presentable: display.is_some(),
             ray_tracing_support,
             texel_reads,
+            subgroup_clock,
             info,
         })
     }
@@ -490,6 +503,12 @@ impl Context {
     /// `GpuOptions::kernel_statistics`.
     pub fn reports_kernel_statistics(&self) -> bool {
         self.shared.pipeline_executables.is_some()
+    }
+
+    /// Whether kernels may read the subgroup clock (VK_KHR_shader_clock's
+    /// shaderSubgroupClock, enabled wherever the device offers it).
+    pub fn has_subgroup_clock(&self) -> bool {
+        self.subgroup_clock
     }
 
     /// Whether kernels should read their read-only arrays through uniform texel buffers
@@ -744,6 +763,25 @@ fn has_pipeline_executable_properties(
     // SAFETY: as above; the chain lives across the call.
     unsafe { instance.get_physical_device_features2(physical, &mut f2) };
     f.pipeline_executable_info == vk::TRUE
+}
+
+/// Whether the device offers VK_KHR_shader_clock with its shaderSubgroupClock feature.
+fn has_subgroup_clock(instance: &ash::Instance, physical: vk::PhysicalDevice) -> bool {
+    // SAFETY: physical belongs to instance.
+    let listed = unsafe { instance.enumerate_device_extension_properties(physical) }
+        .map(|exts| {
+            exts.iter()
+                .any(|e| e.extension_name_as_c_str() == Ok(ash::khr::shader_clock::NAME))
+        })
+        .unwrap_or(false);
+    if !listed {
+        return false;
+    }
+    let mut f = vk::PhysicalDeviceShaderClockFeaturesKHR::default();
+    let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f);
+    // SAFETY: as above; the chain lives across the call.
+    unsafe { instance.get_physical_device_features2(physical, &mut f2) };
+    f.shader_subgroup_clock == vk::TRUE
 }
 
 fn check_swapchain_extension(

@@ -31,6 +31,7 @@ macro_rules! scene_spirv {
 
 pub const TRACE_PATHS: SceneSpirv = scene_spirv!("trace_paths");
 pub const TRACE_PATHS_PROFILE: SceneSpirv = scene_spirv!("trace_paths_profile");
+pub const TRACE_PATHS_CYCLES: SceneSpirv = scene_spirv!("trace_paths_cycles");
 pub const BDPT_TRACE_LIGHT_PATHS: SceneSpirv = scene_spirv!("bdpt_trace_light_paths");
 pub const BDPT_TRACE_EYE_PATHS: SceneSpirv = scene_spirv!("bdpt_trace_eye_paths");
 pub const BDPT_TRACE_EYE_PATHS_PROFILE: SceneSpirv = scene_spirv!("bdpt_trace_eye_paths_profile");
@@ -125,34 +126,50 @@ impl SceneSpecialization {
 const _: () = assert!(super::shared::SPEC_SCENE_FEATURES == 1);
 const _: () = assert!(super::shared::SPEC_BVH_STACK_ENTRIES == 3);
 
+/// What an eye-path megakernel counts besides its rays: nothing, its lanes per bounce
+/// (PROFILE), or those and (the path tracer's, PROFILE_CYCLES) its cycles by section
+/// and/or its traversal steps (`shared::profile_cycles` bits).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Profiling {
+    Off,
+    Lanes,
+    Cycles(u32),
+}
+
 /// An eye-path megakernel of an integrator: its regeneration (§3.1) or closing (§3.3)
-/// pipeline, profiled or not, reading the scene and `extra` bindings. `stem` names it:
-/// "regenerate_STEM", "close_STEM (profile)".
+/// pipeline, profiled or not, reading the scene and `extra` bindings; `spirv` is the
+/// build that `profile` asks for. `stem` names it: "regenerate_STEM",
+/// "close_STEM (profile)", "close_STEM (cycles)".
 #[allow(clippy::too_many_arguments)]
 fn eye_path_kernel(
     ctx: &Context,
     stem: &str,
-    spirv: (SceneSpirv, SceneSpirv),
+    spirv: SceneSpirv,
     extra: &[u32],
     regenerate: bool,
-    profile: bool,
+    profile: Profiling,
     scene: SceneSpecialization,
 ) -> GpuResult<Kernel> {
-    let (code, mut bindings) = scene_kernel(ctx, if profile { spirv.1 } else { spirv.0 }, extra);
+    let (code, mut bindings) = scene_kernel(ctx, spirv, extra);
     bindings.extend([
         b::SAMPLE_RESULTS,
         b::SAMPLE_POOL,
         b::COUNTERS,
         b::PATH_STATES,
     ]);
-    if profile {
+    if profile != Profiling::Off {
         bindings.push(b::PROFILE_COUNTERS);
     }
     let phase = if regenerate { "regenerate" } else { "close" };
-    let name = if profile {
-        format!("{phase}_{stem} (profile)")
-    } else {
-        format!("{phase}_{stem}")
+    let name = match profile {
+        Profiling::Off => format!("{phase}_{stem}"),
+        Profiling::Lanes => format!("{phase}_{stem} (profile)"),
+        Profiling::Cycles(_) => format!("{phase}_{stem} (cycles)"),
+    };
+    // CYCLE_PROFILE (constant_id 2, glsl/bvh.glsl): what the cycle profile counts.
+    let cycle_bits = match profile {
+        Profiling::Cycles(bits) => bits,
+        _ => 0,
     };
     Kernel::new(
         ctx,
@@ -160,7 +177,7 @@ fn eye_path_kernel(
         code,
         &bindings,
         PUSH,
-        &scene.constants(regenerate as u32, 0),
+        &scene.constants(regenerate as u32, cycle_bits),
     )
 }
 
@@ -168,18 +185,16 @@ fn eye_path_kernel(
 pub fn trace_paths(
     ctx: &Context,
     regenerate: bool,
-    profile: bool,
+    profile: Profiling,
     scene: SceneSpecialization,
 ) -> GpuResult<Kernel> {
-    eye_path_kernel(
-        ctx,
-        "paths",
-        (TRACE_PATHS, TRACE_PATHS_PROFILE),
-        &EMITTERS,
-        regenerate,
-        profile,
-        scene,
-    )
+    let spirv = match profile {
+        Profiling::Off => TRACE_PATHS,
+        Profiling::Lanes => TRACE_PATHS_PROFILE,
+        Profiling::Cycles(_) => TRACE_PATHS_CYCLES,
+    };
+
+    eye_path_kernel(ctx, "paths", spirv, &EMITTERS, regenerate, profile, scene)
 }
 
 /// BDPT light subpaths (docs/bdpt.md): `trace_light_paths` with regeneration (PR) or
@@ -213,17 +228,21 @@ pub fn bdpt_trace_light_paths(
 }
 
 /// BDPT eye subpaths: `regenerate_eye_paths` or `close_eye_paths`, connecting to the
-/// light subpaths of LIGHT_VERTICES.
+/// light subpaths of LIGHT_VERTICES (their lanes profiled, or not: no cycle profile).
 pub fn bdpt_trace_eye_paths(
     ctx: &Context,
     regenerate: bool,
     profile: bool,
     scene: SceneSpecialization,
 ) -> GpuResult<Kernel> {
+    let (spirv, profile) = match profile {
+        true => (BDPT_TRACE_EYE_PATHS_PROFILE, Profiling::Lanes),
+        false => (BDPT_TRACE_EYE_PATHS, Profiling::Off),
+    };
     eye_path_kernel(
         ctx,
         "eye_paths",
-        (BDPT_TRACE_EYE_PATHS, BDPT_TRACE_EYE_PATHS_PROFILE),
+        spirv,
         &[b::LIGHT_VERTICES],
         regenerate,
         profile,

@@ -38,8 +38,10 @@ pub use preview::PreviewSchedule;
 pub use renderer::{gpu_triangles, Renderer, TraceLaunch};
 pub use repetition::{Repeated, Repetition};
 pub use rt_peer::{HitAgreement, PeerBuild, RtPeer};
-pub use settings::{BdptDebug, Mode, Normalization, RenderSettings, ResidentLanes, DEFAULT_C};
-pub use stats::{ProfileData, RenderStats, Scope};
+pub use settings::{
+    BdptDebug, CycleCounts, Mode, Normalization, RenderSettings, ResidentLanes, DEFAULT_C,
+};
+pub use stats::{CycleProfile, CycleShares, ProfileData, RenderStats, Scope};
 
 use crate::gpu::GpuError;
 

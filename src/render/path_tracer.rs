@@ -6,22 +6,49 @@
 
 use super::bdpt::{self, LightSubpaths};
 use super::cut::CutDepth;
-use super::kernels;
+use super::kernels::{self, Profiling};
 use super::layout::{
     BounceCounters, Counters, DispatchParams, FilmPixel, PathState, SampleResult, SubpathState,
 };
 use super::renderer::{cached, check_fits, check_image_size, groups, Renderer};
 use super::shared::{
-    binding as b, dispatch_flag, frame_flag, PROFILE_MAX_BOUNCES, PROFILE_RESTART_BINS,
-    WORKGROUP_SIZE,
+    binding as b, dispatch_flag, frame_flag, profile_cycles, PROFILE_MAX_BOUNCES,
+    PROFILE_RESTART_BINS, WORKGROUP_SIZE,
 };
-use super::stats::{ProfileData, RenderStats, Scope};
+use super::stats::{CycleProfile, ProfileData, RenderStats, Scope};
 use super::wavefront::{self, Wavefront};
 use super::{Mode, Normalization, RenderError, RenderSettings, ResidentLanes};
 use crate::gpu::{BindGroup, Buffer, Context, Kernel, Readback};
 use crate::output::Image;
 use crate::scene::Camera;
 use std::time::Instant;
+
+/// Words of the cycle profile in PROFILE_COUNTERS, after the phases' lane counts: a
+/// (lo, hi) pair per counter and phase (glsl/trace_paths.comp `phase_cycles`).
+const CYCLE_WORDS: usize = 2 * 2 * profile_cycles::COUNT as usize;
+
+/// Whether `settings` can have the cycle profile on `ctx`.
+fn check_cycle_profile(ctx: &Context, settings: &RenderSettings) -> Result<(), RenderError> {
+    if !settings.profile {
+        return Err(RenderError::Settings(
+            "the cycle profile is a part of the profiling counters: it needs profile on".into(),
+        ));
+    }
+    if !matches!(settings.mode, Mode::No | Mode::Pr) {
+        return Err(RenderError::Settings(format!(
+            "the cycle profile times the path tracer's megakernels (NO, PR), not {}",
+            settings.mode.name()
+        )));
+    }
+    if !ctx.has_subgroup_clock() {
+        return Err(RenderError::Settings(format!(
+            "the cycle profile reads the subgroup clock, which {} does not offer \
+             (VK_KHR_shader_clock, shaderSubgroupClock)",
+            ctx.info().name
+        )));
+    }
+    Ok(())
+}
 
 /// Lane-bounces per dispatch by default. On lavapipe each dispatch costs some 5 ms
 /// besides its work, and each lane loads and stores its path state once a dispatch.
@@ -272,6 +299,9 @@ impl<'r, 'c> Session<'r, 'c> {
                     .into(),
             ));
         }
+        if settings.profile_cycles.any() {
+            check_cycle_profile(ctx, settings)?;
+        }
         if is_bdpt {
             bdpt::check_settings(settings, camera, renderer.features)?;
         }
@@ -404,7 +434,8 @@ impl<'r, 'c> Session<'r, 'c> {
         let profile = if settings.profile {
             let bytes = (PROFILE_MAX_BOUNCES as usize * std::mem::size_of::<BounceCounters>()
                 + PROFILE_RESTART_BINS as usize * 4
-                + 4 * 4) as u64; // + (active, total) lanes of the two phases
+                + 4 * 4 // + (active, total) lanes of the two phases
+                + CYCLE_WORDS * 4) as u64;
             let buf = ctx.create_buffer("profile counters", bytes)?;
             let rb = ctx.create_readback("profile counters (readback)", bytes)?;
             Some((buf, rb))
@@ -415,7 +446,16 @@ impl<'r, 'c> Session<'r, 'c> {
         let (regenerate, close) = if is_wavefront {
             (None, None)
         } else {
-            let eye = |regenerate| renderer.eye_path_kernel(is_bdpt, regenerate, settings.profile);
+            let cycles = settings.profile_cycles;
+            let profile = match (settings.profile, cycles.any()) {
+                (false, _) => Profiling::Off,
+                (true, false) => Profiling::Lanes,
+                (true, true) => Profiling::Cycles(
+                    (cycles.sections as u32 * profile_cycles::TIME_SECTIONS)
+                        | (cycles.steps as u32 * profile_cycles::COUNT_STEPS),
+                ),
+            };
+            let eye = |regenerate| renderer.eye_path_kernel(is_bdpt, regenerate, profile);
             let regenerate = match regenerates {
                 true => Some(eye(true)?),
                 false => None,
@@ -492,7 +532,10 @@ impl<'r, 'c> Session<'r, 'c> {
                     lane_cap: lane_cap as u32,
                     ..Default::default()
                 },
-                profile_data: ProfileData::default(),
+                profile_data: ProfileData {
+                    cycles: settings.profile_cycles.any().then(CycleProfile::default),
+                    ..Default::default()
+                },
                 stall,
                 stall_pending: stall.is_some(),
             },
@@ -1010,6 +1053,12 @@ impl Dispatcher<'_, '_> {
             let phases = nb * 3 + PROFILE_RESTART_BINS as usize;
             for (k, lanes) in pd.phase_lanes.iter_mut().flatten().enumerate() {
                 *lanes += words[phases + k] as u64;
+            }
+            if let Some(profile) = &mut pd.cycles {
+                let cycles = &words[phases + 4..][..CYCLE_WORDS];
+                for (k, sum) in profile.phases.iter_mut().flatten().enumerate() {
+                    *sum += cycles[2 * k] as u64 | (cycles[2 * k + 1] as u64) << 32;
+                }
             }
         }
     }

@@ -4,7 +4,7 @@
 
 use super::cut::{cut_depth, CutDepth};
 use super::emitters::EmitterTables;
-use super::kernels;
+use super::kernels::{self, Profiling};
 use super::layout::{
     DispatchParams, FrameParams, Hit, Material, Ray, TextureRef, Triangle, TriangleShading,
     TriangleUvs,
@@ -71,6 +71,8 @@ pub(super) struct KernelCache {
     close_paths: OnceCell<Kernel>,
     regenerate_paths_profiled: OnceCell<Kernel>,
     close_paths_profiled: OnceCell<Kernel>,
+    /// [regeneration, closing] by `Profiling::Cycles` bits (1 to 3).
+    paths_cycles: [[OnceCell<Kernel>; 2]; 4],
     pub(super) accumulate_film: OnceCell<Kernel>,
     /// BDPT: [regeneration, closing] of light subpaths; of eye subpaths, unprofiled and
     /// profiled.
@@ -402,16 +404,18 @@ impl<'c> Renderer<'c> {
     }
 
     /// The eye-path megakernel of the path tracer (`bdpt` false) or of BDPT: the
-    /// regeneration (§3.1) or the closing/NO pipeline, unprofiled or profiled.
+    /// regeneration (§3.1) or the closing/NO pipeline, unprofiled or profiled (BDPT's
+    /// with no cycle profile: it takes `Profiling::Lanes` for it).
     pub(super) fn eye_path_kernel(
         &self,
         bdpt: bool,
         regenerate: bool,
-        profiled: bool,
+        profile: Profiling,
     ) -> Result<&Kernel, RenderError> {
         let (ctx, f, c) = (self.ctx, self.specialization(), &self.kernels);
         let i = usize::from(!regenerate);
         if bdpt {
+            let profiled = profile != Profiling::Off;
             let cells = match profiled {
                 true => &c.bdpt_eye_paths_profiled,
                 false => &c.bdpt_eye_paths,
@@ -420,13 +424,14 @@ impl<'c> Renderer<'c> {
                 kernels::bdpt_trace_eye_paths(ctx, regenerate, profiled, f)
             });
         }
-        let cell = match (regenerate, profiled) {
-            (true, false) => &c.regenerate_paths,
-            (false, false) => &c.close_paths,
-            (true, true) => &c.regenerate_paths_profiled,
-            (false, true) => &c.close_paths_profiled,
+        let cell = match (regenerate, profile) {
+            (true, Profiling::Off) => &c.regenerate_paths,
+            (false, Profiling::Off) => &c.close_paths,
+            (true, Profiling::Lanes) => &c.regenerate_paths_profiled,
+            (false, Profiling::Lanes) => &c.close_paths_profiled,
+            (_, Profiling::Cycles(bits)) => &c.paths_cycles[bits as usize & 3][i],
         };
-        cached(cell, || kernels::trace_paths(ctx, regenerate, profiled, f))
+        cached(cell, || kernels::trace_paths(ctx, regenerate, profile, f))
     }
 
     /// BDPT's light-subpath kernel, with regeneration (PR) or without.
@@ -463,7 +468,7 @@ impl<'c> Renderer<'c> {
         let mut list = Vec::new();
         for bdpt in [false, true] {
             for regenerate in [true, false] {
-                list.push(self.eye_path_kernel(bdpt, regenerate, false)?);
+                list.push(self.eye_path_kernel(bdpt, regenerate, Profiling::Off)?);
             }
         }
         for regenerate in [true, false] {

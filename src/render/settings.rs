@@ -112,6 +112,10 @@ pub struct RenderSettings {
     pub bdpt_debug: Option<BdptDebug>,
     /// Count per-bounce subgroup occupancy with the profiling kernels.
     pub profile: bool,
+    /// With `profile`, what the path tracer's megakernels (NO, PR) also count
+    /// ([`CycleProfile`](super::CycleProfile)). Needs the subgroup clock
+    /// (`Context::has_subgroup_clock`).
+    pub profile_cycles: CycleCounts,
     /// Lane-bounces per dispatch (lanes x bounces); `None` picks by device type so a
     /// dispatch stays well under a watchdog (tens of ms on a GPU, < 2 s on lavapipe).
     pub dispatch_budget: Option<u64>,
@@ -163,6 +167,22 @@ pub enum Normalization {
     Lane,
 }
 
+/// What the cycle profile counts: its subgroups' clock cycles by section, and the
+/// traversal's steps with the lanes active in each (its SIMD width). Counting the steps
+/// slows the traversal more than timing the sections does, so the two can be measured
+/// apart.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CycleCounts {
+    pub sections: bool,
+    pub steps: bool,
+}
+
+impl CycleCounts {
+    pub fn any(self) -> bool {
+        self.sections || self.steps
+    }
+}
+
 impl Default for RenderSettings {
     fn default() -> Self {
         Self {
@@ -175,6 +195,7 @@ impl Default for RenderSettings {
             reuse_primary: false,
             bdpt_debug: None,
             profile: false,
+            profile_cycles: CycleCounts::default(),
             dispatch_budget: None,
             lanes: None,
             resident_lanes: None,

@@ -13,7 +13,7 @@ pub const WORKGROUP_SIZE: u32 = 64;
 pub const PROFILE_MAX_BOUNCES: u32 = 1024;
 
 /// Side in pixels of the square tile one workgroup of `bilateral_filter` covers
-/// (FILTER_TILE² = WORKGROUP_SIZE invocations, one per pixel).
+/// (FILTER_TILE² invocations, one per pixel).
 pub const FILTER_TILE: u32 = 8;
 
 /// Entries of the GPU traversal stack (glsl/bvh.glsl) at the least: a scene whose BVH
@@ -28,6 +28,32 @@ pub const MAX_BVH_STACK: u32 = 512;
 
 /// Bins of the restart histogram (§5, Figure 2); the last bin holds "this many or more".
 pub const PROFILE_RESTART_BINS: u32 = 256;
+
+/// The path tracer's cycle profile (`trace_paths_cycles`, VK_KHR_shader_clock): what
+/// each subgroup of a megakernel dispatch spent, summed over subgroups per phase as
+/// 64-bit (lo, hi) words after PROFILE_COUNTERS' lane counts. Cycles are the subgroup
+/// clock's; the sections nest: VERTEX (tracing and shading a bounce's vertex) holds
+/// EXTENSION (camera and extension rays' traversal) and SHADOW (shadow rays'), and
+/// DISPATCH holds them and RESTART (regeneration, §3.1: jobs from the pool and their
+/// camera rays). The steps count a traversal's node visits and triangle
+/// tests as a subgroup runs them, and the lanes active in each, so lanes / steps is the
+/// SIMD width the traversal keeps busy.
+pub mod profile_cycles {
+    pub const DISPATCH: u32 = 0;
+    pub const VERTEX: u32 = 1;
+    pub const EXTENSION: u32 = 2;
+    pub const SHADOW: u32 = 3;
+    pub const RESTART: u32 = 4;
+    pub const NODE_STEPS: u32 = 5;
+    pub const NODE_LANES: u32 = 6;
+    pub const TRIANGLE_STEPS: u32 = 7;
+    pub const TRIANGLE_LANES: u32 = 8;
+    pub const COUNT: u32 = 9;
+    /// Bits of the pipeline's CYCLE_PROFILE specialization constant (constant_id 2):
+    /// time the sections, count the traversal steps. Counting costs more than timing.
+    pub const TIME_SECTIONS: u32 = 1;
+    pub const COUNT_STEPS: u32 = 2;
+}
 
 /// Storage-buffer binding slots of descriptor set 0, shared by every kernel.
 pub mod binding {
@@ -302,13 +328,25 @@ pub mod bsdf_probe {
     pub const LEAVING: u32 = 2;
 }
 
-const _: () = assert!(FILTER_TILE * FILTER_TILE == WORKGROUP_SIZE);
+const _: () = assert!(WORKGROUP_SIZE.is_multiple_of(32));
 
 /// Names and values handed to GLSL as `#define NAME VALUE`.
 pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("WORKGROUP_SIZE", WORKGROUP_SIZE),
     ("PROFILE_MAX_BOUNCES", PROFILE_MAX_BOUNCES),
     ("PROFILE_RESTART_BINS", PROFILE_RESTART_BINS),
+    ("CYCLES_DISPATCH", profile_cycles::DISPATCH),
+    ("CYCLES_VERTEX", profile_cycles::VERTEX),
+    ("CYCLES_EXTENSION", profile_cycles::EXTENSION),
+    ("CYCLES_SHADOW", profile_cycles::SHADOW),
+    ("CYCLES_RESTART", profile_cycles::RESTART),
+    ("CYCLES_NODE_STEPS", profile_cycles::NODE_STEPS),
+    ("CYCLES_NODE_LANES", profile_cycles::NODE_LANES),
+    ("CYCLES_TRIANGLE_STEPS", profile_cycles::TRIANGLE_STEPS),
+    ("CYCLES_TRIANGLE_LANES", profile_cycles::TRIANGLE_LANES),
+    ("CYCLES_COUNT", profile_cycles::COUNT),
+    ("CYCLE_PROFILE_SECTIONS", profile_cycles::TIME_SECTIONS),
+    ("CYCLE_PROFILE_STEPS", profile_cycles::COUNT_STEPS),
     ("FILTER_TILE", FILTER_TILE),
     ("BVH_STACK_SIZE", BVH_STACK_SIZE),
     ("BINDING_FRAME", binding::FRAME),
@@ -436,6 +474,11 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
 pub const KERNEL_SOURCES: &[(&str, &str, &[&str])] = &[
     ("trace_paths", "trace_paths.comp", &[]),
     ("trace_paths_profile", "trace_paths.comp", &["PROFILE"]),
+    (
+        "trace_paths_cycles",
+        "trace_paths.comp",
+        &["PROFILE", "PROFILE_CYCLES"],
+    ),
     ("bdpt_trace_light_paths", "bdpt_trace_light_paths.comp", &[]),
     ("bdpt_trace_eye_paths", "bdpt_trace_eye_paths.comp", &[]),
     (
@@ -464,6 +507,7 @@ pub const KERNEL_SOURCES: &[(&str, &str, &[&str])] = &[
 pub const TEXEL_READ_KERNELS: &[&str] = &[
     "trace_paths",
     "trace_paths_profile",
+    "trace_paths_cycles",
     "bdpt_trace_light_paths",
     "bdpt_trace_eye_paths",
     "bdpt_trace_eye_paths_profile",

@@ -192,6 +192,77 @@ pub struct ProfileData {
     /// (active, total) lanes summed over the bounces of the regeneration [0] and the
     /// closing [1] dispatches (NO runs closing dispatches only).
     pub phase_lanes: [[u64; 2]; 2],
+    /// The cycle profile, where `RenderSettings::profile_cycles` asked for it.
+    pub cycles: Option<CycleProfile>,
+}
+
+/// The path tracer's cycle profile: the `shared::profile_cycles` counters of the
+/// regeneration [0] and closing [1] dispatches (NO: closing only), each summed over the
+/// dispatches' subgroups. Cycles are the subgroup clock's (on lavapipe, its time base).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct CycleProfile {
+    pub phases: [[u64; super::shared::profile_cycles::COUNT as usize]; 2],
+}
+
+/// Where a phase's subgroup cycles went, as fractions of its dispatch cycles.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CycleShares {
+    /// Traversal of camera and extension rays.
+    pub extension: f64,
+    /// Traversal of shadow rays.
+    pub shadow: f64,
+    /// The rest of the vertices' work: emission, light and BSDF sampling, RR.
+    pub shading: f64,
+    /// Restarts (§3.1): jobs taken from the pool and their camera rays made.
+    pub restart: f64,
+    /// The rest of the dispatch: counters, loading and storing state, the loop.
+    pub other: f64,
+}
+
+impl CycleProfile {
+    /// Counter `k` (`shared::profile_cycles`) of `phase` (0 regeneration, 1 closing),
+    /// or of both for `None`.
+    pub fn counter(&self, phase: Option<usize>, k: u32) -> u64 {
+        let k = k as usize;
+        match phase {
+            Some(p) => self.phases[p][k],
+            None => self.phases[0][k] + self.phases[1][k],
+        }
+    }
+
+    /// The shares of `phase` (both for `None`); None where it ran no dispatch.
+    pub fn shares(&self, phase: Option<usize>) -> Option<CycleShares> {
+        use super::shared::profile_cycles as c;
+        let total = self.counter(phase, c::DISPATCH) as f64;
+        if total <= 0.0 {
+            return None;
+        }
+        let vertex = self.counter(phase, c::VERTEX) as f64;
+        let extension = self.counter(phase, c::EXTENSION) as f64;
+        let shadow = self.counter(phase, c::SHADOW) as f64;
+        let restart = self.counter(phase, c::RESTART) as f64;
+        Some(CycleShares {
+            extension: extension / total,
+            shadow: shadow / total,
+            shading: (vertex - extension - shadow) / total,
+            restart: restart / total,
+            other: (total - vertex - restart) / total,
+        })
+    }
+
+    /// Mean lanes active in a node visit and in a triangle test of `phase` (both for
+    /// `None`): the traversal's SIMD width. None where there was none.
+    pub fn traversal_widths(&self, phase: Option<usize>) -> (Option<f64>, Option<f64>) {
+        use super::shared::profile_cycles as c;
+        let width = |steps: u32, lanes: u32| {
+            let n = self.counter(phase, steps);
+            (n > 0).then(|| self.counter(phase, lanes) as f64 / n as f64)
+        };
+        (
+            width(c::NODE_STEPS, c::NODE_LANES),
+            width(c::TRIANGLE_STEPS, c::TRIANGLE_LANES),
+        )
+    }
 }
 
 impl ProfileData {
