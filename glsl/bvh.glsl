@@ -280,14 +280,11 @@ TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool 
             primitive_group = uvec2(0u);
         }
 #endif
-#ifdef BVH_TRIANGLE_BLOCK
-        // Experiment: at most BVH_TRIANGLE_BLOCK triangle tests a pass; a lane with
-        // triangles left skips this pass's node visit, so the lanes without triangles
-        // visit nodes meanwhile. Each lane tests and visits in the same order as below.
-        for (uint k = 0u; k < uint(BVH_TRIANGLE_BLOCK) && primitive_group.y != 0u; k++) {
-#else
+        // A lane tests all its node's leaf triangles in one pass. At most K a pass, a lane
+        // with triangles left skipping the pass's node visit, gave Sibenik and Sponza PR
+        // +3-4% (K = 1) and lost 1-9% on the Cornell boxes and on generated scenes of 1e3
+        // to 1e6 triangles (docs/results/gpu/h100-wave13, 3439976).
         while (primitive_group.y != 0u) {
-#endif
             BVH_COUNT_STEP(bvh_triangle_steps, bvh_triangle_lanes)
             uint local = uint(findMSB(primitive_group.y));
             primitive_group.y &= ~(1u << local);
@@ -295,11 +292,6 @@ TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool 
                 return hit;
             }
         }
-#ifdef BVH_TRIANGLE_BLOCK
-        if (primitive_group.y != 0u) {
-            continue;
-        }
-#endif
         if ((current_group.y & 0xff000000u) != 0u) {
             uint node = bvh_take_child(current_group, oct_inv4);
             if ((current_group.y & 0xff000000u) != 0u && sp < BVH_STACK_ENTRIES) {

@@ -4,7 +4,7 @@
 # (PATHREGEN_GLSL_DEFINES=BVH_TRIANGLE_BLOCK=K, K = 1, 2, 4; each lane's tests and visits
 # keep their order, so hits are the same bit for bit). bench of head and the three in
 # two alternating rounds, then the cycle profile's sections of PR on Sibenik and the
-# Cornell box with each. Binaries built here:
+# Cornell box with each. Binaries built here (at 3439976, which has the experiment):
 #   cargo build --release && gzip -c target/release/pathregen > .gpu/binz/head.gz
 #   PATHREGEN_GLSL_DEFINES=BVH_TRIANGLE_BLOCK=1 cargo build --release  -> tb1.gz (2, 4 alike)
 #   bash scripts/gpu/wave13-run4.sh     carry: .gl, .gpu
