@@ -747,15 +747,11 @@ fn has_pipeline_executable_properties(
     instance: &ash::Instance,
     physical: vk::PhysicalDevice,
 ) -> bool {
-    // SAFETY: physical belongs to instance.
-    let listed = unsafe { instance.enumerate_device_extension_properties(physical) }
-        .map(|exts| {
-            exts.iter().any(|e| {
-                e.extension_name_as_c_str() == Ok(ash::khr::pipeline_executable_properties::NAME)
-            })
-        })
-        .unwrap_or(false);
-    if !listed {
+    if !offers_extension(
+        instance,
+        physical,
+        ash::khr::pipeline_executable_properties::NAME,
+    ) {
         return false;
     }
     let mut f = vk::PhysicalDevicePipelineExecutablePropertiesFeaturesKHR::default();
@@ -765,16 +761,21 @@ fn has_pipeline_executable_properties(
     f.pipeline_executable_info == vk::TRUE
 }
 
+/// Whether the device lists extension `name` (false where the list cannot be read).
+fn offers_extension(
+    instance: &ash::Instance,
+    physical: vk::PhysicalDevice,
+    name: &std::ffi::CStr,
+) -> bool {
+    // SAFETY: physical belongs to instance.
+    unsafe { instance.enumerate_device_extension_properties(physical) }
+        .map(|exts| exts.iter().any(|e| e.extension_name_as_c_str() == Ok(name)))
+        .unwrap_or(false)
+}
+
 /// Whether the device offers VK_KHR_shader_clock with its shaderSubgroupClock feature.
 fn has_subgroup_clock(instance: &ash::Instance, physical: vk::PhysicalDevice) -> bool {
-    // SAFETY: physical belongs to instance.
-    let listed = unsafe { instance.enumerate_device_extension_properties(physical) }
-        .map(|exts| {
-            exts.iter()
-                .any(|e| e.extension_name_as_c_str() == Ok(ash::khr::shader_clock::NAME))
-        })
-        .unwrap_or(false);
-    if !listed {
+    if !offers_extension(instance, physical, ash::khr::shader_clock::NAME) {
         return false;
     }
     let mut f = vk::PhysicalDeviceShaderClockFeaturesKHR::default();
