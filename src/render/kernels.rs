@@ -2,6 +2,7 @@
 
 use super::layout::{DispatchParams, FilterDispatchParams};
 use super::shared::binding as b;
+use super::{CycleCounts, RenderSettings};
 use crate::gpu::{
     texel_buffer, uniform_block, Context, GpuResult, Kernel, RayTracingKernel, RayTracingShaders,
 };
@@ -128,12 +129,23 @@ const _: () = assert!(super::shared::SPEC_BVH_STACK_ENTRIES == 3);
 
 /// What an eye-path megakernel counts besides its rays: nothing, its lanes per bounce
 /// (PROFILE), or those and (the path tracer's, PROFILE_CYCLES) its cycles by section
-/// and/or its traversal steps (`shared::profile_cycles` bits).
+/// and/or its traversal steps.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Profiling {
     Off,
     Lanes,
-    Cycles(u32),
+    Cycles(CycleCounts),
+}
+
+impl Profiling {
+    /// What `profile` and `profile_cycles` of a render's settings ask for.
+    pub fn of(settings: &RenderSettings) -> Self {
+        match (settings.profile, settings.profile_cycles.any()) {
+            (false, _) => Profiling::Off,
+            (true, false) => Profiling::Lanes,
+            (true, true) => Profiling::Cycles(settings.profile_cycles),
+        }
+    }
 }
 
 /// An eye-path megakernel of an integrator: its regeneration (§3.1) or closing (§3.3)
@@ -168,7 +180,7 @@ fn eye_path_kernel(
     };
     // CYCLE_PROFILE (constant_id 2, glsl/bvh.glsl): what the cycle profile counts.
     let cycle_bits = match profile {
-        Profiling::Cycles(bits) => bits,
+        Profiling::Cycles(counts) => counts.bits(),
         _ => 0,
     };
     Kernel::new(

@@ -446,15 +446,7 @@ impl<'r, 'c> Session<'r, 'c> {
         let (regenerate, close) = if is_wavefront {
             (None, None)
         } else {
-            let cycles = settings.profile_cycles;
-            let profile = match (settings.profile, cycles.any()) {
-                (false, _) => Profiling::Off,
-                (true, false) => Profiling::Lanes,
-                (true, true) => Profiling::Cycles(
-                    (cycles.sections as u32 * profile_cycles::TIME_SECTIONS)
-                        | (cycles.steps as u32 * profile_cycles::COUNT_STEPS),
-                ),
-            };
+            let profile = Profiling::of(settings);
             let eye = |regenerate| renderer.eye_path_kernel(is_bdpt, regenerate, profile);
             let regenerate = match regenerates {
                 true => Some(eye(true)?),

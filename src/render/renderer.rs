@@ -71,7 +71,7 @@ pub(super) struct KernelCache {
     close_paths: OnceCell<Kernel>,
     regenerate_paths_profiled: OnceCell<Kernel>,
     close_paths_profiled: OnceCell<Kernel>,
-    /// [regeneration, closing] by `Profiling::Cycles` bits (1 to 3).
+    /// [regeneration, closing] by `CycleCounts::bits` (1 to 3).
     paths_cycles: [[OnceCell<Kernel>; 2]; 4],
     pub(super) accumulate_film: OnceCell<Kernel>,
     /// BDPT: [regeneration, closing] of light subpaths; of eye subpaths, unprofiled and
@@ -429,7 +429,7 @@ impl<'c> Renderer<'c> {
             (false, Profiling::Off) => &c.close_paths,
             (true, Profiling::Lanes) => &c.regenerate_paths_profiled,
             (false, Profiling::Lanes) => &c.close_paths_profiled,
-            (_, Profiling::Cycles(bits)) => &c.paths_cycles[bits as usize & 3][i],
+            (_, Profiling::Cycles(counts)) => &c.paths_cycles[counts.bits() as usize & 3][i],
         };
         cached(cell, || kernels::trace_paths(ctx, regenerate, profile, f))
     }

@@ -181,6 +181,12 @@ impl CycleCounts {
     pub fn any(self) -> bool {
         self.sections || self.steps
     }
+
+    /// The cycle pipeline's CYCLE_PROFILE specialization constant (glsl/bvh.glsl).
+    pub(crate) fn bits(self) -> u32 {
+        use super::shared::profile_cycles as c;
+        (self.sections as u32 * c::TIME_SECTIONS) | (self.steps as u32 * c::COUNT_STEPS)
+    }
 }
 
 impl Default for RenderSettings {
