@@ -268,6 +268,46 @@ TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool 
     uint sp = 0u;
     uvec2 current_group = uvec2(0u, 0x80000000u);
     uvec2 primitive_group = uvec2(0u);
+#ifdef BVH_FUSED_PASS
+    // Experiment: each pass tests at most one triangle and visits at most one node, so
+    // that lanes with triangles and lanes with nodes run one pass together. A node's
+    // triangles wait in `pending_group` while `primitive_group` still has some; a lane
+    // with both full skips the pass's node visit.
+    uvec2 pending_group = uvec2(0u);
+    while (true) {
+        if ((current_group.y & 0xff000000u) == 0u && sp > 0u && pending_group.y == 0u) {
+            current_group = stack[--sp];
+        }
+        if (primitive_group.y != 0u) {
+            BVH_COUNT_STEP(bvh_triangle_steps, bvh_triangle_lanes)
+            uint local = uint(findMSB(primitive_group.y));
+            primitive_group.y &= ~(1u << local);
+            if (bvh_test_triangle(primitive_group.x + local, wray, origin, direction, tmin, hit) && any_hit) {
+                return hit;
+            }
+            if (primitive_group.y == 0u) {
+                primitive_group = pending_group;
+                pending_group = uvec2(0u);
+            }
+        }
+        if ((current_group.y & 0xff000000u) != 0u && pending_group.y == 0u) {
+            uint node = bvh_take_child(current_group, oct_inv4);
+            if ((current_group.y & 0xff000000u) != 0u && sp < BVH_STACK_ENTRIES) {
+                stack[sp++] = current_group;
+            }
+            BVH_COUNT_STEP(bvh_node_steps, bvh_node_lanes)
+            uvec2 node_triangles;
+            bvh_visit(node, origin, inv_dir, oct_inv4, tmin, hit.t, current_group, node_triangles);
+            if (primitive_group.y == 0u) {
+                primitive_group = node_triangles;
+            } else {
+                pending_group = node_triangles;
+            }
+        } else if (primitive_group.y == 0u && (current_group.y & 0xff000000u) == 0u && sp == 0u) {
+            break;
+        }
+    }
+#else
     while (true) {
 #ifdef BVH_POSTPONE_TRIANGLES
         // A pushed triangle group has no node bits (0xff000000), as no pushed node group
@@ -315,6 +355,7 @@ TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool 
 #endif
         }
     }
+#endif
     return hit;
 }
 
@@ -332,6 +373,9 @@ uint bvh_sp;
 uvec2 bvh_current_group;
 uvec2 bvh_primitive_group;
 TriangleHit bvh_hit;  // the closest hit so far; its t is the ray's tmax
+#ifdef BVH_FUSED_PASS
+uvec2 bvh_pending_group;
+#endif
 
 void bvh_start(vec3 origin, vec3 direction, float tmin, float tmax) {
     bvh_origin = origin;
@@ -348,10 +392,48 @@ void bvh_start(vec3 origin, vec3 direction, float tmin, float tmax) {
     // An empty BVH has no root: the first step ends the traversal.
     bvh_current_group = uvec2(0u, bvh_node_count() == 0u ? 0u : 0x80000000u);
     bvh_primitive_group = uvec2(0u);
+#ifdef BVH_FUSED_PASS
+    bvh_pending_group = uvec2(0u);
+#endif
 }
 
 // One pass of trace_bvh's loop: the pending triangles, then one node. False once the
 // traversal is over; bvh_hit holds its result.
+#ifdef BVH_FUSED_PASS
+bool bvh_step(bool any_hit) {
+    if ((bvh_current_group.y & 0xff000000u) == 0u && bvh_sp > 0u && bvh_pending_group.y == 0u) {
+        bvh_current_group = bvh_stack[--bvh_sp];
+    }
+    if (bvh_primitive_group.y != 0u) {
+        uint local = uint(findMSB(bvh_primitive_group.y));
+        bvh_primitive_group.y &= ~(1u << local);
+        if (bvh_test_triangle(bvh_primitive_group.x + local, bvh_wray, bvh_origin, bvh_direction, bvh_tmin, bvh_hit)
+            && any_hit) {
+            bvh_pending_group = uvec2(0u);
+            return false;
+        }
+        if (bvh_primitive_group.y == 0u) {
+            bvh_primitive_group = bvh_pending_group;
+            bvh_pending_group = uvec2(0u);
+        }
+    }
+    if ((bvh_current_group.y & 0xff000000u) != 0u && bvh_pending_group.y == 0u) {
+        uint node = bvh_take_child(bvh_current_group, bvh_oct_inv4);
+        if ((bvh_current_group.y & 0xff000000u) != 0u && bvh_sp < BVH_STACK_ENTRIES) {
+            bvh_stack[bvh_sp++] = bvh_current_group;
+        }
+        uvec2 node_triangles;
+        bvh_visit(node, bvh_origin, bvh_inv_dir, bvh_oct_inv4, bvh_tmin, bvh_hit.t, bvh_current_group, node_triangles);
+        if (bvh_primitive_group.y == 0u) {
+            bvh_primitive_group = node_triangles;
+        } else {
+            bvh_pending_group = node_triangles;
+        }
+        return true;
+    }
+    return bvh_primitive_group.y != 0u || (bvh_current_group.y & 0xff000000u) != 0u || bvh_sp > 0u;
+}
+#else
 bool bvh_step(bool any_hit) {
     while (bvh_primitive_group.y != 0u) {
         uint local = uint(findMSB(bvh_primitive_group.y));
@@ -379,6 +461,7 @@ bool bvh_step(bool any_hit) {
     }
     return true;
 }
+#endif
 
 TriangleHit trace_closest(vec3 origin, vec3 direction, float tmax) {
     return trace_bvh(origin, direction, 0.0, tmax, false);
