@@ -20,6 +20,15 @@ layout(constant_id = SPEC_BVH_STACK_ENTRIES) const uint BVH_STACK_ENTRIES = BVH_
 // Sponza's primary rays (2x), and it halves the megakernels (docs/results/gpu/h200-wave2);
 // on an H100, PR 49-63% slower at 20% and 50% with the triangle tests no better filled:
 // its ballots in the loop are what costs (docs/results/gpu/h100-wave13).
+#ifdef BVH_FUSED_PASS
+#ifndef BVH_FUSED_SLOTS
+#define BVH_FUSED_SLOTS 2
+#endif
+#ifndef BVH_FUSED_TESTS
+#define BVH_FUSED_TESTS 1
+#endif
+#endif
+
 #if defined(BVH_POSTPONE_TRIANGLES) || defined(PROFILE_CYCLES)
 #extension GL_KHR_shader_subgroup_ballot : require
 #endif
@@ -269,28 +278,42 @@ TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool 
     uvec2 current_group = uvec2(0u, 0x80000000u);
     uvec2 primitive_group = uvec2(0u);
 #ifdef BVH_FUSED_PASS
-    // Experiment: each pass tests at most one triangle and visits at most one node, so
-    // that lanes with triangles and lanes with nodes run one pass together. A node's
-    // triangles wait in `pending_group` while `primitive_group` still has some; a lane
-    // with both full skips the pass's node visit.
+    // Experiment: each pass tests at most BVH_FUSED_TESTS triangles and visits at most
+    // one node, so that lanes with triangles and lanes with nodes run one pass together.
+    // A node's triangles wait in `pending_group` (and `pending2_group`, with 3 slots)
+    // while `primitive_group` still has some; a lane with every slot full skips the
+    // pass's node visit.
     uvec2 pending_group = uvec2(0u);
+#if BVH_FUSED_SLOTS > 2
+    uvec2 pending2_group = uvec2(0u);
+#define BVH_LAST_SLOT pending2_group
+#else
+#define BVH_LAST_SLOT pending_group
+#endif
     while (true) {
-        if ((current_group.y & 0xff000000u) == 0u && sp > 0u && pending_group.y == 0u) {
+        if ((current_group.y & 0xff000000u) == 0u && sp > 0u && BVH_LAST_SLOT.y == 0u) {
             current_group = stack[--sp];
         }
-        if (primitive_group.y != 0u) {
-            BVH_COUNT_STEP(bvh_triangle_steps, bvh_triangle_lanes)
-            uint local = uint(findMSB(primitive_group.y));
-            primitive_group.y &= ~(1u << local);
-            if (bvh_test_triangle(primitive_group.x + local, wray, origin, direction, tmin, hit) && any_hit) {
-                return hit;
-            }
-            if (primitive_group.y == 0u) {
-                primitive_group = pending_group;
-                pending_group = uvec2(0u);
+        for (uint test = 0u; test < uint(BVH_FUSED_TESTS); test++) {
+            if (primitive_group.y != 0u) {
+                BVH_COUNT_STEP(bvh_triangle_steps, bvh_triangle_lanes)
+                uint local = uint(findMSB(primitive_group.y));
+                primitive_group.y &= ~(1u << local);
+                if (bvh_test_triangle(primitive_group.x + local, wray, origin, direction, tmin, hit) && any_hit) {
+                    return hit;
+                }
+                if (primitive_group.y == 0u) {
+                    primitive_group = pending_group;
+#if BVH_FUSED_SLOTS > 2
+                    pending_group = pending2_group;
+                    pending2_group = uvec2(0u);
+#else
+                    pending_group = uvec2(0u);
+#endif
+                }
             }
         }
-        if ((current_group.y & 0xff000000u) != 0u && pending_group.y == 0u) {
+        if ((current_group.y & 0xff000000u) != 0u && BVH_LAST_SLOT.y == 0u) {
             uint node = bvh_take_child(current_group, oct_inv4);
             if ((current_group.y & 0xff000000u) != 0u && sp < BVH_STACK_ENTRIES) {
                 stack[sp++] = current_group;
@@ -300,13 +323,21 @@ TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool 
             bvh_visit(node, origin, inv_dir, oct_inv4, tmin, hit.t, current_group, node_triangles);
             if (primitive_group.y == 0u) {
                 primitive_group = node_triangles;
+#if BVH_FUSED_SLOTS > 2
+            } else if (pending_group.y == 0u) {
+                pending_group = node_triangles;
+            } else {
+                pending2_group = node_triangles;
+#else
             } else {
                 pending_group = node_triangles;
+#endif
             }
         } else if (primitive_group.y == 0u && (current_group.y & 0xff000000u) == 0u && sp == 0u) {
             break;
         }
     }
+#undef BVH_LAST_SLOT
 #else
     while (true) {
 #ifdef BVH_POSTPONE_TRIANGLES
@@ -375,6 +406,7 @@ uvec2 bvh_primitive_group;
 TriangleHit bvh_hit;  // the closest hit so far; its t is the ray's tmax
 #ifdef BVH_FUSED_PASS
 uvec2 bvh_pending_group;
+uvec2 bvh_pending2_group;
 #endif
 
 void bvh_start(vec3 origin, vec3 direction, float tmin, float tmax) {
@@ -394,30 +426,43 @@ void bvh_start(vec3 origin, vec3 direction, float tmin, float tmax) {
     bvh_primitive_group = uvec2(0u);
 #ifdef BVH_FUSED_PASS
     bvh_pending_group = uvec2(0u);
+    bvh_pending2_group = uvec2(0u);
 #endif
 }
 
 // One pass of trace_bvh's loop: the pending triangles, then one node. False once the
 // traversal is over; bvh_hit holds its result.
 #ifdef BVH_FUSED_PASS
+#if BVH_FUSED_SLOTS > 2
+#define BVH_LAST_SLOT bvh_pending2_group
+#else
+#define BVH_LAST_SLOT bvh_pending_group
+#endif
 bool bvh_step(bool any_hit) {
-    if ((bvh_current_group.y & 0xff000000u) == 0u && bvh_sp > 0u && bvh_pending_group.y == 0u) {
+    if ((bvh_current_group.y & 0xff000000u) == 0u && bvh_sp > 0u && BVH_LAST_SLOT.y == 0u) {
         bvh_current_group = bvh_stack[--bvh_sp];
     }
-    if (bvh_primitive_group.y != 0u) {
-        uint local = uint(findMSB(bvh_primitive_group.y));
-        bvh_primitive_group.y &= ~(1u << local);
-        if (bvh_test_triangle(bvh_primitive_group.x + local, bvh_wray, bvh_origin, bvh_direction, bvh_tmin, bvh_hit)
-            && any_hit) {
-            bvh_pending_group = uvec2(0u);
-            return false;
-        }
-        if (bvh_primitive_group.y == 0u) {
-            bvh_primitive_group = bvh_pending_group;
-            bvh_pending_group = uvec2(0u);
+    for (uint test = 0u; test < uint(BVH_FUSED_TESTS); test++) {
+        if (bvh_primitive_group.y != 0u) {
+            uint local = uint(findMSB(bvh_primitive_group.y));
+            bvh_primitive_group.y &= ~(1u << local);
+            if (bvh_test_triangle(bvh_primitive_group.x + local, bvh_wray, bvh_origin, bvh_direction, bvh_tmin,
+                                  bvh_hit)
+                && any_hit) {
+                return false;
+            }
+            if (bvh_primitive_group.y == 0u) {
+                bvh_primitive_group = bvh_pending_group;
+#if BVH_FUSED_SLOTS > 2
+                bvh_pending_group = bvh_pending2_group;
+                bvh_pending2_group = uvec2(0u);
+#else
+                bvh_pending_group = uvec2(0u);
+#endif
+            }
         }
     }
-    if ((bvh_current_group.y & 0xff000000u) != 0u && bvh_pending_group.y == 0u) {
+    if ((bvh_current_group.y & 0xff000000u) != 0u && BVH_LAST_SLOT.y == 0u) {
         uint node = bvh_take_child(bvh_current_group, bvh_oct_inv4);
         if ((bvh_current_group.y & 0xff000000u) != 0u && bvh_sp < BVH_STACK_ENTRIES) {
             bvh_stack[bvh_sp++] = bvh_current_group;
@@ -426,13 +471,21 @@ bool bvh_step(bool any_hit) {
         bvh_visit(node, bvh_origin, bvh_inv_dir, bvh_oct_inv4, bvh_tmin, bvh_hit.t, bvh_current_group, node_triangles);
         if (bvh_primitive_group.y == 0u) {
             bvh_primitive_group = node_triangles;
+#if BVH_FUSED_SLOTS > 2
+        } else if (bvh_pending_group.y == 0u) {
+            bvh_pending_group = node_triangles;
+        } else {
+            bvh_pending2_group = node_triangles;
+#else
         } else {
             bvh_pending_group = node_triangles;
+#endif
         }
         return true;
     }
     return bvh_primitive_group.y != 0u || (bvh_current_group.y & 0xff000000u) != 0u || bvh_sp > 0u;
 }
+#undef BVH_LAST_SLOT
 #else
 bool bvh_step(bool any_hit) {
     while (bvh_primitive_group.y != 0u) {
