@@ -13,23 +13,7 @@
 // (src/render/shared.rs).
 layout(constant_id = SPEC_BVH_STACK_ENTRIES) const uint BVH_STACK_ENTRIES = BVH_STACK_SIZE;
 
-// Experiment (build.rs PATHREGEN_GLSL_DEFINES=BVH_POSTPONE_TRIANGLES=P): triangle
-// postponing (Ylitie et al. 2017 §4): a lane with triangles to test while fewer than
-// P% of its subgroup's active lanes have any pushes them and goes on with its nodes,
-// so that the subgroup tests triangles together. Off: 4-18% slower on an H200 except
-// Sponza's primary rays (2x), and it halves the megakernels (docs/results/gpu/h200-wave2);
-// on an H100, PR 49-63% slower at 20% and 50% with the triangle tests no better filled:
-// its ballots in the loop are what costs (docs/results/gpu/h100-wave13).
-#ifdef BVH_FUSED_PASS
-#ifndef BVH_FUSED_SLOTS
-#define BVH_FUSED_SLOTS 2
-#endif
-#ifndef BVH_FUSED_TESTS
-#define BVH_FUSED_TESTS 1
-#endif
-#endif
-
-#if defined(BVH_POSTPONE_TRIANGLES) || defined(PROFILE_CYCLES)
+#ifdef PROFILE_CYCLES
 #extension GL_KHR_shader_subgroup_ballot : require
 #endif
 
@@ -256,11 +240,49 @@ void bvh_visit(uint node, vec3 origin, vec3 inv_dir, uint oct_inv4, float tmin, 
     primitive_group = uvec2(primitive_base, mask & 0x00ffffffu);
 }
 
+// The traversal's pass (both loops below, trace_bvh and bvh_step) is Aila and Laine's
+// "if-if" (2009, §3) over CWBVH's node and triangle groups: it tests at most one
+// triangle and visits at most one node, so that the lanes with triangles to test and
+// the lanes with nodes to visit run one pass together. A visited node's triangles wait
+// in a second slot while the first still has some; a lane with both full skips the
+// pass's node visit. Against testing each node's triangles at once before the next
+// node (the "while-while" form, obvhs's order): Sibenik +18% and Sponza +22% on PR,
+// random rays with refilling lanes +25%; the Cornell box's PR +1%, but its traversal
+// alone -3..-14% (docs/results/gpu/h100-wave14). The lanes a triangle test goes from 3
+// to 7 of 32. Three slots, or two tests a pass, lost on PR there. Hits are the same:
+// only the order of a ray's tests changes, which can pick the other of two triangles
+// hit at exactly the same distance. Triangle postponing (Ylitie et al. 2017 §4) needs
+// the subgroup's view in the loop, whose ballots cost the megakernels 2.4-2.9x on an
+// H100 (h100-wave13), and is no longer an experiment here.
+
+// Tests the next triangle of `primitive_group`; once that group is done, the pending
+// group takes its place. True on a hit, which then is `hit`.
+bool bvh_test_next(inout uvec2 primitive_group, inout uvec2 pending_group, WatertightRay wray, vec3 origin,
+                   vec3 direction, float tmin, inout TriangleHit hit) {
+    uint local = uint(findMSB(primitive_group.y));
+    primitive_group.y &= ~(1u << local);
+    bool hits = bvh_test_triangle(primitive_group.x + local, wray, origin, direction, tmin, hit);
+    if (primitive_group.y == 0u) {
+        primitive_group = pending_group;
+        pending_group = uvec2(0u);
+    }
+    return hits;
+}
+
+// A visited node's triangle group into the first free slot.
+void bvh_hold_triangles(uvec2 node_triangles, inout uvec2 primitive_group, inout uvec2 pending_group) {
+    if (primitive_group.y == 0u) {
+        primitive_group = node_triangles;
+    } else {
+        pending_group = node_triangles;
+    }
+}
+
 // Closest hit (any_hit false) or any hit (true) in (tmin, tmax): one whole traversal,
 // its state in local variables (the megakernels, the wavefront, one lane per ray).
-// Traversal order and group bookkeeping follow obvhs's `traverse!` macro, so CPU and
-// GPU visit alike. bvh_step is the same loop, stepped; the megakernels keep this form,
-// 1.5-2% faster there than the step's private globals (docs/results/gpu/h100-wave7).
+// Children go by obvhs's traversal priority, as on the CPU. bvh_step is the same pass,
+// stepped; the megakernels keep this form, 1.5-2% faster there than the step's private
+// globals (docs/results/gpu/h100-wave7).
 TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool any_hit) {
     TriangleHit hit;
     hit.t = tmax;
@@ -277,43 +299,18 @@ TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool 
     uint sp = 0u;
     uvec2 current_group = uvec2(0u, 0x80000000u);
     uvec2 primitive_group = uvec2(0u);
-#ifdef BVH_FUSED_PASS
-    // Experiment: each pass tests at most BVH_FUSED_TESTS triangles and visits at most
-    // one node, so that lanes with triangles and lanes with nodes run one pass together.
-    // A node's triangles wait in `pending_group` (and `pending2_group`, with 3 slots)
-    // while `primitive_group` still has some; a lane with every slot full skips the
-    // pass's node visit.
     uvec2 pending_group = uvec2(0u);
-#if BVH_FUSED_SLOTS > 2
-    uvec2 pending2_group = uvec2(0u);
-#define BVH_LAST_SLOT pending2_group
-#else
-#define BVH_LAST_SLOT pending_group
-#endif
     while (true) {
-        if ((current_group.y & 0xff000000u) == 0u && sp > 0u && BVH_LAST_SLOT.y == 0u) {
+        if ((current_group.y & 0xff000000u) == 0u && sp > 0u && pending_group.y == 0u) {
             current_group = stack[--sp];
         }
-        for (uint test = 0u; test < uint(BVH_FUSED_TESTS); test++) {
-            if (primitive_group.y != 0u) {
-                BVH_COUNT_STEP(bvh_triangle_steps, bvh_triangle_lanes)
-                uint local = uint(findMSB(primitive_group.y));
-                primitive_group.y &= ~(1u << local);
-                if (bvh_test_triangle(primitive_group.x + local, wray, origin, direction, tmin, hit) && any_hit) {
-                    return hit;
-                }
-                if (primitive_group.y == 0u) {
-                    primitive_group = pending_group;
-#if BVH_FUSED_SLOTS > 2
-                    pending_group = pending2_group;
-                    pending2_group = uvec2(0u);
-#else
-                    pending_group = uvec2(0u);
-#endif
-                }
+        if (primitive_group.y != 0u) {
+            BVH_COUNT_STEP(bvh_triangle_steps, bvh_triangle_lanes)
+            if (bvh_test_next(primitive_group, pending_group, wray, origin, direction, tmin, hit) && any_hit) {
+                return hit;
             }
         }
-        if ((current_group.y & 0xff000000u) != 0u && BVH_LAST_SLOT.y == 0u) {
+        if ((current_group.y & 0xff000000u) != 0u && pending_group.y == 0u) {
             uint node = bvh_take_child(current_group, oct_inv4);
             if ((current_group.y & 0xff000000u) != 0u && sp < BVH_STACK_ENTRIES) {
                 stack[sp++] = current_group;
@@ -321,78 +318,16 @@ TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool 
             BVH_COUNT_STEP(bvh_node_steps, bvh_node_lanes)
             uvec2 node_triangles;
             bvh_visit(node, origin, inv_dir, oct_inv4, tmin, hit.t, current_group, node_triangles);
-            if (primitive_group.y == 0u) {
-                primitive_group = node_triangles;
-#if BVH_FUSED_SLOTS > 2
-            } else if (pending_group.y == 0u) {
-                pending_group = node_triangles;
-            } else {
-                pending2_group = node_triangles;
-#else
-            } else {
-                pending_group = node_triangles;
-#endif
-            }
+            bvh_hold_triangles(node_triangles, primitive_group, pending_group);
         } else if (primitive_group.y == 0u && (current_group.y & 0xff000000u) == 0u && sp == 0u) {
             break;
         }
     }
-#undef BVH_LAST_SLOT
-#else
-    while (true) {
-#ifdef BVH_POSTPONE_TRIANGLES
-        // A pushed triangle group has no node bits (0xff000000), as no pushed node group
-        // lacks them.
-        uint active_lanes = subgroupBallotBitCount(subgroupBallot(true));
-        uint testing_lanes = subgroupBallotBitCount(subgroupBallot(primitive_group.y != 0u));
-        if (primitive_group.y != 0u && (current_group.y & 0xff000000u) != 0u && sp < BVH_STACK_ENTRIES
-            && testing_lanes * 100u < active_lanes * uint(BVH_POSTPONE_TRIANGLES)) {
-            stack[sp++] = primitive_group;
-            primitive_group = uvec2(0u);
-        }
-#endif
-        // A lane tests all its node's leaf triangles in one pass. At most K a pass, a lane
-        // with triangles left skipping the pass's node visit, gave Sibenik and Sponza PR
-        // +3-4% (K = 1) and lost 1-9% on the Cornell boxes and on generated scenes of 1e3
-        // to 1e6 triangles (docs/results/gpu/h100-wave13, 3439976).
-        while (primitive_group.y != 0u) {
-            BVH_COUNT_STEP(bvh_triangle_steps, bvh_triangle_lanes)
-            uint local = uint(findMSB(primitive_group.y));
-            primitive_group.y &= ~(1u << local);
-            if (bvh_test_triangle(primitive_group.x + local, wray, origin, direction, tmin, hit) && any_hit) {
-                return hit;
-            }
-        }
-        if ((current_group.y & 0xff000000u) != 0u) {
-            uint node = bvh_take_child(current_group, oct_inv4);
-            if ((current_group.y & 0xff000000u) != 0u && sp < BVH_STACK_ENTRIES) {
-                stack[sp++] = current_group;
-            }
-            BVH_COUNT_STEP(bvh_node_steps, bvh_node_lanes)
-            bvh_visit(node, origin, inv_dir, oct_inv4, tmin, hit.t, current_group, primitive_group);
-        } else {
-            current_group = uvec2(0u);
-        }
-        if (primitive_group.y == 0u && (current_group.y & 0xff000000u) == 0u) {
-            if (sp == 0u) {
-                break;
-            }
-            current_group = stack[--sp];
-#ifdef BVH_POSTPONE_TRIANGLES
-            if ((current_group.y & 0xff000000u) == 0u) {
-                primitive_group = current_group;
-                current_group = uvec2(0u);
-            }
-#endif
-        }
-    }
-#endif
     return hit;
 }
 
 // trace_bvh's loop as a state private to the invocation and a step, so that
-// trace_rays.comp's refilling lanes can start a new ray whenever one ends. (Triangle
-// postponing, an experiment, is trace_bvh's only.)
+// trace_rays.comp's refilling lanes can start a new ray whenever one ends.
 vec3 bvh_origin;
 vec3 bvh_direction;
 float bvh_tmin;
@@ -404,10 +339,7 @@ uint bvh_sp;
 uvec2 bvh_current_group;
 uvec2 bvh_primitive_group;
 TriangleHit bvh_hit;  // the closest hit so far; its t is the ray's tmax
-#ifdef BVH_FUSED_PASS
 uvec2 bvh_pending_group;
-uvec2 bvh_pending2_group;
-#endif
 
 void bvh_start(vec3 origin, vec3 direction, float tmin, float tmax) {
     bvh_origin = origin;
@@ -424,97 +356,34 @@ void bvh_start(vec3 origin, vec3 direction, float tmin, float tmax) {
     // An empty BVH has no root: the first step ends the traversal.
     bvh_current_group = uvec2(0u, bvh_node_count() == 0u ? 0u : 0x80000000u);
     bvh_primitive_group = uvec2(0u);
-#ifdef BVH_FUSED_PASS
     bvh_pending_group = uvec2(0u);
-    bvh_pending2_group = uvec2(0u);
-#endif
 }
 
-// One pass of trace_bvh's loop: the pending triangles, then one node. False once the
-// traversal is over; bvh_hit holds its result.
-#ifdef BVH_FUSED_PASS
-#if BVH_FUSED_SLOTS > 2
-#define BVH_LAST_SLOT bvh_pending2_group
-#else
-#define BVH_LAST_SLOT bvh_pending_group
-#endif
+// One pass of trace_bvh's loop. False once the traversal is over; bvh_hit holds its
+// result.
 bool bvh_step(bool any_hit) {
-    if ((bvh_current_group.y & 0xff000000u) == 0u && bvh_sp > 0u && BVH_LAST_SLOT.y == 0u) {
+    if ((bvh_current_group.y & 0xff000000u) == 0u && bvh_sp > 0u && bvh_pending_group.y == 0u) {
         bvh_current_group = bvh_stack[--bvh_sp];
     }
-    for (uint test = 0u; test < uint(BVH_FUSED_TESTS); test++) {
-        if (bvh_primitive_group.y != 0u) {
-            uint local = uint(findMSB(bvh_primitive_group.y));
-            bvh_primitive_group.y &= ~(1u << local);
-            if (bvh_test_triangle(bvh_primitive_group.x + local, bvh_wray, bvh_origin, bvh_direction, bvh_tmin,
-                                  bvh_hit)
-                && any_hit) {
-                return false;
-            }
-            if (bvh_primitive_group.y == 0u) {
-                bvh_primitive_group = bvh_pending_group;
-#if BVH_FUSED_SLOTS > 2
-                bvh_pending_group = bvh_pending2_group;
-                bvh_pending2_group = uvec2(0u);
-#else
-                bvh_pending_group = uvec2(0u);
-#endif
-            }
+    if (bvh_primitive_group.y != 0u) {
+        if (bvh_test_next(bvh_primitive_group, bvh_pending_group, bvh_wray, bvh_origin, bvh_direction, bvh_tmin,
+                          bvh_hit)
+            && any_hit) {
+            return false;
         }
     }
-    if ((bvh_current_group.y & 0xff000000u) != 0u && BVH_LAST_SLOT.y == 0u) {
+    if ((bvh_current_group.y & 0xff000000u) != 0u && bvh_pending_group.y == 0u) {
         uint node = bvh_take_child(bvh_current_group, bvh_oct_inv4);
         if ((bvh_current_group.y & 0xff000000u) != 0u && bvh_sp < BVH_STACK_ENTRIES) {
             bvh_stack[bvh_sp++] = bvh_current_group;
         }
         uvec2 node_triangles;
         bvh_visit(node, bvh_origin, bvh_inv_dir, bvh_oct_inv4, bvh_tmin, bvh_hit.t, bvh_current_group, node_triangles);
-        if (bvh_primitive_group.y == 0u) {
-            bvh_primitive_group = node_triangles;
-#if BVH_FUSED_SLOTS > 2
-        } else if (bvh_pending_group.y == 0u) {
-            bvh_pending_group = node_triangles;
-        } else {
-            bvh_pending2_group = node_triangles;
-#else
-        } else {
-            bvh_pending_group = node_triangles;
-#endif
-        }
+        bvh_hold_triangles(node_triangles, bvh_primitive_group, bvh_pending_group);
         return true;
     }
     return bvh_primitive_group.y != 0u || (bvh_current_group.y & 0xff000000u) != 0u || bvh_sp > 0u;
 }
-#undef BVH_LAST_SLOT
-#else
-bool bvh_step(bool any_hit) {
-    while (bvh_primitive_group.y != 0u) {
-        uint local = uint(findMSB(bvh_primitive_group.y));
-        bvh_primitive_group.y &= ~(1u << local);
-        if (bvh_test_triangle(bvh_primitive_group.x + local, bvh_wray, bvh_origin, bvh_direction, bvh_tmin, bvh_hit)
-            && any_hit) {
-            return false;
-        }
-    }
-    if ((bvh_current_group.y & 0xff000000u) != 0u) {
-        uint node = bvh_take_child(bvh_current_group, bvh_oct_inv4);
-        if ((bvh_current_group.y & 0xff000000u) != 0u && bvh_sp < BVH_STACK_ENTRIES) {
-            bvh_stack[bvh_sp++] = bvh_current_group;
-        }
-        bvh_visit(node, bvh_origin, bvh_inv_dir, bvh_oct_inv4, bvh_tmin, bvh_hit.t, bvh_current_group,
-                  bvh_primitive_group);
-    } else {
-        bvh_current_group = uvec2(0u);
-    }
-    if (bvh_primitive_group.y == 0u && (bvh_current_group.y & 0xff000000u) == 0u) {
-        if (bvh_sp == 0u) {
-            return false;
-        }
-        bvh_current_group = bvh_stack[--bvh_sp];
-    }
-    return true;
-}
-#endif
 
 TriangleHit trace_closest(vec3 origin, vec3 direction, float tmax) {
     return trace_bvh(origin, direction, 0.0, tmax, false);
