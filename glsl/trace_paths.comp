@@ -74,10 +74,18 @@ uint subgroup_extension_cycles = 0u;
 uint subgroup_shadow_cycles = 0u;
 uint subgroup_restart_cycles = 0u;  // uniform where read: regenerate_path runs uniformly
 uvec4 subgroup_steps = uvec4(0u);  // node steps and lanes, triangle steps and lanes
+// This lane's sections whose clock went backwards or jumped 2^30 cycles or more (half a
+// second: no section lasts that long), left out of their sums (shared.rs).
+uint lane_dropped_readings = 0u;
 #define CYCLES_BEGIN(t) uint t = TIMES_SECTIONS ? cycle_clock() : 0u
 #define CYCLES_END(t, sum)                 \
     if (TIMES_SECTIONS) {                  \
-        sum += cycle_clock() - t;          \
+        uint elapsed = cycle_clock() - t;  \
+        if (elapsed < 0x40000000u) {       \
+            sum += elapsed;                \
+        } else {                           \
+            lane_dropped_readings += 1u;   \
+        }                                  \
     }
 
 // Called in uniform control flow after each bounce, as fold_counts.
@@ -462,6 +470,7 @@ void main() {
     CYCLES_END(dispatch_start, dispatch_cycles);
     dispatch_cycles = subgroupMax(dispatch_cycles);
     uint restart_cycles = subgroupMax(subgroup_restart_cycles);
+    uint dropped_readings = subgroupAdd(lane_dropped_readings);
     if (subgroupElect()) {
         add_cycles(CYCLES_DISPATCH, dispatch_cycles);
         add_cycles(CYCLES_VERTEX, subgroup_vertex_cycles);
@@ -472,6 +481,7 @@ void main() {
         add_cycles(CYCLES_NODE_LANES, subgroup_steps.y);
         add_cycles(CYCLES_TRIANGLE_STEPS, subgroup_steps.z);
         add_cycles(CYCLES_TRIANGLE_LANES, subgroup_steps.w);
+        add_cycles(CYCLES_DROPPED_READINGS, dropped_readings);
     }
 #endif
 }

@@ -226,6 +226,13 @@ fn cycle_profile_is_consistent() {
             "{cycles:?}"
         );
         assert_eq!(cycles.counter(None, c::NODE_STEPS) > 0, steps, "{cycles:?}");
+        // What a half did not count has no shares or widths, whatever its words hold.
+        assert_eq!(cycles.shares(None).is_some(), sections, "{cycles:?}");
+        assert_eq!(
+            cycles.traversal_widths(None).0.is_some(),
+            steps,
+            "{cycles:?}"
+        );
     }
     let bdpt = RenderSettings {
         mode: Mode::Bdpt,

@@ -288,6 +288,7 @@ fn cycle_json(cycles: &CycleProfile) -> Value {
             "extension_cycles": n(c::EXTENSION), "shadow_cycles": n(c::SHADOW), "restart_cycles": n(c::RESTART),
             "node_steps": n(c::NODE_STEPS), "node_lanes": n(c::NODE_LANES),
             "triangle_steps": n(c::TRIANGLE_STEPS), "triangle_lanes": n(c::TRIANGLE_LANES),
+            "dropped_readings": n(c::DROPPED_READINGS),
             "shares": s,
             "node_visit_lanes": node, "triangle_test_lanes": triangle,
         });
@@ -319,6 +320,13 @@ fn cycle_table(cycles: &CycleProfile, subgroup: u32) -> String {
             cells.join(" | "),
             width(node),
             width(triangle)
+        ));
+    }
+    let dropped = cycles.dropped_readings();
+    if dropped > 0 {
+        out.push(format!(
+            "note: {dropped} timed sections left out: the subgroup clock went backwards or jumped \
+             by 2^30 cycles or more within them"
         ));
     }
     out.join("\n")

@@ -525,7 +525,10 @@ impl<'r, 'c> Session<'r, 'c> {
                     ..Default::default()
                 },
                 profile_data: ProfileData {
-                    cycles: settings.profile_cycles.any().then(CycleProfile::default),
+                    cycles: settings
+                        .profile_cycles
+                        .any()
+                        .then(|| CycleProfile::new(settings.profile_cycles)),
                     ..Default::default()
                 },
                 stall,

@@ -37,7 +37,10 @@ pub const PROFILE_RESTART_BINS: u32 = 256;
 /// DISPATCH holds them and RESTART (regeneration, §3.1: jobs from the pool and their
 /// camera rays). The steps count a traversal's node visits and triangle
 /// tests as a subgroup runs them, and the lanes active in each, so lanes / steps is the
-/// SIMD width the traversal keeps busy.
+/// SIMD width the traversal keeps busy. DROPPED_READINGS counts the sections whose clock
+/// went backwards or jumped by 2^30 cycles or more (half a second), which are left out of
+/// their sums: a sum of the subgroup clock's low words cannot tell such a reading from a
+/// long section, and one of them adds about 2^32 cycles.
 pub mod profile_cycles {
     pub const DISPATCH: u32 = 0;
     pub const VERTEX: u32 = 1;
@@ -48,7 +51,8 @@ pub mod profile_cycles {
     pub const NODE_LANES: u32 = 6;
     pub const TRIANGLE_STEPS: u32 = 7;
     pub const TRIANGLE_LANES: u32 = 8;
-    pub const COUNT: u32 = 9;
+    pub const DROPPED_READINGS: u32 = 9;
+    pub const COUNT: u32 = 10;
     /// Bits of the pipeline's CYCLE_PROFILE specialization constant (constant_id 2):
     /// time the sections, count the traversal steps. Counting costs more than timing.
     pub const TIME_SECTIONS: u32 = 1;
@@ -344,6 +348,7 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("CYCLES_NODE_LANES", profile_cycles::NODE_LANES),
     ("CYCLES_TRIANGLE_STEPS", profile_cycles::TRIANGLE_STEPS),
     ("CYCLES_TRIANGLE_LANES", profile_cycles::TRIANGLE_LANES),
+    ("CYCLES_DROPPED_READINGS", profile_cycles::DROPPED_READINGS),
     ("CYCLES_COUNT", profile_cycles::COUNT),
     ("CYCLE_PROFILE_SECTIONS", profile_cycles::TIME_SECTIONS),
     ("CYCLE_PROFILE_STEPS", profile_cycles::COUNT_STEPS),

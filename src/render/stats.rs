@@ -201,6 +201,8 @@ pub struct ProfileData {
 /// dispatches' subgroups. Cycles are the subgroup clock's (on lavapipe, its time base).
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct CycleProfile {
+    /// What the pipeline counted: shares need `sections`, widths `steps`.
+    pub counts: super::CycleCounts,
     pub phases: [[u64; super::shared::profile_cycles::COUNT as usize]; 2],
 }
 
@@ -220,6 +222,14 @@ pub struct CycleShares {
 }
 
 impl CycleProfile {
+    /// An empty profile of what `counts` says.
+    pub fn new(counts: super::CycleCounts) -> Self {
+        Self {
+            counts,
+            ..Self::default()
+        }
+    }
+
     /// Counter `k` (`shared::profile_cycles`) of `phase` (0 regeneration, 1 closing),
     /// or of both for `None`.
     pub fn counter(&self, phase: Option<usize>, k: u32) -> u64 {
@@ -230,11 +240,12 @@ impl CycleProfile {
         }
     }
 
-    /// The shares of `phase` (both for `None`); None where it ran no dispatch.
+    /// The shares of `phase` (both for `None`); None where it ran no dispatch or the
+    /// sections were not timed.
     pub fn shares(&self, phase: Option<usize>) -> Option<CycleShares> {
         use super::shared::profile_cycles as c;
         let total = self.counter(phase, c::DISPATCH) as f64;
-        if total <= 0.0 {
+        if !self.counts.sections || total <= 0.0 {
             return None;
         }
         let vertex = self.counter(phase, c::VERTEX) as f64;
@@ -251,17 +262,24 @@ impl CycleProfile {
     }
 
     /// Mean lanes active in a node visit and in a triangle test of `phase` (both for
-    /// `None`): the traversal's SIMD width. None where there was none.
+    /// `None`): the traversal's SIMD width. None where there was none or the steps were
+    /// not counted.
     pub fn traversal_widths(&self, phase: Option<usize>) -> (Option<f64>, Option<f64>) {
         use super::shared::profile_cycles as c;
         let width = |steps: u32, lanes: u32| {
             let n = self.counter(phase, steps);
-            (n > 0).then(|| self.counter(phase, lanes) as f64 / n as f64)
+            (self.counts.steps && n > 0).then(|| self.counter(phase, lanes) as f64 / n as f64)
         };
         (
             width(c::NODE_STEPS, c::NODE_LANES),
             width(c::TRIANGLE_STEPS, c::TRIANGLE_LANES),
         )
+    }
+
+    /// Sections left out of the sums because their clock went backwards or jumped
+    /// (`shared::profile_cycles::DROPPED_READINGS`), both phases.
+    pub fn dropped_readings(&self) -> u64 {
+        self.counter(None, super::shared::profile_cycles::DROPPED_READINGS)
     }
 }
 
