@@ -380,8 +380,8 @@ bool bvh_step(bool any_hit) {
         uvec2 node_triangles;
         bvh_visit(node, bvh_origin, bvh_inv_dir, bvh_oct_inv4, bvh_tmin, bvh_hit.t, bvh_current_group, node_triangles);
         bvh_hold_triangles(node_triangles, bvh_primitive_group, bvh_pending_group);
-        return true;
     }
+    // Over once nothing is left, so that a refilling lane takes its next ray this step.
     return bvh_primitive_group.y != 0u || (bvh_current_group.y & 0xff000000u) != 0u || bvh_sp > 0u;
 }
 
