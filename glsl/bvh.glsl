@@ -12,6 +12,9 @@
 // the host sizes it to what the scene's BVH can need, BVH_STACK_SIZE at the least
 // (src/render/shared.rs).
 layout(constant_id = SPEC_BVH_STACK_ENTRIES) const uint BVH_STACK_ENTRIES = BVH_STACK_SIZE;
+// The traversal's pass (trace_bvh below): true, one triangle test a pass ("if-if"); false,
+// all of a node's ("while-while"): `GpuOptions::traversal_if_if`, if-if by default.
+layout(constant_id = SPEC_BVH_IF_IF) const bool BVH_IF_IF = true;
 
 #ifdef PROFILE_CYCLES
 #extension GL_KHR_shader_subgroup_ballot : require
@@ -245,15 +248,16 @@ void bvh_visit(uint node, vec3 origin, vec3 inv_dir, uint oct_inv4, float tmin, 
 // triangle and visits at most one node, so that the lanes with triangles to test and
 // the lanes with nodes to visit run one pass together. A visited node's triangles wait
 // in a second slot while the first still has some; a lane with both full skips the
-// pass's node visit. Against testing each node's triangles at once before the next
-// node (the "while-while" form, obvhs's order): Sibenik +18% and Sponza +22% on PR,
-// random rays with refilling lanes +25%; the Cornell box's PR +1%, but its traversal
-// alone -3..-14% (docs/results/gpu/h100-wave14). The lanes a triangle test goes from 3
-// to 7 of 32. Three slots, or two tests a pass, lost on PR there. Hits are the same:
-// only the order of a ray's tests changes, which can pick the other of two triangles
-// hit at exactly the same distance. Triangle postponing (Ylitie et al. 2017 §4) needs
-// the subgroup's view in the loop, whose ballots cost the megakernels 2.4-2.9x on an
-// H100 (h100-wave13), and is no longer an experiment here.
+// pass's node visit. Against testing each node's triangles at once before the next node
+// (their "while-while", obvhs's order; BVH_IF_IF false): Sibenik +18% and Sponza +22%
+// on PR, random rays with refilling lanes +25%; the Cornell box's PR +1%, but its
+// traversal alone -3..-14% (docs/results/gpu/h100-wave14). The lanes a triangle test
+// goes from 3 to 7 of 32. Three slots, or two tests a pass, lost on PR there. On
+// lavapipe the two forms' PR differ by less than the 2-core machine's noise (+-20%, four
+// scenes, four rounds). Hits are the same: only the order of a ray's tests changes, which can
+// pick the other of two triangles hit at exactly the same distance. Triangle postponing
+// (Ylitie et al. 2017 §4) needs the subgroup's view in the loop, whose ballots cost the
+// megakernels 2.4-2.9x on an H100 (h100-wave13), and is no longer an experiment here.
 
 // Tests the next triangle of `primitive_group`; once that group is done, the pending
 // group takes its place. True on a hit, which then is `hit`.
@@ -305,10 +309,12 @@ TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool 
             current_group = stack[--sp];
         }
         if (primitive_group.y != 0u) {
-            BVH_COUNT_STEP(bvh_triangle_steps, bvh_triangle_lanes)
-            if (bvh_test_next(primitive_group, pending_group, wray, origin, direction, tmin, hit) && any_hit) {
-                return hit;
-            }
+            do {
+                BVH_COUNT_STEP(bvh_triangle_steps, bvh_triangle_lanes)
+                if (bvh_test_next(primitive_group, pending_group, wray, origin, direction, tmin, hit) && any_hit) {
+                    return hit;
+                }
+            } while (!BVH_IF_IF && primitive_group.y != 0u);
         }
         if ((current_group.y & 0xff000000u) != 0u && pending_group.y == 0u) {
             uint node = bvh_take_child(current_group, oct_inv4);
@@ -366,11 +372,13 @@ bool bvh_step(bool any_hit) {
         bvh_current_group = bvh_stack[--bvh_sp];
     }
     if (bvh_primitive_group.y != 0u) {
-        if (bvh_test_next(bvh_primitive_group, bvh_pending_group, bvh_wray, bvh_origin, bvh_direction, bvh_tmin,
-                          bvh_hit)
-            && any_hit) {
-            return false;
-        }
+        do {
+            if (bvh_test_next(bvh_primitive_group, bvh_pending_group, bvh_wray, bvh_origin, bvh_direction, bvh_tmin,
+                              bvh_hit)
+                && any_hit) {
+                return false;
+            }
+        } while (!BVH_IF_IF && bvh_primitive_group.y != 0u);
     }
     if ((bvh_current_group.y & 0xff000000u) != 0u && bvh_pending_group.y == 0u) {
         uint node = bvh_take_child(bvh_current_group, bvh_oct_inv4);

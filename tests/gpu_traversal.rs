@@ -139,16 +139,18 @@ fn rays_for(scene: &Scene, count: usize, seed: u64) -> (Vec<Ray>, Vec<Ray>) {
 }
 
 /// Hit for hit against obvhs, with the scene arrays read through storage buffers (as on
-/// GPUs) and through texel buffers (as on llvmpipe).
+/// GPUs) and through texel buffers (as on llvmpipe), and with each traversal pass (one
+/// triangle test a pass, the default; all of a node's).
 fn difftest(scene: &Scene, count: usize) {
     difftest_built(scene, &SceneBvh::build(scene), count);
 }
 
 fn difftest_built(scene: &Scene, bvh: &SceneBvh, count: usize) {
     let (coherent, incoherent) = rays_for(scene, count, 7);
-    for texel_reads in [false, true] {
-        let ctx = common::gpu_with_reads(Some(texel_reads));
+    for (texel_reads, if_if) in [(false, true), (true, false), (true, true)] {
+        let ctx = common::gpu_with(Some(texel_reads), Some(if_if));
         assert_eq!(ctx.texel_reads(), texel_reads);
+        assert_eq!(ctx.traversal_if_if(), if_if);
         let renderer = Renderer::with_bvh(&ctx, scene, bvh).unwrap();
         difftest_reads(scene, bvh, &renderer, &coherent, &incoherent);
         drop(renderer);

@@ -36,6 +36,12 @@ pub struct GpuOptions {
     /// picks texel buffers on CPU devices only: llvmpipe loads a storage buffer lane by
     /// lane and gathers a texel fetch for its 8 lanes at once (docs/results/lavapipe/cpu-peer).
     pub texel_reads: Option<bool>,
+    /// The traversal's pass in the kernels (glsl/bvh.glsl BVH_IF_IF): one triangle test
+    /// a pass (true) or all of a visited node's (false). `None` reads
+    /// `PATHREGEN_TRAVERSAL_IF_IF=0|1` from the environment, else one test a pass:
+    /// Sibenik's and Sponza's PR 18-22% faster on an H100, the Cornell box's 1% faster
+    /// (docs/results/gpu/h100-wave14); on lavapipe the two differ by less than the noise.
+    pub traversal_if_if: Option<bool>,
 }
 
 /// What the renderer and the reports need to know of the device.
@@ -159,6 +165,7 @@ pub struct Context {
     pub(crate) poisoned: std::cell::Cell<bool>,
     pub(crate) ray_tracing_support: RayTracingSupport,
     texel_reads: bool,
+    traversal_if_if: bool,
     subgroup_clock: bool,
     info: DeviceInfo,
 }
@@ -300,6 +307,13 @@ impl Context {
                 Ok("1") => true,
                 Ok("0") => false,
                 _ => info.is_cpu,
+            }
+        });
+        let traversal_if_if = options.traversal_if_if.unwrap_or_else(|| {
+            match std::env::var("PATHREGEN_TRAVERSAL_IF_IF").as_deref() {
+                Ok("1") => true,
+                Ok("0") => false,
+                _ => true,
             }
         });
         check_features(&instance, physical, &info)?;
@@ -489,6 +503,7 @@ impl Context {
             presentable: display.is_some(),
             ray_tracing_support,
             texel_reads,
+            traversal_if_if,
             subgroup_clock,
             info,
         })
@@ -509,6 +524,12 @@ impl Context {
     /// shaderSubgroupClock, enabled wherever the device offers it).
     pub fn has_subgroup_clock(&self) -> bool {
         self.subgroup_clock
+    }
+
+    /// Whether the kernels' traversal tests one triangle a pass
+    /// (`GpuOptions::traversal_if_if`, resolved when the device was opened).
+    pub fn traversal_if_if(&self) -> bool {
+        self.traversal_if_if
     }
 
     /// Whether kernels should read their read-only arrays through uniform texel buffers

@@ -110,22 +110,31 @@ fn scene_kernel_with(
 }
 
 /// What a scene kernel is specialized to: SCENE_FEATURES (`scene_feature` bits) at
-/// constant_id SPEC_SCENE_FEATURES and BVH_STACK_ENTRIES at SPEC_BVH_STACK_ENTRIES.
+/// constant_id SPEC_SCENE_FEATURES, BVH_STACK_ENTRIES at SPEC_BVH_STACK_ENTRIES, and the
+/// traversal pass's form, BVH_IF_IF, at SPEC_BVH_IF_IF.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct SceneSpecialization {
     pub features: u32,
     pub stack_entries: u32,
+    pub if_if: bool,
 }
 
 impl SceneSpecialization {
     /// The specialization constants of a scene kernel whose own are `own0` and `own2`
     /// (constant_id 0 and 2; 0 where it has none): entry i of the list is constant_id i.
     fn constants(self, own0: u32, own2: u32) -> Vec<u32> {
-        vec![own0, self.features, own2, self.stack_entries]
+        vec![
+            own0,
+            self.features,
+            own2,
+            self.stack_entries,
+            self.if_if as u32,
+        ]
     }
 }
 const _: () = assert!(super::shared::SPEC_SCENE_FEATURES == 1);
 const _: () = assert!(super::shared::SPEC_BVH_STACK_ENTRIES == 3);
+const _: () = assert!(super::shared::SPEC_BVH_IF_IF == 4);
 
 /// What an eye-path megakernel counts besides its rays: nothing, its lanes per bounce
 /// (PROFILE), or those and (the path tracer's, PROFILE_CYCLES) its cycles by section

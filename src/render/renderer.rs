@@ -300,8 +300,9 @@ impl<'c> Renderer<'c> {
         })
     }
 
-    /// What this scene's kernels are specialized to: its shading features and the
-    /// traversal stack its BVH can need (`shared::BVH_STACK_SIZE` at the least).
+    /// What this scene's kernels are specialized to: its shading features, the
+    /// traversal stack its BVH can need (`shared::BVH_STACK_SIZE` at the least), and the
+    /// traversal's pass (`Context::traversal_if_if`).
     pub(super) fn specialization(&self) -> kernels::SceneSpecialization {
         kernels::SceneSpecialization {
             features: feature_bits(self.features),
@@ -309,6 +310,7 @@ impl<'c> Renderer<'c> {
                 .bvh_stats
                 .stack_entries
                 .max(super::shared::BVH_STACK_SIZE),
+            if_if: self.ctx.traversal_if_if(),
         }
     }
 

@@ -262,6 +262,9 @@ pub const SPEC_SCENE_FEATURES: u32 = 1;
 /// Specialization constant id of BVH_STACK_ENTRIES, the traversal stack's size, in every
 /// kernel that traces the scene's BVH.
 pub const SPEC_BVH_STACK_ENTRIES: u32 = 3;
+/// Specialization constant id of BVH_IF_IF, the traversal pass's form (glsl/bvh.glsl),
+/// in every kernel that traces rays.
+pub const SPEC_BVH_IF_IF: u32 = 4;
 
 /// Bits of `FrameParams::flags`.
 pub mod frame_flag {
@@ -445,6 +448,7 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("ENVIRONMENT_KIND_MAP", environment_kind::MAP),
     ("SPEC_SCENE_FEATURES", SPEC_SCENE_FEATURES),
     ("SPEC_BVH_STACK_ENTRIES", SPEC_BVH_STACK_ENTRIES),
+    ("SPEC_BVH_IF_IF", SPEC_BVH_IF_IF),
     ("TEXTURE_SRGB", texture_flag::SRGB),
     ("TEXTURE_NEAREST", texture_flag::NEAREST),
     ("TEXTURE_WRAP_S_SHIFT", texture_flag::WRAP_S_SHIFT),

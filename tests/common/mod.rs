@@ -106,10 +106,17 @@ pub fn gpu() -> Context {
 /// As [`gpu`], with the kernels' read-only scene arrays read through texel buffers
 /// (`Some(true)`), storage buffers (`Some(false)`) or the device's default (`None`).
 pub fn gpu_with_reads(texel_reads: Option<bool>) -> Context {
+    gpu_with(texel_reads, None)
+}
+
+/// A validated context with the arrays' reads and the traversal's pass given (None: the
+/// device's default).
+pub fn gpu_with(texel_reads: Option<bool>, traversal_if_if: Option<bool>) -> Context {
     match Context::new(&GpuOptions {
         device: std::env::var("PATHREGEN_TEST_DEVICE").ok(),
         validation: Some(true),
         texel_reads,
+        traversal_if_if,
         ..Default::default()
     }) {
         Ok(c) => c,
