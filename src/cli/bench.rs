@@ -546,7 +546,12 @@ pub fn run(mut b: BenchArgs) -> Result<i32> {
         }
     ));
     lines.push(format!(
-        "traversal: {} rays a dispatch, {} repeats after {} s of warm-up (Mrays/s at the fastest / the median)",
+        "traversal: {} a pass; {} rays a dispatch, {} repeats after {} s of warm-up (Mrays/s at the fastest / the median)",
+        if ctx.traversal_if_if() {
+            "one triangle test"
+        } else {
+            "a node's triangle tests"
+        },
         b.ray_count(), b.repeats, rep.warm_up.as_secs_f64()
     ));
     lines.push(format!(
@@ -821,7 +826,7 @@ pub fn run(mut b: BenchArgs) -> Result<i32> {
     }
     let doc = json!({
         "device": info.name, "driver": info.driver, "subgroup_size": info.subgroup_size,
-        "texel_reads": ctx.texel_reads(),
+        "texel_reads": ctx.texel_reads(), "traversal_if_if": ctx.traversal_if_if(),
         "width": a.width, "height": a.height, "spp": spp, "equal_time_seconds": b.time,
         "rays_per_dispatch": b.ray_count(), "repeats": b.repeats, "warm_up_s": rep.warm_up.as_secs_f64(),
         "peer": b.peer.map(|_| json!({
