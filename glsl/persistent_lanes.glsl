@@ -30,11 +30,9 @@ void refill_finish(uint item);
 // Called by every lane of the subgroup, in uniform control flow. Returns the lane's
 // steps with a ray and the steps the subgroup ran (lane utilization).
 uvec2 trace_refilling(uint count, uint items_per_lane, bool any_hit) {
-#ifdef REFILL_AT_32NDS
-    uint refill_at = max(1u, gl_SubgroupSize * uint(REFILL_AT_32NDS) / 32u);  // experiment
-#else
+    // With the if-if traversal pass, an eighth and three eighths of the subgroup lost 5%
+    // somewhere and gained less elsewhere (docs/results/gpu/h100-wave14, a909053).
     uint refill_at = max(1u, gl_SubgroupSize / 4u);
-#endif
     // What this subgroup may still claim.
     uint quota = items_per_lane == 0u ? 0xffffffffu : items_per_lane * gl_SubgroupSize;
     uint item = 0u;
