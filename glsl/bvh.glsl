@@ -251,13 +251,14 @@ void bvh_visit(uint node, vec3 origin, vec3 inv_dir, uint oct_inv4, float tmin, 
 // pass's node visit. Against testing each node's triangles at once before the next node
 // (their "while-while", obvhs's order; BVH_IF_IF false): Sibenik +18% and Sponza +22%
 // on PR, random rays with refilling lanes +25%; the Cornell box's PR +1%, but its
-// traversal alone -3..-14% (docs/results/gpu/h100-wave14). The lanes a triangle test
-// goes from 3 to 7 of 32. Three slots, or two tests a pass, lost on PR there. On
-// lavapipe the two forms' PR differ by less than the 2-core machine's noise (+-20%, four
-// scenes, four rounds). Hits are the same: only the order of a ray's tests changes, which can
-// pick the other of two triangles hit at exactly the same distance. Triangle postponing
-// (Ylitie et al. 2017 §4) needs the subgroup's view in the loop, whose ballots cost the
-// megakernels 2.4-2.9x on an H100 (h100-wave13), and is no longer an experiment here.
+// traversal alone -3..-14% (docs/results/gpu/h100-wave14). Lanes busy per triangle test
+// on Sibenik and Sponza: 3 -> 7 of 32. Three slots, or two tests a pass, lost on PR
+// there. On lavapipe the two forms' PR differ by less than the 2-core machine's noise
+// (+-20%, four scenes, four rounds). Hits are the same: only the order of a ray's tests
+// changes, which can pick the other of two triangles hit at exactly the same distance.
+// Triangle postponing (Ylitie et al. 2017 §4) needs the subgroup's view in the loop,
+// whose ballots cost the megakernels 2.4-2.9x on an H100 (h100-wave13), and is no
+// longer an experiment here.
 
 // Tests the next triangle of `primitive_group`; once that group is done, the pending
 // group takes its place. True on a hit, which then is `hit`.
