@@ -13,7 +13,7 @@
 // (src/render/shared.rs).
 layout(constant_id = SPEC_BVH_STACK_ENTRIES) const uint BVH_STACK_ENTRIES = BVH_STACK_SIZE;
 // The traversal's pass (trace_bvh below): true, one triangle test a pass ("if-if"); false,
-// all of a node's ("while-while"): `GpuOptions::traversal_if_if`, if-if by default.
+// all of a node's ("while-while"): `GpuOptions::traversal_if_if`, if-if on GPUs.
 layout(constant_id = SPEC_BVH_IF_IF) const bool BVH_IF_IF = true;
 
 #ifdef PROFILE_CYCLES
@@ -253,8 +253,8 @@ void bvh_visit(uint node, vec3 origin, vec3 inv_dir, uint oct_inv4, float tmin, 
 // on PR, random rays with refilling lanes +25%; the Cornell box's PR +1%, but its
 // traversal alone -3..-14% (docs/results/gpu/h100-wave14). Lanes busy per triangle test
 // on Sibenik and Sponza: 3 -> 7 of 32. Three slots, or two tests a pass, lost on PR
-// there. On lavapipe the two forms' PR differ by less than the 2-core machine's noise
-// (+-20%, four scenes, four rounds). Hits are the same: only the order of a ray's tests
+// there. On lavapipe if-if makes the Cornell box's PR take 11% longer to Mitsuba's error
+// (scripts/cpu-peer.sh), and CPU devices keep while-while. Hits are the same: only the order of a ray's tests
 // changes, which can pick the other of two triangles hit at exactly the same distance.
 // Triangle postponing (Ylitie et al. 2017 §4) needs the subgroup's view in the loop,
 // whose ballots cost the megakernels 2.4-2.9x on an H100 (h100-wave13), and is no

@@ -140,7 +140,7 @@ fn rays_for(scene: &Scene, count: usize, seed: u64) -> (Vec<Ray>, Vec<Ray>) {
 
 /// Hit for hit against obvhs, with the scene arrays read through storage buffers (as on
 /// GPUs) and through texel buffers (as on llvmpipe), and with each traversal pass (one
-/// triangle test a pass, the default; all of a node's).
+/// triangle test a pass, as on GPUs; all of a node's, as on CPU devices).
 fn difftest(scene: &Scene, count: usize) {
     difftest_built(scene, &SceneBvh::build(scene), count);
 }

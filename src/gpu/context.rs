@@ -38,9 +38,11 @@ pub struct GpuOptions {
     pub texel_reads: Option<bool>,
     /// The traversal's pass in the kernels (glsl/bvh.glsl BVH_IF_IF): one triangle test
     /// a pass (true) or all of a visited node's (false). `None` reads
-    /// `PATHREGEN_TRAVERSAL_IF_IF=0|1` from the environment, else one test a pass:
-    /// Sibenik's and Sponza's PR 18-22% faster on an H100, the Cornell box's 1% faster
-    /// (docs/results/gpu/h100-wave14); on lavapipe the two differ by less than the noise.
+    /// `PATHREGEN_TRAVERSAL_IF_IF=0|1` from the environment, else one test a pass on GPUs
+    /// and all of a node's on CPU devices. On an H100 one test a pass makes Sibenik's and
+    /// Sponza's PR 18-22% faster and the Cornell box's 1% (docs/results/gpu/h100-wave14).
+    /// On lavapipe it makes PR on the Cornell box take 2.97-3.00x Mitsuba's time to equal
+    /// error, against 2.66-2.72x (scripts/cpu-peer.sh, two runs each).
     pub traversal_if_if: Option<bool>,
 }
 
@@ -313,7 +315,7 @@ impl Context {
             match std::env::var("PATHREGEN_TRAVERSAL_IF_IF").as_deref() {
                 Ok("1") => true,
                 Ok("0") => false,
-                _ => true,
+                _ => !info.is_cpu,
             }
         });
         check_features(&instance, physical, &info)?;
