@@ -304,20 +304,14 @@ impl Context {
         let chosen = choose_device(&instance, options.device.as_deref())?;
         let (physical, index) = chosen;
         let info = describe_device(&instance, physical, index);
-        let texel_reads = options.texel_reads.unwrap_or_else(|| {
-            match std::env::var("PATHREGEN_TEXEL_READS").as_deref() {
-                Ok("1") => true,
-                Ok("0") => false,
-                _ => info.is_cpu,
-            }
-        });
-        let traversal_if_if = options.traversal_if_if.unwrap_or_else(|| {
-            match std::env::var("PATHREGEN_TRAVERSAL_IF_IF").as_deref() {
-                Ok("1") => true,
-                Ok("0") => false,
-                _ => !info.is_cpu,
-            }
-        });
+        let texel_reads = options
+            .texel_reads
+            .or_else(|| env_switch("PATHREGEN_TEXEL_READS"))
+            .unwrap_or(info.is_cpu);
+        let traversal_if_if = options
+            .traversal_if_if
+            .or_else(|| env_switch("PATHREGEN_TRAVERSAL_IF_IF"))
+            .unwrap_or(!info.is_cpu);
         check_features(&instance, physical, &info)?;
 
         // SAFETY: physical is a handle enumerated from this instance.
@@ -615,6 +609,16 @@ impl Drop for InstanceGuard<'_> {
             }
             self.instance.destroy_instance(None);
         }
+    }
+}
+
+/// A kernel choice set by environment variable `name`: "1" on, "0" off, else None (the
+/// device's default).
+fn env_switch(name: &str) -> Option<bool> {
+    match std::env::var(name).as_deref() {
+        Ok("1") => Some(true),
+        Ok("0") => Some(false),
+        _ => None,
     }
 }
 
