@@ -148,6 +148,27 @@ uint extract_byte(uint word, uint i) {
     return (word >> (i * 8u)) & 0xffu;
 }
 
+// Byte i of `word` as a float (exact for 0..255).
+#ifdef BVH_DECODE_MANTISSA
+// Experiment: the byte as the mantissa of 2^23, less 2^23, for an integer-to-float
+// conversion.
+float byte_float(uint word, uint i) {
+    return uintBitsToFloat(0x4B000000u | extract_byte(word, i)) - 8388608.0;
+}
+#else
+float byte_float(uint word, uint i) {
+    return float(extract_byte(word, i));
+}
+#endif
+
+// Experiment: shadow rays (any hit) test all of a node's triangles at once
+// (while-while) where closest-hit rays keep the pass of BVH_IF_IF.
+#ifdef BVH_SHADOW_WHILE_WHILE
+const bool BVH_ANY_HIT_WHILE_WHILE = true;
+#else
+const bool BVH_ANY_HIT_WHILE_WHILE = false;
+#endif
+
 // Intersects the ray with the eight children of a node; returns obvhs's hit mask: bits
 // 24..31 internal children by traversal priority, bits 0..23 leaf triangles.
 uint intersect_node(uint node, vec3 origin, vec3 inv_dir, uint oct_inv4, float tmin, float tmax, out uint child_base,
@@ -188,8 +209,8 @@ uint intersect_node(uint node, vec3 origin, vec3 inv_dir, uint oct_inv4, float t
         uint near_z = inv_dir.z < 0.0 ? hi_z : lo_z;
         uint far_z = inv_dir.z < 0.0 ? lo_z : hi_z;
         for (uint i = 0u; i < 4u; i++) {
-            vec3 q_near = vec3(extract_byte(near_x, i), extract_byte(near_y, i), extract_byte(near_z, i));
-            vec3 q_far = vec3(extract_byte(far_x, i), extract_byte(far_y, i), extract_byte(far_z, i));
+            vec3 q_near = vec3(byte_float(near_x, i), byte_float(near_y, i), byte_float(near_z, i));
+            vec3 q_far = vec3(byte_float(far_x, i), byte_float(far_y, i), byte_float(far_z, i));
             vec3 t_near = q_near * scaled_inv_dir + scaled_origin;
             vec3 t_far = q_far * scaled_inv_dir + scaled_origin;
             float t0 = max(max(t_near.x, t_near.y), max(t_near.z, tmin));
@@ -315,7 +336,7 @@ TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool 
                 if (bvh_test_next(primitive_group, pending_group, wray, origin, direction, tmin, hit) && any_hit) {
                     return hit;
                 }
-            } while (!BVH_IF_IF && primitive_group.y != 0u);
+            } while ((!BVH_IF_IF || (BVH_ANY_HIT_WHILE_WHILE && any_hit)) && primitive_group.y != 0u);
         }
         if ((current_group.y & 0xff000000u) != 0u && pending_group.y == 0u) {
             uint node = bvh_take_child(current_group, oct_inv4);
