@@ -12,10 +12,15 @@
 // starts with job i, else to 0. With DISPATCH_RESIDENT_LANES (trace_paths.comp), the
 // subgroups that have left the batch's first dispatch, and the lanes that started a path
 // in it (both 0 at the start).
+// Then the closing phase's compaction (trace_paths.comp): queue q's paths are at path
+// states q * closing_slots + i, and each queue is (path count, indirect workgroups x y z).
+// Words as shared.rs pool_word.
 layout(scalar, set = 0, binding = BINDING_SAMPLE_POOL) buffer SamplePool {
     uint next_job;
     uint first_dispatch_exits;
     uint resident_lanes;
+    uint closing_slots;
+    uvec4 closing_queues[2];
 };
 
 // The pool's next jobs for the lanes that `wants` one: one atomic per subgroup, each

@@ -355,11 +355,50 @@ void count_bounce(uint bounce, bool lane_active) {
 }
 #endif
 
+// §3.3 compacted (the host's closing schedule on GPUs, path_tracer.rs): as paths end
+// in the closing phase, their subgroups would trace on for the few lanes left. Instead a
+// closing dispatch can queue its live paths, densely, for the next, whose lanes are
+// those paths alone (indirect, by their count). Only the pool's own paths (no primary-hit
+// reuse) move between lanes: a path's job holds everything it writes.
+bool compacts_in() {
+    return !ALLOW_REGENERATION && (dispatch.flags & DISPATCH_COMPACT_IN) != 0u;
+}
+bool compacts_out() {
+    return !ALLOW_REGENERATION && (dispatch.flags & DISPATCH_COMPACT_OUT) != 0u;
+}
+// The queue a compacting dispatch reads; it writes the other.
+uint compact_queue_in() {
+    return (dispatch.flags & DISPATCH_COMPACT_ODD) != 0u ? 1u : 0u;
+}
+
+// Called in uniform control flow at the dispatch's end: this lane's path, if alive,
+// joins the queue the next closing dispatch reads, by one atomic per subgroup.
+void queue_live_path(PathState s, bool in_range) {
+    bool keeps = in_range && (s.flags & PATH_ALIVE) != 0u;
+    uvec4 ballot = subgroupBallot(keeps);
+    uint n = subgroupBallotBitCount(ballot);
+    uint q = 1u - compact_queue_in();
+    uint base = 0u;
+    if (subgroupElect() && n > 0u) {
+        base = atomicAdd(closing_queues[q].x, n);
+        atomicMax(closing_queues[q].y, (base + n + uint(WORKGROUP_SIZE) - 1u) / uint(WORKGROUP_SIZE));
+    }
+    base = subgroupBroadcastFirst(base);
+    if (keeps) {
+        store_path_state(q * closing_slots + base + subgroupBallotExclusiveBitCount(ballot), s);
+    }
+}
+
 void main() {
     CYCLES_BEGIN(dispatch_start);
     uint lane = gl_GlobalInvocationID.x;
-    bool in_range = lane < dispatch.lane_count;
+    uint lane_count = dispatch.lane_count;
     state_slot = lane;
+    if (compacts_in()) {
+        lane_count = closing_queues[compact_queue_in()].x;
+        state_slot = compact_queue_in() * closing_slots + lane;
+    }
+    bool in_range = lane < lane_count;
 
     PathState s;
     if (in_range) {
@@ -379,7 +418,7 @@ void main() {
                 start_job(s, lane);  // the host starts the pool's counter past the lanes
             }
         } else {
-            s = load_path_state(lane);
+            s = load_path_state(state_slot);
         }
     } else {
         s.flags = 0u;
@@ -442,12 +481,20 @@ void main() {
                 }
                 sample_results[s.job] = r;
             }
+        }
 #ifdef PROFILE
+        // Each of the batch's lanes once, in its last dispatch on the batch's lanes.
+        if (!compacts_in() && (compacts_out() || (dispatch.flags & DISPATCH_FINISH_BATCH) != 0u)) {
             uint restarts = path_states[lane].restarts;
             atomicAdd(restart_histogram[min(restarts, uint(PROFILE_RESTART_BINS) - 1u)], 1u);
-#endif
         }
-        store_path_state(lane, s);
+#endif
+        if (!compacts_out()) {
+            store_path_state(state_slot, s);
+        }
+    }
+    if (compacts_out()) {
+        queue_live_path(s, in_range);
     }
 
     if (resident_lanes_only() && subgroupElect()) {

@@ -1,26 +1,40 @@
 #!/bin/bash
-# One call (#13, session 22): head (c280b42's kernels, the committed specialization-
-# constant pass) against two experiments, bench in two alternating rounds (the second
-# with refilling lanes: the random-ray goal on this card); head's bench at Tr 300 and 100
-# (the closing phase's share); then head's Table 1 (with the wavefront's stage times) and BDPT's.
-#   mant: PATHREGEN_GLSL_DEFINES=BVH_DECODE_MANTISSA (node bytes by the 2^23 trick)
-#   shww: PATHREGEN_GLSL_DEFINES=BVH_SHADOW_WHILE_WHILE (any-hit rays test a node's
-#         triangles at once; closest-hit rays keep if-if)
-#   cargo build --release -> head.gz (and the two variants);  carry: .gl, .gpu
-W=/tmp/w15a; BINS="head mant shww"
+# One call (#13, session 22): head (753d2f1's kernels: c280b42, the committed
+# specialization-constant pass) against shww (PATHREGEN_GLSL_DEFINES=BVH_SHADOW_WHILE_WHILE:
+# any-hit rays test a node's triangles at once, closest-hit rays keep if-if) and cc (the
+# closing phase compacted, on by default on GPUs; `--compact-closing off` runs it as head
+# does). bench in two alternating rounds (the second: refilling lanes, the random-ray goal on
+# this card); head's bench at Tr 300 (the closing phase's share); Table 1 of head and cc
+# (with the wavefront's stage times); BDPT's Table 1 with cc.
+#   cargo build --release -> head.gz, shww.gz, cc.gz;  carry: .gl, .gpu
+W=/tmp/w15a; BINS="head shww cc"
 . scripts/gpu/common.sh
 gpu_setup
-gpu_bench_rounds
-for tr in 300 100; do timeout 100 $W/head bench --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --time 0.5 --tr $tr --json $R/bench-head-tr$tr.json > $R/bench-head-tr$tr.md 2>&1; echo "bench head tr $tr rc $?" >> $OUT/ab.txt; done
-timeout 100 $W/head table1 --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --markdown $R/table1-head.md --json $R/table1-head.json > $R/table1-head.out 2>&1
-echo "table1 head rc $?" >> $OUT/ab.txt
-timeout 110 $W/head table1 --shared $S --scenes cornell-box,sibenik,sponza-dabrovic --integrator bdpt --markdown $R/table1-bdpt-head.md > $R/table1-bdpt-head.out 2>&1
-echo "table1 bdpt head rc $?" >> $OUT/ab.txt
+SC=cornell-box,sibenik,sponza-dabrovic
+for r in 1 2; do
+  for v in head shww cc ccoff; do
+    b=${v%off}; extra=""; [ $v = ccoff ] && extra="--compact-closing off"
+    ks="--persistent-lanes 135168"; [ $r = 1 ] && ks="--kernel-stats"
+    timeout 100 $W/$b bench --shared $S --scenes $SC --time 0.5 $ks $extra --json $R/bench-$v-$r.json > $R/bench-$v-$r.md 2>&1
+    echo "bench $v $r rc $?" >> $OUT/ab.txt
+    grep -E "Register Count" $R/bench-$v-$r.md | sed "s/^/$v /" >> $OUT/kernel-stats.txt
+  done; gpu_pack
+done
+timeout 100 $W/head bench --shared $S --scenes $SC --time 0.5 --tr 300 --json $R/bench-head-tr300.json > $R/bench-head-tr300.md 2>&1; echo "bench head tr300 rc $?" >> $OUT/ab.txt
+for b in head cc; do
+  timeout 100 $W/$b table1 --shared $S --scenes $SC --markdown $R/table1-$b.md --json $R/table1-$b.json > $R/table1-$b.out 2>&1; echo "table1 $b rc $?" >> $OUT/ab.txt
+done
 gpu_pack
-BINS=head gpu_summary > $OUT/summary.txt 2>&1
-grep -E "^\| (cornell|sib|spo)" $R/table1-bdpt-head.md | cut -d'|' -f2,3,7,8,9,10,13 > $OUT/bdpt.txt
-BINS="head mant shww"
-for b in $BINS; do grep -E "^\| (cornell|sibenik|sponza)" $R/bench-$b-1.md | cut -d'|' -f2,6,7,8,9,10 | sed "s/^/$b r1 /"; grep -E "^\| (cornell|sibenik|sponza)" $R/bench-$b-2.md | cut -d'|' -f2,9,10 | sed "s/^/$b r2 /"; grep -E "^\| [a-z-]+ \| random \|" $R/bench-$b-2.md | cut -c1-90 | sed "s/^/$b refill /"; done
-for tr in 300 100; do grep -E "^\| (cornell|sibenik|sponza)" $R/bench-head-tr$tr.md | cut -d'|' -f2,10,12,13 | sed "s/^/head tr$tr /"; done
-grep -E "regenerate_paths" $OUT/kernel-stats.txt | sed -E 's/, Binary Size [0-9]+, Stack Size 0.*//' | cut -c1-90
-cat $OUT/bdpt.txt; python3 -c "import json;d=json.load(open('$R/table1-head.json'));[print(r['scene'],r['variant'],{k:round(v,2) for k,v in r['wavefront']['stage_ms'].items()}) for r in d['rows'] if r.get('wavefront')]" 2>&1 | cut -c1-200; grep rc $OUT/ab.txt | tr '\n' ' '
+timeout 110 $W/cc table1 --shared $S --scenes $SC --integrator bdpt --markdown $R/table1-bdpt-cc.md > $R/table1-bdpt-cc.out 2>&1
+echo "table1 bdpt cc rc $?" >> $OUT/ab.txt
+gpu_pack
+{
+for r in 1 2; do for v in head shww cc ccoff; do grep -E "^\| (cornell|sibenik|sponza)" $R/bench-$v-$r.md | cut -d'|' -f2,6,7,8,9,10,13 | sed "s/^/$v r$r /"; done; done
+for v in head shww; do grep -E "^\| [a-z-]+ \| random \|" $R/bench-$v-2.md | cut -c1-80 | sed "s/^/$v refill /"; done
+grep -E "^\| (cornell|sibenik|sponza)" $R/bench-head-tr300.md | cut -d'|' -f2,10,13 | sed "s/^/head tr300 /"
+for b in head cc; do echo "== table1 $b: scene | variant | NO | PR | PR util | regen util | WF"; grep -E "^\| (cornell|sib|spo)" $R/table1-$b.md | cut -d"|" -f2,3,8,9,12,13,16; done
+echo "== bdpt cc"; grep -E "^\| (cornell|sib|spo)" $R/table1-bdpt-cc.md | cut -d'|' -f2,3,7,8,9,10,13
+grep -E "(head|shww|cc) .*(regenerate_paths|close_paths)" $OUT/kernel-stats.txt | sed -E 's/, Binary Size [0-9]+, Stack Size 0.*//' | cut -c1-90
+} > $OUT/summary.txt 2>&1
+python3 -c "import json;d=json.load(open('$R/table1-cc.json'));[print(r['scene'],r['variant'],{k:round(v,2) for k,v in r['wavefront']['stage_ms'].items()}) for r in d['rows'] if r.get('wavefront')]" > $OUT/wf-stages.txt 2>&1
+cut -c1-160 $OUT/summary.txt; cut -c1-200 $OUT/wf-stages.txt; grep rc $OUT/ab.txt | tr '\n' ' '

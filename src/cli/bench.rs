@@ -13,8 +13,8 @@ use pathregen::gpu::{Context, GpuOptions, RayTracingSupport};
 use pathregen::output::Image;
 use pathregen::render::layout::{Hit, Ray};
 use pathregen::render::{
-    HitAgreement, Mode, RenderSettings, Renderer, Repeated, Repetition, ResidentLanes, RtPeer,
-    TraceLaunch,
+    compacts_closing_by_default, HitAgreement, Mode, RenderSettings, Renderer, Repeated,
+    Repetition, ResidentLanes, RtPeer, TraceLaunch,
 };
 use pathregen::scene::{
     BvhBuild, BvhPreset, Lcg, Scene, SceneBvh, ShadingFeatures, MAX_LEAF_TRIANGLES,
@@ -64,6 +64,19 @@ pub struct SuiteArgs {
     /// a GPU unless --lanes is given, else off].
     #[arg(long, value_enum, value_name = "WHICH")]
     pub resident_lanes: Option<ResidentLanesArg>,
+    /// PR: whether the closing phase queues its live paths, compacted, every few
+    /// bounces (the same image either way) [default: on GPUs, off on CPU devices].
+    #[arg(long, value_name = "ON|OFF", value_parser = parse_on_off)]
+    pub compact_closing: Option<bool>,
+}
+
+/// `on` or `off`.
+fn parse_on_off(s: &str) -> Result<bool, String> {
+    match s {
+        "on" => Ok(true),
+        "off" => Ok(false),
+        _ => Err(format!("'{s}': expected on or off")),
+    }
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -564,6 +577,18 @@ pub fn run(mut b: BenchArgs) -> Result<i32> {
             .and_then(|r| r.to_possible_value())
             .map_or("by device".to_string(), |v| v.get_name().to_string())
     ));
+    lines.push(format!(
+        "PR's closing phase compacted: {}",
+        match (
+            a.compact_closing,
+            compacts_closing_by_default(ctx.info().is_cpu)
+        ) {
+            (Some(true), _) => "on",
+            (Some(false), _) => "off",
+            (None, true) => "on (the default here)",
+            (None, false) => "off (the default here)",
+        }
+    ));
     lines.push("| scene | tris | shading | BVH build ms | primary Mrays/s | diffuse Mrays/s | random Mrays/s | NO Mrays/s | PR Mrays/s | PR/NO | NO regen/close ms | PR regen/close ms | equal-time RMSE NO / PR |".into());
     lines.push("|---|---|---|---|---|---|---|---|---|---|---|---|---|".into());
     for (preset, sargs) in presets {
@@ -827,6 +852,7 @@ pub fn run(mut b: BenchArgs) -> Result<i32> {
     let doc = json!({
         "device": info.name, "driver": info.driver, "subgroup_size": info.subgroup_size,
         "texel_reads": ctx.texel_reads(), "traversal_if_if": ctx.traversal_if_if(),
+        "compact_closing": a.compact_closing.unwrap_or(compacts_closing_by_default(info.is_cpu)),
         "width": a.width, "height": a.height, "spp": spp, "equal_time_seconds": b.time,
         "rays_per_dispatch": b.ray_count(), "repeats": b.repeats, "warm_up_s": rep.warm_up.as_secs_f64(),
         "peer": b.peer.map(|_| json!({
@@ -1036,6 +1062,7 @@ fn measure_mode(
         tr: b.tr,
         lanes: b.common.lanes,
         resident_lanes: b.common.resident_lanes(),
+        compact_closing: b.common.compact_closing,
         ..Default::default()
     };
     Ok(renderer.render_warm(&s, &scene.camera, spp, warm_up)?)

@@ -423,6 +423,7 @@ pub fn run_table1(t: Table1Args) -> Result<i32> {
                     reuse_primary: t.reuse_primary && !bdpt,
                     lanes: a.lanes,
                     resident_lanes: a.resident_lanes(),
+                    compact_closing: a.compact_closing,
                     ..Default::default()
                 };
                 // Unprofiled for the throughput (after the warm-up), profiled (one

@@ -240,6 +240,7 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         dispatch_budget: a.dispatch_budget,
         lanes: a.lanes,
         resident_lanes: None,
+        compact_closing: None,
         normalization: match a.normalize {
             NormalizeArg::Pixel => pathregen::render::Normalization::Pixel,
             NormalizeArg::Lane => pathregen::render::Normalization::Lane,

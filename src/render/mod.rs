@@ -39,7 +39,8 @@ pub use renderer::{gpu_triangles, Renderer, TraceLaunch};
 pub use repetition::{Repeated, Repetition};
 pub use rt_peer::{HitAgreement, PeerBuild, RtPeer};
 pub use settings::{
-    BdptDebug, CycleCounts, Mode, Normalization, RenderSettings, ResidentLanes, DEFAULT_C,
+    compacts_closing_by_default, BdptDebug, CycleCounts, Mode, Normalization, RenderSettings,
+    ResidentLanes, DEFAULT_C,
 };
 pub use stats::{CycleProfile, CycleShares, ProfileData, RenderStats, Scope};
 

@@ -12,7 +12,7 @@ use super::layout::{
 };
 use super::renderer::{cached, check_fits, check_image_size, groups, Renderer};
 use super::shared::{
-    binding as b, dispatch_flag, frame_flag, profile_cycles, PROFILE_MAX_BOUNCES,
+    binding as b, dispatch_flag, frame_flag, pool_word, profile_cycles, PROFILE_MAX_BOUNCES,
     PROFILE_RESTART_BINS, WORKGROUP_SIZE,
 };
 use super::stats::{CycleProfile, ProfileData, RenderStats, Scope};
@@ -180,6 +180,7 @@ pub struct Session<'r, 'c> {
     reuse: bool,
     /// Under reuse: a lane's paths share one pixel sample; write their mean.
     lane_mean: bool,
+    compaction: Option<Compaction>,
     started: Instant,
 }
 
@@ -258,8 +259,52 @@ struct PoolWords {
     resident_lanes: u32,
 }
 
-/// Bytes of glsl/job_pool.glsl's `SamplePool`: three words.
-pub(super) const SAMPLE_POOL_BYTES: u64 = 12;
+/// Bytes of glsl/job_pool.glsl's `SamplePool` (shared.rs `pool_word`).
+pub(super) const SAMPLE_POOL_BYTES: u64 = pool_word::COUNT as u64 * 4;
+
+/// The closing phase compacted (§3.3; trace_paths.comp `queue_live_path`): once a
+/// dispatch of `every` bounces, its live paths are queued densely for the next, at most
+/// `COMPACTIONS` times a batch; the rest of lm runs without. `every` is the live paths'
+/// half-life under Russian roulette, ln 2 / ln(1 / ρS) bounces.
+#[derive(Clone, Copy, Debug)]
+struct Compaction {
+    /// Path-state slots of each closing queue: the batch's lanes.
+    slots: u32,
+    every: u32,
+}
+
+/// Compactions of one closing phase: after 8 half-lives about 1/256 of its paths are
+/// left, whose dispatches are cheap however they run.
+const COMPACTIONS: usize = 8;
+
+impl Compaction {
+    fn new(slots: u32, rho: f64) -> Self {
+        let every = (std::f64::consts::LN_2 / (1.0 / rho).ln()).round();
+        let every = if every.is_finite() {
+            every.clamp(1.0, 1024.0) as u32
+        } else {
+            1
+        };
+        Self { slots, every }
+    }
+
+    /// Bounces of each closing dispatch, `closing` in all, each at most `per`.
+    fn schedule(&self, closing: u32, per: u32) -> Vec<u32> {
+        let mut steps = Vec::new();
+        let mut left = closing;
+        while left > 0 {
+            let n = if steps.len() < COMPACTIONS {
+                self.every
+            } else {
+                left
+            };
+            let n = n.min(left).min(per);
+            steps.push(n);
+            left -= n;
+        }
+        steps
+    }
+}
 
 /// How one batch runs through a [`Tracer`].
 #[derive(Clone, Copy, Debug)]
@@ -273,6 +318,8 @@ struct PhasePlan {
     lane_mean: bool,
     /// Only the lanes the GPU runs at once start paths (dispatch_flag::RESIDENT_LANES).
     resident_lanes: bool,
+    /// The closing phase's compaction, where its paths may move between lanes.
+    compaction: Option<Compaction>,
 }
 
 impl<'r, 'c> Session<'r, 'c> {
@@ -393,7 +440,17 @@ impl<'r, 'c> Session<'r, 'c> {
         } else {
             std::mem::size_of::<PathState>() as u64
         };
-        let state_bytes = lane_cap * state_size;
+        // PR's paths from the pool may move between lanes in the closing phase: each
+        // of its two queues has a batch's slots.
+        let compacts = regenerates
+            && !reuse
+            && !is_bdpt
+            && !is_wavefront
+            && settings
+                .compact_closing
+                .unwrap_or(super::settings::compacts_closing_by_default(info.is_cpu));
+        let compaction = compacts.then(|| Compaction::new(lane_cap as u32, cut.rho_used));
+        let state_bytes = lane_cap * state_size * if compacts { 2 } else { 1 };
         let slot_bytes = slot_cap * std::mem::size_of::<SampleResult>() as u64;
         let film_bytes = pixels * std::mem::size_of::<FilmPixel>() as u64;
         let light_bytes = if is_bdpt {
@@ -550,6 +607,7 @@ impl<'r, 'c> Session<'r, 'c> {
             pass: 0,
             reuse,
             lane_mean: reuse && settings.normalization == Normalization::Lane,
+            compaction,
             started: Instant::now(),
         })
     }
@@ -721,6 +779,7 @@ impl<'r, 'c> Session<'r, 'c> {
                 reuse_bounces: None,
                 lane_mean: false,
                 resident_lanes: false,
+                compaction: None,
             };
             // Light subpaths splat their t = 1 strategy into the film as they go, so
             // their phase is never cut short: a cancel lands before it or in the eye
@@ -738,6 +797,7 @@ impl<'r, 'c> Session<'r, 'c> {
             reuse_bounces: self.reuse.then_some(reuse_bounces),
             lane_mean: self.lane_mean,
             resident_lanes: self.resident_lanes != ResidentLanes::Off,
+            compaction: self.compaction,
         };
         let outcome = match &self.eye {
             EyePaths::Phases(eye) => self.dispatcher.run_phases(eye, batch, &plan, cancel)?,
@@ -876,7 +936,8 @@ impl Dispatcher<'_, '_> {
                     tracer,
                     regenerate,
                     tracer.regeneration_scope,
-                    push,
+                    &[push],
+                    None,
                     first,
                     false,
                 )?;
@@ -902,8 +963,49 @@ impl Dispatcher<'_, '_> {
                 }
             }
         }
-        let mut done = 0u32;
         let closing = plan.closing_bounces.max(1);
+        if let Some(compaction) = plan.compaction.filter(|_| !first) {
+            if cancel() {
+                return Ok(PassOutcome::Cancelled);
+            }
+            // One submission: the host needs nothing back between the dispatches.
+            let steps = compaction.schedule(closing, per);
+            let mut pushes = Vec::with_capacity(steps.len());
+            for (k, &n) in steps.iter().enumerate() {
+                let mut flags = 0;
+                if k > 0 {
+                    flags |= dispatch_flag::COMPACT_IN;
+                }
+                if k + 1 < steps.len() {
+                    flags |= dispatch_flag::COMPACT_OUT;
+                } else {
+                    flags |= dispatch_flag::FINISH_BATCH;
+                }
+                // Dispatch k reads queue k % 2 (the batch's own lanes first) and
+                // writes the other.
+                if k % 2 == 1 {
+                    flags |= dispatch_flag::COMPACT_ODD;
+                }
+                pushes.push(DispatchParams {
+                    bounce_base: bounce,
+                    bounce_count: n,
+                    flags,
+                    ..batch
+                });
+                bounce += n;
+            }
+            self.submit_trace(
+                tracer,
+                tracer.close,
+                tracer.closing_scope,
+                &pushes,
+                Some(compaction.slots),
+                false,
+                tracer.accumulates,
+            )?;
+            return Ok(PassOutcome::Completed);
+        }
+        let mut done = 0u32;
         while done < closing {
             if cancel() {
                 return Ok(PassOutcome::Cancelled);
@@ -927,7 +1029,8 @@ impl Dispatcher<'_, '_> {
                 tracer,
                 tracer.close,
                 tracer.closing_scope,
-                push,
+                &[push],
+                None,
                 first,
                 last && tracer.accumulates,
             )?;
@@ -938,17 +1041,24 @@ impl Dispatcher<'_, '_> {
         Ok(PassOutcome::Completed)
     }
 
-    /// Submits one trace dispatch (and, after the batch's last, the accumulation), reads
-    /// back the counters; returns the job pool's words.
+    /// Submits trace dispatches of `kernel`, one per push (and, after the batch's last,
+    /// the accumulation), reads back the counters; returns the job pool's words. With
+    /// `closing_slots`, the closing queues' path-state slots: the dispatches compact
+    /// (dispatch_flag::COMPACT_*), each reading the queue the one before wrote.
+    #[allow(clippy::too_many_arguments)]
     fn submit_trace(
         &mut self,
         tracer: &Tracer,
         kernel: &Kernel,
         scope: Scope,
-        push: DispatchParams,
+        pushes: &[DispatchParams],
+        closing_slots: Option<u32>,
         start: bool,
         accumulate: bool,
     ) -> Result<PoolWords, RenderError> {
+        let Some(&first_push) = pushes.first() else {
+            return Err(RenderError::Settings("a submission of no dispatch".into()));
+        };
         let (counters, counters_rb) = (&self.counters, &self.counters_readback);
         let (pool, pool_rb) = (&tracer.pool, &tracer.pool_readback);
         let profile = &self.profile;
@@ -968,8 +1078,17 @@ impl Dispatcher<'_, '_> {
             if start {
                 // Lane i starts with job i and restarts take jobs from lane_count on;
                 // or, with RESIDENT_LANES, every first job comes from the pool.
-                let resident = push.flags & dispatch_flag::RESIDENT_LANES != 0;
-                rec.fill(pool, if resident { 0 } else { push.lane_count });
+                let resident = first_push.flags & dispatch_flag::RESIDENT_LANES != 0;
+                rec.fill(pool, if resident { 0 } else { first_push.lane_count });
+            }
+            let queue_at =
+                |q: u32| (pool_word::CLOSING_QUEUES + q * pool_word::QUEUE_WORDS) as u64 * 4;
+            if let Some(slots) = closing_slots {
+                rec.fill_range(pool, pool_word::CLOSING_SLOTS as u64 * 4, 4, slots);
+                for q in 0..2 {
+                    // Workgroups y and z of each queue's indirect dispatch.
+                    rec.fill_range(pool, queue_at(q) + 8, 8, 1);
+                }
             }
             if let Some((p, _)) = profile {
                 rec.fill(p, 0);
@@ -977,16 +1096,43 @@ impl Dispatcher<'_, '_> {
             if let Some((k, g)) = stall {
                 rec.dispatch(k, g, &[], 65535);
             }
-            rec.timed(scope.name(), |rec| {
-                rec.dispatch(
-                    kernel,
-                    group_trace,
-                    bytemuck::bytes_of(&push),
-                    groups(push.lane_count as u64),
-                )
-            });
+            for push in pushes {
+                if push.flags & dispatch_flag::COMPACT_OUT != 0 {
+                    // The queue it writes starts empty: its count and workgroups x.
+                    let q = if push.flags & dispatch_flag::COMPACT_ODD != 0 {
+                        0
+                    } else {
+                        1
+                    };
+                    rec.fill_range(pool, queue_at(q), 8, 0);
+                }
+                rec.timed(scope.name(), |rec| {
+                    let push_bytes = bytemuck::bytes_of(push);
+                    if push.flags & dispatch_flag::COMPACT_IN != 0 {
+                        let q = if push.flags & dispatch_flag::COMPACT_ODD != 0 {
+                            1
+                        } else {
+                            0
+                        };
+                        rec.dispatch_indirect(
+                            kernel,
+                            group_trace,
+                            push_bytes,
+                            pool,
+                            queue_at(q) + 4,
+                        )
+                    } else {
+                        rec.dispatch(
+                            kernel,
+                            group_trace,
+                            push_bytes,
+                            groups(push.lane_count as u64),
+                        )
+                    }
+                });
+            }
             if accumulate {
-                record_accumulate(rec, acc_kernel, group_acc, &push);
+                record_accumulate(rec, acc_kernel, group_acc, &first_push);
             }
             rec.read_back(counters, counters_rb);
             rec.read_back(pool, pool_rb);
@@ -995,9 +1141,11 @@ impl Dispatcher<'_, '_> {
             }
             Ok(())
         })?;
-        // Scopes come back in recording order: the trace dispatch, then the
+        // Scopes come back in recording order: the trace dispatches, then the
         // accumulation if recorded.
-        self.add_timings(&[scope, Scope::Accumulate], &timings);
+        let mut kinds = vec![scope; pushes.len()];
+        kinds.push(Scope::Accumulate);
+        self.add_timings(&kinds, &timings);
         self.take_counters();
         let words = tracer.pool_readback.read::<u32>();
         Ok(PoolWords {

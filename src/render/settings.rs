@@ -126,6 +126,11 @@ pub struct RenderSettings {
     /// at once only ([`ResidentLanes`]). `None`: `FirstBatch` on GPU devices unless
     /// `lanes` is set, else `Off`.
     pub resident_lanes: Option<ResidentLanes>,
+    /// PR drawing from the pool: the closing phase (§3.3) queues its live paths,
+    /// compacted, every few bounces, so that its subgroups trace with full lanes rather
+    /// than for the few paths left in each. The image is the same either way. `None`: on
+    /// GPU devices, off on CPU devices.
+    pub compact_closing: Option<bool>,
     /// How primary-hit reuse normalizes a pixel (docs/estimator.md).
     pub normalization: Normalization,
     /// Index of every pixel's first sample: a render of samples `first_sample ..
@@ -189,6 +194,12 @@ impl CycleCounts {
     }
 }
 
+/// Whether PR's closing phase compacts (`RenderSettings::compact_closing`) where it is
+/// not set: on GPU devices; CPU devices run a dispatch's workgroups a few at a time.
+pub fn compacts_closing_by_default(is_cpu: bool) -> bool {
+    !is_cpu
+}
+
 impl Default for RenderSettings {
     fn default() -> Self {
         Self {
@@ -205,6 +216,7 @@ impl Default for RenderSettings {
             dispatch_budget: None,
             lanes: None,
             resident_lanes: None,
+            compact_closing: None,
             normalization: Normalization::Pixel,
             first_sample: 0,
             debug_stall: false,

@@ -175,6 +175,28 @@ pub mod dispatch_flag {
     /// pool. A subgroup that begins after another has left the dispatch was not resident
     /// with it, and stays idle for the whole batch (trace_paths.comp).
     pub const RESIDENT_LANES: u32 = 8;
+    /// A closing dispatch (§3.3) that queues its live paths, compacted, for the next
+    /// one (the job pool's closing queues, trace_paths.comp): it writes queue 1, or with
+    /// COMPACT_ODD queue 0.
+    pub const COMPACT_OUT: u32 = 16;
+    /// A closing dispatch whose lanes are the paths a previous one queued (queue 0, or
+    /// with COMPACT_ODD queue 1), dispatched indirectly by their count.
+    pub const COMPACT_IN: u32 = 32;
+    /// Which closing queue a compacting dispatch reads (1) and writes (0).
+    pub const COMPACT_ODD: u32 = 64;
+}
+
+/// Words of the job pool (binding SAMPLE_POOL, glsl/job_pool.glsl): the next job, the
+/// first dispatch's exits and resident lanes, the path-state slots of a closing queue,
+/// then two closing queues of four words each (their path count, then the indirect
+/// dispatch's workgroups x, y, z).
+pub mod pool_word {
+    pub const NEXT_JOB: u32 = 0;
+    pub const RESIDENT_LANES: u32 = 2;
+    pub const CLOSING_SLOTS: u32 = 3;
+    pub const CLOSING_QUEUES: u32 = 4;
+    pub const QUEUE_WORDS: u32 = 4;
+    pub const COUNT: u32 = CLOSING_QUEUES + 2 * QUEUE_WORDS;
 }
 
 /// Bits of `PathState::flags`.
@@ -420,6 +442,9 @@ pub const GLSL_DEFINES: &[(&str, u32)] = &[
     ("DISPATCH_FINISH_BATCH", dispatch_flag::FINISH_BATCH),
     ("DISPATCH_LANE_MEAN", dispatch_flag::LANE_MEAN),
     ("DISPATCH_RESIDENT_LANES", dispatch_flag::RESIDENT_LANES),
+    ("DISPATCH_COMPACT_OUT", dispatch_flag::COMPACT_OUT),
+    ("DISPATCH_COMPACT_IN", dispatch_flag::COMPACT_IN),
+    ("DISPATCH_COMPACT_ODD", dispatch_flag::COMPACT_ODD),
     ("PATH_ALIVE", path_flag::ALIVE),
     ("PATH_LANE_DONE", path_flag::LANE_DONE),
     ("PATH_HAS_PRIMARY", path_flag::HAS_PRIMARY),
