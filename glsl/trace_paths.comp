@@ -19,7 +19,8 @@
 //       (RR, escape, or the lm cut) starts the next job of the pool at once, or, with
 //       FRAME_REUSE_PRIMARY_HIT, restarts from its cached primary hit (§3.2);
 //   close_paths (false): the closing phase, Tc = lm bounces (§3.3) with no restarts,
-//       and also the NO baseline (one job per lane).
+//       and also the NO baseline (one job per lane). PR's may run compacted: a few
+//       dispatches, each on the paths the one before left alive (queue_live_path).
 // With PROFILE defined, per-bounce subgroup occupancy is counted (§5, Figures 1 and 2);
 // with PROFILE_CYCLES too, the subgroup clock's cycles by section and/or the
 // traversal's SIMD width (shared.rs profile_cycles; bvh.glsl CYCLE_PROFILE).

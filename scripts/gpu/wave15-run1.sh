@@ -3,16 +3,19 @@
 # specialization-constant pass) against shww (PATHREGEN_GLSL_DEFINES=BVH_SHADOW_WHILE_WHILE:
 # any-hit rays test a node's triangles at once, closest-hit rays keep if-if) and cc (the
 # closing phase compacted, on by default on GPUs; `--compact-closing off` runs it as head
-# does). bench in two alternating rounds (the second: refilling lanes, the random-ray goal on
-# this card); head's bench at Tr 300 (the closing phase's share); Table 1 of head and cc
-# (with the wavefront's stage times); BDPT's Table 1 with cc.
+# does). bench in two alternating rounds (the second without shww, with refilling lanes:
+# the random-ray goal on this card); Table 1 of cc (with the wavefront's stage times);
+# BDPT's Table 1 with cc.
 #   cargo build --release -> head.gz, shww.gz, cc.gz;  carry: .gl, .gpu
 W=/tmp/w15a; BINS="head shww cc"
 . scripts/gpu/common.sh
 gpu_setup
 SC=cornell-box,sibenik,sponza-dabrovic
-for r in 1 2; do
-  for v in head shww cc ccoff; do
+# SHORT=1: one round of head (refilling lanes), cc and ccoff, and nothing after.
+ROUNDS="1 2"; [ "$SHORT" = 1 ] && ROUNDS=2
+for r in $ROUNDS; do
+  VS="head shww cc ccoff"; [ $r = 2 ] && VS="head cc ccoff"
+  for v in $VS; do
     b=${v%off}; extra=""; [ $v = ccoff ] && extra="--compact-closing off"
     ks="--persistent-lanes 135168"; [ $r = 1 ] && ks="--kernel-stats"
     timeout 100 $W/$b bench --shared $S --scenes $SC --time 0.5 $ks $extra --json $R/bench-$v-$r.json > $R/bench-$v-$r.md 2>&1
@@ -20,19 +23,17 @@ for r in 1 2; do
     grep -E "Register Count" $R/bench-$v-$r.md | sed "s/^/$v /" >> $OUT/kernel-stats.txt
   done; gpu_pack
 done
-timeout 100 $W/head bench --shared $S --scenes $SC --time 0.5 --tr 300 --json $R/bench-head-tr300.json > $R/bench-head-tr300.md 2>&1; echo "bench head tr300 rc $?" >> $OUT/ab.txt
-for b in head cc; do
+[ "$SHORT" = 1 ] || for b in cc; do
   timeout 100 $W/$b table1 --shared $S --scenes $SC --markdown $R/table1-$b.md --json $R/table1-$b.json > $R/table1-$b.out 2>&1; echo "table1 $b rc $?" >> $OUT/ab.txt
 done
 gpu_pack
-timeout 110 $W/cc table1 --shared $S --scenes $SC --integrator bdpt --markdown $R/table1-bdpt-cc.md > $R/table1-bdpt-cc.out 2>&1
+[ "$SHORT" = 1 ] || timeout 110 $W/cc table1 --shared $S --scenes $SC --integrator bdpt --markdown $R/table1-bdpt-cc.md > $R/table1-bdpt-cc.out 2>&1
 echo "table1 bdpt cc rc $?" >> $OUT/ab.txt
 gpu_pack
 {
-for r in 1 2; do for v in head shww cc ccoff; do grep -E "^\| (cornell|sibenik|sponza)" $R/bench-$v-$r.md | cut -d'|' -f2,6,7,8,9,10,13 | sed "s/^/$v r$r /"; done; done
-for v in head shww; do grep -E "^\| [a-z-]+ \| random \|" $R/bench-$v-2.md | cut -c1-80 | sed "s/^/$v refill /"; done
-grep -E "^\| (cornell|sibenik|sponza)" $R/bench-head-tr300.md | cut -d'|' -f2,10,13 | sed "s/^/head tr300 /"
-for b in head cc; do echo "== table1 $b: scene | variant | NO | PR | PR util | regen util | WF"; grep -E "^\| (cornell|sib|spo)" $R/table1-$b.md | cut -d"|" -f2,3,8,9,12,13,16; done
+for r in 1 2; do for v in head shww cc ccoff; do grep -E "^\| (cornell|sibenik|sponza)" $R/bench-$v-$r.md 2>/dev/null | cut -d'|' -f2,6,7,8,9,10,13 | sed "s/^/$v r$r /"; done; done
+for v in head; do grep -E "^\| [a-z-]+ \| random \|" $R/bench-$v-2.md | cut -c1-80 | sed "s/^/$v refill /"; done
+for b in cc; do echo "== table1 $b: scene | variant | NO | PR | PR util | regen util | WF"; grep -E "^\| (cornell|sib|spo)" $R/table1-$b.md | cut -d"|" -f2,3,8,9,12,13,16; done
 echo "== bdpt cc"; grep -E "^\| (cornell|sib|spo)" $R/table1-bdpt-cc.md | cut -d'|' -f2,3,7,8,9,10,13
 grep -E "(head|shww|cc) .*(regenerate_paths|close_paths)" $OUT/kernel-stats.txt | sed -E 's/, Binary Size [0-9]+, Stack Size 0.*//' | cut -c1-90
 } > $OUT/summary.txt 2>&1
