@@ -128,8 +128,8 @@ pub struct RenderSettings {
     pub resident_lanes: Option<ResidentLanes>,
     /// PR drawing from the pool: the closing phase (§3.3) queues its live paths,
     /// compacted, every few bounces, so that its subgroups trace with full lanes rather
-    /// than for the few paths left in each. The image is the same either way. `None`: on
-    /// GPU devices, off on CPU devices.
+    /// than for the few paths left in each. The image is the same either way. `None`:
+    /// [`compacts_closing_by_default`].
     pub compact_closing: Option<bool>,
     /// How primary-hit reuse normalizes a pixel (docs/estimator.md).
     pub normalization: Normalization,
@@ -195,9 +195,10 @@ impl CycleCounts {
 }
 
 /// Whether PR's closing phase compacts (`RenderSettings::compact_closing`) where it is
-/// not set: on GPU devices; CPU devices run a dispatch's workgroups a few at a time.
-pub fn compacts_closing_by_default(is_cpu: bool) -> bool {
-    !is_cpu
+/// not set: not yet, on any device. No GPU could be had to measure it (session 22), and
+/// lavapipe's timings did not tell the two apart (docs/results/lavapipe/compact-closing.md).
+pub fn compacts_closing_by_default(_is_cpu: bool) -> bool {
+    false
 }
 
 impl Default for RenderSettings {
