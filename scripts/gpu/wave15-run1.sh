@@ -2,8 +2,8 @@
 # One call (#13, session 22): head (753d2f1's kernels: c280b42, the committed
 # specialization-constant pass) against shww (PATHREGEN_GLSL_DEFINES=BVH_SHADOW_WHILE_WHILE:
 # any-hit rays test a node's triangles at once, closest-hit rays keep if-if) and cc (the
-# closing phase compacted, on by default on GPUs; `--compact-closing off` runs it as head
-# does). bench in two alternating rounds (the second without shww, with refilling lanes:
+# closing phase compacted, `--compact-closing on`; ccoff, the same binary `off`, runs it as
+# head does). No device machine could be started in session 22: this call never ran. bench in two alternating rounds (the second without shww, with refilling lanes:
 # the random-ray goal on this card); Table 1 of cc (with the wavefront's stage times);
 # BDPT's Table 1 with cc.
 #   cargo build --release -> head.gz, shww.gz, cc.gz;  carry: .gl, .gpu
@@ -12,11 +12,11 @@ W=/tmp/w15a; BINS="head shww cc"
 gpu_setup
 SC=cornell-box,sibenik,sponza-dabrovic
 # SHORT=1: one round of head (refilling lanes), cc and ccoff, and nothing after.
-ROUNDS="1 2"; [ "$SHORT" = 1 ] && ROUNDS=2
+ROUNDS="2 1"; [ "$SHORT" = 1 ] && ROUNDS=2
 for r in $ROUNDS; do
   VS="head shww cc ccoff"; [ $r = 2 ] && VS="head cc ccoff"
   for v in $VS; do
-    b=${v%off}; extra=""; [ $v = ccoff ] && extra="--compact-closing off"
+    b=${v%off}; extra=""; [ $v = cc ] && extra="--compact-closing on"; [ $v = ccoff ] && extra="--compact-closing off"
     ks="--persistent-lanes 135168"; [ $r = 1 ] && ks="--kernel-stats"
     timeout 100 $W/$b bench --shared $S --scenes $SC --time 0.5 $ks $extra --json $R/bench-$v-$r.json > $R/bench-$v-$r.md 2>&1
     echo "bench $v $r rc $?" >> $OUT/ab.txt
@@ -24,10 +24,10 @@ for r in $ROUNDS; do
   done; gpu_pack
 done
 [ "$SHORT" = 1 ] || for b in cc; do
-  timeout 100 $W/$b table1 --shared $S --scenes $SC --markdown $R/table1-$b.md --json $R/table1-$b.json > $R/table1-$b.out 2>&1; echo "table1 $b rc $?" >> $OUT/ab.txt
+  timeout 100 $W/$b table1 --shared $S --scenes $SC --compact-closing on --markdown $R/table1-$b.md --json $R/table1-$b.json > $R/table1-$b.out 2>&1; echo "table1 $b rc $?" >> $OUT/ab.txt
 done
 gpu_pack
-[ "$SHORT" = 1 ] || timeout 110 $W/cc table1 --shared $S --scenes $SC --integrator bdpt --markdown $R/table1-bdpt-cc.md > $R/table1-bdpt-cc.out 2>&1
+[ "$SHORT" = 1 ] || timeout 110 $W/cc table1 --shared $S --scenes $SC --compact-closing on --integrator bdpt --markdown $R/table1-bdpt-cc.md > $R/table1-bdpt-cc.out 2>&1
 echo "table1 bdpt cc rc $?" >> $OUT/ab.txt
 gpu_pack
 {
