@@ -1265,3 +1265,30 @@ fn record_accumulate(
         )
     });
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{Compaction, COMPACTIONS};
+
+    #[test]
+    fn compaction_runs_every_half_life_then_the_rest_in_one() {
+        // ρ 0.5: half the paths end each bounce.
+        assert_eq!(Compaction::new(64, 0.5).every, 1);
+        assert_eq!(Compaction::new(64, 0.8).every, 3);
+        // A dark scene's paths end within a bounce; a bright one's half-life is long.
+        assert_eq!(Compaction::new(64, 1e-3).every, 1);
+        assert_eq!(Compaction::new(64, 0.999).every, 693);
+        let c = Compaction::new(64, 0.8);
+        let steps = c.schedule(31, 1000);
+        assert_eq!(steps.len(), COMPACTIONS + 1);
+        assert!(steps[..COMPACTIONS].iter().all(|&n| n == 3));
+        assert_eq!(steps[COMPACTIONS], 7);
+        // Fewer bounces than compactions allow: the last dispatch is short.
+        assert_eq!(c.schedule(7, 1000), vec![3, 3, 1]);
+        assert_eq!(c.schedule(2, 1000), vec![2]);
+        // No dispatch over the per-dispatch limit.
+        let steps = c.schedule(100, 10);
+        assert!(steps.iter().all(|&n| n <= 10));
+        assert_eq!(steps.iter().sum::<u32>(), 100);
+    }
+}
