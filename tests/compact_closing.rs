@@ -6,7 +6,7 @@
 
 mod common;
 
-use pathregen::render::{Mode, RenderSettings, RenderStats, Renderer};
+use pathregen::render::{Mode, RenderSettings, Renderer};
 
 /// PR on the Cornell box at 32x32, 256 lanes (lavapipe would hold more at once than a
 /// render this small needs), the closing phase compacted or not.
@@ -24,24 +24,18 @@ fn pr(seed: u32, compact: bool, profile: bool) -> RenderSettings {
     }
 }
 
-fn rays_and_paths(s: &RenderStats) -> [u64; 6] {
-    [
-        s.camera_rays,
-        s.extension_rays,
-        s.shadow_rays,
-        s.paths_completed,
-        s.path_segments,
-        s.nonfinite_paths,
-    ]
+/// A bright Cornell box (ρS 0.8): long paths, lm 31 at the default c, so the closing phase
+/// runs several compacted dispatches.
+fn bright_box() -> pathregen::scene::Scene {
+    let mut scene = pathregen::scene::cornell_box();
+    scene.scale_reflectance((0.8 / scene.mean_reflectance()) as f32, 0.99);
+    scene
 }
 
 #[test]
 fn a_compacted_closing_phase_gives_the_same_image_to_the_bit() {
     let ctx = common::gpu();
-    let mut scene = pathregen::scene::cornell_box();
-    // A bright box (ρS 0.8): long paths, lm about 31 at the default c, so the closing
-    // phase runs several compacted dispatches.
-    scene.scale_reflectance((0.8 / scene.mean_reflectance()) as f32, 0.99);
+    let scene = bright_box();
     let renderer = Renderer::new(&ctx, &scene).unwrap();
     for seed in [1, 7] {
         let (a, sa) = renderer
@@ -52,7 +46,11 @@ fn a_compacted_closing_phase_gives_the_same_image_to_the_bit() {
             .unwrap();
         common::assert_clean(&ctx);
         assert!(a.mean().iter().all(|&m| m > 0.0), "a black image");
-        assert_eq!(rays_and_paths(&sb), rays_and_paths(&sa), "rays and paths");
+        assert_eq!(
+            common::rays_and_paths(&sb),
+            common::rays_and_paths(&sa),
+            "rays and paths"
+        );
         assert_eq!(sb.samples_per_pixel, 12);
         assert!(
             sb.dispatches > sa.dispatches,
@@ -70,8 +68,7 @@ fn a_compacted_closing_phase_gives_the_same_image_to_the_bit() {
 #[test]
 fn compaction_keeps_more_of_the_closing_phase_s_lanes_busy() {
     let ctx = common::gpu();
-    let mut scene = pathregen::scene::cornell_box();
-    scene.scale_reflectance((0.8 / scene.mean_reflectance()) as f32, 0.99);
+    let scene = bright_box();
     let renderer = Renderer::new(&ctx, &scene).unwrap();
     let closing = |compact: bool| {
         let mut session = renderer

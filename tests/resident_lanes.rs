@@ -6,7 +6,7 @@
 
 mod common;
 
-use pathregen::render::{Mode, RenderSettings, RenderStats, Renderer, ResidentLanes};
+use pathregen::render::{Mode, RenderSettings, Renderer, ResidentLanes};
 
 /// Lanes of every test's batches: lavapipe holds fewer at once.
 const LANES: u32 = 256;
@@ -23,17 +23,6 @@ fn pr(seed: u32, tr: u32, resident_lanes: ResidentLanes) -> RenderSettings {
         resident_lanes: Some(resident_lanes),
         ..Default::default()
     }
-}
-
-/// What every lane schedule traces: the same samples take the same rays and paths.
-fn rays_and_paths(s: &RenderStats) -> [u64; 5] {
-    [
-        s.camera_rays,
-        s.extension_rays,
-        s.shadow_rays,
-        s.paths_completed,
-        s.path_segments,
-    ]
 }
 
 #[test]
@@ -57,7 +46,11 @@ fn only_resident_lanes_start_paths_and_the_image_is_pr_s_to_the_bit() {
         .expect("some lanes were late, so the rest were measured");
     assert!(r > 0 && r < lanes, "{r} resident lanes of {lanes}");
     assert_eq!(sb.samples_per_pixel, 24);
-    assert_eq!(rays_and_paths(&sb), rays_and_paths(&sa), "rays and paths");
+    assert_eq!(
+        common::rays_and_paths(&sb),
+        common::rays_and_paths(&sa),
+        "rays and paths"
+    );
     assert_eq!(
         sb.camera_rays,
         32 * 32 * 24,
@@ -102,7 +95,11 @@ fn later_batches_have_as_many_lanes_as_the_first_batch_found_resident() {
         "later batches: {} lanes, {r} resident",
         sb.lane_cap
     );
-    assert_eq!(rays_and_paths(&sb), rays_and_paths(&sa), "rays and paths");
+    assert_eq!(
+        common::rays_and_paths(&sb),
+        common::rays_and_paths(&sa),
+        "rays and paths"
+    );
     assert_eq!(
         sb.camera_rays,
         32 * 32 * 8,
@@ -141,7 +138,11 @@ fn later_sessions_of_a_renderer_start_with_the_lanes_it_measured() {
     second.run_until(8).unwrap();
     let (b, sb) = (second.image().unwrap(), second.stats().clone());
     assert_eq!(sb.lane_cap, later);
-    assert_eq!(rays_and_paths(&sb), rays_and_paths(&sa), "rays and paths");
+    assert_eq!(
+        common::rays_and_paths(&sb),
+        common::rays_and_paths(&sa),
+        "rays and paths"
+    );
     assert!(a.pixels == b.pixels, "the images differ");
 
     let profiled = RenderSettings {

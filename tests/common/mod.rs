@@ -344,3 +344,16 @@ pub fn render_batches(
     });
     (mean, per_channel, images)
 }
+
+/// What every lane schedule of the same samples traces alike: rays, paths and segments
+/// (and non-finite paths), whichever lanes ran which jobs.
+pub fn rays_and_paths(s: &pathregen::render::RenderStats) -> [u64; 6] {
+    [
+        s.camera_rays,
+        s.extension_rays,
+        s.shadow_rays,
+        s.paths_completed,
+        s.path_segments,
+        s.nonfinite_paths,
+    ]
+}
