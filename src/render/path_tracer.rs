@@ -1149,8 +1149,8 @@ impl Dispatcher<'_, '_> {
         self.take_counters();
         let words = tracer.pool_readback.read::<u32>();
         Ok(PoolWords {
-            next_job: words[0],
-            resident_lanes: words[2],
+            next_job: words[pool_word::NEXT_JOB as usize],
+            resident_lanes: words[pool_word::RESIDENT_LANES as usize],
         })
     }
 
