@@ -45,12 +45,6 @@ fn a_compacted_closing_phase_gives_the_same_image_to_the_bit() {
             .render(&pr(seed, true, false), &scene.camera, 12)
             .unwrap();
         common::assert_clean(&ctx);
-        assert!(a.mean().iter().all(|&m| m > 0.0), "a black image");
-        assert_eq!(
-            common::rays_and_paths(&sb),
-            common::rays_and_paths(&sa),
-            "rays and paths"
-        );
         assert_eq!(sb.samples_per_pixel, 12);
         assert!(
             sb.dispatches > sa.dispatches,
@@ -58,10 +52,7 @@ fn a_compacted_closing_phase_gives_the_same_image_to_the_bit() {
             sb.dispatches,
             sa.dispatches
         );
-        assert!(
-            a.pixels == b.pixels,
-            "seed {seed}: the images differ; each sample must be the same whichever lane ran it"
-        );
+        common::assert_same_samples(&format!("seed {seed}"), (&a, &sa), (&b, &sb));
     }
 }
 

@@ -47,20 +47,11 @@ fn only_resident_lanes_start_paths_and_the_image_is_pr_s_to_the_bit() {
     assert!(r > 0 && r < lanes, "{r} resident lanes of {lanes}");
     assert_eq!(sb.samples_per_pixel, 24);
     assert_eq!(
-        common::rays_and_paths(&sb),
-        common::rays_and_paths(&sa),
-        "rays and paths"
-    );
-    assert_eq!(
         sb.camera_rays,
         32 * 32 * 24,
         "one camera ray per pixel sample"
     );
-    assert!(a.mean().iter().all(|&m| m > 0.0), "a black image");
-    assert!(
-        a.pixels == b.pixels,
-        "the images differ: each sample must be the same whichever lane ran it"
-    );
+    common::assert_same_samples("resident lanes", (&a, &sa), (&b, &sb));
 }
 
 /// `FirstBatch`: the first batch measures the resident lanes, and later batches have
@@ -96,17 +87,11 @@ fn later_batches_have_as_many_lanes_as_the_first_batch_found_resident() {
         sb.lane_cap
     );
     assert_eq!(
-        common::rays_and_paths(&sb),
-        common::rays_and_paths(&sa),
-        "rays and paths"
-    );
-    assert_eq!(
         sb.camera_rays,
         32 * 32 * 8,
         "one camera ray per pixel sample"
     );
-    assert!(a.mean().iter().all(|&m| m > 0.0), "a black image");
-    assert!(a.pixels == b.pixels, "the images differ");
+    common::assert_same_samples("later batches", (&a, &sa), (&b, &sb));
 }
 
 /// A renderer measures the resident lanes once per kernel: its later `FirstBatch`
@@ -138,12 +123,7 @@ fn later_sessions_of_a_renderer_start_with_the_lanes_it_measured() {
     second.run_until(8).unwrap();
     let (b, sb) = (second.image().unwrap(), second.stats().clone());
     assert_eq!(sb.lane_cap, later);
-    assert_eq!(
-        common::rays_and_paths(&sb),
-        common::rays_and_paths(&sa),
-        "rays and paths"
-    );
-    assert!(a.pixels == b.pixels, "the images differ");
+    common::assert_same_samples("a later session", (&a, &sa), (&b, &sb));
 
     let profiled = RenderSettings {
         profile: true,

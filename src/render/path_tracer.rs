@@ -278,14 +278,14 @@ struct Compaction {
 const COMPACTIONS: usize = 8;
 
 impl Compaction {
+    /// `rho`: ρS as lm used it, within [RHO_MIN, RHO_MAX] (cut.rs), so the half-life is
+    /// finite and positive.
     fn new(slots: u32, rho: f64) -> Self {
         let every = (std::f64::consts::LN_2 / (1.0 / rho).ln()).round();
-        let every = if every.is_finite() {
-            every.clamp(1.0, 1024.0) as u32
-        } else {
-            1
-        };
-        Self { slots, every }
+        Self {
+            slots,
+            every: every.clamp(1.0, 1024.0) as u32,
+        }
     }
 
     /// Bounces of each closing dispatch, `closing` in all, each at most `per`.

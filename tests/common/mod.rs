@@ -357,3 +357,23 @@ pub fn rays_and_paths(s: &pathregen::render::RenderStats) -> [u64; 6] {
         s.nonfinite_paths,
     ]
 }
+
+/// Two renders of the same samples by other lane schedules (`what`): the same rays and
+/// paths, and the same image to the bit, not a black one, since each sample's random
+/// stream and result slot belong to its job, not its lane.
+pub fn assert_same_samples(
+    what: &str,
+    (a, sa): (&pathregen::output::Image, &pathregen::render::RenderStats),
+    (b, sb): (&pathregen::output::Image, &pathregen::render::RenderStats),
+) {
+    assert!(a.mean().iter().all(|&m| m > 0.0), "{what}: a black image");
+    assert_eq!(
+        rays_and_paths(sb),
+        rays_and_paths(sa),
+        "{what}: rays and paths"
+    );
+    assert!(
+        a.pixels == b.pixels,
+        "{what}: the images differ; each sample must be the same whichever lane ran it"
+    );
+}
