@@ -148,26 +148,11 @@ uint extract_byte(uint word, uint i) {
     return (word >> (i * 8u)) & 0xffu;
 }
 
-// Byte i of `word` as a float (exact for 0..255).
-#ifdef BVH_DECODE_MANTISSA
-// Experiment: the byte as the mantissa of 2^23, less 2^23, for an integer-to-float
-// conversion.
-float byte_float(uint word, uint i) {
-    return uintBitsToFloat(0x4B000000u | extract_byte(word, i)) - 8388608.0;
-}
-#else
+// Byte i of `word` as a float (exact for 0..255). The byte as the mantissa of 2^23, less
+// 2^23, was 8-11% slower on an H200 (docs/results/gpu/h200-wave15).
 float byte_float(uint word, uint i) {
     return float(extract_byte(word, i));
 }
-#endif
-
-// Experiment: shadow rays (any hit) test all of a node's triangles at once
-// (while-while) where closest-hit rays keep the pass of BVH_IF_IF.
-#ifdef BVH_SHADOW_WHILE_WHILE
-const bool BVH_ANY_HIT_WHILE_WHILE = true;
-#else
-const bool BVH_ANY_HIT_WHILE_WHILE = false;
-#endif
 
 // Intersects the ray with the eight children of a node; returns obvhs's hit mask: bits
 // 24..31 internal children by traversal priority, bits 0..23 leaf triangles.
@@ -274,9 +259,11 @@ void bvh_visit(uint node, vec3 origin, vec3 inv_dir, uint oct_inv4, float tmin, 
 // on PR, random rays with refilling lanes +25%; the Cornell box's PR +1%, but its
 // traversal alone -3..-14% (docs/results/gpu/h100-wave14). Lanes busy per triangle test
 // on Sibenik and Sponza: 3 -> 7 of 32. Three slots, or two tests a pass, lost on PR
-// there. On lavapipe if-if makes the Cornell box's PR take 11% longer to Mitsuba's error
-// (scripts/cpu-peer.sh), and CPU devices keep while-while. Hits are the same: only the order of a ray's tests
-// changes, which can pick the other of two triangles hit at exactly the same distance.
+// there, and so did while-while for shadow rays alone (PR -4..-6% on an H200,
+// docs/results/gpu/h200-wave15). On lavapipe if-if makes the Cornell box's PR take 11%
+// longer to Mitsuba's error (scripts/cpu-peer.sh), and CPU devices keep while-while.
+// Hits are the same: only the order of a ray's tests changes, which can pick the other
+// of two triangles hit at exactly the same distance.
 // Triangle postponing (Ylitie et al. 2017 §4) needs the subgroup's view in the loop,
 // whose ballots cost the megakernels 2.4-2.9x on an H100 (h100-wave13), and is no
 // longer an experiment here.
@@ -336,7 +323,7 @@ TriangleHit trace_bvh(vec3 origin, vec3 direction, float tmin, float tmax, bool 
                 if (bvh_test_next(primitive_group, pending_group, wray, origin, direction, tmin, hit) && any_hit) {
                     return hit;
                 }
-            } while ((!BVH_IF_IF || (BVH_ANY_HIT_WHILE_WHILE && any_hit)) && primitive_group.y != 0u);
+            } while (!BVH_IF_IF && primitive_group.y != 0u);
         }
         if ((current_group.y & 0xff000000u) != 0u && pending_group.y == 0u) {
             uint node = bvh_take_child(current_group, oct_inv4);
