@@ -65,7 +65,7 @@ pub struct SuiteArgs {
     #[arg(long, value_enum, value_name = "WHICH")]
     pub resident_lanes: Option<ResidentLanesArg>,
     /// PR: whether the closing phase queues its live paths, compacted, every few
-    /// bounces (the same image either way) [default: off; not yet measured on a GPU].
+    /// bounces (the same image either way) [default: off: 3-7% slower on an H200].
     #[arg(long, value_name = "ON|OFF", value_parser = parse_on_off)]
     pub compact_closing: Option<bool>,
 }

@@ -195,8 +195,9 @@ impl CycleCounts {
 }
 
 /// Whether PR's closing phase compacts (`RenderSettings::compact_closing`) where it is
-/// not set: not yet, on any device. No GPU could be had to measure it (session 22), and
-/// lavapipe's timings did not tell the two apart (docs/results/lavapipe/compact-closing.md).
+/// not set: on no device. On an H200 it made PR 3-7% slower, its extra dispatches costing
+/// more than the idle lanes they remove (docs/results/gpu/h200-wave15), and lavapipe's
+/// timings did not tell the two apart (docs/results/lavapipe/compact-closing.md).
 pub fn compacts_closing_by_default(_is_cpu: bool) -> bool {
     false
 }
