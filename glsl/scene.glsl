@@ -136,18 +136,11 @@ TriangleUvs load_triangle_uvs(uint i) {
 // Word i of the texels (the host pads them to whole texels).
 uint texel_word(uint i) { return texelFetch(texture_texels, int(i / 4u))[i % 4u]; }
 #else
-// Experiment: the scene arrays also `restrict` (no kernel writes them), which lets a
-// driver read them through its read-only (non-coherent) cache path.
-#ifdef SCENE_RESTRICT
-#define SCENE_ARRAY readonly restrict
-#else
-#define SCENE_ARRAY readonly
-#endif
-layout(scalar, set = 0, binding = BINDING_BVH_NODES) SCENE_ARRAY buffer BvhNodes { uvec4 bvh_nodes[]; };
-layout(scalar, set = 0, binding = BINDING_TRIANGLES) SCENE_ARRAY buffer Triangles { Triangle triangles[]; };
-layout(scalar, set = 0, binding = BINDING_TRIANGLE_SHADING) SCENE_ARRAY buffer TriangleShadings { TriangleShading triangle_shading[]; };
-layout(scalar, set = 0, binding = BINDING_MATERIALS) SCENE_ARRAY buffer Materials { Material materials[]; };
-layout(scalar, set = 0, binding = BINDING_LIGHTS) SCENE_ARRAY buffer Lights { Light lights[]; };
+layout(scalar, set = 0, binding = BINDING_BVH_NODES) readonly buffer BvhNodes { uvec4 bvh_nodes[]; };
+layout(scalar, set = 0, binding = BINDING_TRIANGLES) readonly buffer Triangles { Triangle triangles[]; };
+layout(scalar, set = 0, binding = BINDING_TRIANGLE_SHADING) readonly buffer TriangleShadings { TriangleShading triangle_shading[]; };
+layout(scalar, set = 0, binding = BINDING_MATERIALS) readonly buffer Materials { Material materials[]; };
+layout(scalar, set = 0, binding = BINDING_LIGHTS) readonly buffer Lights { Light lights[]; };
 uvec4 bvh_node_word(uint i) { return bvh_nodes[i]; }
 uint bvh_node_count() { return uint(bvh_nodes.length()) / 5u; }
 Triangle load_triangle(uint i) { return triangles[i]; }
@@ -156,10 +149,10 @@ Material load_material(uint i) { return materials[i]; }
 Light load_light(uint i) { return lights[i]; }
 // Textures (read only under HAS_TEXTURES / HAS_NORMAL_MAPS / HAS_ALPHA; a scene without
 // them binds one-element stand-ins).
-layout(scalar, set = 0, binding = BINDING_TEXTURE_REFS) SCENE_ARRAY buffer TextureRefs { TextureRef texture_refs[]; };
-layout(scalar, set = 0, binding = BINDING_TRIANGLE_UVS) SCENE_ARRAY buffer TriangleUvsBuffer { TriangleUvs triangle_uvs[]; };
+layout(scalar, set = 0, binding = BINDING_TEXTURE_REFS) readonly buffer TextureRefs { TextureRef texture_refs[]; };
+layout(scalar, set = 0, binding = BINDING_TRIANGLE_UVS) readonly buffer TriangleUvsBuffer { TriangleUvs triangle_uvs[]; };
 // Every texel of every texture, RGBA8 packed little-endian (R in the low byte).
-layout(scalar, set = 0, binding = BINDING_TEXTURES) SCENE_ARRAY buffer Texels { uint texels[]; };
+layout(scalar, set = 0, binding = BINDING_TEXTURES) readonly buffer Texels { uint texels[]; };
 TextureRef load_texture_ref(uint i) { return texture_refs[i]; }
 TriangleUvs load_triangle_uvs(uint i) { return triangle_uvs[i]; }
 uint texel_word(uint i) { return texels[i]; }
