@@ -8,7 +8,8 @@
 # second first, head and cc with refilling lanes (the random-ray goal on this card), then
 # the first with kernel statistics and every variant; Table 1 of cc (with the
 # wavefront's stage times); BDPT's Table 1 with cc.
-#   cargo build --release (plain, then with each define) -> head.gz, shww.gz, mant.gz;
+#   at 4fd22bc: cargo build --release (plain, then with each define) -> head.gz, shww.gz,
+#   mant.gz (both defines were removed after this run: docs/results/gpu/h200-wave15);
 #   carry: .gl, .gpu
 W=/tmp/w15a; BINS="head shww mant"
 . scripts/gpu/common.sh

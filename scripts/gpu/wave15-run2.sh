@@ -8,7 +8,8 @@
 # built here:
 #   git checkout d3717a9 -- glsl src build.rs && cargo build --release -> pre.gz
 #   git checkout HEAD -- glsl src build.rs && cargo build --release   -> head.gz
-#   PATHREGEN_GLSL_DEFINES=SCENE_RESTRICT cargo build --release       -> rstr.gz
+#   at be0473d: PATHREGEN_GLSL_DEFINES=SCENE_RESTRICT cargo build --release -> rstr.gz
+#   (the define was removed after this run: docs/results/gpu/h200-wave15)
 #   carry: .gl, .gpu
 W=/tmp/w15b; BINS="head pre rstr"
 . scripts/gpu/common.sh
