@@ -100,6 +100,43 @@ impl Image {
         out
     }
 
+    /// The exposure in stops that puts the log-average luminance of the image's lit
+    /// pixels (finite and above zero) at middle grey, 0.18: Reinhard et al.'s key value
+    /// ("Photographic tone reproduction", 2002, §3). Pixels that see nothing (a black
+    /// background) are left out, so that they do not brighten what is lit. 0 for an image
+    /// without a lit pixel; within ±[`MAX_EXPOSURE_STOPS`].
+    pub fn auto_exposure(&self) -> f32 {
+        let (sum, n) = self.lit_luminances().fold((0.0f64, 0u64), |(sum, n), y| {
+            (sum + f64::from(y).ln(), n + 1)
+        });
+        if n == 0 {
+            return 0.0;
+        }
+        let log_average = (sum / n as f64).exp();
+        ((0.18 / log_average).log2() as f32).clamp(-MAX_EXPOSURE_STOPS, MAX_EXPOSURE_STOPS)
+    }
+
+    /// The fraction of the lit pixels (as in [`Self::auto_exposure`]) whose luminance
+    /// times 2^stops is above 1, white in the PNG; 0 without a lit pixel.
+    pub fn clipped_fraction(&self, stops: f32) -> f64 {
+        let scale = 2f64.powf(f64::from(stops));
+        let (clipped, n) = self.lit_luminances().fold((0u64, 0u64), |(c, n), y| {
+            (c + u64::from(f64::from(y) * scale > 1.0), n + 1)
+        });
+        if n == 0 {
+            0.0
+        } else {
+            clipped as f64 / n as f64
+        }
+    }
+
+    fn lit_luminances(&self) -> impl Iterator<Item = f32> + '_ {
+        self.pixels
+            .iter()
+            .map(|p| crate::scene::luminance(glam::Vec3::from_array(*p)))
+            .filter(|y| y.is_finite() && *y > 0.0)
+    }
+
     /// Writes an 8-bit sRGB PNG of the image times 2^exposure (clamped), atomically.
     pub fn write_png(&self, path: &Path, exposure: f32) -> Result<(), OutputError> {
         let scale = 2f32.powf(exposure);
@@ -186,6 +223,30 @@ impl Image {
             message: e.to_string(),
         })?;
         Ok(image.layer_data.channel_data.pixels.1)
+    }
+}
+
+/// How a PNG preview maps linear radiance to display values: the image times 2^stops,
+/// clamped to [0, 1] and sRGB-encoded ([`Image::write_png`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Exposure {
+    /// A fixed exposure in stops.
+    Stops(f32),
+    /// Chosen per image by [`Image::auto_exposure`].
+    Auto,
+}
+
+/// The exposures `Exposure::Stops` may hold: 2^100 already turns any radiance white or
+/// black.
+pub const MAX_EXPOSURE_STOPS: f32 = 100.0;
+
+impl Exposure {
+    /// The stops this exposure gives `image`.
+    pub fn stops_for(self, image: &Image) -> f32 {
+        match self {
+            Exposure::Stops(s) => s,
+            Exposure::Auto => image.auto_exposure(),
+        }
     }
 }
 
@@ -741,5 +802,77 @@ fn short(v: f64) -> String {
         format!("{:.1}k", v / 1e3)
     } else {
         format!("{v:.2}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn image(pixels: Vec<[f32; 3]>) -> Image {
+        let width = pixels.len() as u32;
+        Image {
+            width,
+            height: 1,
+            pixels,
+        }
+    }
+
+    fn grey(y: f32) -> [f32; 3] {
+        [y; 3]
+    }
+
+    /// Relative error of the exposed log-average against middle grey.
+    fn exposed_key(img: &Image, y: f32) -> f32 {
+        y * 2f32.powf(img.auto_exposure()) / 0.18 - 1.0
+    }
+
+    #[test]
+    fn auto_exposure_puts_the_log_average_at_middle_grey() {
+        for y in [1e-6, 0.18, 1.0, 520.0, 3e7] {
+            let img = image(vec![grey(y); 16]);
+            assert!(exposed_key(&img, y).abs() < 1e-5, "{y}");
+        }
+        // The log-average of 2 and 8 is 4.
+        let img = image(vec![grey(2.0), grey(8.0)]);
+        assert!(exposed_key(&img, 4.0).abs() < 1e-5);
+    }
+
+    #[test]
+    fn auto_exposure_leaves_out_black_and_non_finite_pixels() {
+        let lit = image(vec![grey(300.0); 4]);
+        let mut pixels = vec![grey(300.0); 4];
+        pixels.extend([grey(0.0), grey(0.0), grey(f32::NAN), grey(f32::INFINITY)]);
+        pixels.push([-1.0, -1.0, -1.0]);
+        assert_eq!(image(pixels).auto_exposure(), lit.auto_exposure());
+        assert_eq!(image(vec![grey(0.0); 4]).auto_exposure(), 0.0);
+        assert_eq!(image(vec![grey(f32::NAN); 4]).auto_exposure(), 0.0);
+        assert_eq!(image(Vec::new()).auto_exposure(), 0.0);
+    }
+
+    #[test]
+    fn auto_exposure_stays_within_its_bounds() {
+        // 1e-40 is subnormal: about 133 stops below middle grey.
+        assert_eq!(image(vec![grey(1e-40)]).auto_exposure(), MAX_EXPOSURE_STOPS);
+        assert_eq!(
+            image(vec![grey(f32::MAX)]).auto_exposure(),
+            -MAX_EXPOSURE_STOPS
+        );
+    }
+
+    #[test]
+    fn clipped_fraction_counts_lit_pixels_above_white() {
+        let img = image(vec![grey(2.0), grey(0.5), grey(0.0), grey(0.0)]);
+        assert_eq!(img.clipped_fraction(0.0), 0.5);
+        assert_eq!(img.clipped_fraction(-2.0), 0.0);
+        assert_eq!(img.clipped_fraction(2.0), 1.0);
+        assert_eq!(image(vec![grey(0.0)]).clipped_fraction(0.0), 0.0);
+    }
+
+    #[test]
+    fn a_fixed_exposure_is_its_stops() {
+        let img = image(vec![grey(1000.0)]);
+        assert_eq!(Exposure::Stops(-3.5).stops_for(&img), -3.5);
+        assert_eq!(Exposure::Auto.stops_for(&img), img.auto_exposure());
     }
 }

@@ -119,3 +119,55 @@ fn aovs_and_snapshots_do_not_take_the_beauty_name() {
     assert_eq!(wrote(&e), ["s-1spp.exr", "s-2spp.exr", "s.exr"], "{e}");
     assert_eq!(files(&d), ["s-1spp.exr", "s-2spp.exr", "s.exr"]);
 }
+
+/// Fraction of a PNG's pixels that are white in every channel.
+fn white_fraction(p: &Path) -> f64 {
+    let img = image::open(p).unwrap().to_rgb8();
+    let white = img.pixels().filter(|q| q.0 == [255, 255, 255]).count();
+    white as f64 / (img.width() * img.height()) as f64
+}
+
+/// A scene lit far above 1 (a background of 1000) is white in the PNG at the default
+/// exposure, with a notice naming `--exposure auto`; `auto` shows it, and says its
+/// stops; an explicit exposure gets no notice.
+#[test]
+fn exposure_auto_shows_a_scene_lit_in_physical_units() {
+    let d = tmp("out-exposure");
+    let bright = ["--background", "1000,1000,1000", "--spp", "4"];
+    let e = assert_ok(
+        &render(&d, &[&bright[..], &["-o", "a.exr"]].concat()),
+        "bright",
+    );
+    assert!(e.contains("--exposure auto ("), "no notice: {e}");
+    assert!(white_fraction(&d.join("a.png")) > 0.5);
+
+    let o = render(
+        &d,
+        &[&bright[..], &["-o", "b.exr", "--exposure", "auto"]].concat(),
+    );
+    let e = assert_ok(&o, "--exposure auto");
+    let line = e
+        .lines()
+        .find(|l| l.starts_with("PNG exposure: auto, "))
+        .unwrap_or_else(|| panic!("{e}"));
+    let stops: f32 = line["PNG exposure: auto, ".len()..]
+        .trim_end_matches(" stops")
+        .parse()
+        .unwrap();
+    assert!(stops < -5.0, "{line}");
+    assert!(white_fraction(&d.join("b.png")) < 0.5);
+    assert!(!e.contains("notice: "), "{e}");
+
+    let e = assert_ok(
+        &render(
+            &d,
+            &[&bright[..], &["-o", "c.exr", "--exposure", "0"]].concat(),
+        ),
+        "0",
+    );
+    assert!(!e.contains("--exposure auto ("), "{e}");
+    assert_eq!(
+        files(&d),
+        ["a.exr", "a.png", "b.exr", "b.png", "c.exr", "c.png"]
+    );
+}

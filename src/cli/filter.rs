@@ -4,7 +4,7 @@
 use anyhow::{bail, Result};
 use clap::{ArgAction, Args};
 use pathregen::gpu::Context;
-use pathregen::output::{check_writable, Image};
+use pathregen::output::{check_writable, Exposure, Image};
 use pathregen::render::filter::{FilterParam, InvalidFilterSetting};
 use pathregen::render::{Filter, FilterSettings, Guides, PreviewSchedule, Renderer, Session};
 use pathregen::scene::Scene;
@@ -110,7 +110,7 @@ pub struct Extras<'c> {
 struct Previews {
     dir: PathBuf,
     schedule: PreviewSchedule,
-    exposure: f32,
+    exposure: Exposure,
     /// Host time spent taking and writing frames.
     spent: Duration,
 }
@@ -150,7 +150,7 @@ impl<'c> Extras<'c> {
         scene: &Scene,
         width: u32,
         height: u32,
-        exposure: f32,
+        exposure: Exposure,
     ) -> Result<Self> {
         let used = filter.filter || preview.preview_dir.is_some();
         let filtered = if used {
@@ -205,11 +205,13 @@ impl<'c> Extras<'c> {
         let index = p.schedule.taken(t);
         let img = session.image()?;
         let name = format!("{index:04}-{t:.2}s-{}spp", session.samples_per_pixel());
-        img.write_png(&p.dir.join(format!("{name}.png")), p.exposure)?;
+        // The filtered frame at the raw frame's exposure, so that the two compare.
+        let stops = p.exposure.stops_for(&img);
+        img.write_png(&p.dir.join(format!("{name}.png")), stops)?;
         if let Some((filter, guides, settings)) = &mut self.filtered {
             let f = filter.apply(&img, guides, settings)?;
             f.image
-                .write_png(&p.dir.join(format!("{name}.filtered.png")), p.exposure)?;
+                .write_png(&p.dir.join(format!("{name}.filtered.png")), stops)?;
         }
         p.spent += took.elapsed();
         Ok(())

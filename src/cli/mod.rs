@@ -16,6 +16,7 @@ use anyhow::{bail, Context as _, Result};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use glam::Vec3;
 use pathregen::gpu::{Context, GpuOptions};
+use pathregen::output::{Exposure, MAX_EXPOSURE_STOPS};
 use pathregen::scene::{Environment, EnvironmentMap, Framing, Projection, Scene, MAX_COORDINATE};
 use std::path::{Path, PathBuf};
 
@@ -478,13 +479,25 @@ pub(crate) fn check_seconds(flag: &str, seconds: f64) -> Result<()> {
 /// Checks an `--exposure` in stops: finite, and within ±100 (2^100 already turns any
 /// radiance white or black).
 pub(crate) fn check_exposure(stops: f32) -> Result<()> {
-    if !(-100.0..=100.0).contains(&stops) {
+    if !(-MAX_EXPOSURE_STOPS..=MAX_EXPOSURE_STOPS).contains(&stops) {
         bail!(
             "--exposure {}: must be a number of stops from -100 to 100",
             shown(stops)
         );
     }
     Ok(())
+}
+
+/// Parses render's `--exposure`: `auto`, or stops as [`check_exposure`] takes them.
+pub(crate) fn parse_exposure(s: &str) -> std::result::Result<Exposure, String> {
+    if s.eq_ignore_ascii_case("auto") {
+        return Ok(Exposure::Auto);
+    }
+    let stops: f32 = s.parse().map_err(|_| {
+        format!("--exposure {s}: must be `auto` or a number of stops from -100 to 100")
+    })?;
+    check_exposure(stops).map_err(|e| format!("{e}"))?;
+    Ok(Exposure::Stops(stops))
 }
 
 /// Parses the command line. A negative number after a flag is taken as its value, so

@@ -6,7 +6,7 @@ use super::{load_scene, open_gpu_with, ModeArg, SceneArgs};
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
-use pathregen::output::Image;
+use pathregen::output::{Exposure, Image};
 use pathregen::render::{Mode, PassOutcome, RenderSettings, Renderer, Session};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -104,9 +104,11 @@ pub struct RenderArgs {
     /// Write the EXR only, no PNG preview.
     #[arg(long, conflicts_with = "png")]
     pub no_png: bool,
-    /// PNG exposure in stops (the PNG shows the image times 2^exposure).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub exposure: f32,
+    /// PNG exposure: stops (the PNG shows the image times 2^exposure), or `auto`, which
+    /// puts the log-average luminance of the lit pixels at middle grey, for scenes lit in
+    /// physical units (a sun of 2 000 lux is white at 0) [default: 0]
+    #[arg(long, value_parser = super::parse_exposure, allow_negative_numbers = true)]
+    pub exposure: Option<Exposure>,
     /// Fraction of paths accepted to be cut at lm = log_rho_S(c) (§3.3), in (0, 1).
     #[arg(long, default_value_t = pathregen::render::DEFAULT_C, allow_hyphen_values = true)]
     pub c: f64,
@@ -187,7 +189,6 @@ pub fn run(a: RenderArgs) -> Result<i32> {
     if let Some(t) = a.time {
         super::check_seconds("--time", t)?;
     }
-    super::check_exposure(a.exposure)?;
     if a.tr == 0 && matches!(a.mode, ModeArg::Pr | ModeArg::Bdpt) {
         bail!("--tr 0: the regeneration phase needs at least one bounce");
     }
@@ -273,8 +274,9 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         return Ok(0);
     }
 
+    let exposure = a.exposure.unwrap_or(Exposure::Stops(0.0));
     let mut extras = Extras::new(
-        &a.filter, &a.preview, &ctx, &renderer, &scene, a.width, a.height, a.exposure,
+        &a.filter, &a.preview, &ctx, &renderer, &scene, a.width, a.height, exposure,
     )?;
     let mut session = renderer.session(&settings, &scene.camera)?;
     let identity = identity(&scene, &settings);
@@ -367,7 +369,7 @@ pub fn run(a: RenderArgs) -> Result<i32> {
                 let meta = metadata(&session, &identity);
                 outputs
                     .tagged(&tag)
-                    .write_with(&img, &img, a.exposure, &meta)?;
+                    .write_with(&img, &img, exposure.stops_for(&img), &meta)?;
                 next_snapshot = Some(session.samples_per_pixel().saturating_mul(2));
             }
         }
@@ -407,14 +409,18 @@ pub fn run(a: RenderArgs) -> Result<i32> {
     }
     let img = session.image()?;
     let meta = metadata(&session, &identity);
-    outputs.write_with(&img, &img, a.exposure, &meta)?;
+    let stops = exposure.stops_for(&img);
+    outputs.write_with(&img, &img, stops, &meta)?;
     extras.write_filtered(
         &img,
         outputs.exr.as_deref(),
         outputs.png.as_deref(),
-        a.exposure,
+        stops,
         &meta,
     )?;
+    if outputs.png.is_some() {
+        tell_exposure(&img, a.exposure, stops);
+    }
     print_summary(&session, &settings);
     extras.print_summary(session.stats().wall);
     if interrupted.load(Ordering::SeqCst) {
@@ -522,8 +528,33 @@ fn run_on_devices(
             *p = s.map(|v| (v / n) as f32);
         }
     }
-    outputs.write_with(&img, &img, a.exposure, &identity)?;
+    let exposure = a.exposure.unwrap_or(Exposure::Stops(0.0));
+    let stops = exposure.stops_for(&img);
+    outputs.write_with(&img, &img, stops, &identity)?;
+    if outputs.png.is_some() {
+        tell_exposure(&img, a.exposure, stops);
+    }
     Ok(0)
+}
+
+/// Says which exposure `auto` chose, or, at the default exposure, when most lit pixels
+/// are white in the PNG (what `auto` would give).
+fn tell_exposure(img: &Image, asked: Option<Exposure>, stops: f32) {
+    match asked {
+        Some(Exposure::Auto) => eprintln!("PNG exposure: auto, {stops:+.2} stops"),
+        Some(Exposure::Stops(_)) => {}
+        None => {
+            let clipped = img.clipped_fraction(stops);
+            if clipped > 0.5 {
+                eprintln!(
+                    "notice: {:.0}% of the lit pixels are white in the PNG at exposure 0; \
+                     --exposure auto ({:+.2} stops) would show them",
+                    clipped * 100.0,
+                    img.auto_exposure()
+                );
+            }
+        }
+    }
 }
 
 /// What makes renders parts of one frame (`pathregen::part::IDENTITY_KEYS`).
