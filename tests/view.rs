@@ -227,6 +227,35 @@ fn a_png_screenshot_is_the_srgb_encoding_of_the_displayed_image() {
     let reference = std::fs::read(dir.join("ref.png")).unwrap();
     let decode = |bytes: &[u8]| image::load_from_memory(bytes).unwrap().to_rgb8();
     assert_eq!(decode(&shot), decode(&reference), "PNG pixels differ");
+
+    // `--exposure auto` picks the same stops for the same image in both.
+    let mut auto = args.to_vec();
+    auto[3] = "auto.png";
+    auto.extend(["--exposure", "auto"]);
+    assert_ok(&view(&x, &dir, &auto), "view --exposure auto");
+    let out = common::cli::run_in(
+        &dir,
+        &[
+            "render",
+            "--spp",
+            "2",
+            "--width",
+            "48",
+            "--height",
+            "32",
+            "--exposure",
+            "auto",
+            "-o",
+            "ref-auto.exr",
+        ],
+    );
+    assert_ok(&out, "render --exposure auto");
+    let shot = decode(&std::fs::read(dir.join("auto.png")).unwrap());
+    assert_eq!(
+        shot,
+        decode(&std::fs::read(dir.join("ref-auto.png")).unwrap())
+    );
+    assert_ne!(shot, decode(&reference), "auto is not exposure 0 here");
 }
 
 /// A screenshot's format follows its extension, as render's -o does: a name that is

@@ -488,7 +488,7 @@ pub(crate) fn check_exposure(stops: f32) -> Result<()> {
     Ok(())
 }
 
-/// Parses render's `--exposure`: `auto`, or stops as [`check_exposure`] takes them.
+/// Parses `--exposure` (render, view): `auto`, or stops as [`check_exposure`] takes them.
 pub(crate) fn parse_exposure(s: &str) -> std::result::Result<Exposure, String> {
     if s.eq_ignore_ascii_case("auto") {
         return Ok(Exposure::Auto);

@@ -11,7 +11,7 @@ use super::{load_scene, ModeArg, SceneArgs};
 use anyhow::{bail, Context as _, Result};
 use clap::Args;
 use pathregen::gpu::{Context, GpuOptions, PresentOutcome, Presenter};
-use pathregen::output::Image;
+use pathregen::output::{Exposure, Image};
 use pathregen::render::{Mode, RenderSettings, Renderer, Session};
 use pathregen::scene::Camera;
 use std::collections::HashSet;
@@ -64,9 +64,10 @@ pub struct ViewArgs {
     /// With --frames: quit after them (exit 0).
     #[arg(long, requires = "frames")]
     pub exit: bool,
-    /// Display exposure in stops (the PNGs P and --screenshot write too).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub exposure: f32,
+    /// Display exposure (the PNGs P and --screenshot write too): stops, or `auto`, chosen
+    /// for each frame shown as `render --exposure auto` does.
+    #[arg(long, default_value = "0", value_parser = super::parse_exposure, allow_negative_numbers = true)]
+    pub exposure: Exposure,
     /// Test hook, "AFTER:WxH": after AFTER scripted frames ask the window for WxH
     /// (0x0: act as a minimize, restored 0.2 s later); the script then starts over.
     #[arg(long, hide = true, value_parser = parse_debug_resize, requires = "frames")]
@@ -142,7 +143,6 @@ pub fn run(a: ViewArgs) -> Result<i32> {
             a.spp_per_frame
         );
     }
-    super::check_exposure(a.exposure)?;
     if a.frames == Some(0) {
         bail!("--frames 0: at least one frame is needed");
     }
@@ -309,7 +309,7 @@ struct Viewer<'r, 'c> {
     /// Fly speed, world units per second.
     speed: f32,
     spp_per_frame: u32,
-    exposure: f32,
+    exposure: Exposure,
     script: Option<Script>,
     scene: &'r pathregen::scene::Scene,
     filter: Option<ViewFilter<'c>>,
@@ -498,7 +498,7 @@ impl Viewer<'_, '_> {
         let Some(image) = self.displayed_image()? else {
             return Ok(());
         };
-        let rgba = image.to_srgb_rgba8(self.exposure);
+        let rgba = image.to_srgb_rgba8(self.exposure.stops_for(&image));
         self.shown = Some(Shown { image, rgba });
         self.schedule.presented(Instant::now());
         if !self.show()? {
@@ -521,7 +521,7 @@ impl Viewer<'_, '_> {
             .and_then(|s| (s.presented == s.frames).then(|| (s.screenshot.clone(), s.exit)));
         if let Some((screenshot, exit)) = done {
             if let (Some(path), Some(shown)) = (screenshot, &self.shown) {
-                save(&shown.image, &path, self.exposure)?;
+                save(&shown.image, &path, self.exposure.stops_for(&shown.image))?;
             }
             if exit {
                 event_loop.exit();
@@ -676,7 +676,7 @@ impl Viewer<'_, '_> {
         image.write_exr(&exr)?;
         eprintln!("wrote {}", exr.display());
         let png = exr.with_extension("png");
-        image.write_png(&png, self.exposure)?;
+        image.write_png(&png, self.exposure.stops_for(&image))?;
         eprintln!("wrote {}", png.display());
         Ok(())
     }
