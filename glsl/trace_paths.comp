@@ -356,7 +356,8 @@ void count_bounce(uint bounce, bool lane_active) {
 }
 #endif
 
-// §3.3 compacted (the host's closing schedule on GPUs, path_tracer.rs): as paths end
+// §3.3 compacted (RenderSettings::compact_closing, off by default: PR 3-7% slower on
+// an H200, docs/results/gpu/h200-wave15; path_tracer.rs schedules it): as paths end
 // in the closing phase, their subgroups would trace on for the few lanes left. Instead a
 // closing dispatch can queue its live paths, densely, for the next, whose lanes are
 // those paths alone (indirect, by their count). Only the pool's own paths (no primary-hit
