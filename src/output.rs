@@ -117,7 +117,7 @@ impl Image {
     }
 
     /// The fraction of the lit pixels (as in [`Self::auto_exposure`]) whose luminance
-    /// times 2^stops is above 1, white in the PNG; 0 without a lit pixel.
+    /// times 2^stops is above 1, brighter than the PNG's white; 0 without a lit pixel.
     pub fn clipped_fraction(&self, stops: f32) -> f64 {
         let scale = 2f64.powf(f64::from(stops));
         let (clipped, n) = self.lit_luminances().fold((0u64, 0u64), |(c, n), y| {

@@ -538,7 +538,7 @@ fn run_on_devices(
 }
 
 /// Says which exposure `auto` chose, or, at the default exposure, when most lit pixels
-/// are white in the PNG (what `auto` would give).
+/// are brighter than the PNG's white (and what `auto` would give).
 fn tell_exposure(img: &Image, asked: Option<Exposure>, stops: f32) {
     match asked {
         Some(Exposure::Auto) => eprintln!("PNG exposure: auto, {stops:+.2} stops"),
@@ -547,7 +547,7 @@ fn tell_exposure(img: &Image, asked: Option<Exposure>, stops: f32) {
             let clipped = img.clipped_fraction(stops);
             if clipped > 0.5 {
                 eprintln!(
-                    "notice: {:.0}% of the lit pixels are white in the PNG at exposure 0; \
+                    "notice: {:.0}% of the lit pixels are above white in the PNG at exposure 0; \
                      --exposure auto ({:+.2} stops) would show them",
                     clipped * 100.0,
                     img.auto_exposure()
