@@ -230,7 +230,7 @@ impl Image {
 /// clamped to [0, 1] and sRGB-encoded ([`Image::write_png`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Exposure {
-    /// A fixed exposure in stops.
+    /// A fixed exposure in stops; 0 by default.
     Stops(f32),
     /// Chosen per image by [`Image::auto_exposure`].
     Auto,
@@ -239,6 +239,12 @@ pub enum Exposure {
 /// The exposures `Exposure::Stops` may hold: 2^100 already turns any radiance white or
 /// black.
 pub const MAX_EXPOSURE_STOPS: f32 = 100.0;
+
+impl Default for Exposure {
+    fn default() -> Self {
+        Exposure::Stops(0.0)
+    }
+}
 
 impl Exposure {
     /// The stops this exposure gives `image`.

@@ -229,9 +229,19 @@ fn a_png_screenshot_is_the_srgb_encoding_of_the_displayed_image() {
     assert_eq!(decode(&shot), decode(&reference), "PNG pixels differ");
 
     // `--exposure auto` picks the same stops for the same image in both.
-    let mut auto = args.to_vec();
-    auto[3] = "auto.png";
-    auto.extend(["--exposure", "auto"]);
+    let auto = [
+        "--frames",
+        "2",
+        "--screenshot",
+        "auto.png",
+        "--exit",
+        "--width",
+        "48",
+        "--height",
+        "32",
+        "--exposure",
+        "auto",
+    ];
     assert_ok(&view(&x, &dir, &auto), "view --exposure auto");
     let out = common::cli::run_in(
         &dir,

@@ -476,28 +476,20 @@ pub(crate) fn check_seconds(flag: &str, seconds: f64) -> Result<()> {
     Ok(())
 }
 
-/// Checks an `--exposure` in stops: finite, and within ±100 (2^100 already turns any
-/// radiance white or black).
-pub(crate) fn check_exposure(stops: f32) -> Result<()> {
-    if !(-MAX_EXPOSURE_STOPS..=MAX_EXPOSURE_STOPS).contains(&stops) {
-        bail!(
-            "--exposure {}: must be a number of stops from -100 to 100",
-            shown(stops)
-        );
-    }
-    Ok(())
-}
-
-/// Parses `--exposure` (render, view): `auto`, or stops as [`check_exposure`] takes them.
+/// Parses `--exposure` (render, view): `auto`, or stops, finite and within ±100 (2^100
+/// already turns any radiance white or black).
 pub(crate) fn parse_exposure(s: &str) -> std::result::Result<Exposure, String> {
     if s.eq_ignore_ascii_case("auto") {
         return Ok(Exposure::Auto);
     }
-    let stops: f32 = s.parse().map_err(|_| {
-        format!("--exposure {s}: must be `auto` or a number of stops from -100 to 100")
-    })?;
-    check_exposure(stops).map_err(|e| format!("{e}"))?;
-    Ok(Exposure::Stops(stops))
+    match s.parse::<f32>() {
+        Ok(stops) if (-MAX_EXPOSURE_STOPS..=MAX_EXPOSURE_STOPS).contains(&stops) => {
+            Ok(Exposure::Stops(stops))
+        }
+        _ => Err(format!(
+            "--exposure {s}: must be `auto` or a number of stops from -100 to 100"
+        )),
+    }
 }
 
 /// Parses the command line. A negative number after a flag is taken as its value, so

@@ -274,7 +274,7 @@ pub fn run(a: RenderArgs) -> Result<i32> {
         return Ok(0);
     }
 
-    let exposure = a.exposure.unwrap_or(Exposure::Stops(0.0));
+    let exposure = a.exposure.unwrap_or_default();
     let mut extras = Extras::new(
         &a.filter, &a.preview, &ctx, &renderer, &scene, a.width, a.height, exposure,
     )?;
@@ -528,7 +528,7 @@ fn run_on_devices(
             *p = s.map(|v| (v / n) as f32);
         }
     }
-    let exposure = a.exposure.unwrap_or(Exposure::Stops(0.0));
+    let exposure = a.exposure.unwrap_or_default();
     let stops = exposure.stops_for(&img);
     outputs.write_with(&img, &img, stops, &identity)?;
     if outputs.png.is_some() {

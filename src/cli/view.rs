@@ -298,6 +298,8 @@ struct Script {
 /// The last presented frame: the linear image behind it and its display bytes.
 struct Shown {
     image: Image,
+    /// The exposure it is shown at, in stops (`--exposure auto` picks it per image).
+    stops: f32,
     rgba: Vec<u8>,
 }
 
@@ -498,8 +500,9 @@ impl Viewer<'_, '_> {
         let Some(image) = self.displayed_image()? else {
             return Ok(());
         };
-        let rgba = image.to_srgb_rgba8(self.exposure.stops_for(&image));
-        self.shown = Some(Shown { image, rgba });
+        let stops = self.exposure.stops_for(&image);
+        let rgba = image.to_srgb_rgba8(stops);
+        self.shown = Some(Shown { image, stops, rgba });
         self.schedule.presented(Instant::now());
         if !self.show()? {
             return Ok(());
@@ -521,7 +524,7 @@ impl Viewer<'_, '_> {
             .and_then(|s| (s.presented == s.frames).then(|| (s.screenshot.clone(), s.exit)));
         if let Some((screenshot, exit)) = done {
             if let (Some(path), Some(shown)) = (screenshot, &self.shown) {
-                save(&shown.image, &path, self.exposure.stops_for(&shown.image))?;
+                save(&shown.image, &path, shown.stops)?;
             }
             if exit {
                 event_loop.exit();
